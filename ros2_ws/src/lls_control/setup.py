@@ -1,0 +1,29 @@
+"""ament_python package lls_control: pure control laws + thin rclpy nodes."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'lls_control'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: ['data/*.csv']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='LLS runner team',
+    maintainer_email='lls-runner@example.com',
+    description='Controllers of the LLS horizontal-plane runner (paper eqs. 1-4).',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)

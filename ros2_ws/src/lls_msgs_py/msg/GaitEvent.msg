@@ -1,0 +1,25 @@
+# A foot-contact event of one leg: touch-down (stance starts) or lift-off
+# (stance ends), as detected by lls_control/contact_detector.
+# Angles follow lls_control/conventions.py (REP-103, radians).
+
+uint8 LEFT=0
+uint8 RIGHT=1
+uint8 TOUCHDOWN=0
+uint8 LIFTOFF=1
+
+# header.stamp: time of the event (sim time when use_sim_time is true).
+# header.frame_id: "base_link" (the body frame the angles are measured in).
+std_msgs/Header header
+
+# Which leg: LEFT or RIGHT.
+uint8 leg
+# What happened: TOUCHDOWN or LIFTOFF.
+uint8 event
+# Hip joint angle of that leg at the event [rad], as the encoder reads it
+# (joint "<leg>_hip", positive counter-clockwise about +z).
+float64 hip_angle
+# The same angle as the LLS leg angle beta [rad], measured from the body's
+# fore-aft axis, positive outward for either leg (lls_control.conventions).
+float64 beta
+# Stance index n of eqs. (2)-(4): increments at every touch-down, starts at 0.
+uint32 step_index

@@ -1,0 +1,28 @@
+"""ament_python package lls_sim: MuJoCo / serial bridge and the rigid-body LLS analysis."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'lls_sim'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='LLS runner team',
+    maintainer_email='lls-runner@example.com',
+    description='Bridge (MuJoCo or serial board) and rigid-body LLS analysis of the horizontal-plane runner.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)
