@@ -4,13 +4,15 @@ project(lls_msgs_py)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitEvent.msg"
   "msg/FootContact.msg"
   "msg/TouchdownTarget.msg"
   "msg/ImpedanceCommand.msg"
-  DEPENDENCIES std_msgs
+  "msg/LegForces.msg"
+  DEPENDENCIES std_msgs geometry_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

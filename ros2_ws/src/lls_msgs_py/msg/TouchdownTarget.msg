@@ -1,5 +1,9 @@
-# The leg-angle planner's next touch-down target, eq. (2) with c3 from
-# eq. (4), published at each lift-off for the leg that recirculates next.
+# The plan for one leg's next stance, published by lls_control/leg_angle_planner
+# at each lift-off, for the leg that has just lifted off (it recirculates
+# during the other leg's stance and touches down when that one lifts off):
+# the touch-down angle of eq. (2) with c3 from eq. (4), and the crank motion
+# of eq. (1) for that stance, all taken from the gait table at the commanded
+# speed latched at this lift-off.
 
 uint8 LEFT=0
 uint8 RIGHT=1
@@ -21,5 +25,9 @@ float64 beta_des_lo
 float64 c1
 float64 c2
 float64 c3
-# Index n+1 of the stance this target is for.
+# Crank angular velocity omega of eq. (1) for that stance [rad/s], > 0.
+float64 omega
+# Crank angle at touch-down, the phase phi of eq. (1) [rad] (lls_control.crank_trajectory).
+float64 crank_phase_td
+# Index of the stance this target is for (the lift-off's step_index + 2).
 uint32 step_index
