@@ -1,4 +1,4 @@
-"""The one place where the angle and sign conventions of the LLS runner are written down.
+r"""The one place where the angle and sign conventions of the LLS runner are written down.
 
 Everything else (the leg-angle law, the crank trajectory, the rigid-body
 analysis, the MuJoCo model, the nodes) imports from here.  SI units, radians.
@@ -28,14 +28,16 @@ State angles (all measured counter-clockwise about +z, i.e. positive = "to the l
 ::
 
                  +y_W
-                  ^    velocity v
-                  |   /
-                  |δ /        theta : body axis +y_B measured from +y_W (CCW +)
-                  | /  ^ +y_B delta : COM velocity heading measured from +y_W (CCW +),
-                  |/  /              i.e. from the INERTIAL axis (adopted; see
-                  | /θ               docs/rigid_body_model.md for the sweep that
-                  |/                 decided it)
-        ----------+----------> +x_W  theta_dot = d theta / dt (CCW +)
+                  ^     ^ +y_B (body axis)
+                  |    /      velocity v
+                  |θ  /  δ  /
+                  |  /    /      theta     : body axis +y_B measured from +y_W (CCW +)
+                  | /   /        delta     : COM velocity heading measured from the
+                  |/  /                      BODY axis +y_B (CCW +); the inertial heading
+                  | /                        of the velocity is theta + delta
+                  |/                         (adopted: it reproduces Fig. 7, see
+        ----------+----------> +x_W           docs/rigid_body_model.md)
+                                 theta_dot = d theta / dt (CCW +)
 
 Leg angle beta (body frame, in (0, pi/2))
 -----------------------------------------
@@ -85,6 +87,16 @@ as a brake, energy removed) then lengthens (energy added).  In the sine of
 eq. (1) this is ``phase_td = 0`` (:data:`CRANK_PHASE_TD`);
 the crank angle is ``phase_td + pi/2``.  See crank_trajectory.py and
 docs/rigid_body_model.md for the convention sweep against the paper's Fig. 7.
+
+Leg force (rigid-body model, lls_sim.rigid_body)
+------------------------------------------------
+Compressive leg force ``f = k (l(t) - L) - c L'`` with L the hip-foot
+distance: the damper acts on the total leg-length rate L' (an external,
+hip-to-foot loss), and the stance ends when the *spring* force
+``k (l - L)`` returns to zero (the spring is back at its actuated rest
+length).  Together with delta from the body axis, the stance-side hip and
+``phase_td = 0`` this is the combination that reproduces Fig. 7 (the sweep
+of all 32 combinations is in docs/rigid_body_model.md).
 """
 from __future__ import annotations
 
@@ -176,14 +188,15 @@ def rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def velocity_from_heading(v: float, delta: float) -> np.ndarray:
-    """Paper-frame COM velocity (vx, vy) from speed ``v`` and inertial heading ``delta``."""
-    return float(v) * direction_from_angle(delta)
+def velocity_from_heading(v: float, delta: float, theta: float) -> np.ndarray:
+    """Paper-frame COM velocity (vx, vy) from speed ``v``, body-relative heading ``delta`` and yaw ``theta``."""
+    return float(v) * direction_from_angle(float(theta) + float(delta))
 
 
-def heading_from_velocity(vx: float, vy: float) -> tuple[float, float]:
-    """(speed, inertial heading delta) of a paper-frame velocity."""
-    return math.hypot(vx, vy), angle_from_direction((vx, vy))
+def heading_from_velocity(vx: float, vy: float, theta: float) -> tuple[float, float]:
+    """(speed v, body-relative heading delta) of a paper-frame velocity for a body at yaw ``theta``."""
+    heading = angle_from_direction((vx, vy)) - float(theta)
+    return math.hypot(vx, vy), (heading + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def paper_to_ros(x_w: float, y_w: float) -> tuple[float, float]:

@@ -52,6 +52,17 @@ class CrankProfile:
             raise ValueError(f"CrankProfile.omega must be >= 0 rad/s, got {self.omega!r}")
 
 
+def rest_length_value(t, l0, l_dev, omega, phase_td):
+    """Eq. (1) on plain numbers (or arrays): the single implementation, also compiled by numba
+    in lls_sim.rigid_body.stance."""
+    return l0 - l_dev * np.sin(omega * t + phase_td)
+
+
+def rest_length_rate_value(t, l0, l_dev, omega, phase_td):
+    """Time derivative of eq. (1) on plain numbers (or arrays)."""
+    return -l_dev * omega * np.cos(omega * t + phase_td)
+
+
 def crank_angle(t_since_td, profile: CrankProfile):
     """Phase inside the sine of eq. (1): omega * t + phase_td [rad]."""
     if isinstance(t_since_td, np.ndarray):
@@ -60,9 +71,11 @@ def crank_angle(t_since_td, profile: CrankProfile):
 
 def rest_length(t_since_td, profile: CrankProfile):
     """Eq. (1): l(t) = l0 - l_dev sin(omega t + phase_td) [m]."""
-    return profile.l0 - profile.l_dev * np.sin(crank_angle(t_since_td, profile))
+    t = t_since_td.astype(float) if isinstance(t_since_td, np.ndarray) else float(t_since_td)
+    return rest_length_value(t, profile.l0, profile.l_dev, profile.omega, profile.phase_td)
 
 
 def rest_length_rate(t_since_td, profile: CrankProfile):
     """d l / d t of eq. (1): -l_dev omega cos(omega t + phase_td) [m/s]."""
-    return -profile.l_dev * profile.omega * np.cos(crank_angle(t_since_td, profile))
+    t = t_since_td.astype(float) if isinstance(t_since_td, np.ndarray) else float(t_since_td)
+    return rest_length_rate_value(t, profile.l0, profile.l_dev, profile.omega, profile.phase_td)

@@ -1,0 +1,216 @@
+"""Periodic gaits of the rigid-body LLS by Newton shooting, and continuation over a (beta, delta) grid.
+
+A periodic gait is a fixed point of the mirrored step map (return_map):
+``S(lift_off(z, beta_td)) = z`` with z = (v, delta, theta, theta_dot).
+On it the leg-angle law returns beta_td = beta_des^TD when beta^LO =
+beta_des^LO, so (beta_des^TD, beta_des^LO) = (beta_td, beta_lo of the gait)
+and eq. (4) keeps it periodic for any (c1, c2).
+
+Unknowns (our choice, documented in docs/rigid_body_model.md): fix the
+touch-down angle beta_des^TD and the heading delta (the paper's surface
+coordinates) and solve the 4 periodicity equations for
+``(v, theta, theta_dot, omega)``: with damping and actuation the energy
+balance is not automatic, and the crank rate omega is the actuation
+parameter that balances it ("omega depends on the frequency of the
+system").  In the conservative LLS (c = 0, l_dev = 0) omega does nothing and
+energy is conserved, so the speed v is fixed instead and (delta, theta,
+theta_dot) are solved from the periodicity equations (least squares, since
+one of the four is implied by energy conservation).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from lls_control.conventions import check_leg_angle
+
+from .return_map import ReturnMap, StanceFailure
+
+
+class NoPeriodicGait(RuntimeError):
+    """Newton shooting did not converge."""
+
+
+@dataclass(frozen=True)
+class PeriodicGait:
+    """A periodic gait: touch-down state of a left stance, leg angles, crank rate, step period."""
+
+    v: float
+    delta: float
+    theta: float
+    theta_dot: float
+    beta_td: float
+    beta_lo: float
+    omega: float
+    step_period: float
+    residual: float
+    iterations: int
+
+    @property
+    def state(self) -> np.ndarray:
+        return np.array([self.v, self.delta, self.theta, self.theta_dot])
+
+    @property
+    def Z(self) -> np.ndarray:
+        """Touch-down state augmented with the touch-down angle (the controlled step map's state)."""
+        return np.array([self.v, self.delta, self.theta, self.theta_dot, self.beta_td])
+
+    @property
+    def stride_frequency(self) -> float:
+        return 1.0 / (2.0 * self.step_period)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _periodicity_residual(rm: ReturnMap, v, delta, theta, theta_dot, beta, omega) -> np.ndarray:
+    lo = rm.lift_off(v, delta, theta, theta_dot, beta, omega)
+    return lo.mirrored - np.array([v, delta, theta, theta_dot])
+
+
+def find_periodic_gait(
+    rm: ReturnMap,
+    beta_td: float,
+    delta: float,
+    guess: Optional[Sequence[float]] = None,
+    tol: float = 1e-11,
+    max_iter: int = 30,
+    fd_step: float = 1e-7,
+) -> PeriodicGait:
+    """Newton shooting for the actuated/damped gait at (beta_td, delta); unknowns (v, theta, theta_dot, omega).
+
+    ``guess`` = (v, theta, theta_dot, omega); default is a 1 m/s gait with
+    omega such that a crank half-turn lasts one stance.
+    """
+    beta_td = check_leg_angle(beta_td, "beta_td")
+    if not math.isfinite(delta):
+        raise ValueError(f"delta must be finite, got {delta!r}")
+    if rm.params.conservative:
+        raise ValueError("conservative parameter set: use find_conservative_gait (omega is not a parameter)")
+    x = np.array(guess if guess is not None else (1.0, -0.02, -0.9, 21.0), dtype=float)
+
+    def F(x):
+        return _periodicity_residual(rm, x[0], delta, x[1], x[2], beta_td, x[3])
+
+    scale = np.array([1.0, 1.0, 10.0, 20.0])
+    try:
+        r = F(x)
+    except StanceFailure as exc:
+        raise NoPeriodicGait(f"initial guess {x.tolist()} fails: {exc}") from None
+    for it in range(1, max_iter + 1):
+        J = np.empty((4, 4))
+        for j in range(4):
+            dx = np.zeros(4)
+            dx[j] = fd_step * scale[j]
+            J[:, j] = (F(x + dx) - r) / dx[j]
+        try:
+            step = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            raise NoPeriodicGait(f"singular Jacobian at beta={beta_td}, delta={delta}") from None
+        lam = 1.0
+        norm0 = np.linalg.norm(r)
+        while True:
+            try:
+                x_new = x + lam * step
+                r_new = F(x_new)
+                if np.linalg.norm(r_new) < norm0 or lam < 1e-3:
+                    break
+            except StanceFailure:
+                pass
+            lam *= 0.5
+            if lam < 1e-4:
+                raise NoPeriodicGait(f"line search failed at beta={beta_td}, delta={delta}")
+        x, r = x_new, r_new
+        if np.linalg.norm(r) < tol:
+            break
+    else:
+        raise NoPeriodicGait(f"no convergence at beta={beta_td}, delta={delta}: |r|={np.linalg.norm(r):.2e}")
+    lo = rm.lift_off(x[0], delta, x[1], x[2], beta_td, x[3])
+    return PeriodicGait(
+        v=float(x[0]), delta=float(delta), theta=float(x[1]), theta_dot=float(x[2]), beta_td=beta_td,
+        beta_lo=float(lo.beta_lo), omega=float(x[3]), step_period=float(lo.duration),
+        residual=float(np.linalg.norm(r)), iterations=it,
+    )
+
+
+def find_conservative_gait(
+    rm: ReturnMap,
+    beta_td: float,
+    v: float,
+    guess: Optional[Sequence[float]] = None,
+    tol: float = 1e-11,
+    max_iter: int = 30,
+    fd_step: float = 1e-7,
+) -> PeriodicGait:
+    """Conservative LLS gait at (beta_td, v); unknowns (delta, theta, theta_dot) by Gauss-Newton."""
+    beta_td = check_leg_angle(beta_td, "beta_td")
+    if not rm.params.conservative:
+        raise ValueError("find_conservative_gait needs c = 0 and l_dev = 0")
+    x = np.array(guess if guess is not None else (0.1, 0.0, 0.0), dtype=float)
+
+    def F(x):
+        return _periodicity_residual(rm, v, x[0], x[1], x[2], beta_td, 0.0)
+
+    r = F(x)
+    for it in range(1, max_iter + 1):
+        J = np.empty((4, 3))
+        for j in range(3):
+            dx = np.zeros(3)
+            dx[j] = fd_step
+            J[:, j] = (F(x + dx) - r) / fd_step
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        lam = 1.0
+        while True:
+            try:
+                r_new = F(x + lam * step)
+                if np.linalg.norm(r_new) < np.linalg.norm(r) or lam < 1e-3:
+                    break
+            except StanceFailure:
+                pass
+            lam *= 0.5
+            if lam < 1e-4:
+                raise NoPeriodicGait(f"line search failed at beta={beta_td}, v={v}")
+        x, r = x + lam * step, r_new
+        if np.linalg.norm(r) < tol:
+            break
+    else:
+        raise NoPeriodicGait(f"no convergence at beta={beta_td}, v={v}: |r|={np.linalg.norm(r):.2e}")
+    lo = rm.lift_off(v, x[0], x[1], x[2], beta_td, 0.0)
+    return PeriodicGait(
+        v=float(v), delta=float(x[0]), theta=float(x[1]), theta_dot=float(x[2]), beta_td=beta_td,
+        beta_lo=float(lo.beta_lo), omega=0.0, step_period=float(lo.duration),
+        residual=float(np.linalg.norm(r)), iterations=it,
+    )
+
+
+def continue_over_delta(
+    rm: ReturnMap, beta_td: float, deltas: Sequence[float], guess: Optional[Sequence[float]] = None
+) -> list[Optional[PeriodicGait]]:
+    """Natural-parameter continuation along delta at fixed beta_td (None where no gait is found).
+
+    Each solve starts from the previous gait; after two gaits a secant
+    predictor extrapolates the unknowns.
+    """
+    out: list[Optional[PeriodicGait]] = []
+    prev: list[tuple[float, np.ndarray]] = []
+    for d in deltas:
+        g0 = guess
+        if len(prev) >= 2:
+            (d1, x1), (d2, x2) = prev[-2], prev[-1]
+            g0 = x2 + (x2 - x1) * (d - d2) / (d2 - d1)
+        elif len(prev) == 1:
+            g0 = prev[-1][1]
+        try:
+            g = find_periodic_gait(rm, beta_td, d, guess=g0)
+        except (NoPeriodicGait, StanceFailure):
+            try:
+                g = find_periodic_gait(rm, beta_td, d, guess=prev[-1][1] if prev else guess)
+            except (NoPeriodicGait, StanceFailure):
+                out.append(None)
+                continue
+        prev.append((d, np.array([g.v, g.theta, g.theta_dot, g.omega])))
+        out.append(g)
+    return out

@@ -1,0 +1,184 @@
+"""Return map of the rigid-body LLS on touch-down states (paper Section II; Schmitt & Holmes 2000).
+
+The touch-down state of a stance is ``(v, delta, theta, theta_dot)``
+(lls_control.conventions).  Position does not matter (the foot is placed
+relative to the hip), so a stance maps a touch-down state and a leg angle to
+the lift-off state; the next stance is the mirror image (x -> -x), so every
+stance is computed as a LEFT stance and the step-to-step map is
+
+    z_{n+1} = S( lift_off(z_n, beta_n^TD) ),   S(v, d, th, thd) = (v, -d, -th, -thd)
+
+With the leg-angle law (lls_control.leg_angle_law, eqs. 2-4) the touch-down
+angle is part of the state: ``Z = (v, delta, theta, theta_dot, beta^TD)``.
+The crank rate ``omega`` (eq. 1) is an input of every stance.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from lls_control.conventions import (
+    angle_from_direction,
+    check_leg_angle,
+    direction_from_angle,
+    hip_angle_to_leg_angle,
+    leg_angle_to_hip_angle,
+    side_sign,
+)
+from lls_control.crank_trajectory import rest_length_value
+from lls_control.leg_angle_law import LegAngleGains, next_touchdown_angle
+
+from . import stance as st
+from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
+
+
+class StanceFailure(RuntimeError):
+    """The stance has no valid lift-off (leg never loads, or never unloads)."""
+
+
+@dataclass(frozen=True)
+class LiftOff:
+    """Result of one left stance: lift-off state (not mirrored), leg angle at lift-off, stance time."""
+
+    v: float
+    delta: float
+    theta: float
+    theta_dot: float
+    beta_lo: float
+    duration: float
+
+    @property
+    def mirrored(self) -> np.ndarray:
+        """Touch-down state of the next (mirrored) stance."""
+        return np.array([self.v, -self.delta, -self.theta, -self.theta_dot])
+
+
+@dataclass(frozen=True)
+class StanceTrajectory:
+    """A recorded stance: time, state rows (x, y, theta, vx, vy, theta_dot), leg force, foot position."""
+
+    t: np.ndarray
+    states: np.ndarray
+    force: np.ndarray  # (Fx, Fy, f_compressive) on the body
+    foot: np.ndarray
+    lift_off: LiftOff
+
+
+class ReturnMap:
+    """Touch-down to touch-down map of the actuated, damped rigid-body LLS."""
+
+    def __init__(
+        self,
+        params: LLSParams = SECTION_IV_A,
+        conventions: ModelConventions = ADOPTED_CONVENTIONS,
+        step: float = 2e-4,
+        t_max: float = 2.0,
+    ):
+        if not (step > 0.0):
+            raise ValueError(f"integration step must be > 0 s, got {step!r}")
+        self.params = params
+        self.conventions = conventions
+        self.h = float(step)
+        self.t_max = float(t_max)
+        c = conventions
+        self._damper = st.DAMPER_SPRING if c.damper_on == "spring" else st.DAMPER_TOTAL
+        self._liftoff = st.LIFTOFF_TOTAL if c.liftoff_on == "total" else st.LIFTOFF_SPRING
+        self._hip_sign = 1.0 if c.hip_side == "stance" else -1.0
+
+    # ------------------------------------------------------------------ geometry
+    def hip_body(self, side: str = "left") -> np.ndarray:
+        """Body coordinates (x right, y forward) of the hip used for a stance of ``side``."""
+        s = side_sign(side)
+        return np.array([-s * self._hip_sign * abs(self.params.d1), self.params.d2])
+
+    def touchdown_rest_length(self, omega: float) -> float:
+        p = self.params
+        return float(rest_length_value(0.0, p.l0, p.l_dev, omega, self.conventions.crank_phase_td))
+
+    def inertial_heading(self, delta: float, theta: float) -> float:
+        """Heading of the velocity from +y_W given the state's delta (inertial or body-relative)."""
+        return delta if self.conventions.delta_frame == "inertial" else delta + theta
+
+    def state_heading(self, heading: float, theta: float) -> float:
+        return heading if self.conventions.delta_frame == "inertial" else heading - theta
+
+    def _setup(self, v, delta, theta, theta_dot, beta_td, omega, side):
+        p = self.params
+        hip = self.hip_body(side)
+        c, s = math.cos(theta), math.sin(theta)
+        hip_w = np.array([c * hip[0] - s * hip[1], s * hip[0] + c * hip[1]])
+        foot = hip_w + self.touchdown_rest_length(omega) * direction_from_angle(
+            theta + leg_angle_to_hip_angle(beta_td, side, "td")
+        )
+        vel = v * direction_from_angle(self.inertial_heading(delta, theta))
+        s0 = np.array([0.0, 0.0, theta, vel[0], vel[1], theta_dot])
+        P = np.empty(st.N_PARAMS)
+        P[st.P_M], P[st.P_I], P[st.P_K], P[st.P_C] = p.m, p.I, p.k, p.c
+        P[st.P_L0], P[st.P_LDEV], P[st.P_OMEGA], P[st.P_PHASE] = p.l0, p.l_dev, omega, self.conventions.crank_phase_td
+        P[st.P_HX], P[st.P_HY], P[st.P_FX], P[st.P_FY] = hip[0], hip[1], foot[0], foot[1]
+        P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
+        return s0, P, foot
+
+    def _lift_off_from(self, out, duration, P, side) -> LiftOff:
+        if duration == -1.0:
+            raise StanceFailure("the leg force is not positive after touch-down")
+        if duration < 0.0:
+            raise StanceFailure(f"no lift-off within {self.t_max} s")
+        theta = out[2]
+        speed = math.hypot(out[3], out[4])
+        heading = angle_from_direction((out[3], out[4]))
+        c, s = math.cos(theta), math.sin(theta)
+        hx, hy = P[st.P_HX], P[st.P_HY]
+        hip = np.array([out[0] + c * hx - s * hy, out[1] + s * hx + c * hy])
+        foot_body_dir = np.array([P[st.P_FX], P[st.P_FY]]) - hip
+        bx = c * foot_body_dir[0] + s * foot_body_dir[1]  # R(theta)^T
+        by = -s * foot_body_dir[0] + c * foot_body_dir[1]
+        beta_lo = hip_angle_to_leg_angle(angle_from_direction((bx, by)), side, "lo")
+        beta_lo = (beta_lo + math.pi) % (2 * math.pi) - math.pi
+        return LiftOff(speed, self.state_heading(heading, theta), theta, out[5], beta_lo, duration)
+
+    # ------------------------------------------------------------------ maps
+    def lift_off(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> LiftOff:
+        """Integrate one stance from a touch-down state and return its lift-off."""
+        s0, P, _ = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
+        out, duration = st.integrate(s0, P, self.h, self.t_max)
+        return self._lift_off_from(out, duration, P, side)
+
+    def stance_trajectory(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> StanceTrajectory:
+        """One stance with its recorded trajectory and leg force (for Fig. 7)."""
+        s0, P, foot = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
+        out, duration, rec = st.integrate_recorded(s0, P, self.h, self.t_max)
+        lo = self._lift_off_from(out, duration, P, side)
+        return StanceTrajectory(rec[:, 0], rec[:, 1:], st.forces_along(rec, P), foot, lo)
+
+    def step(
+        self,
+        Z,
+        omega: float,
+        beta_des: Optional[tuple[float, float]] = None,
+        gains: Optional[LegAngleGains] = None,
+    ) -> np.ndarray:
+        """Step map on Z = (v, delta, theta, theta_dot, beta_td).
+
+        With ``beta_des = (beta_des_td, beta_des_lo)`` and ``gains`` the next
+        touch-down angle comes from the leg-angle law (eqs. 2-4); without
+        them the touch-down angle is held (the original LLS).
+        """
+        v, delta, theta, theta_dot, beta_td = (float(x) for x in Z)
+        lo = self.lift_off(v, delta, theta, theta_dot, beta_td, omega)
+        if beta_des is None:
+            beta_next = beta_td
+        else:
+            beta_next = next_touchdown_angle(beta_td, lo.beta_lo, beta_des[0], beta_des[1], gains or LegAngleGains())
+        return np.append(lo.mirrored, beta_next)
+
+    def check_touchdown_angle(self, beta_td: float) -> float:
+        return check_leg_angle(beta_td, "beta_td")
+
+
+def stance_energy(params: LLSParams, states: np.ndarray, L: np.ndarray, l: np.ndarray) -> np.ndarray:
+    """Kinetic + spring energy along a stance (conserved when c = 0 and l_dev = 0)."""
+    return 0.5 * params.m * (states[:, 3] ** 2 + states[:, 4] ** 2) + 0.5 * params.I * states[:, 5] ** 2 + 0.5 * params.k * (L - l) ** 2
