@@ -15,11 +15,13 @@ std_msgs/Header header
 uint8 leg
 # What happened: TOUCHDOWN or LIFTOFF.
 uint8 event
-# Hip joint angle of that leg at the event [rad], as the encoder reads it
-# (joint "<leg>_hip", positive counter-clockwise about +z).
+# Hip joint angle q of that leg at the event [rad] (joint "<leg>_hip"):
+# counter-clockwise about +z from the body's forward axis to the hip->foot
+# vector (REP-103; positive for a left foot, negative for a right one).
 float64 hip_angle
-# The same angle as the LLS leg angle beta [rad], measured from the body's
-# fore-aft axis, positive outward for either leg (lls_control.conventions).
+# The same angle as the LLS leg angle beta [rad], in (0, pi/2): measured from
+# the body's forward axis at TOUCHDOWN (beta^TD) and from its rearward axis at
+# LIFTOFF (beta^LO), towards the stance side (lls_control.conventions).
 float64 beta
 # Stance index n of eqs. (2)-(4): increments at every touch-down, starts at 0.
 uint32 step_index

@@ -13,9 +13,11 @@ std_msgs/Header header
 
 # The leg that will touch down with this angle: LEFT or RIGHT.
 uint8 leg
-# beta_{n+1}^TD [rad]: commanded touch-down leg angle (lls_control.conventions).
+# Commanded touch-down leg angle beta^TD [rad], from the body's forward axis,
+# in (0, pi/2) (lls_control.conventions).
 float64 beta_target
-# hip joint angle [rad] that realises beta_target for this leg (joint "<leg>_hip").
+# Hip joint angle q [rad] that realises beta_target for this leg (joint
+# "<leg>_hip", CCW from the body's forward axis: +beta left, -beta right).
 float64 hip_target
 # beta_des^TD [rad] used, from the gait table at the commanded speed.
 float64 beta_des_td
