@@ -23,6 +23,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'recorder = lls_sim.nodes.recorder:main',
         ],
     },
 )

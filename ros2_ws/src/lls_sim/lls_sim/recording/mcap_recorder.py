@@ -1,0 +1,61 @@
+"""Write already-serialised ROS 2 messages (CDR) to an MCAP file.
+
+The recorder node subscribes with ``raw=True`` and hands the CDR bytes here
+untouched, as rosbag2 does: no decode/encode on the hot path. Each topic gets
+a ``ros2msg`` schema (:mod:`.msg_definitions`) so Foxglove and
+``mcap_ros2.reader`` can decode it.
+"""
+from __future__ import annotations
+
+from typing import Dict, Optional
+
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType, Writer
+
+from lls_sim.recording.msg_definitions import message_definition
+
+
+class McapRecorder:
+    """An open MCAP file that topics are added to and CDR messages written into."""
+
+    def __init__(self, path: str, compression: CompressionType = CompressionType.ZSTD):
+        self._stream = open(path, 'wb')
+        self._writer = Writer(self._stream, compression=compression)
+        self._writer.start(profile='ros2', library='lls_sim recorder')
+        self._channels: Dict[str, int] = {}
+        self._schemas: Dict[str, int] = {}
+        self._sequence: Dict[str, int] = {}
+        self.messages_written = 0
+
+    def has_topic(self, topic: str) -> bool:
+        return topic in self._channels
+
+    def add_topic(self, topic: str, type_name: str, definition: Optional[str] = None) -> None:
+        """Register topic with its type ('pkg/msg/Type'); definition read from share/ if None."""
+        if topic in self._channels:
+            return
+        if type_name not in self._schemas:
+            text = message_definition(type_name) if definition is None else definition
+            self._schemas[type_name] = self._writer.register_schema(
+                name=type_name, encoding=SchemaEncoding.ROS2, data=text.encode())
+        self._channels[topic] = self._writer.register_channel(
+            topic=topic, message_encoding=MessageEncoding.CDR,
+            schema_id=self._schemas[type_name])
+        self._sequence[topic] = 0
+
+    def write(self, topic: str, cdr: bytes, log_time_ns: int, publish_time_ns: Optional[int] = None) -> None:
+        """Append one serialised message of a registered topic."""
+        seq = self._sequence[topic]
+        self._sequence[topic] = seq + 1
+        self._writer.add_message(
+            channel_id=self._channels[topic], log_time=log_time_ns, data=bytes(cdr),
+            publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
+            sequence=seq)
+        self.messages_written += 1
+
+    def close(self) -> None:
+        """Write the summary section and close the file (idempotent)."""
+        if self._stream.closed:
+            return
+        self._writer.finish()
+        self._stream.close()
