@@ -1,0 +1,259 @@
+"""Parallel sweeps: the gait surface over (beta_des, delta) (Fig. 6) and the COP map (Fig. 4).
+
+Rows of a grid are independent continuation problems, so they are spread
+over the CPU cores with a process pool; progress goes to stderr.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from lls_control.leg_angle_law import LegAngleGains
+
+from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions, cockroach_conservative
+from .periodic_gait import NoPeriodicGait, PeriodicGait, find_conservative_gait, find_periodic_gait
+from .return_map import ReturnMap, StanceFailure
+from .stability import nontrivial_eigenvalues, stance_jacobian, step_jacobian
+
+#: order of the per-gait quantities stored in a surface
+GAIT_FIELDS = ("v", "theta", "theta_dot", "omega", "beta_lo", "step_period")
+
+
+def check_grid(name: str, values: Sequence[float]) -> np.ndarray:
+    """A 1-D grid as an array; ValueError naming the grid if it is empty or not finite."""
+    arr = np.asarray(values, dtype=float).ravel()
+    if arr.size == 0:
+        raise ValueError(f"grid {name} is empty")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"grid {name} has non-finite values: {arr.tolist()}")
+    return arr
+
+
+def default_workers() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def _progress(label: str, done: int, total: int, t0: float, stream=sys.stderr) -> None:
+    if stream is not None:
+        stream.write(f"\r{label}: {done}/{total} rows, {time.perf_counter() - t0:.1f} s")
+        if done == total:
+            stream.write("\n")
+        stream.flush()
+
+
+def _run_rows(func: Callable, args: list, workers: int, label: str, progress) -> list:
+    t0 = time.perf_counter()
+    results = [None] * len(args)
+    if workers <= 1:
+        for i, a in enumerate(args):
+            results[i] = func(*a)
+            _progress(label, i + 1, len(args), t0, progress)
+        return results
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futs = {pool.submit(func, *a): i for i, a in enumerate(args)}
+        for n, fut in enumerate(as_completed(futs), start=1):
+            results[futs[fut]] = fut.result()
+            _progress(label, n, len(args), t0, progress)
+    return results
+
+
+# ---------------------------------------------------------------- gait surface (Fig. 6)
+@dataclass
+class GaitSurface:
+    """Periodic gaits and their stance Jacobians on a (beta_des, delta) grid; NaN where none was found."""
+
+    betas: np.ndarray
+    deltas: np.ndarray
+    gaits: np.ndarray  # (nb, nd, len(GAIT_FIELDS))
+    jacobians: np.ndarray  # (nb, nd, 5, 6) stance Jacobians (see stability.stance_jacobian)
+
+    def field(self, name: str) -> np.ndarray:
+        return self.gaits[:, :, GAIT_FIELDS.index(name)]
+
+    @property
+    def found(self) -> np.ndarray:
+        return np.isfinite(self.gaits[:, :, 0])
+
+    def gait(self, i: int, j: int) -> PeriodicGait:
+        g = dict(zip(GAIT_FIELDS, self.gaits[i, j]))
+        return PeriodicGait(delta=float(self.deltas[j]), beta_td=float(self.betas[i]), residual=0.0, iterations=0,
+                            **{k: float(x) for k, x in g.items()})
+
+    def omega_speed_slope(self) -> np.ndarray:
+        """d omega / d v along beta at fixed delta: the slope of omega(speed) in a gait table built at
+        fixed delta (gait_table_builder), i.e. what a crank that re-reads omega from the table commands."""
+        om, v = self.field("omega"), self.field("v")
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.gradient(om, self.betas, axis=0) / np.gradient(v, self.betas, axis=0)
+
+    def max_eigenvalues(self, gains: Optional[LegAngleGains] = LegAngleGains(), omega_policy: str = "fixed") -> np.ndarray:
+        """Max non-trivial |eigenvalue| per gait; omega_policy 'fixed' or 'speed' (re-read omega(v))."""
+        if omega_policy not in ("fixed", "speed"):
+            raise ValueError(f"omega_policy must be 'fixed' or 'speed', got {omega_policy!r}")
+        slope = self.omega_speed_slope() if omega_policy == "speed" else np.zeros(self.found.shape)
+        return batched_max_eigenvalues(self.jacobians, gains, slope)
+
+
+def batched_max_eigenvalues(jacobians: np.ndarray, gains: Optional[LegAngleGains], slope) -> np.ndarray:
+    """Vectorised stability.step_jacobian + nontrivial_eigenvalues over an array of stance Jacobians.
+
+    ``jacobians`` (..., 5, 6); returns max non-trivial |eigenvalue| (...), NaN where undefined.
+    """
+    D = np.asarray(jacobians, dtype=float)
+    shape = D.shape[:-2]
+    D = D.reshape(-1, 5, 6)
+    s = np.broadcast_to(np.asarray(slope, dtype=float), shape).reshape(-1)
+    Dx = D[:, :, :5].copy()
+    Dx[:, :, 0] += s[:, None] * D[:, :, 5]
+    J = np.zeros((D.shape[0], 5, 5))
+    J[:, :4, :] = Dx[:, :4, :]
+    if gains is None:
+        keep = [0, 1, 3]
+    else:
+        J[:, 4, :] = gains.c2 * Dx[:, 4, :]
+        J[:, 4, 4] += gains.c1
+        keep = [0, 1, 3, 4]
+    Jr = J[:, keep][:, :, keep]
+    ok = np.all(np.isfinite(Jr), axis=(1, 2))
+    out = np.full(D.shape[0], np.nan)
+    if ok.any():
+        out[ok] = np.max(np.abs(np.linalg.eigvals(Jr[ok])), axis=1)
+    return out.reshape(shape)
+
+
+def _surface_row(params: LLSParams, conv: ModelConventions, beta: float, deltas: np.ndarray, step: float):
+    rm = ReturnMap(params, conv, step=step)
+    nd = len(deltas)
+    gaits = np.full((nd, len(GAIT_FIELDS)), np.nan)
+    jacs = np.full((nd, 5, 6), np.nan)
+    start = int(np.argmin(np.abs(deltas - 0.16)))
+    guess0 = (1.0, -0.02, -0.9, 22.0)
+    try:
+        g_start = find_periodic_gait(rm, beta, float(deltas[start]), guess=guess0)
+    except (NoPeriodicGait, StanceFailure):
+        return gaits, jacs
+    for direction in (1, -1):
+        hist: list[tuple[float, np.ndarray]] = [(float(deltas[start]), np.array([g_start.v, g_start.theta, g_start.theta_dot, g_start.omega]))]
+        j = start if direction == 1 else start - 1
+        while 0 <= j < nd:
+            d = float(deltas[j])
+            if j == start:
+                g = g_start
+            else:
+                if len(hist) >= 2:
+                    (d1, x1), (d2, x2) = hist[-2], hist[-1]
+                    guess = x2 + (x2 - x1) * (d - d2) / (d2 - d1)
+                else:
+                    guess = hist[-1][1]
+                try:
+                    g = find_periodic_gait(rm, beta, d, guess=guess)
+                except (NoPeriodicGait, StanceFailure):
+                    break
+                hist.append((d, np.array([g.v, g.theta, g.theta_dot, g.omega])))
+            gaits[j] = [getattr(g, f) for f in GAIT_FIELDS]
+            try:
+                jacs[j] = stance_jacobian(rm, g)
+            except StanceFailure:
+                pass
+            j += direction
+    return gaits, jacs
+
+
+def compute_gait_surface(
+    betas: Sequence[float],
+    deltas: Sequence[float],
+    params: LLSParams = SECTION_IV_A,
+    conventions: ModelConventions = ADOPTED_CONVENTIONS,
+    step: float = 2e-4,
+    workers: Optional[int] = None,
+    progress=sys.stderr,
+) -> GaitSurface:
+    """Periodic gaits over the grid (continuation along delta from delta ~ 0.16 in each beta row)."""
+    b = check_grid("betas", betas)
+    d = check_grid("deltas", deltas)
+    rows = _run_rows(_surface_row, [(params, conventions, float(x), d, step) for x in b],
+                     workers if workers is not None else default_workers(), "gait surface", progress)
+    return GaitSurface(b, d, np.stack([r[0] for r in rows]), np.stack([r[1] for r in rows]))
+
+
+# ---------------------------------------------------------------- COP map (Fig. 4)
+@dataclass
+class CopMap:
+    """Max non-unity |eigenvalue| of conservative cockroach-scale gaits over fixed COP locations."""
+
+    d1s: np.ndarray  # lateral COP of the LEFT stance, paper sign (negative = left of the COM)
+    d2s: np.ndarray  # fore-aft COP (negative = behind)
+    max_eig: np.ndarray  # (n_d2, n_d1)
+    v: float
+    beta: float
+
+
+def _cop_params(d1: float, d2: float) -> tuple[LLSParams, ModelConventions]:
+    conv = ModelConventions(hip_side="stance" if d1 <= 0.0 else "opposite")
+    return cockroach_conservative(abs(d1), d2), conv
+
+
+def _cop_row(d2: float, d1s: np.ndarray, v: float, beta: float, step: float) -> np.ndarray:
+    """One row (fixed d2) of the COP map, continued from the symmetric gait at d1 = 0."""
+    out = np.full(len(d1s), np.nan)
+    p0, c0 = _cop_params(0.0, 0.0)
+    rm0 = ReturnMap(p0, c0, step=step)
+    # symmetric point-mass-like gait at d = 0: scan delta for the periodicity sign change
+    ds = np.linspace(-0.3, 1.0, 53)
+    res = []
+    for dl in ds:
+        try:
+            res.append(rm0.lift_off(v, dl, 0.0, 0.0, beta, 0.0).mirrored[1] - dl)
+        except StanceFailure:
+            res.append(np.nan)
+    res = np.array(res)
+    idx = [i for i in range(len(ds) - 1) if np.isfinite(res[i]) and np.isfinite(res[i + 1]) and res[i] * res[i + 1] < 0]
+    if not idx:
+        return out
+    x = np.array([ds[idx[0]], 0.0, 0.0])
+    # continue from (0, 0) to (0, d2)
+    for s in np.linspace(0.0, 1.0, 6):
+        p, c = _cop_params(0.0, s * d2)
+        try:
+            g = find_conservative_gait(ReturnMap(p, c, step=step), beta, v, guess=x)
+        except (NoPeriodicGait, StanceFailure):
+            return out
+        x = np.array([g.delta, g.theta, g.theta_dot])
+    x_center = x.copy()
+    j0 = int(np.argmin(np.abs(d1s)))
+    for order in (range(j0, len(d1s)), range(j0 - 1, -1, -1)):
+        x = x_center.copy()
+        for j in order:
+            p, c = _cop_params(float(d1s[j]), d2)
+            rm = ReturnMap(p, c, step=step)
+            try:
+                g = find_conservative_gait(rm, beta, v, guess=x)
+                J = step_jacobian(stance_jacobian(rm, g), None)
+                out[j] = nontrivial_eigenvalues(J, controlled=False, conservative=True).max_abs
+            except (NoPeriodicGait, StanceFailure):
+                break
+            x = np.array([g.delta, g.theta, g.theta_dot])
+    return out
+
+
+def compute_cop_map(
+    d1s: Sequence[float],
+    d2s: Sequence[float],
+    v: float = 0.35,
+    beta: float = 1.0,
+    step: float = 5e-5,
+    workers: Optional[int] = None,
+    progress=sys.stderr,
+) -> CopMap:
+    """Fig. 4: conservative LLS at cockroach scale (Table I), fixed COP at each grid point."""
+    a = check_grid("d1s", d1s)
+    b = check_grid("d2s", d2s)
+    rows = _run_rows(_cop_row, [(float(d2), a, v, beta, step) for d2 in b],
+                     workers if workers is not None else default_workers(), "COP map", progress)
+    return CopMap(a, b, np.stack(rows), v, beta)
