@@ -1,0 +1,107 @@
+"""The joint impedance law: the one implementation used by the sim and the board.
+
+    tau = kp * (q_des - q) + kd * (qd_des - qd) + tau_ff
+
+The controllers (crank, swing) output :class:`JointImpedance` setpoints, one
+per joint, at 1 kHz; the executor (the MuJoCo bridge every physics substep,
+later the board emulator) evaluates :func:`impedance_torque` on the latest
+setpoint.  Field names follow the future impedance message
+(name[], position[], velocity[], effort[], kp[], kd[]).
+
+:func:`impedance_torque` is written with plain arithmetic so the same
+function works on one :class:`JointImpedance` with scalar ``q, qd`` and on an
+:class:`ImpedanceBatch` (numpy arrays, one entry per joint).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class JointImpedance:
+    """Impedance setpoint of one joint.
+
+    name: joint name (``left_hip``, ``left_crank``, ``right_hip``, ``right_crank``);
+    position [rad], velocity [rad/s]: the desired q and qd; effort [N m]: the
+    feed-forward torque tau_ff; kp [N m/rad] >= 0, kd [N m s/rad] >= 0.
+    """
+
+    name: str
+    position: float = 0.0
+    velocity: float = 0.0
+    effort: float = 0.0
+    kp: float = 0.0
+    kd: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"JointImpedance.name must be a non-empty string, got {self.name!r}")
+        for field_name in ("position", "velocity", "effort", "kp", "kd"):
+            value = getattr(self, field_name)
+            if not math.isfinite(value):
+                raise ValueError(f"JointImpedance({self.name}).{field_name} must be finite, got {value!r}")
+        if self.kp < 0.0:
+            raise ValueError(f"JointImpedance({self.name}).kp must be >= 0 N m/rad, got {self.kp!r}")
+        if self.kd < 0.0:
+            raise ValueError(f"JointImpedance({self.name}).kd must be >= 0 N m s/rad, got {self.kd!r}")
+
+    @classmethod
+    def free(cls, name: str) -> "JointImpedance":
+        """Zero torque (kp = kd = tau_ff = 0): the joint is free."""
+        return cls(name=name)
+
+
+def impedance_torque(cmd, q, qd):
+    """tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff  [N m].
+
+    ``cmd`` is a :class:`JointImpedance` (then q, qd are floats) or an
+    :class:`ImpedanceBatch` (then q, qd are arrays in the batch's joint order).
+    """
+    return cmd.kp * (cmd.position - q) + cmd.kd * (cmd.velocity - qd) + cmd.effort
+
+
+class ImpedanceBatch:
+    """Setpoints of a fixed list of joints as arrays (what an executor holds between commands).
+
+    ``update`` overwrites the entries of the joints named in the commands and
+    leaves the others at their last setpoint, like the board does.
+    """
+
+    def __init__(self, joint_names: Sequence[str]):
+        self.names = tuple(joint_names)
+        self._index = {n: i for i, n in enumerate(self.names)}
+        n = len(self.names)
+        self.position = np.zeros(n)
+        self.velocity = np.zeros(n)
+        self.effort = np.zeros(n)
+        self.kp = np.zeros(n)
+        self.kd = np.zeros(n)
+
+    def index(self, name: str) -> int:
+        try:
+            return self._index[name]
+        except KeyError:
+            raise ValueError(f"unknown joint {name!r}; known joints {list(self.names)}") from None
+
+    def update(self, commands: Sequence[JointImpedance]) -> None:
+        for c in commands:
+            i = self.index(c.name)
+            self.position[i] = c.position
+            self.velocity[i] = c.velocity
+            self.effort[i] = c.effort
+            self.kp[i] = c.kp
+            self.kd[i] = c.kd
+
+    def get(self, name: str) -> JointImpedance:
+        i = self.index(name)
+        return JointImpedance(name, float(self.position[i]), float(self.velocity[i]),
+                              float(self.effort[i]), float(self.kp[i]), float(self.kd[i]))
+
+    def clear(self) -> None:
+        """All joints free."""
+        for arr in (self.position, self.velocity, self.effort, self.kp, self.kd):
+            arr[:] = 0.0

@@ -1,0 +1,333 @@
+"""RobotSim: the distributed-mass robot as the sim bridge (and the standalone runner) sees it.
+
+One call of :meth:`RobotSim.step` advances one 1 ms control period made of
+several physics substeps.  In every substep the joint torques come from the
+latest impedance setpoints through :func:`lls_control.impedance.impedance_torque`
+(as the motor board would), are clipped to each motor's speed-dependent
+envelope (:mod:`.motors`), the caster friction and any external push are
+applied to the body, MuJoCo steps, and the release mechanism
+(:class:`.foot_pin.StanceSwitch`) swaps the pinned foot when the stance leg's
+force returns to zero.  The sensors are sampled at the end of each period.
+
+Joint names: ``left_hip``, ``left_crank``, ``right_hip``, ``right_crank``;
+foot contacts ``left``, ``right``.  World frame REP-103.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping, Optional, Sequence
+
+import mujoco
+import numpy as np
+
+from lls_control.conventions import CRANK_ANGLE_AT_TD, leg_angle_to_hip_angle
+from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_torque
+
+from .crank_slider import CrankSlider
+from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransition
+from .mjcf_builder import SIDES, build_model
+from .motors import MotorSet, load_motors
+from .robot_params import RobotDesign
+from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading
+
+JOINT_NAMES = ("left_hip", "left_crank", "right_hip", "right_crank")
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """A touch-down state of the robot (REP-103 world), the start of ``stance``'s stance.
+
+    ``hip_angle`` / ``crank_angle`` per side [rad] (hip: CCW from the body's
+    +x to hip->foot; crank: alpha of :mod:`.crank_slider`), ``crank_rate`` per
+    side [rad/s].  The stance foot is pinned where it is; joint rates of the
+    stance leg are set so the foot starts at rest.
+    """
+
+    speed: float = 1.0
+    heading: float = 0.0
+    yaw: float = 0.0
+    yaw_rate: float = 0.0
+    stance: str = "left"
+    hip_angle: Mapping[str, float] = field(default_factory=lambda: {"left": 1.04, "right": -(math.pi - 1.04)})
+    crank_angle: Mapping[str, float] = field(default_factory=lambda: {"left": CRANK_ANGLE_AT_TD,
+                                                                      "right": CRANK_ANGLE_AT_TD})
+    crank_rate: Mapping[str, float] = field(default_factory=lambda: {"left": 0.0, "right": 0.0})
+
+    @classmethod
+    def from_gait(cls, gait, stance: str = "left") -> "InitialState":
+        """The touch-down state of a :class:`lls_control.gait_table.GaitPoint` (a left stance).
+
+        The paper frame's (delta, theta, theta_dot) are the REP-103 heading,
+        yaw and yaw rate (both measured CCW from the forward axis).  A right
+        stance start uses the mirror image.
+        """
+        s = 1.0 if stance == "left" else -1.0
+        other = "right" if stance == "left" else "left"
+        return cls(
+            speed=gait.speed, heading=s * gait.delta, yaw=s * gait.theta, yaw_rate=s * gait.theta_dot,
+            stance=stance,
+            hip_angle={stance: leg_angle_to_hip_angle(gait.beta_des_td, stance, "td"),
+                       other: leg_angle_to_hip_angle(gait.beta_des_lo, other, "lo")},
+            crank_angle={stance: CRANK_ANGLE_AT_TD,
+                         other: CRANK_ANGLE_AT_TD + gait.omega * gait.step_period},
+            crank_rate={stance: gait.omega, other: 0.0},
+        )
+
+
+class RobotSim:
+    """The MuJoCo robot with motors, drive limits, casters, foot pins, encoders and contact switches."""
+
+    def __init__(self, design: Optional[RobotDesign] = None, motors: Optional[MotorSet] = None,
+                 seed: int = 0, motors_enabled: bool = True,
+                 stance_switch: StanceSwitchParams = StanceSwitchParams(),
+                 encoder: EncoderParams = EncoderParams()):
+        self.design = design if design is not None else RobotDesign()
+        self.motors = motors if motors is not None else load_motors()
+        self.motors_enabled = motors_enabled
+        self.model = build_model(self.design, self.motors)
+        self.data = mujoco.MjData(self.model)
+        self.kinematics = CrankSlider(self.design.leg.crank_length, self.design.leg.rod_length)
+        self._substeps = int(round(self.design.numerics.control_dt / self.design.numerics.physics_dt))
+        self._index_model()
+        self.setpoints = ImpedanceBatch(JOINT_NAMES)
+        self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
+        self._pins = {side: FootPin(self.model, side) for side in SIDES}
+        self.stance_switch = StanceSwitch(self._pins, stance_switch)
+        self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
+        self.transitions: list[StanceTransition] = []
+        self._push_force = np.zeros(2)
+        self._push_until = -1.0
+        self._torque = np.zeros(len(JOINT_NAMES))
+        self._rng = np.random.default_rng(seed)
+        self._sensor_cache: Optional[SensorReading] = None
+        self.reset(seed)
+
+    # --- model bookkeeping ------------------------------------------------------------
+    def _jid(self, name: str) -> int:
+        j = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if j < 0:
+            raise ValueError(f"model has no joint {name!r}")
+        return j
+
+    def _index_model(self) -> None:
+        m = self.model
+        self._qadr = np.array([m.jnt_qposadr[self._jid(n)] for n in JOINT_NAMES])
+        self._dadr = np.array([m.jnt_dofadr[self._jid(n)] for n in JOINT_NAMES])
+        self._root = [m.jnt_qposadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
+        self._root_dof = [m.jnt_dofadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
+        self._leg_q = {}
+        for side in SIDES:
+            self._leg_q[side] = {
+                j: (m.jnt_qposadr[self._jid(f"{side}_{j}")], m.jnt_dofadr[self._jid(f"{side}_{j}")])
+                for j in ("hip", "crank", "rod_pivot", "slider", "piston")}
+        self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        self._foot_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in SIDES}
+        self._leg_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_leg") for s in SIDES}
+        self._piston = {s: self._leg_q[s]["piston"] for s in SIDES}
+        leg = self.design.leg
+        self._k, self._c = leg.stiffness, leg.damping
+        self._damper_total = leg.damper_on == "total"
+        self._tendon = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, f"{s}_leg_damper") for s in SIDES}
+        cas = self.design.casters
+        self._caster_force = cas.friction_coefficient * self.design.total_mass * cas.gravity
+        self._caster_v_reg = cas.regularisation_speed
+        self._caster_yaw_torque = self._caster_force * cas.yaw_radius
+
+    # --- state --------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def joint_names(self) -> tuple:
+        return JOINT_NAMES
+
+    def reset(self, seed: Optional[int] = None, state: Optional[InitialState] = None) -> None:
+        """Back to t = 0 in ``state`` (default: a 1 m/s left touch-down); clears setpoints and pushes."""
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        state = state if state is not None else InitialState()
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self.setpoints.clear()
+        self.transitions = []
+        self._push_until = -1.0
+        self._torque[:] = 0.0
+        qa = self._root
+        d.qpos[qa[2]] = state.yaw
+        for side in SIDES:
+            self._set_leg_configuration(side, state.hip_angle[side], state.crank_angle[side])
+        mujoco.mj_forward(m, d)
+        # Body velocity, then the stance leg's joint rates that keep its foot at rest.
+        da = self._root_dof
+        d.qvel[da[0]] = state.speed * math.cos(state.heading)
+        d.qvel[da[1]] = state.speed * math.sin(state.heading)
+        d.qvel[da[2]] = state.yaw_rate
+        for side in SIDES:
+            self._set_crank_rate(side, state.crank_angle[side], state.crank_rate[side])
+        self._zero_foot_velocity(state.stance)
+        mujoco.mj_forward(m, d)
+        self.stance_switch.start(d, state.stance)
+        self._set_stance_damper(state.stance)
+        mujoco.mj_forward(m, d)
+        self.encoders.reset(d.qpos[self._qadr], 0.0)
+        self._sensor_cache = None
+
+    def _set_leg_configuration(self, side: str, hip: float, crank: float) -> None:
+        d, q = self.data, self._leg_q[side]
+        cs = self.kinematics
+        d.qpos[q["hip"][0]] = hip
+        d.qpos[q["crank"][0]] = crank
+        d.qpos[q["rod_pivot"][0]] = float(cs.rod_angle(crank)) - crank
+        d.qpos[q["slider"][0]] = float(cs.slider_position(crank)) - (cs.crank_length + cs.rod_length)
+        d.qpos[q["piston"][0]] = 0.0
+
+    def _set_crank_rate(self, side: str, crank: float, rate: float) -> None:
+        d, q, cs = self.data, self._leg_q[side], self.kinematics
+        d.qvel[q["crank"][1]] = rate
+        r, L = cs.crank_length, cs.rod_length
+        # d/dt of rod_angle(alpha) - alpha, and of the slider position.
+        drod = -(r * math.cos(crank) / L) / math.sqrt(1.0 - (r * math.sin(crank) / L) ** 2)
+        d.qvel[q["rod_pivot"][1]] = (drod - 1.0) * rate
+        d.qvel[q["slider"][1]] = float(cs.transmission_ratio(crank)) * rate
+
+    def _zero_foot_velocity(self, side: str) -> None:
+        """Solve the stance leg's hip and piston rates so its foot velocity is zero."""
+        m, d = self.model, self.data
+        jacp = np.zeros((3, m.nv))
+        mujoco.mj_jacBody(m, d, jacp, None, self._foot_body[side])
+        cols = [self._leg_q[side]["hip"][1], self._leg_q[side]["piston"][1]]
+        rest = [i for i in range(m.nv) if i not in cols]
+        rhs = -jacp[:2, rest] @ d.qvel[rest]
+        d.qvel[cols] = np.linalg.solve(jacp[:2, cols], rhs)
+
+    # --- commands -------------------------------------------------------------------------
+    def apply_impedance(self, commands: Iterable[JointImpedance]) -> None:
+        """Set impedance setpoints by joint name; joints not named keep their last setpoint."""
+        self.setpoints.update(list(commands))
+
+    def apply_torques(self, torques: Mapping[str, float]) -> None:
+        """Pure feed-forward torques (kp = kd = 0) for the named joints."""
+        self.apply_impedance(JointImpedance(name, effort=float(tau)) for name, tau in torques.items())
+
+    def push(self, force_xy: Sequence[float], duration: float) -> None:
+        """Apply a world-frame force (Fx, Fy) [N] at the COM for ``duration`` [s] from now."""
+        self._push_force = np.asarray(force_xy, float).copy()
+        self._push_until = self.time + float(duration)
+
+    # --- stepping -------------------------------------------------------------------------
+    def step(self, n: int = 1) -> list[StanceTransition]:
+        """Advance ``n`` control periods; returns the stance transitions that happened."""
+        events = []
+        for _ in range(int(n)):
+            for _ in range(self._substeps):
+                ev = self._substep()
+                if ev is not None:
+                    events.append(ev)
+        self.transitions.extend(events)
+        self._sensor_cache = None
+        return events
+
+    def _substep(self) -> Optional[StanceTransition]:
+        m, d = self.model, self.data
+        q = d.qpos[self._qadr]
+        qd = d.qvel[self._dadr]
+        tau = impedance_torque(self.setpoints, q, qd)
+        if self.motors_enabled:
+            for i, gm in enumerate(self._gear_motors):
+                lo, hi = gm.torque_limits(qd[i])
+                tau[i] = min(max(tau[i], lo), hi)
+        else:
+            tau[:] = 0.0
+        self._torque[:] = tau
+        d.ctrl[:] = tau
+        self._apply_body_forces()
+        mujoco.mj_step(m, d)
+        event = self.stance_switch.update(d.time, d, self._spring_forces())
+        if event is not None:
+            self._set_stance_damper(event.planted)
+        return event
+
+    def _set_stance_damper(self, stance: str) -> None:
+        """With damper_on = 'total' the hip-to-foot damper acts on the stance leg only."""
+        if self._damper_total:
+            for side, tid in self._tendon.items():
+                self.model.tendon_damping[tid] = self._c if side == stance else 0.0
+
+    def _apply_body_forces(self) -> None:
+        d = self.data
+        vx, vy, wz = d.qvel[self._root_dof[0]], d.qvel[self._root_dof[1]], d.qvel[self._root_dof[2]]
+        speed = math.hypot(vx, vy)
+        scale = self._caster_force / max(speed, self._caster_v_reg)
+        fx, fy = -scale * vx, -scale * vy
+        tz = -self._caster_yaw_torque * wz / max(abs(wz), self._caster_v_reg / 0.05)
+        if d.time < self._push_until:
+            fx += self._push_force[0]
+            fy += self._push_force[1]
+        xf = d.xfrc_applied[self._torso]
+        xf[0], xf[1], xf[5] = fx, fy, tz
+
+    def _spring_forces(self) -> dict:
+        """Compressive spring force of each leg [N]; lift-off is at its zero (rigid-body convention)."""
+        d = self.data
+        return {side: -self._k * d.qpos[qa] for side, (qa, _) in self._piston.items()}
+
+    def _leg_forces(self) -> dict:
+        """Compressive leg force, spring + damper [N]."""
+        d, m = self.data, self.model
+        out = {}
+        for side, (qa, da) in self._piston.items():
+            if self._damper_total:
+                damper = -m.tendon_damping[self._tendon[side]] * d.ten_velocity[self._tendon[side]]
+            else:
+                damper = -self._c * d.qvel[da]
+            out[side] = -self._k * d.qpos[qa] + damper
+        return out
+
+    # --- outputs --------------------------------------------------------------------------
+    def sensors(self) -> SensorReading:
+        """Encoders (quantised angles, differenced rates) and contact switches at the current time."""
+        if self._sensor_cache is None:
+            pos, vel = self.encoders.sample(self.data.qpos[self._qadr].copy(), self.time)
+            contacts = {side: pin.is_pinned(self.data) for side, pin in self._pins.items()}
+            self._sensor_cache = SensorReading(self.time, JOINT_NAMES, pos, vel, contacts)
+        return self._sensor_cache
+
+    def ground_truth(self) -> GroundTruth:
+        d = self.data
+        forces = self._leg_forces()
+        force_world = {}
+        feet = {}
+        for side in SIDES:
+            hip_xy = d.xpos[self._leg_body[side]][:2]
+            foot_xy = d.xpos[self._foot_body[side]][:2].copy()
+            feet[side] = foot_xy
+            axis = foot_xy - hip_xy
+            axis = axis / max(np.linalg.norm(axis), 1e-12)
+            pinned = self._pins[side].is_pinned(d)
+            # The compressed leg pushes the body away from the foot.
+            force_world[side] = (-forces[side] * axis) if pinned else np.zeros(2)
+        qd = d.qvel[self._dadr].copy()
+        current = np.array([gm.current(t) for gm, t in zip(self._gear_motors, self._torque)])
+        return GroundTruth(
+            time=self.time,
+            position=np.array([d.qpos[self._root[0]], d.qpos[self._root[1]]]),
+            yaw=float(d.qpos[self._root[2]]),
+            velocity=np.array([d.qvel[self._root_dof[0]], d.qvel[self._root_dof[1]]]),
+            yaw_rate=float(d.qvel[self._root_dof[2]]),
+            leg_force={s: float(f) for s, f in forces.items()},
+            leg_force_world=force_world,
+            foot_position=feet,
+            stance=self.stance_switch.stance,
+            joint_names=JOINT_NAMES,
+            joint_position=d.qpos[self._qadr].copy(),
+            joint_speed=qd,
+            joint_torque=self._torque.copy(),
+            motor_current=current,
+        )
+
+    def leg_length(self, side: str) -> float:
+        """Hip -> foot distance [m] (ground truth)."""
+        d = self.data
+        return float(np.linalg.norm(d.xpos[self._foot_body[side]][:2] - d.xpos[self._leg_body[side]][:2]))

@@ -1,0 +1,113 @@
+"""What the robot can measure (paper V-D) and, separately, the ground truth.
+
+On the robot: a quadrature encoder on each motor shaft (so hip and crank
+angles at the gearhead output, quantised to 1 / (4 * CPT * N) of a turn, and
+their rates by differencing at the control rate, as a board does) and a
+contact switch per foot (closed while the claws hold the ground).  Ground
+truth (body pose and velocity, leg forces, foot anchors, applied torques) is
+for analysis only; controllers must read :class:`SensorReading`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class EncoderParams:
+    """Motor-shaft encoder: counts per turn (one channel) and quadrature factor."""
+
+    counts_per_turn: int = 512
+    quadrature: int = 4
+
+    def __post_init__(self) -> None:
+        if self.counts_per_turn <= 0 or self.quadrature <= 0:
+            raise ValueError(f"EncoderParams.counts_per_turn = {self.counts_per_turn} and quadrature = "
+                             f"{self.quadrature} must be > 0")
+
+
+class JointEncoders:
+    """Quantised joint angles and finite-difference rates for a set of joints."""
+
+    def __init__(self, gear_ratios: np.ndarray, params: EncoderParams = EncoderParams()):
+        self.resolution = 2.0 * math.pi / (params.counts_per_turn * params.quadrature * np.asarray(gear_ratios, float))
+        self._last_counts = None
+        self._last_time = None
+        self._velocity = np.zeros(len(self.resolution))
+
+    def reset(self, q: np.ndarray, time: float) -> None:
+        self._last_counts = np.round(q / self.resolution)
+        self._last_time = time
+        self._velocity = np.zeros(len(self.resolution))
+
+    def sample(self, q: np.ndarray, time: float):
+        """(angles, rates) at ``time`` from the true joint angles ``q``."""
+        counts = np.round(q / self.resolution)
+        if self._last_counts is None:
+            self.reset(q, time)
+            counts = self._last_counts
+        dt = time - self._last_time
+        if dt > 0.0:
+            self._velocity = (counts - self._last_counts) * self.resolution / dt
+            self._last_counts = counts
+            self._last_time = time
+        return counts * self.resolution, self._velocity.copy()
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """One sample of the robot's own sensors at ``time`` [s].
+
+    ``position`` [rad] and ``velocity`` [rad/s] are in the order of
+    ``joint_names``; ``contacts`` maps 'left'/'right' to the switch state.
+    """
+
+    time: float
+    joint_names: tuple
+    position: np.ndarray
+    velocity: np.ndarray
+    contacts: Mapping[str, bool]
+
+    def joint(self, name: str) -> tuple[float, float]:
+        i = self.joint_names.index(name)
+        return float(self.position[i]), float(self.velocity[i])
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """Simulator state for analysis (not available to the controllers).
+
+    REP-103 world frame (x forward, y left): ``position`` (x, y) [m], ``yaw``
+    [rad], ``velocity`` (vx, vy) [m/s], ``yaw_rate`` [rad/s].  ``leg_force``
+    [N] compression positive, along each leg; ``leg_force_world`` (Fx, Fy) the
+    ground reaction on the body through each leg; ``stance`` the pinned foot;
+    ``joint_torque`` [N m] applied (after the drive limits), ``joint_speed``
+    [rad/s] true, ``motor_current`` [A], in ``joint_names`` order.
+    """
+
+    time: float
+    position: np.ndarray
+    yaw: float
+    velocity: np.ndarray
+    yaw_rate: float
+    leg_force: Mapping[str, float]
+    leg_force_world: Mapping[str, np.ndarray]
+    foot_position: Mapping[str, np.ndarray]
+    stance: str | None
+    joint_names: tuple
+    joint_position: np.ndarray
+    joint_speed: np.ndarray
+    joint_torque: np.ndarray
+    motor_current: np.ndarray
+
+    @property
+    def speed(self) -> float:
+        return float(np.hypot(*self.velocity))
+
+    @property
+    def heading(self) -> float:
+        """Direction of the COM velocity from the world +x axis, CCW [rad] (paper delta)."""
+        return float(math.atan2(self.velocity[1], self.velocity[0]))
