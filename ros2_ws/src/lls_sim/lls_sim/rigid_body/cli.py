@@ -1,0 +1,347 @@
+"""``lls-analysis``: command-line entry point of the rigid-body LLS analysis.
+
+    lls-analysis scale   [--mass M]                  Table I by dynamic scaling
+    lls-analysis gait    [--beta B --delta D] [--sweep-conventions]
+    lls-analysis surface [--n N] [--c1 --c2] [--out DIR]   Fig. 6 + stable fractions
+    lls-analysis cop     [--n N] [--out DIR]         Fig. 4
+    lls-analysis stride  [--beta B --delta D] [--out DIR]  Fig. 7
+    lls-analysis table   [--csv PATH] [--n N]        speed -> gait table for the controllers
+    lls-analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
+
+Every subcommand prints a human-readable result, or JSON with ``--json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Optional, Sequence
+
+import numpy as np
+
+from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
+
+
+def _emit(args, data: dict, text: str) -> None:
+    if args.json:
+        print(json.dumps(data, indent=2, default=_json_default))
+    else:
+        print(text)
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return np.where(np.isfinite(o), o, None).tolist() if o.dtype.kind == "f" else o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, complex):
+        return [o.real, o.imag]
+    return str(o)
+
+
+def _progress(args):
+    return None if args.quiet else sys.stderr
+
+
+# ------------------------------------------------------------------ scale
+def cmd_scale(args) -> int:
+    from .params import COCKROACH_TABLE_I, ROBOT_TABLE_I
+    from .scaling import scale_table_column
+
+    scaled = scale_table_column(COCKROACH_TABLE_I, args.mass)
+    rows = [(f, getattr(COCKROACH_TABLE_I, f), getattr(scaled, f), getattr(ROBOT_TABLE_I, f))
+            for f in ("mass", "inertia", "leg_length", "stiffness", "stride_frequency")]
+    text = "Table I by geometric + Froude scaling\n" + f"{'parameter':18s} {'cockroach':>10s} {'scaled':>12s} {'paper robot':>12s}\n"
+    text += "\n".join(f"{n:18s} {a:10.4g} {b:12.5g} {c:12.4g}" for n, a, b, c in rows)
+    _emit(args, {"cockroach": asdict(COCKROACH_TABLE_I), "scaled": asdict(scaled), "paper_robot": asdict(ROBOT_TABLE_I)}, text)
+    return 0
+
+
+# ------------------------------------------------------------------ gait
+def cmd_gait(args) -> int:
+    from .convention_sweep import FIG7, sweep_conventions
+    from .periodic_gait import find_periodic_gait
+    from .return_map import ReturnMap
+    from .stability import gait_eigenvalues
+
+    if args.sweep_conventions:
+        rows = sweep_conventions()
+        lines = ["phase_td damper  liftoff delta    hip      |      v    theta  theta_dot   omega  T_step  match"]
+        data = []
+        for r in rows:
+            c = r.conventions
+            head = f"{c.crank_phase_td:8.4f} {c.damper_on:7s} {c.liftoff_on:7s} {c.delta_frame:8s} {c.hip_side:8s} |"
+            if r.gait is None:
+                lines.append(head + "  no gait: " + r.error)
+                data.append({"conventions": asdict(c), "gait": None, "error": r.error})
+                continue
+            g = r.gait
+            lines.append(head + f" {g.v:6.4f} {g.theta:+8.4f} {g.theta_dot:+9.4f} {g.omega:7.3f} {g.step_period:7.4f}  {'YES' if r.matches else ''}")
+            data.append({"conventions": asdict(c), "gait": g.as_dict(), "matches_fig7": r.matches})
+        lines.append(f"paper Fig. 7: v={FIG7['v']}, theta={FIG7['theta']}, theta_dot={FIG7['theta_dot']} at beta=1.04, delta=0.16")
+        _emit(args, {"rows": data}, "\n".join(lines))
+        return 0
+    rm = ReturnMap()
+    g = find_periodic_gait(rm, args.beta, args.delta)
+    gains = LegAngleGains(args.c1, args.c2)
+    eig = gait_eigenvalues(rm, g, gains)
+    c3 = c3_coefficient(gains, g.beta_td, g.beta_lo)
+    text = (f"periodic gait at beta_des={g.beta_td} rad, delta={g.delta} rad (Section IV-A parameters)\n"
+            f"  v = {g.v:.5f} m/s   theta = {g.theta:+.5f} rad   theta_dot = {g.theta_dot:+.5f} rad/s\n"
+            f"  beta_des^LO = {g.beta_lo:.5f} rad   omega = {g.omega:.4f} rad/s   step period = {g.step_period:.5f} s"
+            f"   stride frequency = {g.stride_frequency:.4f} Hz\n"
+            f"  c3 (eq. 4) = {c3:.4f} with (c1, c2) = ({gains.c1}, {gains.c2})\n"
+            f"  non-trivial eigenvalues: {np.array2string(eig.nontrivial, precision=4)}  max |lambda| = {eig.max_abs:.4f}"
+            f"  ({'stable' if eig.stable else 'unstable'}); trivial: {eig.trivial.tolist()} (rotation)\n"
+            f"  Newton residual {g.residual:.1e} after {g.iterations} iterations")
+    _emit(args, {"gait": g.as_dict(), "c3": c3, "eigenvalues": [complex(x) for x in eig.nontrivial],
+                 "max_eig": eig.max_abs, "trivial_eigenvalues": eig.trivial}, text)
+    return 0
+
+
+# ------------------------------------------------------------------ surface
+def _surface(args):
+    from .sweeps import compute_gait_surface
+
+    return compute_gait_surface(np.linspace(1.0, 1.14, args.n), np.linspace(0.05, 0.4, args.n),
+                                workers=args.workers, progress=_progress(args))
+
+
+def _fraction(me) -> float:
+    found = np.isfinite(me)
+    return float(np.sum(me[found] < 1.0) / max(1, found.sum()))
+
+
+def cmd_surface(args) -> int:
+    from .figures import plot_surface
+
+    t0 = time.perf_counter()
+    surf = _surface(args)
+    elapsed = time.perf_counter() - t0
+    gains = LegAngleGains(args.c1, args.c2)
+    results = {}
+    for policy in ("fixed", "speed"):
+        me = surf.max_eigenvalues(gains, policy)
+        results[policy] = {"stable_fraction": _fraction(me), "max_eig": me}
+    me_none = surf.max_eigenvalues(None)
+    results["no_leg_law"] = {"stable_fraction": _fraction(me_none), "max_eig": me_none}
+    n_found = int(surf.found.sum())
+    out = []
+    if args.out:
+        out.append(str(plot_surface(surf, results["fixed"]["max_eig"], Path(args.out) / "fig6_gait_surface.png",
+                   f"Fig. 6: max |eig|, (c1,c2)=({gains.c1},{gains.c2}), omega fixed: "
+                   f"stable {results['fixed']['stable_fraction']:.0%}")))
+        out.append(str(plot_surface(surf, results["speed"]["max_eig"], Path(args.out) / "fig6_gait_surface_omega_from_speed.png",
+                   f"max |eig|, omega re-read from speed: stable {results['speed']['stable_fraction']:.0%}")))
+    text = (f"gait surface {args.n}x{args.n}: beta_des in [1.0, 1.14], delta in [0.05, 0.4]; "
+            f"{n_found}/{args.n ** 2} periodic gaits found in {elapsed:.2f} s\n"
+            f"  speed range {np.nanmin(surf.field('v')):.3f} .. {np.nanmax(surf.field('v')):.3f} m/s\n"
+            f"  stable fraction, (c1, c2) = ({gains.c1}, {gains.c2}), omega held fixed      : {results['fixed']['stable_fraction']:.3f}\n"
+            f"  stable fraction, same gains, omega re-read from speed each step : {results['speed']['stable_fraction']:.3f}\n"
+            f"  stable fraction, no leg-angle law (beta^TD held)                 : {results['no_leg_law']['stable_fraction']:.3f}")
+    if out:
+        text += "\n  wrote " + ", ".join(out)
+    _emit(args, {"betas": surf.betas, "deltas": surf.deltas, "v": surf.field("v"), "omega": surf.field("omega"),
+                 "n_found": n_found, "seconds": elapsed, "results": results, "figures": out}, text)
+    return 0
+
+
+# ------------------------------------------------------------------ cop
+def cmd_cop(args) -> int:
+    from .figures import plot_cop_map
+    from .sweeps import compute_cop_map
+
+    d1s = np.linspace(-0.015, 0.015, args.n)
+    d2s = np.linspace(-0.015, 0.015, args.n)
+    cop = compute_cop_map(d1s, d2s, v=args.v, beta=args.beta, workers=args.workers, progress=_progress(args))
+    i, j = np.unravel_index(np.nanargmin(cop.max_eig), cop.max_eig.shape)
+    from .params import cockroach_conservative
+    from .periodic_gait import find_conservative_gait  # noqa: F401
+    chosen = _cop_at(args.v, args.beta, -0.0075, -0.005)
+    out = []
+    if args.out:
+        out.append(str(plot_cop_map(cop, Path(args.out) / "fig4_cop_map.png")))
+    text = (f"COP map (conservative LLS, Table I cockroach column, v={args.v} m/s, beta={args.beta} rad), "
+            f"{args.n}x{args.n} over d1, d2 in [-15, 15] mm\n"
+            f"  gaits found: {int(np.isfinite(cop.max_eig).sum())}/{args.n ** 2}; "
+            f"stable (max non-unity |eig| < 1): {int(np.sum(cop.max_eig < 1))}\n"
+            f"  smallest max |eig| = {np.nanmin(cop.max_eig):.4f} at (d1, d2) = ({cop.d1s[j] * 1e3:.2f}, {cop.d2s[i] * 1e3:.2f}) mm\n"
+            f"  paper's chosen COP (-7.5, -5) mm: max non-unity |eig| = {chosen:.4f}")
+    if out:
+        text += "\n  wrote " + ", ".join(out)
+    _emit(args, {"d1s": cop.d1s, "d2s": cop.d2s, "max_eig": cop.max_eig, "chosen_cop_max_eig": chosen, "figures": out}, text)
+    return 0
+
+
+def _cop_at(v, beta, d1, d2) -> float:
+    from .sweeps import _cop_row
+
+    return float(_cop_row(d2, np.array([0.0, d1 / 2, d1]), v, beta, 5e-5)[-1])
+
+
+# ------------------------------------------------------------------ stride
+def cmd_stride(args) -> int:
+    from .figures import plot_stride
+    from .periodic_gait import find_periodic_gait
+    from .return_map import ReturnMap
+    from .stride import simulate_stride
+
+    rm = ReturnMap()
+    g = find_periodic_gait(rm, args.beta, args.delta)
+    s = simulate_stride(rm, g)
+    out = []
+    if args.out:
+        out.append(str(plot_stride(s, Path(args.out) / "fig7_stride.png",
+                   f"Fig. 7: (v, delta, theta, theta_dot, beta) = ({g.v:.3f}, {g.delta}, {g.theta:.3f}, {g.theta_dot:.3f}, {g.beta_td})"
+                   f", omega = {g.omega:.2f} rad/s")))
+    text = (f"stride of the periodic gait at beta={g.beta_td}, delta={g.delta}: period {s.period:.4f} s "
+            f"(left stance {s.t_right_td:.4f} s)\n"
+            f"  fore-aft force {s.fy.min():+.3f} .. {s.fy.max():+.3f} N, lateral force {s.fx.min():+.3f} .. {s.fx.max():+.3f} N\n"
+            f"  fore-aft velocity {s.vy.min():.3f} .. {s.vy.max():.3f} m/s, lateral {s.vx.min():+.3f} .. {s.vx.max():+.3f} m/s\n"
+            f"  theta {s.theta.min():+.4f} .. {s.theta.max():+.4f} rad, theta_dot {s.theta_dot.min():+.3f} .. {s.theta_dot.max():+.3f} rad/s\n"
+            f"  mean forward speed {s.y[-1] / s.period:.4f} m/s")
+    if out:
+        text += "\n  wrote " + ", ".join(out)
+    _emit(args, {"gait": g.as_dict(), "period": s.period, "t_right_td": s.t_right_td, "figures": out,
+                 "mean_forward_speed": s.y[-1] / s.period}, text)
+    return 0
+
+
+# ------------------------------------------------------------------ table
+def default_table_path() -> Path:
+    import lls_control
+
+    return Path(lls_control.__file__).resolve().parent / "data" / "gait_table.csv"
+
+
+def cmd_table(args) -> int:
+    from lls_control.gait_table import write_gait_csv
+
+    from .gait_table_builder import TABLE_DELTA, build_gait_points
+    from .return_map import ReturnMap
+
+    pts, _ = build_gait_points(ReturnMap(), np.linspace(1.0, 1.14, args.n))
+    path = Path(args.csv) if args.csv else default_table_path()
+    write_gait_csv(path, pts)
+    lines = [f"gait table at delta = {TABLE_DELTA} rad, {len(pts)} gaits, written to {path}",
+             "  speed  beta_td  beta_lo   omega  T_step  max_eig"]
+    lines += [f"  {p.speed:.3f}  {p.beta_des_td:.4f}  {p.beta_des_lo:.4f}  {p.omega:6.3f}  {p.step_period:.4f}  {p.max_eig:.3f}" for p in pts]
+    _emit(args, {"path": str(path), "points": [asdict(p) for p in pts]}, "\n".join(lines))
+    return 0
+
+
+# ------------------------------------------------------------------ gains
+def cmd_gains(args) -> int:
+    from .figures import plot_gains
+    from .gait_table_builder import build_gait_points
+    from .return_map import ReturnMap
+    from .sweeps import batched_max_eigenvalues
+
+    surf = _surface(args)
+    _, table_jacs = build_gait_points(ReturnMap(), np.linspace(1.0, 1.14, 15))
+    table_jacs = np.array(table_jacs)
+    c1s = np.linspace(-1.0, 1.0, args.grid)
+    c2s = np.linspace(-1.0, 1.0, args.grid)
+    frac = np.zeros((len(c1s), len(c2s)))
+    worst = np.zeros_like(frac)
+    found = surf.found
+    for a, c1 in enumerate(c1s):
+        for b, c2 in enumerate(c2s):
+            g = LegAngleGains(float(c1), float(c2))
+            me = batched_max_eigenvalues(surf.jacobians, g, 0.0)
+            frac[a, b] = np.sum(me[found] < 1.0) / found.sum()
+            worst[a, b] = np.nanmax(batched_max_eigenvalues(table_jacs, g, 0.0))
+    score = frac - 1e-3 * worst  # largest fraction, then smallest worst case
+    a, b = np.unravel_index(np.argmax(score), score.shape)
+    best = (float(c1s[a]), float(c2s[b]))
+    a2, b2 = np.unravel_index(np.argmin(worst), worst.shape)
+    paper = LegAngleGains()
+    me_p = batched_max_eigenvalues(surf.jacobians, paper, 0.0)
+    paper_frac = float(np.sum(me_p[found] < 1.0) / found.sum())
+    paper_worst = float(np.nanmax(batched_max_eigenvalues(table_jacs, paper, 0.0)))
+    out = []
+    if args.out:
+        out.append(str(plot_gains(c1s, c2s, frac, Path(args.out) / "gains_stable_fraction.png", best=best)))
+    text = (f"gains search over c1, c2 in [-1, 1] ({args.grid}x{args.grid}), surface {args.n}x{args.n}, omega held\n"
+            f"  paper (0.18, -0.02): stable fraction {paper_frac:.3f}, worst |eig| over the gait table {paper_worst:.3f}\n"
+            f"  best fraction ({best[0]:.2f}, {best[1]:.2f}): stable fraction {frac[a, b]:.3f}, worst |eig| over the table {worst[a, b]:.3f}\n"
+            f"  smallest worst-case |eig| over the table at ({c1s[a2]:.2f}, {c2s[b2]:.2f}): {worst[a2, b2]:.3f} "
+            f"(stable fraction {frac[a2, b2]:.3f})")
+    if out:
+        text += "\n  wrote " + ", ".join(out)
+    _emit(args, {"c1s": c1s, "c2s": c2s, "stable_fraction": frac, "table_worst_eig": worst, "best": best,
+                 "best_fraction": frac[a, b], "paper_fraction": paper_frac, "paper_table_worst": paper_worst,
+                 "min_worst": (float(c1s[a2]), float(c2s[b2]), float(worst[a2, b2])), "figures": out}, text)
+    return 0
+
+
+# ------------------------------------------------------------------ parser
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    common.add_argument("--out", default=None, help="directory for PNG figures")
+    common.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    common.add_argument("--workers", type=int, default=None, help="processes for sweeps (default: min(2, CPUs))")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("scale", parents=[common], help="Table I by dynamic scaling")
+    s.add_argument("--mass", type=float, default=1.5)
+    s.set_defaults(func=cmd_scale)
+
+    for name, func, hlp in (("gait", cmd_gait, "one periodic gait"), ("stride", cmd_stride, "Fig. 7 stride")):
+        s = sub.add_parser(name, parents=[common], help=hlp)
+        s.add_argument("--beta", type=float, default=1.04)
+        s.add_argument("--delta", type=float, default=0.16)
+        s.add_argument("--c1", type=float, default=0.18)
+        s.add_argument("--c2", type=float, default=-0.02)
+        if name == "gait":
+            s.add_argument("--sweep-conventions", action="store_true", help="the 32-combination convention sweep")
+        s.set_defaults(func=func)
+
+    s = sub.add_parser("surface", parents=[common], help="Fig. 6 gait surface and stable fraction")
+    s.add_argument("--n", type=_grid_size, default=15)
+    s.add_argument("--c1", type=float, default=0.18)
+    s.add_argument("--c2", type=float, default=-0.02)
+    s.set_defaults(func=cmd_surface)
+
+    s = sub.add_parser("cop", parents=[common], help="Fig. 4 COP map (cockroach scale)")
+    s.add_argument("--n", type=_grid_size, default=13)
+    s.add_argument("--v", type=float, default=0.35, help="speed [m/s] (Froude-scaled Fig. 7 speed)")
+    s.add_argument("--beta", type=float, default=1.0)
+    s.set_defaults(func=cmd_cop)
+
+    s = sub.add_parser("table", parents=[common], help="write the speed -> gait CSV")
+    s.add_argument("--csv", default=None, help="output path (default: lls_control/data/gait_table.csv)")
+    s.add_argument("--n", type=_grid_size, default=29)
+    s.set_defaults(func=cmd_table)
+
+    s = sub.add_parser("gains", parents=[common], help="search (c1, c2) for the most stable surface")
+    s.add_argument("--n", type=_grid_size, default=15)
+    s.add_argument("--grid", type=_grid_size, default=41)
+    s.set_defaults(func=cmd_gains)
+    return p
+
+
+def _grid_size(text: str) -> int:
+    n = int(text)
+    if n < 2:
+        raise argparse.ArgumentTypeError(f"grid size must be >= 2, got {n}")
+    return n
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as exc:
+        print(f"lls-analysis: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,95 @@
+"""PNG figures of the analysis: Fig. 4 (COP map), Fig. 6 (gait surface), Fig. 7 (stride), gains contour."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _contour(ax, x, y, z, label, levels=None):
+    zz = np.ma.masked_invalid(z)
+    if levels is None:
+        hi = float(np.nanmax(z)) if np.isfinite(z).any() else 2.0
+        levels = np.linspace(0.0, max(1.5, min(hi, 3.0)), 31)
+    cs = ax.contourf(x, y, np.clip(zz, levels[0], levels[-1]), levels=levels, cmap="gray")
+    if np.nanmin(z) < 1.0 < np.nanmax(z):
+        ax.contour(x, y, zz, levels=[1.0], colors="red", linewidths=1.5)
+    cb = plt.colorbar(cs, ax=ax)
+    cb.set_label(label)
+    return cs
+
+
+def plot_cop_map(cop, path, chosen=(-0.0075, -0.005)) -> Path:
+    """Fig. 4: max non-unity |eigenvalue| over fixed COP (d1, d2), cockroach scale, chosen COP marked."""
+    fig, ax = plt.subplots(figsize=(6, 5))
+    _contour(ax, cop.d1s * 1e3, cop.d2s * 1e3, cop.max_eig, "max non-unity |eigenvalue|")
+    ax.axvline(chosen[0] * 1e3, color="c", lw=1)
+    ax.axhline(chosen[1] * 1e3, color="c", lw=1)
+    ax.plot(chosen[0] * 1e3, chosen[1] * 1e3, "c*", ms=12)
+    ax.set_xlabel("COP d1 of the left stance [mm] (negative = left of COM)")
+    ax.set_ylabel("COP d2 [mm] (negative = behind COM)")
+    ax.set_title(f"Fig. 4: conservative LLS, cockroach scale, v={cop.v} m/s, beta={cop.beta} rad")
+    return _save(fig, path)
+
+
+def plot_surface(surface, max_eig, path, title) -> Path:
+    """Fig. 6: max |eigenvalue| over the gait surface (beta_des, delta); red line = 1."""
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    _contour(ax, surface.deltas, surface.betas, max_eig, "max non-trivial |eigenvalue|")
+    cs = ax.contour(surface.deltas, surface.betas, surface.field("v"), colors="tab:blue", linewidths=0.7,
+                    levels=np.arange(0.5, 2.0, 0.1))
+    ax.clabel(cs, fmt="v=%.1f", fontsize=7)
+    ax.set_xlabel("heading delta at touch-down [rad]")
+    ax.set_ylabel("touch-down angle beta_des [rad]")
+    ax.set_title(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_stride(stride, path, title="Fig. 7: a periodic stride") -> Path:
+    """Fig. 7: fore-aft and lateral force and velocity, body angle and rate over one stride."""
+    fig, axs = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
+    t = stride.t
+    panels = [
+        (axs[0, 0], stride.fy, "fore-aft force [N]"),
+        (axs[0, 1], stride.fx, "lateral force [N] (+ = right)"),
+        (axs[1, 0], stride.vy, "fore-aft velocity [m/s]"),
+        (axs[1, 1], stride.vx, "lateral velocity [m/s]"),
+        (axs[2, 0], stride.theta, "body angle theta [rad]"),
+        (axs[2, 1], stride.theta_dot, "body rate [rad/s]"),
+    ]
+    for ax, y, lab in panels:
+        ax.plot(t, y, "k")
+        ax.axvline(stride.t_right_td, color="gray", ls="--", lw=0.8)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axs[2, 0].set_xlabel("time [s] (left stance, then right)")
+    axs[2, 1].set_xlabel("time [s]")
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_gains(c1s, c2s, fraction, path, paper=(0.18, -0.02), best=None) -> Path:
+    """Contour of the stable fraction of the gait surface over the leg-law gains (c1, c2)."""
+    fig, ax = plt.subplots(figsize=(6, 5))
+    cs = ax.contourf(c1s, c2s, fraction.T, levels=np.linspace(0, 1, 21), cmap="viridis")
+    plt.colorbar(cs, ax=ax).set_label("stable fraction of the gait surface")
+    ax.plot(*paper, "r*", ms=12, label=f"paper {paper}")
+    if best is not None:
+        ax.plot(*best, "w^", ms=10, label=f"best ({best[0]:.2f}, {best[1]:.2f})")
+    ax.set_xlabel("c1")
+    ax.set_ylabel("c2")
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title("Leg-angle law gains: stable fraction (omega fixed)")
+    return _save(fig, path)
