@@ -54,3 +54,16 @@ def test_shipped_table_is_consistent():
     # the table covers the paper's Fig. 7 speed (1.025 m/s)
     assert lo <= 1.025 <= hi
     assert COLUMNS[0] == "speed"
+
+
+def test_shipped_table_contains_paper_fig7_gait():
+    """At the paper's Fig. 7 speed the table gives the paper's beta_des = 1.04 rad and its state."""
+    g = GaitTable.default().lookup(1.025)
+    assert g.beta_des_td == pytest.approx(1.04, abs=0.003)
+    assert g.delta == pytest.approx(0.16, abs=0.01)
+    assert g.theta == pytest.approx(-0.021, abs=0.01)
+    assert g.theta_dot == pytest.approx(-0.907, abs=0.05)
+    # eq. (4) with the table's angles gives Fig. 8's c3 = 0.84
+    from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
+
+    assert round(c3_coefficient(LegAngleGains(), g.beta_des_td, g.beta_des_lo), 2) == 0.84
