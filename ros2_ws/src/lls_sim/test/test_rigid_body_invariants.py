@@ -22,7 +22,7 @@ def _hip_and_leg(rm, states, foot):
 
 
 def test_energy_and_angular_momentum_about_foot_conserved():
-    rm = ReturnMap(CONSERVATIVE, step=1e-4)
+    rm = ReturnMap(CONSERVATIVE)
     traj = rm.stance_trajectory(1.0, 0.2, 0.05, -1.0, 1.0, 0.0)
     s = traj.states
     p = rm.params
@@ -47,16 +47,16 @@ def test_mirror_symmetry_right_stance_is_mirror_of_left():
 
 
 def test_conservative_step_map_trivial_eigenvalues():
-    rm = ReturnMap(cockroach_conservative(), step=5e-5)
+    rm = ReturnMap(cockroach_conservative())
     # continue from the COP at the COM (a symmetric gait, found by a delta scan) to the paper's COP
     g = None
     ds = np.linspace(0.0, 0.6, 25)
-    r0 = ReturnMap(cockroach_conservative(0.0, 0.0), step=5e-5)
+    r0 = ReturnMap(cockroach_conservative(0.0, 0.0))
     res = [r0.lift_off(0.35, d, 0, 0, 1.0, 0).mirrored[1] - d for d in ds]
     i = next(k for k in range(len(ds) - 1) if res[k] * res[k + 1] < 0)
     x = (ds[i], 0.0, 0.0)
     for s in np.linspace(0, 1, 6):
-        g = find_conservative_gait(ReturnMap(cockroach_conservative(0.0075 * s, -0.005 * s), step=5e-5), 1.0, 0.35, guess=x)
+        g = find_conservative_gait(ReturnMap(cockroach_conservative(0.0075 * s, -0.005 * s)), 1.0, 0.35, guess=x)
         x = (g.delta, g.theta, g.theta_dot)
     J = step_jacobian(stance_jacobian(rm, g), None)[:4, :4]
     lam = np.linalg.eigvals(J)
@@ -69,7 +69,7 @@ def test_conservative_step_map_trivial_eigenvalues():
 
 def test_symmetric_cop_gait_is_symmetric():
     """COP at the COM: no moment, theta_dot = 0, and a symmetric gait has beta_LO = beta_TD (analytic)."""
-    rm = ReturnMap(cockroach_conservative(0.0, 0.0), step=5e-5)
+    rm = ReturnMap(cockroach_conservative(0.0, 0.0))
     ds = np.linspace(0.0, 0.6, 25)
     res = [rm.lift_off(0.35, d, 0, 0, 1.0, 0).mirrored[1] - d for d in ds]
     i = next(k for k in range(len(ds) - 1) if res[k] * res[k + 1] < 0)

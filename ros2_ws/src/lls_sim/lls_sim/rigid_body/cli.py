@@ -180,7 +180,7 @@ def cmd_cop(args) -> int:
 def _cop_at(v, beta, d1, d2) -> float:
     from .sweeps import _cop_row
 
-    return float(_cop_row(d2, np.array([0.0, d1 / 2, d1]), v, beta, 5e-5)[-1])
+    return float(_cop_row(d2, np.array([0.0, d1 / 2, d1]), v, beta, None)[-1])
 
 
 # ------------------------------------------------------------------ stride

@@ -35,6 +35,10 @@ from . import stance as st
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 
 
+#: default fixed integration steps [s] at the robot scale (scaled with sqrt(l0) for other sizes)
+DEFAULT_STEPS = {"rk8": 8e-3, "rk4": 2e-4}
+
+
 class StanceFailure(RuntimeError):
     """The stance has no valid lift-off (leg never loads, or never unloads)."""
 
@@ -74,19 +78,41 @@ class ReturnMap:
         self,
         params: LLSParams = SECTION_IV_A,
         conventions: ModelConventions = ADOPTED_CONVENTIONS,
-        step: float = 2e-4,
+        step: Optional[float] = None,
         t_max: float = 2.0,
+        method: str = "rk8",
     ):
+        """``method`` 'rk8' (fixed-step 8th-order Dormand-Prince, default step 8e-3 s) or 'rk4'
+        (classical, default step 2e-4 s); both agree with solve_ivp DOP853 at rtol 1e-12 to ~1e-11
+        on the Fig. 7 gait (benchmarks/bench_rigid_body.py, docs/rigid_body_model.md)."""
+        if method not in DEFAULT_STEPS:
+            raise ValueError(f"method must be one of {sorted(DEFAULT_STEPS)}, got {method!r}")
+        if step is None:
+            step = DEFAULT_STEPS[method] * (params.l0 / 0.14) ** 0.5 
         if not (step > 0.0):
             raise ValueError(f"integration step must be > 0 s, got {step!r}")
         self.params = params
         self.conventions = conventions
+        self.method = method
+        self._tableau = st.rk4_tableau() if method == "rk4" else st.dop853_tableau()
         self.h = float(step)
         self.t_max = float(t_max)
         c = conventions
         self._damper = st.DAMPER_SPRING if c.damper_on == "spring" else st.DAMPER_TOTAL
         self._liftoff = st.LIFTOFF_TOTAL if c.liftoff_on == "total" else st.LIFTOFF_SPRING
         self._hip_sign = 1.0 if c.hip_side == "stance" else -1.0
+        self._P = {side: self._static_params(side) for side in ("left", "right")}
+        self._res = np.empty(6)
+
+    def _static_params(self, side: str) -> np.ndarray:
+        p = self.params
+        hip = self.hip_body(side)
+        P = np.zeros(st.N_PARAMS)
+        P[st.P_M], P[st.P_I], P[st.P_K], P[st.P_C] = p.m, p.I, p.k, p.c
+        P[st.P_L0], P[st.P_LDEV], P[st.P_PHASE] = p.l0, p.l_dev, self.conventions.crank_phase_td
+        P[st.P_HX], P[st.P_HY] = hip[0], hip[1]
+        P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
+        return P
 
     # ------------------------------------------------------------------ geometry
     def hip_body(self, side: str = "left") -> np.ndarray:
@@ -142,15 +168,30 @@ class ReturnMap:
 
     # ------------------------------------------------------------------ maps
     def lift_off(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> LiftOff:
-        """Integrate one stance from a touch-down state and return its lift-off."""
+        """Integrate one stance from a touch-down state and return its lift-off (compiled fast path)."""
+        P = self._P[side]
+        P[st.P_OMEGA] = omega
+        r = self._res
+        st.touchdown_to_liftoff(float(v), float(delta), float(theta), float(theta_dot), float(beta_td), P,
+                                float(side_sign(side)), 1.0 if self.conventions.delta_frame == "body" else 0.0,
+                                self.h, self.t_max, r, *self._tableau)
+        if r[5] == -1.0:
+            raise StanceFailure("the leg force is not positive after touch-down")
+        if r[5] < 0.0:
+            raise StanceFailure(f"no lift-off within {self.t_max} s")
+        return LiftOff(float(r[0]), float(r[1]), float(r[2]), float(r[3]), float(r[4]), float(r[5]))
+
+    def lift_off_reference(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> LiftOff:
+        """Same as :meth:`lift_off` with the set-up and post-processing in Python (cross-check)."""
         s0, P, _ = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
-        out, duration = st.integrate(s0, P, self.h, self.t_max)
+        out, duration = st.integrate(s0, P, self.h, self.t_max, self._tableau)
         return self._lift_off_from(out, duration, P, side)
 
     def stance_trajectory(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> StanceTrajectory:
         """One stance with its recorded trajectory and leg force (for Fig. 7)."""
         s0, P, foot = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
-        out, duration, rec = st.integrate_recorded(s0, P, self.h, self.t_max)
+        h_rec = self.h / 16.0  # a finer grid for plotting; same integrator
+        out, duration, rec = st.integrate_recorded(s0, P, h_rec, self.t_max, self._tableau)
         lo = self._lift_off_from(out, duration, P, side)
         return StanceTrajectory(rec[:, 0], rec[:, 1:], st.forces_along(rec, P), foot, lo)
 

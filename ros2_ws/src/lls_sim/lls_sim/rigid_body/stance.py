@@ -15,11 +15,14 @@ equations of motion are ``m (vx, vy)' = f u`` and
 ``I theta'' = (R(theta) h) x (f u)``.
 
 Stance ends (lift-off) at the first zero crossing of the total force ``f``
-(or of the spring force ``k (l - L)``).  Integration is classical RK4 on a
+(or of the spring force ``k (l - L)``).  Integration is explicit Runge-Kutta on a
 fixed grid; the lift-off step is found by sign change and refined by an
 Illinois (regula falsi) root search on the length of a single RK4 step from
 the last grid point, so the event time is exact to ~1e-15 s of the
-integrator's own solution (no overshoot).  The map is smooth in the initial
+integrator's own solution (no overshoot).  The Runge-Kutta tableau is a
+parameter: the classical RK4, or the 8th-order Dormand-Prince propagator
+(the one inside scipy's DOP853) used with a fixed step (the default of
+ReturnMap, see there for the step study).  The map is smooth in the initial
 state, which makes finite-difference Jacobians reliable.
 """
 from __future__ import annotations
@@ -96,24 +99,45 @@ def liftoff_function(t, s, P):
     return f
 
 
-@numba.njit(cache=True)
-def rk4_step(t, s, h, P, out, k1, k2, k3, k4, tmp):
-    stance_rhs(t, s, P, k1)
-    for i in range(6):
-        tmp[i] = s[i] + 0.5 * h * k1[i]
-    stance_rhs(t + 0.5 * h, tmp, P, k2)
-    for i in range(6):
-        tmp[i] = s[i] + 0.5 * h * k2[i]
-    stance_rhs(t + 0.5 * h, tmp, P, k3)
-    for i in range(6):
-        tmp[i] = s[i] + h * k3[i]
-    stance_rhs(t + h, tmp, P, k4)
-    for i in range(6):
-        out[i] = s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+def rk4_tableau() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Classical 4th-order Runge-Kutta (A, b, c)."""
+    A = np.zeros((4, 4))
+    A[1, 0], A[2, 1], A[3, 2] = 0.5, 0.5, 1.0
+    return A, np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]), np.array([0.0, 0.5, 0.5, 1.0])
+
+
+def dop853_tableau() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 12-stage 8th-order propagating formula of Dormand-Prince 8(5,3), used here with a fixed step.
+
+    Coefficients are taken from scipy (scipy.integrate._ivp.dop853_coefficients).
+    """
+    from scipy.integrate._ivp import dop853_coefficients as d
+
+    n = d.N_STAGES
+    return np.ascontiguousarray(d.A[:n, :n]), np.ascontiguousarray(d.B), np.ascontiguousarray(d.C[:n])
 
 
 @numba.njit(cache=True)
-def integrate_stance(s0, P, h, t_max, out, record):
+def rk_step(t, s, h, P, out, A, b, c, K, tmp):
+    """One explicit Runge-Kutta step with tableau (A, b, c); K is stage workspace (stages x 6)."""
+    n = b.shape[0]
+    for i in range(n):
+        for q in range(6):
+            acc = s[q]
+            for j in range(i):
+                if A[i, j] != 0.0:
+                    acc += h * A[i, j] * K[j, q]
+            tmp[q] = acc
+        stance_rhs(t + c[i] * h, tmp, P, K[i])
+    for q in range(6):
+        acc = 0.0
+        for i in range(n):
+            acc += b[i] * K[i, q]
+        out[q] = s[q] + h * acc
+
+
+@numba.njit(cache=True)
+def integrate_stance(s0, P, h, t_max, out, record, A, b, c):
     """Integrate one stance from ``s0`` until lift-off.
 
     Writes the lift-off state into ``out`` and returns the stance duration,
@@ -124,10 +148,7 @@ def integrate_stance(s0, P, h, t_max, out, record):
     """
     s = s0.copy()
     nxt = np.empty(6)
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
+    K = np.empty((b.shape[0], 6))
     tmp = np.empty(6)
     t = 0.0
     g_prev = liftoff_function(t, s, P)
@@ -138,7 +159,7 @@ def integrate_stance(s0, P, h, t_max, out, record):
             record[0, i + 1] = s[i]
     step = 0
     while t < t_max:
-        rk4_step(t, s, h, P, nxt, k1, k2, k3, k4, tmp)
+        rk_step(t, s, h, P, nxt, A, b, c, K, tmp)
         g = liftoff_function(t + h, nxt, P)
         step += 1
         if step == 1 and g <= 0.0:
@@ -147,11 +168,11 @@ def integrate_stance(s0, P, h, t_max, out, record):
         if g <= 0.0 and g_prev > 0.0:
             # Illinois root search on the length of the last step
             a, ga = 0.0, g_prev
-            b, gb = h, g
+            bb, gb = h, g
             side = 0
             for _ in range(100):
-                dt = (a * gb - b * ga) / (gb - ga)
-                rk4_step(t, s, dt, P, nxt, k1, k2, k3, k4, tmp)
+                dt = (a * gb - bb * ga) / (gb - ga)
+                rk_step(t, s, dt, P, nxt, A, b, c, K, tmp)
                 gd = liftoff_function(t + dt, nxt, P)
                 if gd > 0.0:
                     a, ga = dt, gd
@@ -159,19 +180,19 @@ def integrate_stance(s0, P, h, t_max, out, record):
                         gb *= 0.5
                     side = -1
                 else:
-                    b, gb = dt, gd
+                    bb, gb = dt, gd
                     if side == 1:
                         ga *= 0.5
                     side = 1
-                if b - a < 1e-15 or gd == 0.0:
+                if bb - a < 1e-15 or gd == 0.0:
                     break
-            rk4_step(t, s, b, P, out, k1, k2, k3, k4, tmp)
+            rk_step(t, s, bb, P, out, A, b, c, K, tmp)
             if n_rec > step:
-                record[step, 0] = t + b
+                record[step, 0] = t + bb
                 for i in range(6):
                     record[step, i + 1] = out[i]
                 record[step + 1 :, 0] = np.nan
-            return t + b
+            return t + bb
         for i in range(6):
             s[i] = nxt[i]
         t += h
@@ -186,19 +207,19 @@ def integrate_stance(s0, P, h, t_max, out, record):
 _NO_RECORD = np.empty((0, 7))
 
 
-def integrate(s0: np.ndarray, P: np.ndarray, h: float, t_max: float) -> tuple[np.ndarray, float]:
+def integrate(s0: np.ndarray, P: np.ndarray, h: float, t_max: float, tableau) -> tuple[np.ndarray, float]:
     """Lift-off state and stance duration (negative duration = failure, see integrate_stance)."""
     out = np.full(6, np.nan)
-    t = integrate_stance(np.ascontiguousarray(s0, dtype=float), P, h, t_max, out, _NO_RECORD)
+    t = integrate_stance(np.ascontiguousarray(s0, dtype=float), P, h, t_max, out, _NO_RECORD, *tableau)
     return out, t
 
 
-def integrate_recorded(s0: np.ndarray, P: np.ndarray, h: float, t_max: float) -> tuple[np.ndarray, float, np.ndarray]:
+def integrate_recorded(s0: np.ndarray, P: np.ndarray, h: float, t_max: float, tableau) -> tuple[np.ndarray, float, np.ndarray]:
     """As :func:`integrate`, plus the trajectory on the grid (rows t, x, y, theta, vx, vy, theta_dot)."""
     n = int(math.ceil(t_max / h)) + 2
     rec = np.full((n, 7), np.nan)
     out = np.full(6, np.nan)
-    t = integrate_stance(np.ascontiguousarray(s0, dtype=float), P, h, t_max, out, rec)
+    t = integrate_stance(np.ascontiguousarray(s0, dtype=float), P, h, t_max, out, rec, *tableau)
     rec = rec[np.isfinite(rec[:, 0])]
     return out, t, rec
 
@@ -210,3 +231,56 @@ def forces_along(rec: np.ndarray, P: np.ndarray) -> np.ndarray:
         f, fs, ux, uy, rx, ry = leg_forces(rec[i, 0], rec[i, 1:], P)
         res[i] = (f * ux, f * uy, f)
     return res
+
+
+@numba.njit(cache=True)
+def touchdown_to_liftoff(v, delta, theta, theta_dot, beta_td, P, side, body_delta, h, t_max, res, tab_a, tab_b, tab_c):
+    """The whole stance map in compiled code (no Python overhead per call).
+
+    Places the foot from the touch-down state (P's hip coordinates must be
+    those of the stance ``side``: +1 left, -1 right; ``body_delta`` 1.0 if
+    delta is measured from the body axis), integrates to lift-off and writes
+    ``res = (v, delta, theta, theta_dot, beta_lo, duration)`` at lift-off.
+    Foot placement and angles follow lls_control.conventions (hip angle
+    q = side * beta_td, directions (-sin a, cos a) from +y).
+    """
+    c = math.cos(theta)
+    sn = math.sin(theta)
+    hx = c * P[P_HX] - sn * P[P_HY]
+    hy = sn * P[P_HX] + c * P[P_HY]
+    l_td = _rest_length(0.0, P[P_L0], P[P_LDEV], P[P_OMEGA], P[P_PHASE])
+    a = theta + side * beta_td
+    P[P_FX] = hx - l_td * math.sin(a)
+    P[P_FY] = hy + l_td * math.cos(a)
+    head = delta + theta if body_delta == 1.0 else delta
+    s0 = np.empty(6)
+    s0[0] = 0.0
+    s0[1] = 0.0
+    s0[2] = theta
+    s0[3] = -v * math.sin(head)
+    s0[4] = v * math.cos(head)
+    s0[5] = theta_dot
+    out = np.empty(6)
+    dur = integrate_stance(s0, P, h, t_max, out, np.empty((0, 7)), tab_a, tab_b, tab_c)
+    if dur < 0.0:
+        res[5] = dur
+        return
+    th = out[2]
+    c = math.cos(th)
+    sn = math.sin(th)
+    hipx = out[0] + c * P[P_HX] - sn * P[P_HY]
+    hipy = out[1] + sn * P[P_HX] + c * P[P_HY]
+    dx = P[P_FX] - hipx
+    dy = P[P_FY] - hipy
+    bx = c * dx + sn * dy
+    by = -sn * dx + c * dy
+    q = math.atan2(-bx, by)  # hip joint angle, CCW from +y_B
+    beta_lo = math.pi - side * q
+    beta_lo = (beta_lo + math.pi) % (2.0 * math.pi) - math.pi
+    heading = math.atan2(-out[3], out[4])
+    res[0] = math.sqrt(out[3] * out[3] + out[4] * out[4])
+    res[1] = heading - th if body_delta == 1.0 else heading
+    res[2] = th
+    res[3] = out[5]
+    res[4] = beta_lo
+    res[5] = dur

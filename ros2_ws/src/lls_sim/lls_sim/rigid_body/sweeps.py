@@ -170,7 +170,7 @@ def compute_gait_surface(
     deltas: Sequence[float],
     params: LLSParams = SECTION_IV_A,
     conventions: ModelConventions = ADOPTED_CONVENTIONS,
-    step: float = 2e-4,
+    step: Optional[float] = None,
     workers: Optional[int] = None,
     progress=sys.stderr,
 ) -> GaitSurface:
@@ -247,7 +247,7 @@ def compute_cop_map(
     d2s: Sequence[float],
     v: float = 0.35,
     beta: float = 1.0,
-    step: float = 5e-5,
+    step: Optional[float] = None,
     workers: Optional[int] = None,
     progress=sys.stderr,
 ) -> CopMap:
