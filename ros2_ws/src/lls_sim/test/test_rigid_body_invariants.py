@@ -143,3 +143,22 @@ def test_against_independent_scipy_stance():
     assert lo.v == pytest.approx(math.hypot(vx, vy), abs=1e-9)
     assert lo.theta == pytest.approx(y_ref[2], abs=1e-9)
     assert lo.theta_dot == pytest.approx(y_ref[5], abs=1e-8)
+
+
+def test_assembled_jacobian_equals_finite_differences_of_controlled_step_map():
+    """stability.step_jacobian (gains assembled analytically) vs central differences of ReturnMap.step."""
+    from lls_control.leg_angle_law import LegAngleGains
+
+    rm = ReturnMap()
+    g = find_periodic_gait(rm, 1.04, 0.16)
+    gains = LegAngleGains(0.7, 0.2)
+    J = step_jacobian(stance_jacobian(rm, g), gains)
+    Z = g.Z
+    h = 1e-6
+    Jfd = np.empty((5, 5))
+    for j in range(5):
+        dz = np.zeros(5)
+        dz[j] = h
+        Jfd[:, j] = (rm.step(Z + dz, g.omega, (g.beta_td, g.beta_lo), gains)
+                     - rm.step(Z - dz, g.omega, (g.beta_td, g.beta_lo), gains)) / (2 * h)
+    assert np.allclose(J, Jfd, atol=1e-6)

@@ -311,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("cop", parents=[common], help="Fig. 4 COP map (cockroach scale)")
     s.add_argument("--n", type=_grid_size, default=13)
-    s.add_argument("--v", type=float, default=0.35, help="speed [m/s] (Froude-scaled Fig. 7 speed)")
+    s.add_argument("--v", type=float, default=0.5, help="speed [m/s] (0.35 = Froude-scaled Fig. 7 speed)")
     s.add_argument("--beta", type=float, default=1.0)
     s.set_defaults(func=cmd_cop)
 

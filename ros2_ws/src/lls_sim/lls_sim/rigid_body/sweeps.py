@@ -217,20 +217,21 @@ def _cop_row(d2: float, d1s: np.ndarray, v: float, beta: float, step: float) -> 
     if not idx:
         return out
     x = np.array([ds[idx[0]], 0.0, 0.0])
-    # continue from (0, 0) to (0, d2)
-    for s in np.linspace(0.0, 1.0, 6):
-        p, c = _cop_params(0.0, s * d2)
-        try:
-            g = find_conservative_gait(ReturnMap(p, c, step=step), beta, v, guess=x)
-        except (NoPeriodicGait, StanceFailure):
-            return out
-        x = np.array([g.delta, g.theta, g.theta_dot])
-    x_center = x.copy()
+    # continue from (0, 0) to (0, d2) in steps of at most 0.25 mm
+    x = _continue_cop(x, (0.0, 0.0), (0.0, d2), v, beta, step)
+    if x is None:
+        return out
+    x_center = x
     j0 = int(np.argmin(np.abs(d1s)))
     for order in (range(j0, len(d1s)), range(j0 - 1, -1, -1)):
         x = x_center.copy()
+        d1_prev = 0.0
         for j in order:
-            p, c = _cop_params(float(d1s[j]), d2)
+            x = _continue_cop(x, (d1_prev, d2), (float(d1s[j]), d2), v, beta, step)
+            if x is None:
+                break
+            d1_prev = float(d1s[j])
+            p, c = _cop_params(d1_prev, d2)
             rm = ReturnMap(p, c, step=step)
             try:
                 g = find_conservative_gait(rm, beta, v, guess=x)
@@ -238,14 +239,30 @@ def _cop_row(d2: float, d1s: np.ndarray, v: float, beta: float, step: float) -> 
                 out[j] = nontrivial_eigenvalues(J, controlled=False, conservative=True).max_abs
             except (NoPeriodicGait, StanceFailure):
                 break
-            x = np.array([g.delta, g.theta, g.theta_dot])
     return out
+
+
+def _continue_cop(x, start, end, v, beta, step, max_step=2.5e-4):
+    """Continue a conservative gait (delta, theta, theta_dot) from COP ``start`` to ``end``; None if lost."""
+    dist = float(np.hypot(end[0] - start[0], end[1] - start[1]))
+    n = max(1, int(np.ceil(dist / max_step)))
+    x = np.asarray(x, dtype=float)
+    for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+        d1 = start[0] + s * (end[0] - start[0])
+        d2 = start[1] + s * (end[1] - start[1])
+        p, c = _cop_params(d1, d2)
+        try:
+            g = find_conservative_gait(ReturnMap(p, c, step=step), beta, v, guess=x)
+        except (NoPeriodicGait, StanceFailure):
+            return None
+        x = np.array([g.delta, g.theta, g.theta_dot])
+    return x
 
 
 def compute_cop_map(
     d1s: Sequence[float],
     d2s: Sequence[float],
-    v: float = 0.35,
+    v: float = 0.5,
     beta: float = 1.0,
     step: Optional[float] = None,
     workers: Optional[int] = None,
