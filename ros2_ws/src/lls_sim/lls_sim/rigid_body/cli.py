@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from dataclasses import asdict
@@ -159,8 +158,6 @@ def cmd_cop(args) -> int:
     d2s = np.linspace(-0.015, 0.015, args.n)
     cop = compute_cop_map(d1s, d2s, v=args.v, beta=args.beta, workers=args.workers, progress=_progress(args))
     i, j = np.unravel_index(np.nanargmin(cop.max_eig), cop.max_eig.shape)
-    from .params import cockroach_conservative
-    from .periodic_gait import find_conservative_gait  # noqa: F401
     chosen = _cop_at(args.v, args.beta, -0.0075, -0.005)
     out = []
     if args.out:

@@ -187,30 +187,46 @@ def find_conservative_gait(
 
 
 def continue_over_delta(
-    rm: ReturnMap, beta_td: float, deltas: Sequence[float], guess: Optional[Sequence[float]] = None
+    rm: ReturnMap,
+    beta_td: float,
+    deltas: Sequence[float],
+    start_delta: float = 0.16,
+    guess: Optional[Sequence[float]] = None,
 ) -> list[Optional[PeriodicGait]]:
     """Natural-parameter continuation along delta at fixed beta_td (None where no gait is found).
 
-    Each solve starts from the previous gait; after two gaits a secant
-    predictor extrapolates the unknowns.
+    Solves first at the grid delta nearest ``start_delta`` (from ``guess`` or
+    the default guess), then walks up and down the grid; each solve starts
+    from a secant predictor through the two previous gaits.  A branch stops
+    at the first failure (a fold or the edge of the gait family).
     """
-    out: list[Optional[PeriodicGait]] = []
-    prev: list[tuple[float, np.ndarray]] = []
-    for d in deltas:
-        g0 = guess
-        if len(prev) >= 2:
-            (d1, x1), (d2, x2) = prev[-2], prev[-1]
-            g0 = x2 + (x2 - x1) * (d - d2) / (d2 - d1)
-        elif len(prev) == 1:
-            g0 = prev[-1][1]
-        try:
-            g = find_periodic_gait(rm, beta_td, d, guess=g0)
-        except (NoPeriodicGait, StanceFailure):
+    d = np.asarray(deltas, dtype=float)
+    out: list[Optional[PeriodicGait]] = [None] * len(d)
+    start = int(np.argmin(np.abs(d - start_delta)))
+    try:
+        g_start = find_periodic_gait(rm, beta_td, float(d[start]), guess=guess)
+    except (NoPeriodicGait, StanceFailure):
+        return out
+    out[start] = g_start
+    for direction in (1, -1):
+        hist = [(float(d[start]), _unknowns(g_start))]
+        j = start + direction
+        while 0 <= j < len(d):
+            dj = float(d[j])
+            if len(hist) >= 2:
+                (d1, x1), (d2, x2) = hist[-2], hist[-1]
+                pred = x2 + (x2 - x1) * (dj - d2) / (d2 - d1)
+            else:
+                pred = hist[-1][1]
             try:
-                g = find_periodic_gait(rm, beta_td, d, guess=prev[-1][1] if prev else guess)
+                g = find_periodic_gait(rm, beta_td, dj, guess=pred)
             except (NoPeriodicGait, StanceFailure):
-                out.append(None)
-                continue
-        prev.append((d, np.array([g.v, g.theta, g.theta_dot, g.omega])))
-        out.append(g)
+                break
+            out[j] = g
+            hist.append((dj, _unknowns(g)))
+            j += direction
     return out
+
+
+def _unknowns(g: PeriodicGait) -> np.ndarray:
+    return np.array([g.v, g.theta, g.theta_dot, g.omega])

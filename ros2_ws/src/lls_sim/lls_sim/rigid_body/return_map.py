@@ -22,9 +22,9 @@ import numpy as np
 
 from lls_control.conventions import (
     angle_from_direction,
-    check_leg_angle,
     direction_from_angle,
     hip_angle_to_leg_angle,
+    hip_offset_body,
     leg_angle_to_hip_angle,
     side_sign,
 )
@@ -117,8 +117,9 @@ class ReturnMap:
     # ------------------------------------------------------------------ geometry
     def hip_body(self, side: str = "left") -> np.ndarray:
         """Body coordinates (x right, y forward) of the hip used for a stance of ``side``."""
-        s = side_sign(side)
-        return np.array([-s * self._hip_sign * abs(self.params.d1), self.params.d2])
+        hip = hip_offset_body(self.params.d1, self.params.d2, side)
+        hip[0] *= self._hip_sign
+        return hip
 
     def touchdown_rest_length(self, omega: float) -> float:
         p = self.params
@@ -216,8 +217,6 @@ class ReturnMap:
             beta_next = next_touchdown_angle(beta_td, lo.beta_lo, beta_des[0], beta_des[1], gains or LegAngleGains())
         return np.append(lo.mirrored, beta_next)
 
-    def check_touchdown_angle(self, beta_td: float) -> float:
-        return check_leg_angle(beta_td, "beta_td")
 
 
 def stance_energy(params: LLSParams, states: np.ndarray, L: np.ndarray, l: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ import numpy as np
 from lls_control.leg_angle_law import LegAngleGains
 
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions, cockroach_conservative
-from .periodic_gait import NoPeriodicGait, PeriodicGait, find_conservative_gait, find_periodic_gait
+from .periodic_gait import NoPeriodicGait, PeriodicGait, continue_over_delta, find_conservative_gait
 from .return_map import ReturnMap, StanceFailure
 from .stability import nontrivial_eigenvalues, stance_jacobian, step_jacobian
 
@@ -127,41 +127,19 @@ def batched_max_eigenvalues(jacobians: np.ndarray, gains: Optional[LegAngleGains
     return out.reshape(shape)
 
 
-def _surface_row(params: LLSParams, conv: ModelConventions, beta: float, deltas: np.ndarray, step: float):
+def _surface_row(params: LLSParams, conv: ModelConventions, beta: float, deltas: np.ndarray, step):
+    """One beta row of the surface: gaits by continuation along delta, and their stance Jacobians."""
     rm = ReturnMap(params, conv, step=step)
-    nd = len(deltas)
-    gaits = np.full((nd, len(GAIT_FIELDS)), np.nan)
-    jacs = np.full((nd, 5, 6), np.nan)
-    start = int(np.argmin(np.abs(deltas - 0.16)))
-    guess0 = (1.0, -0.02, -0.9, 22.0)
-    try:
-        g_start = find_periodic_gait(rm, beta, float(deltas[start]), guess=guess0)
-    except (NoPeriodicGait, StanceFailure):
-        return gaits, jacs
-    for direction in (1, -1):
-        hist: list[tuple[float, np.ndarray]] = [(float(deltas[start]), np.array([g_start.v, g_start.theta, g_start.theta_dot, g_start.omega]))]
-        j = start if direction == 1 else start - 1
-        while 0 <= j < nd:
-            d = float(deltas[j])
-            if j == start:
-                g = g_start
-            else:
-                if len(hist) >= 2:
-                    (d1, x1), (d2, x2) = hist[-2], hist[-1]
-                    guess = x2 + (x2 - x1) * (d - d2) / (d2 - d1)
-                else:
-                    guess = hist[-1][1]
-                try:
-                    g = find_periodic_gait(rm, beta, d, guess=guess)
-                except (NoPeriodicGait, StanceFailure):
-                    break
-                hist.append((d, np.array([g.v, g.theta, g.theta_dot, g.omega])))
-            gaits[j] = [getattr(g, f) for f in GAIT_FIELDS]
-            try:
-                jacs[j] = stance_jacobian(rm, g)
-            except StanceFailure:
-                pass
-            j += direction
+    gaits = np.full((len(deltas), len(GAIT_FIELDS)), np.nan)
+    jacs = np.full((len(deltas), 5, 6), np.nan)
+    for j, g in enumerate(continue_over_delta(rm, beta, deltas, start_delta=0.16)):
+        if g is None:
+            continue
+        gaits[j] = [getattr(g, f) for f in GAIT_FIELDS]
+        try:
+            jacs[j] = stance_jacobian(rm, g)
+        except StanceFailure:
+            pass
     return gaits, jacs
 
 
