@@ -338,6 +338,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except ValueError as exc:
         print(f"lls-analysis: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` etc.
+        sys.stdout = None
+        return 0
 
 
 if __name__ == "__main__":
