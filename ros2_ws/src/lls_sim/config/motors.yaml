@@ -3,12 +3,14 @@
 # kg m^2 (1 g cm^2 = 1e-7 kg m^2), kg; speeds in rpm where the key says so.
 #
 # Choice: maxon RE 25 (25 mm, graphite brushes, 20 W, 24 V winding, order
-# number 118752) on a maxon planetary gearhead GP 32 C (32 mm, ceramic version,
-# 2 stages, 23:1, order number 166936), for both the crank and the hip motor.
-# Sizing from the simulated demand (docs/mujoco_model.md, Fig. 10): crank
-# ~0.1-0.3 N m at ~250-400 rpm at the output; hip recirculation peaks of the
-# same order.  23:1 keeps the crank's peak motor speed under the gearhead's
-# 8000 rpm input limit and the rms motor torque under the 26.3 mN m nominal torque.
+# number 118752) for both actuators;
+#  - crank: planetary gearhead GP 32 C (32 mm, ceramic, 2 stages, 23:1, order
+#    number 166936): ~0.1-0.3 N m at ~200-400 rpm at the crank (docs/mujoco_model.md,
+#    Fig. 10); 23:1 keeps the motor under the gearhead's 8000 rpm input limit.
+#  - hip: a ONE-stage GP 32 C (3.7:1).  The hip's reflected rotor inertia
+#    J N (N - 1) must stay below ~6e-5 kg m^2 or the swing leg's reaction on the
+#    body destabilises the gait (docs/mujoco_model.md); with 23:1 it would be
+#    5.9e-4 kg m^2.  The hip torques needed by the 10 g legs are small (< 0.1 N m).
 #
 # Sources (no live web access from this machine; the numbers were taken from
 # stored public copies and cross-checked against each other and against the
@@ -73,12 +75,17 @@ hip:
     max_speed_rpm: 14000.0
     mass: 0.130
   gearhead:
-    name: "maxon GP 32 C, 32 mm, ceramic, 2-stage, 23:1"
-    part_number: "166936"
-    ratio: 23.04
-    efficiency: 0.75
-    max_continuous_torque: 3.0
-    max_intermittent_torque: 3.75
+    # One-stage GP 32 C.  UNVERIFIED: only the 2-stage 23:1 (166936) datasheet was found;
+    # the 1-stage ratio (3.7:1 nominal, the usual maxon one-stage reduction), its efficiency
+    # (80 %), torques (1.0 Nm continuous = the low end of the "1.0 - 6.0 Nm" GP 32 C range,
+    # 1.25 Nm intermittent), inertia and mass below are our best estimates, not
+    # datasheet transcriptions.  Order number left open for that reason.
+    name: "maxon GP 32 C, 32 mm, ceramic, 1-stage, 3.7:1 (values unverified)"
+    part_number: "unverified (GP 32 C one-stage)"
+    ratio: 3.7
+    efficiency: 0.80
+    max_continuous_torque: 1.0
+    max_intermittent_torque: 1.25
     max_input_speed_rpm: 8000.0
-    inertia: 0.8e-7
-    mass: 0.160
+    inertia: 1.5e-7
+    mass: 0.118

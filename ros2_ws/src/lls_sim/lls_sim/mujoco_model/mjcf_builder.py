@@ -27,7 +27,17 @@ Each leg (Fig. 3), a chain hanging from its hip on the body::
 
 At qpos = 0 the crank points along the leg axis (alpha = 0) and the rod is
 straight, which is a consistent closed configuration, so the compiler's loop
-anchors are exact.  The motors' reflected inertia is the joints' ``armature``.
+anchors are exact.
+
+Motor rotors: a rotor of inertia J (motor + gearhead input) turning at N
+times the joint rate relative to its stator has kinetic energy
+(1/2) J (w_stator + N qd)^2 = (1/2) J w_s^2 + J N w_s qd + (1/2) J N^2 qd^2.
+Putting all of J N^2 into the joint ``armature`` would make the stator (the
+body for a hip, the leg housing for a crank) feel the full N^2 J qdd
+reaction, N times too much.  So the driven body (leg housing / crank link)
+gets J N of extra inertia about the joint axis (this reproduces the coupling
+term exactly) and the armature is J N (N - 1); only the negligible
+(N - 1) J w_s^2 / 2 is extra.  See :func:`rotor_split`.
 """
 from __future__ import annotations
 
@@ -62,6 +72,13 @@ class LegGeometry:
         )
 
 
+def rotor_split(gm) -> tuple[float, float]:
+    """(armature, extra inertia of the driven body) for a geared motor: (J N (N-1), J N)."""
+    j = gm.motor.rotor_inertia + gm.gearhead.inertia
+    n = gm.ratio
+    return j * n * (n - 1.0), j * n
+
+
 def _f(x: float) -> str:
     return f"{x:.9g}"
 
@@ -70,10 +87,10 @@ def _vec(*xs: float) -> str:
     return " ".join(_f(x) for x in xs)
 
 
-def _rod_inertia(mass: float, length: float) -> str:
-    """Diagonal inertia of a thin rod along x, about its centre."""
+def _rod_inertia(mass: float, length: float, extra_z: float = 0.0) -> str:
+    """Diagonal inertia of a thin rod along x, about its centre (plus ``extra_z`` about z)."""
     i = mass * length * length / 12.0
-    return _vec(max(i * 1e-2, 1e-9), max(i, 1e-9), max(i, 1e-9))
+    return _vec(max(i * 1e-2, 1e-9) + extra_z, max(i, 1e-9) + extra_z, max(i, 1e-9) + extra_z)
 
 
 def _leg_xml(design: RobotDesign, motors: MotorSet, side: str) -> str:
@@ -82,18 +99,20 @@ def _leg_xml(design: RobotDesign, motors: MotorSet, side: str) -> str:
     hx, hy = design.hip_position(side)
     r, L = leg.crank_length, leg.rod_length
     tc = design.numerics.constraint_timeconst
-    hi = leg.housing_yaw_inertia
+    hip_armature, hip_extra = rotor_split(motors.hip)
+    crank_armature, crank_extra = rotor_split(motors.crank)
+    hi = leg.housing_yaw_inertia + hip_extra
     color = "0.2 0.4 0.8 1" if side == "left" else "0.8 0.3 0.2 1"
     piston_damping = leg.damping if leg.damper_on == "piston" else 0.0
     return f"""
     <body name="{side}_leg" pos="{_vec(hx, hy, 0)}">
-      <joint name="{side}_hip" type="hinge" axis="0 0 1" armature="{_f(motors.hip.reflected_inertia)}"/>
+      <joint name="{side}_hip" type="hinge" axis="0 0 1" armature="{_f(hip_armature)}"/>
       <site name="{side}_hip_site" pos="0 0 0" size="0.004"/>
       <inertial pos="{_vec(leg.housing_com, 0, 0)}" mass="{_f(leg.housing_mass)}" diaginertia="{_vec(hi, hi, hi)}"/>
       <geom name="{side}_housing" type="capsule" size="0.008" fromto="{_vec(0, 0, 0, geo.crank_pivot + r + L, 0, 0)}" rgba="0.6 0.6 0.6 1"/>
       <body name="{side}_crank_link" pos="{_vec(geo.crank_pivot, 0, 0.012)}">
-        <joint name="{side}_crank" type="hinge" axis="{_vec(0, 0, s)}" armature="{_f(motors.crank.reflected_inertia)}"/>
-        <inertial pos="{_vec(r / 2, 0, 0)}" mass="{_f(leg.crank_mass)}" diaginertia="{_rod_inertia(leg.crank_mass, r)}"/>
+        <joint name="{side}_crank" type="hinge" axis="{_vec(0, 0, s)}" armature="{_f(crank_armature)}"/>
+        <inertial pos="{_vec(r / 2, 0, 0)}" mass="{_f(leg.crank_mass)}" diaginertia="{_rod_inertia(leg.crank_mass, r, crank_extra)}"/>
         <geom type="capsule" size="0.004" fromto="{_vec(0, 0, 0, r, 0, 0)}" rgba="{color}"/>
         <body name="{side}_rod" pos="{_vec(r, 0, 0)}">
           <joint name="{side}_rod_pivot" type="hinge" axis="{_vec(0, 0, s)}"/>

@@ -51,7 +51,7 @@ class BodyParams:
     fore-aft (x) x height (z); the COPs must lie inside its footprint.
     """
 
-    mass: float = 1.5 - 2 * 0.075
+    mass: float = 1.5 - 2 * 0.010
     yaw_inertia: float = 0.00894
     envelope_lateral: float = 0.40
     envelope_fore_aft: float = 0.15
@@ -92,15 +92,18 @@ class LegParams:
     #: (the rigid-body model's adopted convention, lls_sim.rigid_body.params); "piston" =
     #: across the spring (Fig. 3 taken literally: the rate of the piston's compression).
     damper_on: str = "total"
-    #: Leg housing (crank motor + gearhead mount, tube); COM along the leg axis.
-    housing_mass: float = 0.045
+    #: Leg housing (tube, crank bearing); COM along the leg axis.  The legs are "as light as
+    #: possible with a low moment of inertia" (II-B): 10 g each; heavier legs destabilise the
+    #: gait through the swing leg's reaction on the body (docs/mujoco_model.md).  The crank
+    #: motor's mass is counted in the body (mounted at the hip), its rotor on the crank joint.
+    housing_mass: float = 0.005
     housing_com: float = 0.02
-    housing_yaw_inertia: float = 2.0e-5
-    crank_mass: float = 0.004
-    rod_mass: float = 0.004
-    slider_mass: float = 0.010
+    housing_yaw_inertia: float = 4.0e-6
+    crank_mass: float = 0.0008
+    rod_mass: float = 0.0006
+    slider_mass: float = 0.0016
     #: Piston + foot (claws, torsional foot spring): the mass that is pinned in stance.
-    piston_mass: float = 0.012
+    piston_mass: float = 0.002
 
     @property
     def mass(self) -> float:
@@ -153,7 +156,7 @@ class CasterParams:
     mu m g * yaw_radius on the yaw rate the same way.
     """
 
-    friction_coefficient: float = 0.005
+    friction_coefficient: float = 0.001
     gravity: float = 9.81
     regularisation_speed: float = 0.01
     yaw_radius: float = 0.05

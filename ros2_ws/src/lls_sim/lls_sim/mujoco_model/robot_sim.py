@@ -58,20 +58,22 @@ class InitialState:
     def from_gait(cls, gait, stance: str = "left") -> "InitialState":
         """The touch-down state of a :class:`lls_control.gait_table.GaitPoint` (a left stance).
 
-        The paper frame's (delta, theta, theta_dot) are the REP-103 heading,
-        yaw and yaw rate (both measured CCW from the forward axis).  A right
-        stance start uses the mirror image.
+        Paper frame -> REP-103: theta and theta_dot are the yaw and yaw rate
+        (both CCW from the forward axis); the gait's delta is measured from the
+        body axis (lls_control.conventions), so the world heading of the
+        velocity is theta + delta.  A right-stance start is the mirror image.
         """
         s = 1.0 if stance == "left" else -1.0
         other = "right" if stance == "left" else "left"
         return cls(
-            speed=gait.speed, heading=s * gait.delta, yaw=s * gait.theta, yaw_rate=s * gait.theta_dot,
+            speed=gait.speed, heading=s * (gait.theta + gait.delta), yaw=s * gait.theta,
+            yaw_rate=s * gait.theta_dot,
             stance=stance,
             hip_angle={stance: leg_angle_to_hip_angle(gait.beta_des_td, stance, "td"),
                        other: leg_angle_to_hip_angle(gait.beta_des_lo, other, "lo")},
-            crank_angle={stance: CRANK_ANGLE_AT_TD,
-                         other: CRANK_ANGLE_AT_TD + gait.omega * gait.step_period},
-            crank_rate={stance: gait.omega, other: 0.0},
+            crank_angle={stance: gait.phase_td + math.pi / 2.0,
+                         other: gait.phase_td + math.pi / 2.0 + gait.omega * gait.step_period},
+            crank_rate={stance: gait.omega, other: gait.omega},
         )
 
 
@@ -256,6 +258,7 @@ class RobotSim:
                 self.model.tendon_damping[tid] = self._c if side == stance else 0.0
 
     def _apply_body_forces(self) -> None:
+        """Caster friction (regularised Coulomb, force and yaw torque) and any external push."""
         d = self.data
         vx, vy, wz = d.qvel[self._root_dof[0]], d.qvel[self._root_dof[1]], d.qvel[self._root_dof[2]]
         speed = math.hypot(vx, vy)

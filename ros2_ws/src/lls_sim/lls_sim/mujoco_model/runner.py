@@ -1,0 +1,248 @@
+"""The standalone closed loop: RobotSim driven by the controller classes the nodes will wrap.
+
+:class:`ClosedLoop` wires, at 1 kHz like the robot::
+
+    RobotSim.sensors() --encoders, contacts--> ContactEventDetector --events--> LegAnglePlanner
+                                                        |                              | targets
+                                                        +--> CrankController x2        v
+                                                        +--> SwingController x2 <------+
+    RobotSim.apply_impedance(<- JointImpedance x4) ; RobotSim.step(1)
+
+The node graph later is a thin rewiring of the same objects.  The gait
+(beta_des, omega, phase, step period, touch-down state) comes from the
+rigid-body gait table (:class:`lls_control.gait_table.GaitTable`); if the
+table file is not there, :data:`FIG7_GAIT` (the rigid-body model's periodic
+gait of the paper's Fig. 7, computed with lls_sim.rigid_body) is used.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from lls_control.contact_events import ContactEventDetector, DebounceParams, EventKind, LegEvent
+from lls_control.crank_controller import CrankController, CrankGains
+from lls_control.crank_trajectory import CrankProfile
+from lls_control.gait_table import GaitPoint, GaitTable
+from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
+from lls_control.swing_controller import SwingController, SwingGains
+
+from .motors import MotorSet
+from .robot_params import RobotDesign
+from .robot_sim import JOINT_NAMES, InitialState, RobotSim
+
+SIDES = ("left", "right")
+
+#: Periodic gait of the rigid-body model at (beta_des^TD, delta) = (1.04, 0.16), Section IV-A
+#: parameters: lls_sim.rigid_body.periodic_gait.find_periodic_gait(ReturnMap(), 1.04, 0.16).
+#: It reproduces Fig. 7's (v, theta, theta_dot) = (1.025, -0.021, -0.907).
+FIG7_GAIT = GaitPoint(speed=1.0254638425869753, beta_des_td=1.04, beta_des_lo=0.9972748121960215,
+                      omega=23.372705382113082, phase_td=0.0, step_period=0.15923876903384096,
+                      delta=0.16, theta=-0.020596656331235287, theta_dot=-0.9072028034762524,
+                      max_eig=float("nan"))
+
+
+def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
+    """(gait, source): the gait table's gait at ``speed``, else FIG7_GAIT with a warning."""
+    try:
+        table = GaitTable.default()
+    except (FileNotFoundError, OSError, ValueError) as exc:
+        warnings.warn(f"gait table unavailable ({exc}); using the Fig. 7 rigid-body gait "
+                      f"(v = {FIG7_GAIT.speed:.3f} m/s) instead of {speed} m/s", stacklevel=2)
+        return FIG7_GAIT, "fig7-fallback"
+    lo, hi = table.speed_range
+    return table.lookup(min(max(speed, lo), hi)), "gait-table"
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Parameters of the four controller classes (each validated by its own dataclass)."""
+
+    planner: PlannerParams = field(default_factory=PlannerParams)
+    crank: CrankGains = field(default_factory=CrankGains)
+    swing: SwingGains = field(default_factory=SwingGains)
+    debounce: DebounceParams = field(default_factory=DebounceParams)
+
+
+class Recorder:
+    """Preallocated 1 kHz log of ground truth and commands (analysis only)."""
+
+    FIELDS = ("t", "x", "y", "yaw", "vx", "vy", "yaw_rate", "fx", "fy", "f_left", "f_right", "stance")
+
+    def __init__(self, n: int):
+        self.n = 0
+        self.scalars = {k: np.zeros(n) for k in self.FIELDS}
+        self.q = np.zeros((n, 4))
+        self.qd = np.zeros((n, 4))
+        self.tau = np.zeros((n, 4))
+        self.current = np.zeros((n, 4))
+        self.q_ref = np.zeros((n, 4))
+
+    def add(self, gt, refs) -> None:
+        i = self.n
+        if i >= len(self.scalars["t"]):
+            return
+        s = self.scalars
+        s["t"][i] = gt.time
+        s["x"][i], s["y"][i] = gt.position
+        s["yaw"][i] = gt.yaw
+        s["vx"][i], s["vy"][i] = gt.velocity
+        s["yaw_rate"][i] = gt.yaw_rate
+        f = gt.leg_force_world["left"] + gt.leg_force_world["right"]
+        s["fx"][i], s["fy"][i] = f
+        s["f_left"][i] = gt.leg_force["left"]
+        s["f_right"][i] = gt.leg_force["right"]
+        s["stance"][i] = 1.0 if gt.stance == "left" else (-1.0 if gt.stance == "right" else 0.0)
+        self.q[i] = gt.joint_position
+        self.qd[i] = gt.joint_speed
+        self.tau[i] = gt.joint_torque
+        self.current[i] = gt.motor_current
+        self.q_ref[i] = refs
+        self.n += 1
+
+    def arrays(self) -> dict:
+        out = {k: v[: self.n] for k, v in self.scalars.items()}
+        out.update(q=self.q[: self.n], qd=self.qd[: self.n], tau=self.tau[: self.n],
+                   current=self.current[: self.n], q_ref=self.q_ref[: self.n])
+        return out
+
+
+class ClosedLoop:
+    """RobotSim + ContactEventDetector + LegAnglePlanner + 2 CrankControllers + 2 SwingControllers."""
+
+    def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
+                 stance: str = "left"):
+        self.sim = sim
+        self.gait = gait
+        self.config = config
+        sim.reset(state=InitialState.from_gait(gait, stance))
+        design = sim.design
+        profile = CrankProfile(design.leg.rest_length, design.leg.crank_length, gait.omega, gait.phase_td)
+        s0 = sim.sensors()
+        q = dict(zip(JOINT_NAMES, s0.position))
+        self.detector = ContactEventDetector(s0.contacts, config.debounce)
+        self.planner = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, config.planner)
+        self.planner.start(stance, gait.beta_des_td)
+        self.crank = {side: CrankController(side, profile, gait.step_period, config.crank,
+                                            in_stance=(side == stance), start_time=0.0,
+                                            crank_angle_now=q[f"{side}_crank"]) for side in SIDES}
+        self.swing = {side: SwingController(side, self.planner.target(side).hip_angle, gait.step_period,
+                                            config.swing, in_stance=(side == stance), start_time=0.0,
+                                            hip_angle_now=q[f"{side}_hip"]) for side in SIDES}
+        self.events: list[LegEvent] = []
+
+    def tick(self) -> list[LegEvent]:
+        """One 1 ms control period."""
+        sim = self.sim
+        s = sim.sensors()
+        pos = s.position
+        t = s.time
+        events = self.detector.update(t, s.contacts, {"left": pos[0], "right": pos[2]})
+        for e in events:
+            crank_now = pos[1] if e.side == "left" else pos[3]
+            self.crank[e.side].on_event(e, crank_now)
+            self.swing[e.side].on_event(e)
+            new = self.planner.on_event(e)
+            if new is not None:
+                self.swing[new.side].set_target(new.hip_angle, t)
+        if events:
+            self.events.extend(events)
+        sim.apply_impedance((self.swing["left"].command(t), self.crank["left"].command(t),
+                             self.swing["right"].command(t), self.crank["right"].command(t)))
+        sim.step(1)
+        return events
+
+    def references(self) -> np.ndarray:
+        t = self.sim.time
+        return np.array([self.swing["left"].reference(t)[0] if not self.swing["left"].in_stance else np.nan,
+                         self.crank["left"].reference(t)[0],
+                         self.swing["right"].reference(t)[0] if not self.swing["right"].in_stance else np.nan,
+                         self.crank["right"].reference(t)[0]])
+
+
+@dataclass(frozen=True)
+class PushSpec:
+    """A lateral push: impulse [N s] along the body's left (+y_body) axis, applied over ``duration`` at ``time``."""
+
+    time: float = 5.0
+    impulse: float = 0.15
+    duration: float = 0.02
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    speed: float = 1.0
+    duration: float = 20.0
+    seed: int = 0
+    record: bool = True
+    push: Optional[PushSpec] = None
+
+
+@dataclass
+class RunResult:
+    config: RunConfig
+    gait: GaitPoint
+    gait_source: str
+    events: list
+    log: dict
+    failed: bool
+    failure: str
+    wall_time: float
+
+    @property
+    def steps(self) -> list:
+        from .metrics import step_metrics
+        return step_metrics(self)
+
+
+def check_physical(sim: RobotSim, last_event_time: float) -> str:
+    """'' if the state is plausible, else a reason (fallen / non-physical)."""
+    d = sim.data
+    if not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel)):
+        return "non-finite state"
+    gt_speed = math.hypot(d.qvel[0], d.qvel[1])
+    if gt_speed > 5.0:
+        return f"body speed {gt_speed:.2f} m/s > 5 m/s"
+    if sim.time - last_event_time > 1.0:
+        return "no stance change for 1 s (stalled)"
+    if abs(d.qvel[2]) > 30.0:
+        return f"yaw rate {d.qvel[2]:.1f} rad/s (spinning)"
+    return ""
+
+
+def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
+        motors: Optional[MotorSet] = None, controllers: ControllerConfig = ControllerConfig(),
+        gait: Optional[GaitPoint] = None) -> RunResult:
+    """Run the closed loop for ``config.duration`` seconds of robot time."""
+    import time as _time
+
+    source = "given"
+    if gait is None:
+        gait, source = gait_for_speed(config.speed)
+    sim = RobotSim(design, motors, seed=config.seed)
+    loop = ClosedLoop(sim, gait, controllers)
+    n = int(round(config.duration / sim.design.numerics.control_dt))
+    rec = Recorder(n) if config.record else None
+    failure = ""
+    last_event = 0.0
+    pushed = False
+    start = _time.perf_counter()
+    for k in range(n):
+        if config.push is not None and not pushed and sim.time >= config.push.time:
+            yaw = sim.data.qpos[2]
+            f = config.push.impulse / config.push.duration
+            sim.push((-f * math.sin(yaw), f * math.cos(yaw)), config.push.duration)
+            pushed = True
+        if loop.tick():
+            last_event = sim.time
+        if rec is not None:
+            rec.add(sim.ground_truth(), loop.references())
+        if k % 50 == 0:
+            failure = check_physical(sim, last_event)
+            if failure:
+                break
+    wall = _time.perf_counter() - start
+    return RunResult(config, gait, source, loop.events, rec.arrays() if rec else {}, bool(failure), failure, wall)
