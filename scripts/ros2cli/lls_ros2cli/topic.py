@@ -1,0 +1,137 @@
+"""``ros2 topic <list|echo|hz|pub|info|type>``: argument parsing and the simple sub-verbs.
+
+echo, hz and pub live in topic_echo.py, topic_hz.py and topic_pub.py.
+"""
+from lls_ros2cli import graph, topic_echo, topic_hz, topic_pub
+
+
+def add_arguments(parser):
+    """Sub-verbs of ``ros2 topic``."""
+    sub = parser.add_subparsers(dest='topic_verb', metavar='Commands',
+                                title='Commands')
+    sub.required = True
+    _add_list(sub.add_parser('list', help='Output a list of available topics'))
+    for name, module, help_text in (
+            ('echo', topic_echo, 'Output messages from a topic'),
+            ('hz', topic_hz, 'Print the average publishing rate to screen'),
+            ('pub', topic_pub, 'Publish a message to a topic')):
+        verb_parser = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(verb_parser)
+        verb_parser.set_defaults(_topic_main=module.main)
+    _add_info(sub.add_parser('info', help='Print information about a topic'))
+    _add_type(sub.add_parser('type', help='Print a topic\'s type'))
+
+
+def _add_list(parser):
+    graph.add_spin_time_argument(parser)
+    parser.add_argument('-t', '--show-types', action='store_true',
+                        help='Additionally show the topic type')
+    parser.add_argument('-c', '--count-topics', action='store_true',
+                        help='Only display the number of topics discovered')
+    parser.add_argument('--include-hidden-topics', action='store_true',
+                        help='Consider hidden topics as well')
+    parser.set_defaults(_topic_main=list_main)
+
+
+def _add_info(parser):
+    graph.add_spin_time_argument(parser)
+    parser.add_argument('topic_name', help="Name of the ROS topic to get info (e.g. '/chatter')")
+    parser.add_argument('-v', '--verbose', action='store_true',
+                        help='Prints detailed information like the node name, node namespace, '
+                             'topic type, GUID and QoS Profile of the publishers and '
+                             'subscribers to this topic')
+    parser.set_defaults(_topic_main=info_main)
+
+
+def _add_type(parser):
+    graph.add_spin_time_argument(parser)
+    parser.add_argument('topic_name', help="Name of the ROS topic to get type (e.g. '/chatter')")
+    parser.add_argument('--include-hidden-topics', action='store_true',
+                        help='Consider hidden topics as well')
+    parser.set_defaults(_topic_main=type_main)
+
+
+def main(args):
+    """Dispatch to the chosen sub-verb."""
+    return args._topic_main(args)
+
+
+def list_main(args):
+    """``ros2 topic list [-t] [-c]``."""
+    with graph.CliNode() as node:
+        graph.settle(node, args.spin_time)
+        topics = graph.topic_names_and_types(node, args.include_hidden_topics)
+    if args.count_topics:
+        print(len(topics))
+        return 0
+    for name, types in topics:
+        print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+    return 0
+
+
+def type_main(args):
+    """``ros2 topic type <topic>``: one line per type."""
+    with graph.CliNode() as node:
+        graph.settle(node, args.spin_time)
+        expanded = graph.expand_topic(node, args.topic_name)
+        for name, types in graph.topic_names_and_types(node, args.include_hidden_topics):
+            if name == expanded:
+                print('\n'.join(types))
+                return 0
+    return 1
+
+
+def info_main(args):
+    """``ros2 topic info <topic> [-v]`` in the real tool's format."""
+    with graph.CliNode() as node:
+        graph.settle(node, args.spin_time)
+        expanded = graph.expand_topic(node, args.topic_name)
+        types = dict(graph.topic_names_and_types(node, True)).get(expanded)
+        if not types:
+            return f"Unknown topic '{args.topic_name}'"
+        publishers = node.get_publishers_info_by_topic(expanded)
+        subscriptions = node.get_subscriptions_info_by_topic(expanded)
+        print(f"Type: {', '.join(types)}")
+        print_endpoints('Publisher', publishers, args.verbose)
+        print_endpoints('Subscription', subscriptions, args.verbose)
+    return 0
+
+
+def print_endpoints(kind, endpoints, verbose):
+    """The ``Publisher count: N`` section (and, verbose, each endpoint's details)."""
+    print(f'{"" if not verbose else chr(10)}{kind} count: {len(endpoints)}')
+    if not verbose:
+        return
+    print()
+    for info in endpoints:
+        print(endpoint_text(info))
+
+
+def endpoint_text(info):
+    """One endpoint, formatted like rclpy's TopicEndpointInfo.__str__ used by ros2cli."""
+    profile = info.qos_profile
+    lines = [
+        f'Node name: {info.node_name}',
+        f'Node namespace: {info.node_namespace}',
+        f'Topic type: {info.topic_type}',
+        f'Topic type hash: {getattr(info, "topic_type_hash", "")}',
+        f'Endpoint type: {info.endpoint_type.name}',
+        f'GID: {".".join(format(b, "02x") for b in info.endpoint_gid)}',
+        'QoS profile:',
+        f'  Reliability: {profile.reliability.name}',
+        f'  History (Depth): {profile.history.name} ({profile.depth})',
+        f'  Durability: {profile.durability.name}',
+        f'  Lifespan: {_duration_text(profile.lifespan)}',
+        f'  Deadline: {_duration_text(profile.deadline)}',
+        f'  Liveliness: {profile.liveliness.name}',
+        f'  Liveliness lease duration: {_duration_text(profile.liveliness_lease_duration)}',
+    ]
+    return '\n'.join(lines) + '\n'
+
+
+def _duration_text(duration):
+    nanoseconds = duration.nanoseconds
+    if nanoseconds >= 0x7FFFFFFFFFFFFFFF:
+        return 'Infinite'
+    return f'{nanoseconds} nanoseconds'
+
