@@ -179,6 +179,8 @@ class RunConfig:
     seed: int = 0
     record: bool = True
     push: Optional[PushSpec] = None
+    #: Store qpos snapshots for a video at this rate [frames/s] (0: none).
+    video_fps: int = 0
 
 
 @dataclass
@@ -191,6 +193,7 @@ class RunResult:
     failed: bool
     failure: str
     wall_time: float
+    frames: Optional[np.ndarray] = None
 
     @property
     def steps(self) -> list:
@@ -229,6 +232,8 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
     failure = ""
     last_event = 0.0
     pushed = False
+    frames = []
+    frame_every = int(round(1.0 / (config.video_fps * sim.design.numerics.control_dt))) if config.video_fps else 0
     start = _time.perf_counter()
     for k in range(n):
         if config.push is not None and not pushed and sim.time >= config.push.time:
@@ -240,9 +245,12 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
             last_event = sim.time
         if rec is not None:
             rec.add(sim.ground_truth(), loop.references())
+        if frame_every and k % frame_every == 0:
+            frames.append(sim.data.qpos.copy())
         if k % 50 == 0:
             failure = check_physical(sim, last_event)
             if failure:
                 break
     wall = _time.perf_counter() - start
-    return RunResult(config, gait, source, loop.events, rec.arrays() if rec else {}, bool(failure), failure, wall)
+    return RunResult(config, gait, source, loop.events, rec.arrays() if rec else {}, bool(failure), failure, wall,
+                     np.array(frames) if frames else None)

@@ -1,0 +1,143 @@
+"""``lls-sim`` (console script ``lls_sim_run``, or ``python -m lls_sim.mujoco_model``).
+
+Subcommands::
+
+    run       the standalone closed loop; writes steps.csv, fig8/9/10 .png, verdict.txt, a video
+              e.g.  lls-sim run --speed 1.0 --duration 20 --plot out/ --video out/run.mp4
+    friction  the caster-friction sweep (figure + CSV)
+    mjcf      print the generated MJCF of the design
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
+from .metrics import steady_gait, step_metrics, write_steps_csv
+from .motors import load_motors
+from .robot_params import load_design
+from .runner import PushSpec, RunConfig, run
+
+
+def _design(args):
+    design = load_design(args.robot)
+    if args.friction is not None:
+        design = design.replace(casters={"friction_coefficient": args.friction})
+    return design
+
+
+def cmd_run(args) -> int:
+    design, motors = _design(args), load_motors(args.motors)
+    push = PushSpec(args.push_time, args.push_impulse) if args.push_impulse else None
+    config = RunConfig(speed=args.speed, duration=args.duration, seed=args.seed, push=push,
+                       video_fps=args.fps if args.video else 0)
+    result = run(config, design, motors)
+    steps = step_metrics(result)
+    print(f"gait: {result.gait_source} (v_td = {result.gait.speed:.3f} m/s, beta_des = "
+          f"{result.gait.beta_des_td:.3f}/{result.gait.beta_des_lo:.3f} rad, omega = {result.gait.omega:.2f} rad/s)")
+    print(f"{config.duration:.1f} s of robot time in {result.wall_time:.2f} s wall "
+          f"({config.duration / result.wall_time:.1f}x real time with logging); "
+          f"{len(steps)} steps = {len(steps) // 2} strides; "
+          + (f"FAILED: {result.failure}" if result.failed else "no failure"))
+    if len(steps) >= 4:
+        sg = steady_gait(result)
+        print(f"steady gait (last {sg.n_steps} steps): mean speed {sg.mean_speed:.3f} m/s, stance "
+              f"{sg.step_period:.4f} s, stride {sg.stride_period:.4f} s, beta_td {sg.beta_td:.3f}, "
+              f"beta_lo {sg.beta_lo:.3f} rad, course {math.degrees(sg.course):.1f} deg")
+    out = Path(args.plot) if args.plot else None
+    if out is not None:
+        from .plots import figure8, figure9, figure10, motor_verdict, verdict_text
+
+        write_steps_csv(out / "steps.csv", steps)
+        if len(steps) >= 8:
+            figure8(result, out / "fig8_stride.png")
+            figure9(result, motors, out / "fig9_motor_demand.png")
+            figure10(result, motors, out / "fig10_motor_envelope.png")
+            text = verdict_text(motor_verdict(result, motors))
+            (out / "verdict.txt").write_text(text + "\n")
+            print(text)
+        print(f"wrote {out}/steps.csv and figures")
+    if args.video and result.frames is not None:
+        from .video import render_video
+
+        path = render_video(design, motors, result.frames, args.video, fps=args.fps)
+        print(f"wrote {path}")
+    return 1 if result.failed else 0
+
+
+def friction_sweep(mus, duration: float, speed: float, design, motors):
+    rows = []
+    for mu in mus:
+        d = design.replace(casters={"friction_coefficient": mu})
+        result = run(RunConfig(speed=speed, duration=duration), d, motors)
+        steps = step_metrics(result)
+        if result.failed or len(steps) < 6:
+            rows.append((mu, float("nan"), float("nan"), len(steps) // 2, True))
+            continue
+        sg = steady_gait(result, n_steps=min(20, len(steps)))
+        rows.append((mu, sg.mean_speed, sg.step_period, len(steps) // 2, False))
+    return rows
+
+
+def cmd_friction(args) -> int:
+    from .plots import friction_figure
+
+    design, motors = load_design(args.robot), load_motors(args.motors)
+    rows = friction_sweep(args.mu, args.duration, args.speed, design, motors)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "caster_friction.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(("friction_coefficient", "mean_speed", "stance_time", "strides", "failed"))
+        w.writerows(rows)
+    friction_figure(rows, out / "caster_friction.png")
+    for r in rows:
+        print(f"mu = {r[0]:.4f}: mean speed {r[1]:.3f} m/s, stance {r[2]:.4f} s, {r[3]} strides"
+              + (" FAILED" if r[4] else ""))
+    return 0
+
+
+def cmd_mjcf(args) -> int:
+    from .mjcf_builder import build_mjcf
+
+    sys.stdout.write(build_mjcf(load_design(args.robot), load_motors(args.motors)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="lls-sim", description="Distributed-mass MuJoCo LLS runner, standalone.")
+    p.add_argument("--robot", default=None, help="robot design YAML (default: config/robot.yaml)")
+    p.add_argument("--motors", default=None, help="motors YAML (default: config/motors.yaml)")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="closed-loop run with metrics, figures, verdict, video")
+    r.add_argument("--speed", type=float, default=1.0, help="desired speed [m/s] (gait-table lookup)")
+    r.add_argument("--duration", type=float, default=20.0, help="robot time [s]")
+    r.add_argument("--plot", default=None, help="output directory for steps.csv, figures, verdict")
+    r.add_argument("--video", default=None, help="video file (.mp4 or .gif)")
+    r.add_argument("--fps", type=int, default=30)
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--friction", type=float, default=None, help="caster friction coefficient override")
+    r.add_argument("--push-time", type=float, default=8.0, help="time of the lateral push [s]")
+    r.add_argument("--push-impulse", type=float, default=0.0, help="lateral push [N s] (0: none)")
+    r.set_defaults(func=cmd_run)
+    f = sub.add_parser("friction", help="caster-friction sweep")
+    f.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.001, 0.002, 0.005, 0.01])
+    f.add_argument("--duration", type=float, default=12.0)
+    f.add_argument("--speed", type=float, default=1.0)
+    f.add_argument("--out", default="out")
+    f.set_defaults(func=cmd_friction)
+    m = sub.add_parser("mjcf", help="print the generated MJCF")
+    m.set_defaults(func=cmd_mjcf)
+    return p
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,233 @@
+"""Figures 8, 9 and 10 of the paper from a closed-loop run, and the motor verdict.
+
+* Fig. 8: one steady stride: fore-aft and lateral force and velocity, body
+  angle, and the COM path over several strides.
+* Fig. 9: crank motor and hip motor torque and speed (motor shaft) over a stride.
+* Fig. 10: operating points against each motor's speed-torque envelope
+  (40 V / 12 A drive) and continuous-operation region; :func:`motor_verdict`
+  says whether the motors suffice.
+
+Fore-aft / lateral are along / across the mean direction of travel of the
+plotted strides (lateral positive to the left, REP-103).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lls_control.contact_events import EventKind  # noqa: E402
+
+from .motors import RPM_PER_RAD_S, GearedMotor, MotorSet  # noqa: E402
+
+
+def steady_stride_window(result, strides_from_end: int = 2) -> tuple[float, float]:
+    """(t0, t1) of a full stride (left touch-down to the next left touch-down) near the end."""
+    tds = [e.time for e in result.events if e.kind == EventKind.TOUCHDOWN and e.side == "left"]
+    if len(tds) < strides_from_end + 2:
+        raise ValueError("not enough strides in the run for a steady stride")
+    i = len(tds) - 1 - strides_from_end
+    return tds[i], tds[i + 1]
+
+
+def _window(log: dict, t0: float, t1: float) -> np.ndarray:
+    return (log["t"] >= t0) & (log["t"] <= t1)
+
+
+def _course_frame(log: dict, mask: np.ndarray):
+    x, y = log["x"][mask], log["y"][mask]
+    course = math.atan2(y[-1] - y[0], x[-1] - x[0])
+    c, s = math.cos(course), math.sin(course)
+    return course, np.array([c, s]), np.array([-s, c])
+
+
+def figure8(result, path) -> Path:
+    log = result.log
+    t0, t1 = steady_stride_window(result)
+    m = _window(log, t0, t1)
+    course, fwd, lat = _course_frame(log, m)
+    t = log["t"][m] - t0
+    f = np.stack([log["fx"][m], log["fy"][m]], axis=1)
+    v = np.stack([log["vx"][m], log["vy"][m]], axis=1)
+    fig, ax = plt.subplots(3, 2, figsize=(10, 9))
+    ax[0, 0].plot(t, f @ fwd)
+    ax[0, 0].set_ylabel("fore-aft force [N]")
+    ax[0, 1].plot(t, f @ lat)
+    ax[0, 1].set_ylabel("lateral force [N] (+ left)")
+    ax[1, 0].plot(t, v @ fwd)
+    ax[1, 0].set_ylabel("fore-aft velocity [m/s]")
+    ax[1, 1].plot(t, v @ lat)
+    ax[1, 1].set_ylabel("lateral velocity [m/s]")
+    ax[2, 0].plot(t, np.degrees(log["yaw"][m] - np.mean(log["yaw"][m])))
+    ax[2, 0].set_ylabel("body angle - mean [deg]")
+    for a in ax[:, 0].tolist() + ax[:2, 1].tolist():
+        a.set_xlabel("time in stride [s]")
+        for e in result.events:
+            if t0 < e.time < t1 and e.kind == EventKind.TOUCHDOWN:
+                a.axvline(e.time - t0, color="0.7", lw=0.8)
+    wide = (log["t"] >= t0 - 4 * (t1 - t0)) & (log["t"] <= t1)
+    ax[2, 1].plot(log["x"][wide], log["y"][wide])
+    ax[2, 1].set_aspect("equal", adjustable="datalim")
+    ax[2, 1].set_xlabel("x [m]")
+    ax[2, 1].set_ylabel("y [m]")
+    ax[2, 1].set_title("COM path, 5 strides")
+    fig.suptitle(f"Fig. 8: a steady stride of the MuJoCo robot (t = {t0:.2f} s, course {math.degrees(course):.1f} deg)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def motor_shaft_demand(log: dict, motors: MotorSet, joint_index: int):
+    """(motor torque [N m], motor speed [rpm]) time series of one joint (0..3: lh, lc, rh, rc)."""
+    gm = motors.hip if joint_index in (0, 2) else motors.crank
+    torque = np.asarray(gm.motor_torque(log["tau"][:, joint_index]))
+    speed = np.asarray(gm.motor_speed(log["qd"][:, joint_index])) * RPM_PER_RAD_S
+    return torque, speed
+
+
+def figure9(result, motors: MotorSet, path) -> Path:
+    log = result.log
+    t0, t1 = steady_stride_window(result)
+    m = _window(log, t0, t1)
+    t = log["t"][m] - t0
+    fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    for col, (j, name) in enumerate(((1, "crank"), (0, "hip"))):
+        tau, rpm = motor_shaft_demand(log, motors, j)
+        ax[0, col].plot(t, 1e3 * tau[m])
+        ax[0, col].set_ylabel(f"{name} motor torque [mN m]")
+        ax[1, col].plot(t, rpm[m])
+        ax[1, col].set_ylabel(f"{name} motor speed [rpm]")
+        ax[1, col].set_xlabel("time in stride [s]")
+        ax[0, col].set_title(f"left {name}")
+    fig.suptitle("Fig. 9: motor demand over a steady stride (motor shaft)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+@dataclass(frozen=True)
+class MotorCheck:
+    """Demand of one actuator over the steady part of a run, against its datasheet limits."""
+
+    name: str
+    peak_torque: float            # motor shaft [N m]
+    rms_torque: float
+    peak_speed_rpm: float
+    continuous_torque: float
+    continuous_speed_rpm: float
+    peak_within_drive: bool       # every operating point inside the 40 V / 12 A envelope
+    rms_within_continuous: bool
+    speed_within_continuous: bool
+    fraction_in_continuous: float  # share of samples inside the continuous region
+    peak_output_torque: float     # gearhead output [N m]
+    output_within_gearhead: bool  # below the gearhead's intermittent torque
+
+    @property
+    def suffices(self) -> bool:
+        return self.peak_within_drive and self.rms_within_continuous and self.speed_within_continuous \
+            and self.output_within_gearhead
+
+
+def _check(name: str, gm: GearedMotor, tau_out: np.ndarray, qd: np.ndarray) -> MotorCheck:
+    tau_m = np.asarray(gm.motor_torque(tau_out))
+    rpm = np.abs(np.asarray(gm.motor_speed(qd))) * RPM_PER_RAD_S
+    lo, hi = gm.torque_limits(qd)
+    inside = (tau_out <= hi + 1e-9) & (tau_out >= lo - 1e-9)
+    cont_t, cont_s = gm.continuous_torque(), gm.continuous_speed_rpm()
+    in_cont = (np.abs(tau_m) <= cont_t) & (rpm <= cont_s)
+    rms = float(np.sqrt(np.mean(tau_m ** 2)))
+    # A sample pinned at the envelope means the drive saturated; count it as outside.
+    saturated = np.isclose(tau_out, hi, rtol=0, atol=1e-6) | np.isclose(tau_out, lo, rtol=0, atol=1e-6)
+    return MotorCheck(
+        name=name, peak_torque=float(np.max(np.abs(tau_m))), rms_torque=rms, peak_speed_rpm=float(np.max(rpm)),
+        continuous_torque=cont_t, continuous_speed_rpm=cont_s,
+        peak_within_drive=bool(np.all(inside & ~saturated)), rms_within_continuous=rms <= cont_t,
+        speed_within_continuous=float(np.max(rpm)) <= cont_s, fraction_in_continuous=float(np.mean(in_cont)),
+        peak_output_torque=float(np.max(np.abs(tau_out))),
+        output_within_gearhead=float(np.max(np.abs(tau_out))) <= gm.gearhead.max_intermittent_torque,
+    )
+
+
+def motor_verdict(result, motors: MotorSet, settle_time: float = 2.0) -> dict:
+    """MotorCheck per actuator (both legs pooled) over the run after ``settle_time``."""
+    log = result.log
+    m = log["t"] >= settle_time
+    out = {}
+    for name, cols, gm in (("crank", (1, 3), motors.crank), ("hip", (0, 2), motors.hip)):
+        tau = np.concatenate([log["tau"][m, c] for c in cols])
+        qd = np.concatenate([log["qd"][m, c] for c in cols])
+        out[name] = _check(name, gm, tau, qd)
+    return out
+
+
+def verdict_text(checks: dict) -> str:
+    lines = []
+    for c in checks.values():
+        lines.append(
+            f"{c.name:5s} motor: peak {1e3 * c.peak_torque:.1f} mN m, rms {1e3 * c.rms_torque:.1f} mN m "
+            f"(continuous {1e3 * c.continuous_torque:.1f}), peak {c.peak_speed_rpm:.0f} rpm (continuous "
+            f"{c.continuous_speed_rpm:.0f}), {100 * c.fraction_in_continuous:.0f} % of the time in the continuous "
+            f"region, gearhead output peak {c.peak_output_torque:.2f} N m -> "
+            f"{'SUFFICES' if c.suffices else 'DOES NOT SUFFICE'}")
+    ok = all(c.suffices for c in checks.values())
+    lines.append("Verdict: the motors suffice, as the paper claims." if ok else
+                 "Verdict: the motors do NOT suffice for this gait.")
+    return "\n".join(lines)
+
+
+def figure10(result, motors: MotorSet, path, settle_time: float = 2.0) -> Path:
+    log = result.log
+    m = log["t"] >= settle_time
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    for ax, (name, cols, gm) in zip(axes, (("crank", (1, 3), motors.crank), ("hip", (0, 2), motors.hip))):
+        for volts, style in ((gm.drive.voltage, "-"), (gm.motor.nominal_voltage, "--")):
+            tq, sp = gm.envelope_curve(volts)
+            ax.plot(1e3 * tq, sp, "k" + style, lw=1, label=f"{volts:.0f} V, {gm.drive.current:.0f} A limit")
+        ct, cs = gm.continuous_torque(), gm.continuous_speed_rpm()
+        ax.add_patch(plt.Rectangle((0, 0), 1e3 * ct, cs, color="tab:green", alpha=0.2, label="continuous region"))
+        for c in cols:
+            tau, rpm = motor_shaft_demand(log, motors, c)
+            ax.plot(1e3 * np.abs(tau[m]), np.abs(rpm[m]), ".", ms=1.5, alpha=0.4,
+                    label="left" if c < 2 else "right")
+        ax.set_xlabel("motor torque [mN m]")
+        ax.set_ylabel("motor speed [rpm]")
+        ax.set_xlim(0, 1e3 * gm.motor.torque_constant * gm.drive.current * 1.05)
+        ax.set_ylim(0, 1.1 * gm.motor.speed_constant_rpm_per_v * gm.drive.voltage)
+        ax.set_title(f"{name}: {gm.motor.name.split(',')[0]} + {gm.gearhead.name.split(',')[0]} "
+                     f"{gm.ratio:.3g}:1")
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Fig. 10: operating points vs. speed-torque envelope (|torque|, |speed|, motor shaft)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def friction_figure(rows, path) -> Path:
+    """Caster friction sweep: rows of (mu, mean speed, stance time, strides, failed)."""
+    rows = sorted(rows)
+    mu = [r[0] for r in rows]
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+    ax[0].plot(mu, [r[1] for r in rows], "o-")
+    ax[0].set_xlabel("caster friction coefficient")
+    ax[0].set_ylabel("steady mean speed [m/s]")
+    ax[1].plot(mu, [r[2] for r in rows], "o-")
+    ax[1].set_xlabel("caster friction coefficient")
+    ax[1].set_ylabel("stance time [s]")
+    for r in rows:
+        if r[4]:
+            for a in ax:
+                a.axvline(r[0], color="r", alpha=0.3)
+    fig.suptitle("Effect of the casters' friction (red: the gait failed)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
