@@ -49,6 +49,10 @@ class CrankGains:
     #: "hermite": cubic with rate omega at both ends (continuous crank speed);
     #: "ramp_hold": constant speed to the target, then held until touch-down.
     reset_profile: str = "ramp_hold"
+    #: Predict the swing from the measured stances (True) or keep the gait's step period;
+    #: the prediction is an exponential average with weight ``stance_time_weight`` in (0, 1].
+    adapt_stance_time: bool = True
+    stance_time_weight: float = 0.5
 
     def __post_init__(self) -> None:
         if not (self.kp > 0.0 and math.isfinite(self.kp)):
@@ -137,8 +141,9 @@ class CrankController:
             self._start_stance(event.time, self._alpha_target)
         elif event.kind == EventKind.LIFTOFF and self.in_stance:
             stance_time = event.time - self._t_td
-            if stance_time > 0.02:
-                self.expected_stance_time = stance_time
+            if self.gains.adapt_stance_time and stance_time > 0.02:
+                w = self.gains.stance_time_weight
+                self.expected_stance_time = w * stance_time + (1.0 - w) * self.expected_stance_time
             self._start_swing(event.time, crank_angle_now, self.reference(event.time)[0])
 
     def reference(self, time: float) -> tuple[float, float]:

@@ -34,12 +34,18 @@ class SwingGains:
     inertia_feedforward: float = 1.0e-4
     recirculation_fraction: float = 0.7
     min_recirculation_time: float = 0.04
+    #: Predict the swing from the measured stances (True) or keep the gait's step period;
+    #: the prediction is an exponential average with weight ``stance_time_weight`` in (0, 1].
+    adapt_stance_time: bool = True
+    stance_time_weight: float = 0.5
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "inertia_feedforward"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"SwingGains.{name} must be a finite number >= 0, got {value!r}")
+        if not (0.0 < self.stance_time_weight <= 1.0):
+            raise ValueError(f"{type(self).__name__}.stance_time_weight must be in (0, 1], got {self.stance_time_weight!r}")
         if not self.kp > 0.0:
             raise ValueError(f"SwingGains.kp must be > 0 N m/rad, got {self.kp!r}")
         if not (0.0 < self.recirculation_fraction <= 1.0):
@@ -109,8 +115,9 @@ class SwingController:
             self._t_td = event.time
         elif event.kind == EventKind.LIFTOFF and self.in_stance:
             stance_time = event.time - self._t_td
-            if stance_time > 0.02:
-                self.expected_stance_time = stance_time
+            if self.gains.adapt_stance_time and stance_time > 0.02:
+                w = self.gains.stance_time_weight
+                self.expected_stance_time = w * stance_time + (1.0 - w) * self.expected_stance_time
             self._start_swing(event.time, event.hip_angle)
 
     def reference(self, time: float) -> tuple[float, float, float]:
