@@ -14,7 +14,7 @@ eq. (1); so the rest length of the leg is
     l(alpha) = l0 + s(alpha) - s(pi/2) = l0 + r cos(alpha) + [sqrt(L^2 - r^2 sin^2 alpha) - sqrt(L^2 - r^2)]
 
 i.e. eq. (1), l = l0 - r sin(phase), plus the finite-rod correction in
-brackets (zero at alpha = +-pi/2, -r^2/(2L) approximately at alpha = 0, pi).
+brackets (zero at alpha = +-pi/2, L - sqrt(L^2 - r^2) ~ +r^2/(2L) at alpha = 0, pi).
 The MuJoCo model does not use these formulas: its slider position comes out
 of the rod's loop-closure constraint, and the tests compare the two.
 """

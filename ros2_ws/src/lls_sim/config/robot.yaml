@@ -1,0 +1,46 @@
+# Design of the distributed-mass LLS robot (read by lls_sim.mujoco_model.robot_params.load_design).
+# SI units, radians; REP-103 body frame (x forward, y left).  The MJCF is generated from this
+# file; the rigid-body model reads the same values via RobotDesign.to_lls_params().
+# Paper values: total mass 1.5 kg, body inertia 0.00894 kg m^2, hips (+-0.06, -0.04) m,
+# l0 = 0.14 m, l_dev = 0.015 m, k = 315 N/m, c = 1 kg/s, envelope 40 x 15 x 20 cm.
+# Our choices (docs/mujoco_model.md): 10 g legs, a 50 mm connecting rod, caster friction 0.001,
+# damper on the hip-to-foot rate ("total", as the rigid-body model), 0.5 ms physics step.
+robot:
+  body:
+    mass: 1.48
+    yaw_inertia: 0.00894
+    envelope_lateral: 0.4
+    envelope_fore_aft: 0.15
+    envelope_height: 0.2
+    visual_size:
+    - 0.15
+    - 0.13
+    - 0.06
+  leg:
+    rest_length: 0.14
+    crank_length: 0.015
+    rod_length: 0.05
+    crank_pivot_offset: 0.02
+    stiffness: 315.0
+    damping: 1.0
+    max_compression: 0.06
+    damper_on: total
+    housing_mass: 0.005
+    housing_com: 0.02
+    housing_yaw_inertia: 4.0e-06
+    crank_mass: 0.0008
+    rod_mass: 0.0006
+    slider_mass: 0.0016
+    piston_mass: 0.002
+  hips:
+    lateral: 0.06
+    fore_aft: -0.04
+  casters:
+    friction_coefficient: 0.001
+    gravity: 9.81
+    regularisation_speed: 0.01
+    yaw_radius: 0.05
+  numerics:
+    physics_dt: 0.0005
+    control_dt: 0.001
+    constraint_timeconst: 0.002

@@ -1,0 +1,172 @@
+"""Invariants of the MuJoCo model, checked against independent computations.
+
+- crank-slider: the slider position that comes out of MuJoCo's loop-closure
+  constraint vs the closed-form s(alpha); the closed-form transmission ratio
+  vs a finite difference of s; eq. (1) within the finite-rod bound r^2/(2L);
+- foot pin: anchored where the foot is at touch-down (not at its compile-time pose);
+- energy: motors off, damping 0, foot pinned -> kinetic + spring energy conserved;
+- mirror: a right-stance start is the exact mirror image of a left-stance start;
+- sensors: encoders within half a count of the truth, contact switches = pinned feet.
+"""
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from lls_control.crank_trajectory import CrankProfile, rest_length
+from lls_sim.mujoco_model.crank_slider import CrankSlider
+from lls_sim.mujoco_model.foot_pin import StanceSwitchParams
+from lls_sim.mujoco_model.robot_params import RobotDesign
+from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+from lls_sim.mujoco_model.runner import FIG7_GAIT, ClosedLoop
+
+
+def _jq(sim, name):
+    return sim.model.jnt_qposadr[mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_JOINT, name)]
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return RobotSim(RobotDesign().replace(casters={"friction_coefficient": 0.0}))
+
+
+def test_slider_position_from_the_loop_constraint_matches_closed_form(sim):
+    """Drive the swing crank around one turn; MuJoCo solves the rod loop; compare with s(alpha)."""
+    d = sim.design.leg
+    cs = CrankSlider(d.crank_length, d.rod_length)
+    sim.reset(state=InitialState(speed=0.0, stance="left"))
+    qc, qs = _jq(sim, "right_crank"), _jq(sim, "right_slider")
+    errors = []
+    for k in range(1200):   # 1.2 s at ~5.2 rad/s: one turn
+        alpha = sim.data.qpos[qc]
+        sim.apply_impedance([])
+        sim.setpoints.update([])
+        from lls_control.impedance import JointImpedance
+        sim.apply_impedance([JointImpedance("right_crank", position=math.pi / 2 + 5.2 * sim.time, velocity=5.2,
+                                            kp=6.0, kd=0.12),
+                             JointImpedance("right_hip", position=-2.0, kp=2.0, kd=0.05)])
+        sim.step(1)
+        if k > 20:
+            s_mj = sim.data.qpos[qs] + d.crank_length + d.rod_length
+            errors.append(abs(s_mj - cs.slider_position(sim.data.qpos[qc])))
+    assert sim.data.qpos[qc] - math.pi / 2 > 2 * math.pi - 0.3      # really went around
+    assert max(errors) < 2e-4                                         # 0.2 mm (soft constraint)
+
+
+def test_transmission_ratio_is_the_derivative_of_slider_position():
+    cs = CrankSlider(0.015, 0.05)
+    a = np.linspace(0, 2 * math.pi, 50)
+    h = 1e-6
+    fd = (cs.slider_position(a + h) - cs.slider_position(a - h)) / (2 * h)
+    assert np.allclose(cs.transmission_ratio(a), fd, atol=1e-8)
+
+
+def test_rest_length_is_eq1_up_to_the_finite_rod_term():
+    r, L, l0 = 0.015, 0.05, 0.14
+    cs = CrankSlider(r, L)
+    prof = CrankProfile(l0, r, omega=20.0, phase_td=0.0)
+    t = np.linspace(0, 0.3, 200)
+    alpha = prof.omega * t + math.pi / 2           # crank angle = eq. (1) phase + pi/2
+    diff = cs.rest_length(alpha, l0) - rest_length(t, prof)
+    assert np.max(np.abs(diff)) <= r * r / (2 * (L - r)) + 1e-12
+    assert abs(cs.rest_length(math.pi / 2, l0) - l0) < 1e-12
+    bump = L - math.sqrt(L * L - r * r)           # the finite-rod term at the dead centres
+    assert cs.rest_length(math.pi, l0) == pytest.approx(l0 - r + bump, abs=1e-12)
+    assert cs.rest_length(0.0, l0) == pytest.approx(l0 + r + bump, abs=1e-12)
+
+
+def test_foot_is_pinned_where_it_touches_down():
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT)
+    planted = None
+    while planted is None:
+        loop.tick()
+        if sim.transitions:
+            planted = sim.transitions[0]
+    gt = sim.ground_truth()
+    foot = gt.foot_position[planted.planted]
+    assert np.linalg.norm(foot - planted.anchor[:2]) < 1e-3
+    compile_anchor = sim.model.body_pos  # the compile-time pose is near the origin, far from here
+    assert np.linalg.norm(planted.anchor[:2]) > 0.1
+    # Held within 1 mm through the stance.
+    drift = 0.0
+    while len(sim.transitions) < 2:
+        loop.tick()
+        if sim.stance_switch.stance == planted.planted:
+            drift = max(drift, np.linalg.norm(sim.ground_truth().foot_position[planted.planted] - planted.anchor[:2]))
+    assert drift < 1e-3
+    del compile_anchor
+
+
+def test_lift_off_at_zero_spring_force():
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT)
+    while not sim.transitions:
+        loop.tick()
+    lifted = sim.transitions[0].lifted
+    spring = -sim.design.leg.stiffness * sim.data.qpos[_jq(sim, f"{lifted}_piston")]
+    assert spring <= 0.05 * sim.design.leg.stiffness * 0.001 + 1e-9 or spring < 0.5
+
+
+def _pinned_stance_energy_drift(timeconst, dt=0.00025):
+    """Peak-to-peak of kinetic + potential energy over one pinned, undamped, unpowered stance."""
+    design = RobotDesign().replace(leg={"damping": 0.0}, casters={"friction_coefficient": 0.0},
+                                   numerics={"physics_dt": dt, "constraint_timeconst": timeconst})
+    sim = RobotSim(design, motors_enabled=False, stance_switch=StanceSwitchParams(arming_force=1e9))
+    sim.model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    sim.reset(state=InitialState.from_gait(FIG7_GAIT))
+    assert sim.stance_switch.stance == "left"
+    energies, compressions = [], []
+    for _ in range(300):
+        sim.step(1)
+        mujoco.mj_energyPos(sim.model, sim.data)
+        mujoco.mj_energyVel(sim.model, sim.data)
+        energies.append(sim.data.energy[0] + sim.data.energy[1])
+        compressions.append(-sim.data.qpos[_jq(sim, "left_piston")])
+    c = np.array(compressions)
+    # The stance proper: until the spring is back at rest (afterwards the pinned leg would be
+    # stretched against the piston's end stop, an inelastic impact by design).
+    end = int(np.argmax((c <= 0.0) & (np.arange(len(c)) > 5))) or len(c)
+    assert end > 80 and c.max() > 0.01            # the spring really was loaded
+    e = np.array(energies)[:end]
+    return np.ptp(e), e[0], 0.5 * design.leg.stiffness * c.max() ** 2
+
+
+def test_spring_mass_energy_is_conserved_with_motors_off_no_damping_foot_pinned():
+    """What is lost is the soft constraints' dissipation: it halves with their time constant."""
+    drift2, total, spring = _pinned_stance_energy_drift(0.002)
+    drift1, _, _ = _pinned_stance_energy_drift(0.001)
+    assert drift2 < 3e-3 * total                  # < 0.3 % of the mechanical energy
+    assert drift2 < 0.1 * spring                  # and < 10 % of what went through the spring
+    assert drift1 < 0.6 * drift2                  # vanishes with a stiffer constraint
+
+
+def _trajectory(stance):
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT, stance=stance)
+    out = []
+    for _ in range(700):
+        loop.tick()
+        g = sim.ground_truth()
+        out.append([g.position[0], g.position[1], g.yaw, *g.joint_position])
+    return np.array(out)
+
+
+def test_left_and_right_strides_mirror_each_other():
+    a, b = _trajectory("left"), _trajectory("right")
+    assert np.allclose(a[:, 0], b[:, 0], atol=1e-9)           # x
+    assert np.allclose(a[:, 1], -b[:, 1], atol=1e-9)          # y -> -y
+    assert np.allclose(a[:, 2], -b[:, 2], atol=1e-9)          # yaw -> -yaw
+    assert np.allclose(a[:, 3], -b[:, 5], atol=1e-9)          # left hip <-> -right hip
+    assert np.allclose(a[:, 4], b[:, 6], atol=1e-9)           # crank angles equal (mirrored axes)
+
+
+def test_encoders_within_half_a_count_and_contacts_are_the_pins():
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT)
+    for _ in range(400):
+        loop.tick()
+        s, g = sim.sensors(), sim.ground_truth()
+        assert np.all(np.abs(s.position - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
+        assert s.contacts[g.stance] and not s.contacts["left" if g.stance == "right" else "right"]
