@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from lls_control.crank_trajectory import CrankProfile, rest_length
+from lls_control.impedance import JointImpedance
 from lls_sim.mujoco_model.crank_slider import CrankSlider
 from lls_sim.mujoco_model.foot_pin import StanceSwitchParams
 from lls_sim.mujoco_model.robot_params import RobotDesign
@@ -39,10 +40,6 @@ def test_slider_position_from_the_loop_constraint_matches_closed_form(sim):
     qc, qs = _jq(sim, "right_crank"), _jq(sim, "right_slider")
     errors = []
     for k in range(1200):   # 1.2 s at ~5.2 rad/s: one turn
-        alpha = sim.data.qpos[qc]
-        sim.apply_impedance([])
-        sim.setpoints.update([])
-        from lls_control.impedance import JointImpedance
         sim.apply_impedance([JointImpedance("right_crank", position=math.pi / 2 + 5.2 * sim.time, velocity=5.2,
                                             kp=6.0, kd=0.12),
                              JointImpedance("right_hip", position=-2.0, kp=2.0, kd=0.05)])
@@ -106,7 +103,9 @@ def test_lift_off_at_zero_spring_force():
         loop.tick()
     lifted = sim.transitions[0].lifted
     spring = -sim.design.leg.stiffness * sim.data.qpos[_jq(sim, f"{lifted}_piston")]
-    assert spring <= 0.05 * sim.design.leg.stiffness * 0.001 + 1e-9 or spring < 0.5
+    # Released at the first physics step with spring force <= 0: at most one step's worth of
+    # extension (~0.5 m/s * 0.5 ms) past zero, i.e. a tension below k * 2.5e-4 m ~ 0.08 N.
+    assert -0.1 < spring <= 0.0 + 1e-9
 
 
 def _pinned_stance_energy_drift(timeconst, dt=0.00025):
