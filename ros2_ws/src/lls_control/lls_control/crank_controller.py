@@ -63,6 +63,8 @@ class CrankGains:
             raise ValueError(f"CrankGains.reset_fraction must be in (0, 1], got {self.reset_fraction!r}")
         if self.reset_profile not in ("hermite", "ramp_hold"):
             raise ValueError(f"CrankGains.reset_profile must be 'hermite' or 'ramp_hold', got {self.reset_profile!r}")
+        if not (0.0 < self.stance_time_weight <= 1.0):
+            raise ValueError(f"CrankGains.stance_time_weight must be in (0, 1], got {self.stance_time_weight!r}")
         if not (self.min_reset_time > 0.0):
             raise ValueError(f"CrankGains.min_reset_time must be > 0 s, got {self.min_reset_time!r}")
 

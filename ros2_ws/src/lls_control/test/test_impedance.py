@@ -1,0 +1,51 @@
+"""The joint impedance law tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_torque
+
+finite = st.floats(-100, 100, allow_nan=False)
+gain = st.floats(0, 100, allow_nan=False)
+
+
+def test_hand_computed_value():
+    cmd = JointImpedance("left_hip", position=1.0, velocity=2.0, effort=0.5, kp=10.0, kd=0.2)
+    # 10 (1 - 0.8) + 0.2 (2 - 3) + 0.5 = 2 - 0.2 + 0.5
+    assert impedance_torque(cmd, 0.8, 3.0) == pytest.approx(2.3)
+
+
+def test_free_joint_gives_zero_torque():
+    assert impedance_torque(JointImpedance.free("right_crank"), 1.7, -4.0) == 0.0
+
+
+@given(finite, finite, finite, gain, gain, finite, finite)
+def test_law_is_linear_spring_damper_plus_feedforward(q_des, qd_des, ff, kp, kd, q, qd):
+    cmd = JointImpedance("j", q_des, qd_des, ff, kp, kd)
+    tau = impedance_torque(cmd, q, qd)
+    # At the setpoint only the feed-forward is left; the stiffness is the slope in q.
+    assert impedance_torque(cmd, q_des, qd_des) == pytest.approx(ff)
+    assert impedance_torque(cmd, q + 1.0, qd) == pytest.approx(tau - kp, abs=1e-9 * (1 + abs(tau) + kp))
+    assert impedance_torque(cmd, q, qd + 1.0) == pytest.approx(tau - kd, abs=1e-9 * (1 + abs(tau) + kd))
+
+
+def test_batch_equals_per_joint_evaluation_and_keeps_unnamed_setpoints():
+    names = ("left_hip", "left_crank", "right_hip", "right_crank")
+    batch = ImpedanceBatch(names)
+    cmds = [JointImpedance(n, 0.1 * i, -0.2 * i, 0.01 * i, 2.0 + i, 0.1 * i) for i, n in enumerate(names)]
+    batch.update(cmds)
+    batch.update([JointImpedance("left_hip", 0.5, 0.0, 0.0, 1.0, 0.0)])     # only one joint changes
+    q, qd = np.array([0.3, -0.1, 0.2, 1.0]), np.array([1.0, 0.0, -1.0, 2.0])
+    expected = [impedance_torque(c, q[i], qd[i]) for i, c in
+                enumerate([JointImpedance("left_hip", 0.5, 0.0, 0.0, 1.0, 0.0)] + cmds[1:])]
+    assert np.allclose(impedance_torque(batch, q, qd), expected)
+    with pytest.raises(ValueError, match="unknown joint 'knee'"):
+        batch.update([JointImpedance("knee")])
+
+
+@pytest.mark.parametrize("field, value", [("kp", -1.0), ("kd", -0.1), ("position", math.nan), ("effort", math.inf)])
+def test_invalid_setpoints_are_rejected_by_name(field, value):
+    with pytest.raises(ValueError, match=field):
+        JointImpedance("left_hip", **{field: value})
