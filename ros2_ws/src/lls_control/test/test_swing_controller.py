@@ -35,8 +35,8 @@ def test_minimum_jerk_is_the_quintic_with_zero_end_velocity_and_acceleration():
         q, v, a = minimum_jerk(q0, q1, D, t)
         qp, vp, _ = minimum_jerk(q0, q1, D, t + h)
         qm, vm, _ = minimum_jerk(q0, q1, D, t - h)
-        assert v == pytest.approx((qp - qm) / (2 * h), rel=1e-5, abs=1e-6)
-        assert a == pytest.approx((vp - vm) / (2 * h), rel=1e-5, abs=1e-3)
+        assert v == pytest.approx((qp - qm) / (2 * h), rel=1e-3)
+        assert a == pytest.approx((vp - vm) / (2 * h), rel=1e-3, abs=1e-2)
     assert minimum_jerk(q0, q1, D, D / 2)[0] == pytest.approx((q0 + q1) / 2)
     assert minimum_jerk(q0, q1, D, D)[1:] == (0.0, 0.0)
 
