@@ -94,6 +94,35 @@ class DriveLimits:
         _check_positive("drive", self)
 
 
+def drive_current_limits(joint_speed, ratio, torque_constant, resistance, voltage, current_limit):
+    """(i_min, i_max) [A]: (+-V - k_e N w) / R, clipped to +-I_max.  Works on arrays (one entry per joint)."""
+    back_emf = torque_constant * ratio * joint_speed
+    i_max = np.minimum(current_limit, (voltage - back_emf) / resistance)
+    i_min = np.maximum(-current_limit, (-voltage - back_emf) / resistance)
+    return i_min, i_max
+
+
+class MotorArray:
+    """Several geared motors evaluated together (the sim's per-substep torque saturation)."""
+
+    def __init__(self, motors):
+        self.motors = tuple(motors)
+        self._ratio = np.array([m.ratio for m in self.motors])
+        self._kt = np.array([m.motor.torque_constant for m in self.motors])
+        self._r = np.array([m.motor.terminal_resistance for m in self.motors])
+        self._v = np.array([m.drive.voltage for m in self.motors])
+        self._i = np.array([m.drive.current for m in self.motors])
+        self._gain = np.array([m.torque_gain for m in self.motors])
+
+    def saturate(self, joint_torque: np.ndarray, joint_speed: np.ndarray) -> np.ndarray:
+        i_min, i_max = drive_current_limits(joint_speed, self._ratio, self._kt, self._r, self._v, self._i)
+        lo = self._gain * i_min
+        return np.minimum(np.maximum(joint_torque, lo), np.maximum(lo, self._gain * i_max))
+
+    def current(self, joint_torque: np.ndarray) -> np.ndarray:
+        return joint_torque / self._gain
+
+
 @dataclass(frozen=True)
 class GearedMotor:
     """Motor + gearhead + drive, seen from the joint (gearhead output)."""
@@ -130,12 +159,8 @@ class GearedMotor:
 
     def current_limits(self, joint_speed):
         """(i_min, i_max) [A] the drive can deliver at this joint speed (voltage and current limits)."""
-        w_m = self.motor_speed(joint_speed)
-        back_emf = self.motor.torque_constant * w_m
-        r = self.motor.terminal_resistance
-        i_max = np.minimum(self.drive.current, (self.drive.voltage - back_emf) / r)
-        i_min = np.maximum(-self.drive.current, (-self.drive.voltage - back_emf) / r)
-        return i_min, i_max
+        return drive_current_limits(joint_speed, self.ratio, self.motor.torque_constant,
+                                    self.motor.terminal_resistance, self.drive.voltage, self.drive.current)
 
     def torque_limits(self, joint_speed):
         """(tau_min, tau_max) [N m] at the joint for a joint speed [rad/s]."""

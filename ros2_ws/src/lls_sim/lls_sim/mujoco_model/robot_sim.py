@@ -27,7 +27,7 @@ from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_torq
 from .crank_slider import CrankSlider
 from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransition
 from .mjcf_builder import SIDES, build_model
-from .motors import MotorSet, load_motors
+from .motors import MotorArray, MotorSet, load_motors
 from .robot_params import RobotDesign
 from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading
 
@@ -94,6 +94,7 @@ class RobotSim:
         self._index_model()
         self.setpoints = ImpedanceBatch(JOINT_NAMES)
         self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
+        self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
         self.stance_switch = StanceSwitch(self._pins, stance_switch)
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
@@ -237,11 +238,9 @@ class RobotSim:
         qd = d.qvel[self._dadr]
         tau = impedance_torque(self.setpoints, q, qd)
         if self.motors_enabled:
-            for i, gm in enumerate(self._gear_motors):
-                lo, hi = gm.torque_limits(qd[i])
-                tau[i] = min(max(tau[i], lo), hi)
+            tau = self._motor_array.saturate(tau, qd)
         else:
-            tau[:] = 0.0
+            tau = np.zeros_like(tau)
         self._torque[:] = tau
         d.ctrl[:] = tau
         self._apply_body_forces()
@@ -312,7 +311,7 @@ class RobotSim:
             # The compressed leg pushes the body away from the foot.
             force_world[side] = (-forces[side] * axis) if pinned else np.zeros(2)
         qd = d.qvel[self._dadr].copy()
-        current = np.array([gm.current(t) for gm, t in zip(self._gear_motors, self._torque)])
+        current = self._motor_array.current(self._torque)
         return GroundTruth(
             time=self.time,
             position=np.array([d.qpos[self._root[0]], d.qpos[self._root[1]]]),
