@@ -56,6 +56,10 @@ def cmd_run(args) -> int:
             figure8(result, out / "fig8_stride.png")
             figure9(result, motors, out / "fig9_motor_demand.png")
             figure10(result, motors, out / "fig10_motor_envelope.png")
+            if push is not None and not result.failed:
+                from .plots import push_figure
+
+                push_figure(result, push, out / "push_recovery.png")
             text = verdict_text(motor_verdict(result, motors))
             (out / "verdict.txt").write_text(text + "\n")
             print(text)
@@ -78,7 +82,9 @@ def friction_sweep(mus, duration: float, speed: float, design, motors):
             rows.append((mu, float("nan"), float("nan"), len(steps) // 2, True))
             continue
         sg = steady_gait(result, n_steps=min(20, len(steps)))
-        rows.append((mu, sg.mean_speed, sg.step_period, len(steps) // 2, False))
+        # Lost the gait: running on, but at less than half the gait's speed.
+        lost = sg.mean_speed < 0.5 * result.gait.speed
+        rows.append((mu, sg.mean_speed, sg.step_period, len(steps) // 2, lost))
     return rows
 
 
@@ -96,7 +102,7 @@ def cmd_friction(args) -> int:
     friction_figure(rows, out / "caster_friction.png")
     for r in rows:
         print(f"mu = {r[0]:.4f}: mean speed {r[1]:.3f} m/s, stance {r[2]:.4f} s, {r[3]} strides"
-              + (" FAILED" if r[4] else ""))
+              + (" FAILED (gait lost)" if r[4] else ""))
     return 0
 
 

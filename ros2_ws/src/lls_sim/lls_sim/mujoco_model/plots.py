@@ -225,6 +225,34 @@ def friction_figure(rows, path) -> Path:
     return _save(fig, path)
 
 
+def push_figure(result, push, path) -> Path:
+    """Per-step touch-down speed and |heading| around a lateral push, with the 5 % band."""
+    from .metrics import step_metrics
+
+    steps = step_metrics(result)
+    before = [st for st in steps if push.time - 3.0 < st.t_td < push.time]
+    v_ref = np.mean([st.speed_td for st in before])
+    d_ref = np.mean([abs(st.delta_td) for st in before])
+    t = np.array([st.t_td for st in steps])
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    ax[0].plot(t, [st.speed_td for st in steps], ".-")
+    ax[0].axhspan(0.95 * v_ref, 1.05 * v_ref, color="tab:green", alpha=0.2)
+    ax[0].set_ylabel("speed at touch-down [m/s]")
+    ax[1].plot(t, [abs(st.delta_td) for st in steps], ".-")
+    ax[1].axhspan(0.95 * d_ref, 1.05 * d_ref, color="tab:green", alpha=0.2)
+    ax[1].set_ylabel("|heading delta| at TD [rad]")
+    ax[2].plot(t, np.degrees([st.course for st in steps]), ".-")
+    ax[2].set_ylabel("course of the step [deg]")
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.axvline(push.time, color="r", lw=1)
+        a.axvline(push.time + 20 * np.mean([st.stance_time for st in before]), color="0.5", ls="--", lw=1)
+    fig.suptitle(f"Lateral push {push.impulse} N s at t = {push.time} s (red); dashed: 10 strides later; "
+                 "green: +-5 % of the steady gait", fontsize=9)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

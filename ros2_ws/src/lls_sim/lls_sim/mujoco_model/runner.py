@@ -211,7 +211,9 @@ def check_physical(sim: RobotSim, last_event_time: float) -> str:
         return f"body speed {gt_speed:.2f} m/s > 5 m/s"
     if sim.time - last_event_time > 1.0:
         return "no stance change for 1 s (stalled)"
-    if abs(d.qvel[2]) > 30.0:
+    if sim.time > 0.5 and gt_speed < 0.2:
+        return f"body speed {gt_speed:.2f} m/s < 0.2 m/s (stalled)"
+    if abs(d.qvel[2]) > 15.0:
         return f"yaw rate {d.qvel[2]:.1f} rad/s (spinning)"
     return ""
 
