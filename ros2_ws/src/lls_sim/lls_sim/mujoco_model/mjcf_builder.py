@@ -163,7 +163,7 @@ def build_mjcf(design: RobotDesign, motors: MotorSet) -> str:
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7" width="512" height="512"/>
-    <material name="grid" texture="grid" texrepeat="20 20" reflectance="0.05"/>
+    <material name="grid" texture="grid" texrepeat="400 400" reflectance="0.05"/>
   </asset>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1" directional="true"/>
@@ -176,7 +176,7 @@ def build_mjcf(design: RobotDesign, motors: MotorSet) -> str:
       <geom name="torso_box" type="box" size="{_vec(bx / 2, by / 2, bz / 2)}" rgba="0.25 0.25 0.3 1"/>
       <geom name="nose" type="sphere" size="0.012" pos="{_vec(bx / 2, 0, bz / 2)}" rgba="1 1 1 1"/>
       <site name="com" pos="0 0 0" size="0.006"/>
-      <camera name="track" mode="trackcom" pos="0 -0.6 0.9" xyaxes="1 0 0 0 0.83 0.55"/>
+      <camera name="track" mode="trackcom" pos="0 -0.35 0.55" xyaxes="1 0 0 0 0.85 0.53"/>
 {''.join(legs)}
     </body>
   </worldbody>
