@@ -7,6 +7,7 @@ a ``RuntimeError`` is reported the same way; Ctrl-C exits with code 2
 """
 import argparse
 import importlib
+import os
 import signal
 import sys
 
@@ -60,6 +61,9 @@ def run_verb(args):
         return int(signal.SIGINT)
     except RuntimeError as error:
         result = str(error)
+    except BrokenPipeError:  # e.g. `ros2 topic echo ... | head`
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     if isinstance(result, str):
         print(result, file=sys.stderr)
         return 1
