@@ -24,6 +24,10 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'contact_detector = lls_control.nodes.contact_detector_node:main',
+            'leg_angle_planner = lls_control.nodes.leg_angle_planner_node:main',
+            'crank_controller = lls_control.nodes.crank_controller_node:main',
+            'swing_controller = lls_control.nodes.swing_controller_node:main',
         ],
     },
 )

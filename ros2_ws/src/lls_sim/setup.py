@@ -23,6 +23,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'bridge = lls_sim.nodes.bridge:main',
+            'supervisor = lls_sim.nodes.supervisor:main',
             'recorder = lls_sim.nodes.recorder:main',
         ],
     },

@@ -1,9 +1,10 @@
 # The plan for one leg's next stance, published by lls_control/leg_angle_planner
-# at each lift-off, for the leg that has just lifted off (it recirculates
-# during the other leg's stance and touches down when that one lifts off):
-# the touch-down angle of eq. (2) with c3 from eq. (4), and the crank motion
-# of eq. (1) for that stance, all taken from the gait table at the commanded
-# speed latched at this lift-off.
+# for the leg that has just lifted off (it recirculates during the other
+# leg's stance and touches down when that one lifts off): the touch-down
+# angle of eq. (2) with c3 from eq. (4), and the crank motion of eq. (1) for
+# that stance, from the gait table at the commanded speed latched at the
+# stance transition. At start the planner publishes one plan per leg with
+# step_index 0 (the initial gait); the topic is transient-local (latched).
 
 uint8 LEFT=0
 uint8 RIGHT=1
@@ -31,5 +32,8 @@ float64 c3
 float64 omega
 # Crank angle at touch-down, the phase phi of eq. (1) [rad] (lls_control.crank_trajectory).
 float64 crank_phase_td
-# Index of the stance this target is for (the lift-off's step_index + 2).
+# Expected duration of that stance [s] (the gait table's step period).
+float64 stance_duration
+# Index of the stance this target is for: the touch-down that starts stance n
+# brings the plan of stance n+1 (the other leg); 0 for the initial plans.
 uint32 step_index

@@ -16,16 +16,18 @@ from typing import Callable, Optional
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 
 from lls_control.nodes.parameters import ParameterError
 
 
-def make_executor(kind: str = 'events'):
+def make_executor(kind: str = 'single'):
     """The executor the nodes spin with.
 
-    ``events`` is rclpy's EventsExecutor (lower per-callback overhead; see
-    benchmarks/bench_graph.py for the comparison), ``single`` the default
-    SingleThreadedExecutor.
+    ``single`` is rclpy's SingleThreadedExecutor, which every node uses.
+    ``events`` is rclpy.experimental.EventsExecutor: with the Jazzy 7.1.6
+    wheels it spins one core at 100 % while idle and ignores SIGINT (measured
+    in benchmarks/bench_graph.py), so it is only there for that comparison.
     """
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
@@ -35,20 +37,35 @@ def make_executor(kind: str = 'events'):
 
 
 def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
-             args: Optional[list] = None, executor_kind: str = 'events') -> int:
-    """Create the node with node_factory() and spin it until shutdown."""
-    rclpy.init(args=sys.argv if args is None else args)
+             args: Optional[list] = None, executor_kind: str = 'single',
+             startup_errors: tuple = ()) -> int:
+    """Create the node with node_factory() and spin it until shutdown.
+
+    ``startup_errors``: further exception types that mean "cannot start"
+    (a missing serial port, ...): one line on stderr, exit status 1.
+    """
+    # Our own signal handling (not rclpy's, which shuts the context down at
+    # once): SIGINT and SIGTERM only set a flag that the spin loop checks, so
+    # no exception lands inside rclpy's C++ calls and on_shutdown() still has
+    # a live context to log and publish with.
+    rclpy.init(args=sys.argv if args is None else args,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
     node = None
-    # SIGTERM behaves like Ctrl-C: the orchestrator stops nodes with either.
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     try:
         node = node_factory()
         executor = make_executor(executor_kind)
         executor.add_node(node)
-        executor.spin()
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
     except ParameterError as err:
         print(f'{name}: {err}', file=sys.stderr, flush=True)
         return 2
+    except startup_errors as err:
+        print(f'{name}: {err}', file=sys.stderr, flush=True)
+        return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -62,4 +79,5 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
-    return 0
+    # A node that ends the run itself (the supervisor) sets exit_code.
+    return int(getattr(node, 'exit_code', 0) or 0)

@@ -46,8 +46,9 @@ class ParamSpec:
         if self.choices is not None:
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
         if self.minimum is not None or self.maximum is not None:
-            lo = '-inf' if self.minimum is None else f'{self.minimum:g}'
-            hi = 'inf' if self.maximum is None else f'{self.maximum:g}'
+            fmt = (lambda v: str(int(v))) if isinstance(self.default, int) else (lambda v: f'{v:g}')
+            lo = '-inf' if self.minimum is None else fmt(self.minimum)
+            hi = 'inf' if self.maximum is None else fmt(self.maximum)
             return f'[{lo}, {hi}]'
         return f'a {type(self.default).__name__}'
 

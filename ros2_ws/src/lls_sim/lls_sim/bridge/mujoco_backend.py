@@ -1,0 +1,68 @@
+"""The MuJoCo distributed-mass robot as a bridge backend.
+
+The robot starts on the periodic gait of the gait table at the commanded
+speed (a left touch-down), disarmed: while disarmed every joint gets zero
+torque. One :meth:`MujocoBackend.advance` is one control period (several
+physics substeps with the impedance law evaluated in each, in RobotSim).
+"""
+from __future__ import annotations
+
+from typing import Iterable, Optional
+
+from lls_control.gait_table import GaitTable
+from lls_control.impedance import JointImpedance
+from lls_sim.bridge.backend import Backend
+from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+
+
+class MujocoBackend(Backend):
+    """RobotSim behind the Backend interface."""
+
+    simulated = True
+
+    def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
+                 sim: Optional[RobotSim] = None):
+        table = gait_table if gait_table is not None else GaitTable.default()
+        self.gait = table.lookup(speed)
+        self.sim = sim if sim is not None else RobotSim(seed=seed)
+        self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
+        self._armed = False
+        self.sim.motors_enabled = False
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def read(self):
+        return self.sim.sensors()
+
+    def apply(self, commands: Iterable[JointImpedance]) -> None:
+        if self._armed:
+            self.sim.apply_impedance(commands)
+
+    def zero_torque(self, joints=None) -> None:
+        names = self.joint_names if joints is None else tuple(joints)
+        self.sim.apply_impedance(JointImpedance.free(n) for n in names)
+
+    def arm(self) -> None:
+        self._armed = True
+        self.sim.motors_enabled = True
+
+    def disarm(self) -> None:
+        self.zero_torque()
+        self._armed = False
+        self.sim.motors_enabled = False
+
+    @property
+    def armed(self) -> bool:
+        return self._armed
+
+    def advance(self) -> None:
+        self.sim.step(1)
+
+    def ground_truth(self):
+        return self.sim.ground_truth()
+
+    def diagnostics(self) -> dict:
+        return {'backend': 'mujoco', 'gait_speed': f'{self.gait.speed:.3f}',
+                'sim_time': f'{self.sim.time:.3f}'}

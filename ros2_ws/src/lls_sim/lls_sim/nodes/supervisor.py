@@ -1,0 +1,195 @@
+"""``supervisor`` node: arms the bridge, runs for a while, prints the summary.
+
+``ros2 run lls_sim supervisor --ros-args -p duration:=20.0 -p speed:=1.0``
+
+Used by scripts/run_stack.sh. It
+
+1. calls the bridge's ``/bridge/arm`` (std_srvs/Trigger) until the bridge
+   accepts (every controller has been heard), at most ``arm_timeout`` s;
+2. publishes the commanded speed on ``/cmd_vel`` (geometry_msgs/Twist), and
+   ``speed_step`` = "T:V" publishes V at robot time T;
+3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
+   ``/diagnostics``; after ``duration`` s of robot time it prints the
+   summary (lls_sim.run_summary), writes it to ``summary_json`` and exits 0.
+
+It exits 1 when the bridge cannot be armed, or when the gait is lost (no
+touch-down for ``stall_timeout`` s of robot time).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from lls_control.contact_events import EventKind, LegEvent
+from lls_control.nodes.conversions import SIDE_OF_LEG, ns_of
+from lls_control.nodes.node_main import run_node
+from lls_control.nodes.qos import EVENT_QOS
+from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
+from lls_msgs_py.msg import GaitEvent
+from lls_sim.run_summary import summarise
+
+PARAMETERS = (
+    ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
+    ParamSpec('speed', 1.0, 'commanded forward speed published on /cmd_vel [m/s]', 0.0, 10.0),
+    ParamSpec('speed_step', '', '"T:V": command V m/s at robot time T s (empty: none)'),
+    ParamSpec('summary_json', '', 'write the summary here as JSON (empty: do not)'),
+    ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
+    ParamSpec('stall_timeout', 1.0, 'robot time without a touch-down that means the gait is lost [s]',
+              0.05, 3600.0),
+    ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
+              choices=('lockstep', 'realtime')),
+    ParamSpec('bridge', 'bridge', 'name of the bridge node'),
+)
+
+
+def parse_speed_step(text: str):
+    """'T:V' -> (T, V) or None; ParameterError naming the parameter otherwise."""
+    if not text:
+        return None
+    try:
+        t, v = (float(x) for x in text.split(':'))
+    except ValueError:
+        raise ParameterError(f"parameter 'speed_step' = {text!r} is not 'T:V' (seconds:metres per second)")
+    if t < 0 or not 0 <= v <= 10:
+        raise ParameterError(f"parameter 'speed_step' = {text!r}: allowed T >= 0 s, V in [0, 10] m/s")
+    return t, v
+
+
+class Supervisor(Node):
+    def __init__(self):
+        super().__init__('supervisor')
+        self.p = declare_parameters(self, PARAMETERS)
+        self.step_change = parse_speed_step(self.p['speed_step'])
+        self.exit_code = 0
+        self.commanded = self.p['speed']
+        self.events = []
+        self.log = {k: [] for k in ('t', 'x', 'y', 'vx', 'vy', 'yaw', 'yaw_rate')}
+        self.diag = {}
+        self.armed_wall = None
+        self.armed_robot = None
+        self.robot_time = None
+        self.last_td = None
+        self.arm_call = None
+        self.started = time.monotonic()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
+        self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10)
+        self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
+        self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, 100)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
+        self.create_timer(0.05, self.tick, clock=steady)
+
+    # ------------------------------------------------------------ inputs
+    def on_event(self, msg: GaitEvent) -> None:
+        kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
+        t = ns_of(msg.header.stamp) * 1e-9
+        self.events.append(LegEvent(kind, SIDE_OF_LEG[msg.leg], t, msg.hip_angle, msg.step_index))
+        if kind == EventKind.TOUCHDOWN:
+            self.last_td = t
+
+    def on_odom(self, msg: Odometry) -> None:
+        t = ns_of(msg.header.stamp) * 1e-9
+        q = msg.pose.pose.orientation
+        yaw = 2.0 * math.atan2(q.z, q.w)
+        c, s = math.cos(yaw), math.sin(yaw)
+        bx, by = msg.twist.twist.linear.x, msg.twist.twist.linear.y
+        for key, value in (('t', t), ('x', msg.pose.pose.position.x), ('y', msg.pose.pose.position.y),
+                           ('vx', c * bx - s * by), ('vy', s * bx + c * by), ('yaw', yaw),
+                           ('yaw_rate', msg.twist.twist.angular.z)):
+            self.log[key].append(value)
+        self.robot_time = t
+
+    def on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            if st.name == 'lls_sim: bridge':
+                self.diag = {kv.key: kv.value for kv in st.values}
+
+    # ------------------------------------------------------------ run
+    def now_robot(self):
+        """Robot time [s]: sim time from ground truth, else wall time since arming."""
+        if self.robot_time is not None:
+            return self.robot_time
+        if self.armed_wall is not None:
+            return time.monotonic() - self.armed_wall
+        return None
+
+    def tick(self) -> None:
+        if self.armed_wall is None:
+            self.try_arm()
+            return
+        t = self.now_robot()
+        if t is None:
+            return
+        elapsed = t - self.armed_robot
+        if self.step_change and elapsed >= self.step_change[0]:
+            self.commanded = self.step_change[1]
+            self.publish_speed()
+            self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
+            self.step_change = None
+        last = self.last_td if self.last_td is not None else self.armed_robot
+        if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
+            self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
+            self.finish(1)
+        elif elapsed >= self.p['duration']:
+            self.finish(0)
+
+    def try_arm(self) -> None:
+        if time.monotonic() - self.started > self.p['arm_timeout']:
+            why = self.diag.get('state', 'no answer from the bridge')
+            self.get_logger().error(f"could not arm /{self.p['bridge']} within {self.p['arm_timeout']:g} s ({why})")
+            self.exit_code = 1
+            rclpy.try_shutdown()
+            return
+        if self.arm_call is not None or not self.arm_client.service_is_ready():
+            return
+        self.arm_call = self.arm_client.call_async(Trigger.Request())
+        self.arm_call.add_done_callback(self.on_arm_reply)
+
+    def on_arm_reply(self, future) -> None:
+        self.arm_call = None
+        reply = future.result()
+        if reply is None or not reply.success:
+            self.get_logger().info(f"waiting to arm: {reply.message if reply else 'no reply'}",
+                                   throttle_duration_sec=2.0)
+            return
+        self.armed_wall = time.monotonic()
+        self.armed_robot = self.now_robot() or 0.0
+        self.publish_speed()
+        self.get_logger().info(f"bridge armed; running {self.p['duration']:g} s at {self.commanded:.3f} m/s")
+
+    def publish_speed(self) -> None:
+        msg = Twist()
+        msg.linear.x = float(self.commanded)
+        self.pub_cmd.publish(msg)
+
+    def finish(self, code: int) -> None:
+        wall = time.monotonic() - self.armed_wall
+        log = {k: np.asarray(v) for k, v in self.log.items()}
+        robot = (self.now_robot() or 0.0) - self.armed_robot
+        summary = summarise(self.events, log, self.commanded, wall, robot,
+                            ticks=int(self.diag.get('ticks', 0)), ticks_late=int(self.diag.get('ticks_late', 0)))
+        print(summary.text(), flush=True)
+        if self.p['summary_json']:
+            with open(self.p['summary_json'], 'w') as fh:
+                json.dump({**summary.as_dict(), 'stepping': self.p['stepping'],
+                           'exit_code': code, 'bridge': self.diag}, fh, indent=2)
+        self.exit_code = code
+        rclpy.try_shutdown()
+
+
+def main(args=None) -> int:
+    return run_node(Supervisor, 'supervisor', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

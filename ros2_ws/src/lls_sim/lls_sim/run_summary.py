@@ -1,0 +1,105 @@
+"""The end-of-run summary of the node graph (printed by the supervisor node).
+
+Built from what the graph publishes: the gait events (``/gait_events``) and
+the sim's ground truth (``/ground_truth/odom``), through the same per-step
+metrics as the standalone runner (:mod:`lls_sim.mujoco_model.metrics`), plus
+the bridge's tick counters from ``/diagnostics``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from types import SimpleNamespace
+from typing import Optional, Sequence
+
+import numpy as np
+
+from lls_sim.mujoco_model.metrics import step_metrics
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What a user wants to know after a run (SI units, angles in rad)."""
+
+    sim_time: float             # robot time run [s]
+    wall_time: float            # wall time [s]
+    real_time_factor: float
+    steps: int                  # complete stances
+    strides: int                # complete left + right pairs
+    commanded_speed: float      # [m/s] (last command)
+    mean_speed: float           # net COM displacement / time over the steady part [m/s]
+    speed_error: float          # (mean - commanded) / commanded
+    stride_frequency: float     # [Hz]
+    heading_drift: float        # change of the direction of travel, first to last strides [rad]
+    heading_drift_rate: float   # [rad/s]
+    ticks: int                  # control ticks stepped (bridge)
+    ticks_late: int             # ticks whose commands were late (bridge)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def text(self) -> str:
+        return '\n'.join([
+            '==== summary',
+            f'robot time        {self.sim_time:8.2f} s   (wall {self.wall_time:.2f} s, '
+            f'real-time factor {self.real_time_factor:.2f})',
+            f'strides           {self.strides:8d}     ({self.steps} steps)',
+            f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
+            f'{100 * self.speed_error:+.1f}%)',
+            f'stride frequency  {self.stride_frequency:8.3f} Hz',
+            f'heading drift     {math.degrees(self.heading_drift):8.2f} deg '
+            f'({math.degrees(self.heading_drift_rate):.3f} deg/s)',
+            f'control ticks     {self.ticks:8d}     ({self.ticks_late} late or missed)',
+        ])
+
+
+def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: float,
+              sim_time: float, ticks: int = 0, ticks_late: int = 0,
+              skip_strides: int = 2) -> RunSummary:
+    """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
+
+    The first ``skip_strides`` strides (the start transient) are left out of
+    the speed, frequency and drift figures.
+    """
+    steps = step_metrics(SimpleNamespace(log=log, events=list(events)))
+    steady = steps[2 * skip_strides:] if len(steps) > 2 * skip_strides + 4 else steps
+    mean_speed = stride_frequency = drift = drift_rate = float('nan')
+    if len(steady) >= 4:
+        t0, t1 = steady[0].t_td, steady[-1].t_lo
+        i0 = int(np.searchsorted(log['t'], t0))
+        i1 = min(int(np.searchsorted(log['t'], t1)), len(log['t']) - 1)
+        dt = log['t'][i1] - log['t'][i0]
+        if dt > 0:
+            mean_speed = math.hypot(log['x'][i1] - log['x'][i0], log['y'][i1] - log['y'][i0]) / dt
+        periods = [s.stride_period for s in steady if math.isfinite(s.stride_period)]
+        if periods:
+            stride_frequency = 1.0 / float(np.mean(periods))
+        k = min(4, len(steady) // 2)
+        first = _course(log, steady[0].t_td, steady[k - 1].t_lo)
+        last = _course(log, steady[-k].t_td, steady[-1].t_lo)
+        drift = (last - first + math.pi) % (2 * math.pi) - math.pi
+        drift_rate = drift / max(steady[-1].t_lo - steady[0].t_td, 1e-9)
+    err = (mean_speed - commanded_speed) / commanded_speed if commanded_speed else float('nan')
+    return RunSummary(
+        sim_time=sim_time, wall_time=wall_time,
+        real_time_factor=sim_time / wall_time if wall_time > 0 else float('nan'),
+        steps=len(steps), strides=len(steps) // 2, commanded_speed=commanded_speed,
+        mean_speed=mean_speed, speed_error=err, stride_frequency=stride_frequency,
+        heading_drift=drift, heading_drift_rate=drift_rate, ticks=ticks, ticks_late=ticks_late)
+
+
+def _course(log: dict, t0: float, t1: float) -> float:
+    """Direction of the COM displacement between t0 and t1, CCW from world +x [rad]."""
+    i0 = int(np.searchsorted(log['t'], t0))
+    i1 = min(int(np.searchsorted(log['t'], t1)), len(log['t']) - 1)
+    return math.atan2(log['y'][i1] - log['y'][i0], log['x'][i1] - log['x'][i0])
+
+
+def speed_between(log: dict, t0: float, t1: float) -> Optional[float]:
+    """Mean speed (net displacement / time) between two times of the log [m/s]."""
+    i0 = int(np.searchsorted(log['t'], t0))
+    i1 = min(int(np.searchsorted(log['t'], t1)), len(log['t']) - 1)
+    dt = log['t'][i1] - log['t'][i0]
+    if dt <= 0:
+        return None
+    return math.hypot(log['x'][i1] - log['x'][i0], log['y'][i1] - log['y'][i0]) / dt

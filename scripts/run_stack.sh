@@ -1,0 +1,162 @@
+#!/usr/bin/env bash
+# Start the LLS runner's node graph and run it: the main job.
+#
+#   scripts/run_stack.sh [--backend mujoco|serial] [--port DEV] [--speed V]
+#                        [--duration S] [--mode lockstep|realtime]
+#                        [--speed-step T:V] [--record FILE.mcap]
+#                        [--log-dir DIR] [--summary-json FILE]
+#
+# Every node is started with `ros2 run` (the real CLI where it exists, else
+# the project's fallback), with its YAML file from <pkg>/config, and logs to
+# its own file in the log directory. The supervisor node arms the bridge once
+# the graph is up, ends the run after --duration seconds of robot time and
+# prints the summary. If any node dies, all others are stopped (the bridge
+# first, so the motors get zero torque before anything else goes) and the
+# script exits 1 naming the node. Ctrl-C stops everything the same way.
+set -uo pipefail
+set -m   # each node in its own process group: we forward signals by PID
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+backend=mujoco
+port=""
+speed=""
+duration=20
+mode=lockstep
+speed_step=""
+record=""
+log_dir=""
+summary_json=""
+extra_bridge=()
+
+usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+die() { echo "run_stack.sh: $*" >&2; exit 2; }
+
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --backend) backend="${2:-}"; shift 2 ;;
+        --port) port="${2:-}"; shift 2 ;;
+        --speed) speed="${2:-}"; shift 2 ;;
+        --duration) duration="${2:-}"; shift 2 ;;
+        --mode) mode="${2:-}"; shift 2 ;;
+        --speed-step) speed_step="${2:-}"; shift 2 ;;
+        --record) record="${2:-}"; shift 2 ;;
+        --log-dir) log_dir="${2:-}"; shift 2 ;;
+        --summary-json) summary_json="${2:-}"; shift 2 ;;
+        --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
+        -h|--help) usage; exit 0 ;;
+        *) usage >&2; die "unknown option '$1'" ;;
+    esac
+done
+
+case "$backend" in mujoco|serial) ;; *) die "--backend must be mujoco or serial, got '$backend'" ;; esac
+case "$mode" in lockstep|realtime) ;; *) die "--mode must be lockstep or realtime, got '$mode'" ;; esac
+if [ "$backend" = serial ]; then
+    [ -n "$port" ] || die "--backend serial needs --port DEV (e.g. /dev/ttyUSB0)"
+    [ "$mode" = realtime ] || { echo "run_stack.sh: the serial backend runs in real time; using --mode realtime" >&2; mode=realtime; }
+fi
+[[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
+
+# DDS on loopback, on a domain of our own (override by exporting them first).
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+set +u
+# shellcheck disable=SC1091
+source "$ROOT/scripts/env.sh" || die "environment not ready: run scripts/setup.sh"
+set -u
+
+log_dir="${log_dir:-$ROOT/out/run_$(date +%Y%m%d_%H%M%S)}"
+mkdir -p "$log_dir"
+summary_json="${summary_json:-$log_dir/summary.json}"
+
+share() { echo "$ROOT/ros2_ws/install/$1/share/$1/config/$2.yaml"; }
+
+sim_time=true
+[ "$backend" = serial ] && sim_time=false
+
+common=(-p "use_sim_time:=$sim_time")
+speed_args=()
+[ -n "$speed" ] && speed_args=(-p "speed:=$speed")
+
+declare -A pid_of=()     # node name -> pid
+declare -A name_of=()    # pid -> node name
+order=()                 # start order; stopped bridge first, then reversed
+
+start_node() {  # start_node NAME PKG EXE [ros-args...]
+    local name="$1" pkg="$2" exe="$3"; shift 3
+    ros2 run "$pkg" "$exe" --ros-args --params-file "$(share "$pkg" "$name")" \
+        -r "__node:=$name" "${common[@]}" "$@" > "$log_dir/$name.log" 2>&1 &
+    local pid=$!
+    pid_of[$name]=$pid
+    name_of[$pid]=$name
+    order+=("$name")
+    echo "  started $name (pid $pid, log $log_dir/$name.log)"
+}
+
+stopping=0
+stop_all() {  # bridge first (zero torque), then the rest in reverse start order
+    [ $stopping -eq 1 ] && return
+    stopping=1
+    local names=(bridge) n i pid
+    for ((i=${#order[@]}-1; i>=0; i--)); do n="${order[$i]}"; [ "$n" = bridge ] || names+=("$n"); done
+    for n in "${names[@]}"; do
+        pid="${pid_of[$n]:-}"
+        [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || continue
+        kill -INT "$pid" 2>/dev/null
+        for _ in $(seq 1 30); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        kill -0 "$pid" 2>/dev/null && { kill -TERM "$pid" 2>/dev/null; sleep 0.5; }
+        kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
+        wait "$pid" 2>/dev/null
+    done
+}
+
+interrupted=0
+trap 'interrupted=1' INT TERM
+
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID logs=$log_dir"
+bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
+[ -n "$port" ] && bridge_args+=(-p "port:=$port")
+start_node bridge lls_sim bridge "${bridge_args[@]}"
+start_node contact_detector lls_control contact_detector
+start_node leg_angle_planner lls_control leg_angle_planner "${speed_args[@]}"
+start_node crank_controller lls_control crank_controller
+start_node swing_controller lls_control swing_controller
+if [ -n "$record" ]; then
+    start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
+fi
+sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "stepping:=$mode")
+[ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
+[ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
+start_node supervisor lls_sim supervisor "${sup_args[@]}"
+
+rc=0
+while :; do
+    if [ $interrupted -eq 1 ]; then
+        echo "==> interrupted: stopping the graph (bridge first: zero torque)"
+        rc=130
+        break
+    fi
+    dead_pid=""
+    wait -n -p dead_pid "${pid_of[@]}" 2>/dev/null
+    status=$?
+    [ $interrupted -eq 1 ] && continue
+    [ -n "$dead_pid" ] || continue
+    dead="${name_of[$dead_pid]:-unknown}"
+    unset "pid_of[$dead]"
+    if [ "$dead" = supervisor ] && [ $status -eq 0 ]; then
+        echo "==> run complete"
+        rc=0
+    else
+        echo "run_stack.sh: node '$dead' died (exit status $status); stopping the graph. Last lines of its log:" >&2
+        tail -n 5 "$log_dir/$dead.log" | sed 's/^/    /' >&2
+        rc=1
+    fi
+    break
+done
+stop_all
+trap - INT TERM
+if [ -f "$log_dir/supervisor.log" ] && [ $rc -eq 0 ]; then
+    sed -n '/^==== summary/,$p' "$log_dir/supervisor.log"
+fi
+[ -n "$record" ] && [ -f "$record" ] && echo "recording: $record (plot: ros2 run lls_sim plot_recording $record)"
+exit $rc
