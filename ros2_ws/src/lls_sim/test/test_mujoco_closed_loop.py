@@ -55,6 +55,18 @@ def test_steady_gait_is_close_to_the_rigid_body_periodic_gait(steady_run, rigid_
     assert np.sign(pg.theta) == np.sign(sg.theta_td_left - sg.theta_td_right)
 
 
+def test_steady_left_and_right_steps_mirror_each_other(steady_run):
+    steps = step_metrics(steady_run)[-40:]
+    left = [s for s in steps if s.side == "left"]
+    right = [s for s in steps if s.side == "right"]
+    for field in ("delta_td", "theta_dot_td"):
+        l, r = np.mean([getattr(s, field) for s in left]), np.mean([getattr(s, field) for s in right])
+        assert l == pytest.approx(-r, rel=0.05), field            # mirror: sign flips, size equal
+    for field in ("stance_time", "beta_td", "beta_lo", "speed_td"):
+        l, r = np.mean([getattr(s, field) for s in left]), np.mean([getattr(s, field) for s in right])
+        assert l == pytest.approx(r, rel=0.02), field
+
+
 def test_lateral_push_is_recovered_within_10_strides():
     result = run(RunConfig(speed=1.0, duration=16.0, push=PUSH))
     assert not result.failed, result.failure

@@ -84,8 +84,8 @@ def test_foot_is_pinned_where_it_touches_down():
     gt = sim.ground_truth()
     foot = gt.foot_position[planted.planted]
     assert np.linalg.norm(foot - planted.anchor[:2]) < 1e-3
-    compile_anchor = sim.model.body_pos  # the compile-time pose is near the origin, far from here
-    assert np.linalg.norm(planted.anchor[:2]) > 0.1
+    # The compile-time anchor (robot at the origin, qpos = 0) is nowhere near: 0.1 m of travel later.
+    assert np.linalg.norm(planted.anchor[:2] - np.array([0.117, -0.06])) > 0.1
     # Held within 1 mm through the stance.
     drift = 0.0
     while len(sim.transitions) < 2:
@@ -93,7 +93,6 @@ def test_foot_is_pinned_where_it_touches_down():
         if sim.stance_switch.stance == planted.planted:
             drift = max(drift, np.linalg.norm(sim.ground_truth().foot_position[planted.planted] - planted.anchor[:2]))
     assert drift < 1e-3
-    del compile_anchor
 
 
 def test_lift_off_at_zero_spring_force():

@@ -54,6 +54,9 @@ def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
                       f"(v = {FIG7_GAIT.speed:.3f} m/s) instead of {speed} m/s", stacklevel=2)
         return FIG7_GAIT, "fig7-fallback"
     lo, hi = table.speed_range
+    if not lo <= speed <= hi:
+        warnings.warn(f"speed {speed} m/s is outside the gait table's [{lo:.3f}, {hi:.3f}] m/s; "
+                      "using the nearest end", stacklevel=2)
     return table.lookup(min(max(speed, lo), hi)), "gait-table"
 
 
