@@ -4,7 +4,6 @@ The reference is the rigid-body model (lls_sim.rigid_body), solved here for the
 same beta_des^TD and heading as the gait the robot runs, with the robot's own
 parameters (RobotDesign.to_lls_params): an independent computation.
 """
-import math
 
 import numpy as np
 import pytest

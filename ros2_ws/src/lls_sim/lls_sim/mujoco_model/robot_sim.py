@@ -143,11 +143,19 @@ class RobotSim:
         return float(self.data.time)
 
     @property
+    def rng(self) -> np.random.Generator:
+        return self._rng
+
+    @property
     def joint_names(self) -> tuple:
         return JOINT_NAMES
 
     def reset(self, seed: Optional[int] = None, state: Optional[InitialState] = None) -> None:
-        """Back to t = 0 in ``state`` (default: a 1 m/s left touch-down); clears setpoints and pushes."""
+        """Back to t = 0 in ``state`` (default: a 1 m/s left touch-down); clears setpoints and pushes.
+
+        The physics is deterministic; ``seed`` re-seeds :attr:`rng`, the generator any
+        noise model (none is modelled yet: encoders quantise, contacts are exact) must use.
+        """
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         state = state if state is not None else InitialState()
@@ -295,6 +303,11 @@ class RobotSim:
             contacts = {side: pin.is_pinned(self.data) for side, pin in self._pins.items()}
             self._sensor_cache = SensorReading(self.time, JOINT_NAMES, pos, vel, contacts)
         return self._sensor_cache
+
+    @property
+    def applied_torque(self) -> np.ndarray:
+        """Joint torques [N m] of the last substep (after the drive limits), JOINT_NAMES order."""
+        return self._torque.copy()
 
     def ground_truth(self) -> GroundTruth:
         d = self.data

@@ -23,7 +23,7 @@ from typing import Optional
 
 import numpy as np
 
-from lls_control.contact_events import ContactEventDetector, DebounceParams, EventKind, LegEvent
+from lls_control.contact_events import ContactEventDetector, DebounceParams, LegEvent
 from lls_control.crank_controller import CrankController, CrankGains
 from lls_control.crank_trajectory import CrankProfile
 from lls_control.gait_table import GaitPoint, GaitTable
