@@ -37,7 +37,7 @@ def main() -> None:
 
     sim = RobotSim()
     sim.reset(state=InitialState.from_gait(gait))
-    substeps = sim._substeps
+    substeps = sim.substeps
     t0 = time.perf_counter()
     mujoco.mj_step(sim.model, sim.data, nstep=n * substeps)
     print(f"physics  (mj_step x{substeps}/period):  {_rtf(args.duration, time.perf_counter() - t0)}")

@@ -143,6 +143,11 @@ class RobotSim:
         return float(self.data.time)
 
     @property
+    def substeps(self) -> int:
+        """Physics steps per control period."""
+        return self._substeps
+
+    @property
     def rng(self) -> np.random.Generator:
         return self._rng
 
