@@ -56,6 +56,9 @@ def cmd_run(args) -> int:
             figure8(result, out / "fig8_stride.png")
             figure9(result, motors, out / "fig9_motor_demand.png")
             figure10(result, motors, out / "fig10_motor_envelope.png")
+            from .plots import rigid_body_comparison
+
+            rigid_body_comparison(result, design, out / "rigid_body_comparison.png")
             if push is not None and not result.failed:
                 from .plots import push_figure
 

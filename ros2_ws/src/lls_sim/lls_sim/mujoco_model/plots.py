@@ -225,6 +225,47 @@ def friction_figure(rows, path) -> Path:
     return _save(fig, path)
 
 
+def rigid_body_comparison(result, design, path) -> Path:
+    """One steady left stance of the robot over the rigid-body model's periodic left stance.
+
+    The rigid-body gait is solved (lls_sim.rigid_body) for the robot's design and the same
+    beta_des^TD and heading as the gait the robot runs; compared are frame-free quantities:
+    speed, compressive leg force, body yaw relative to touch-down, versus time since touch-down.
+    """
+    from lls_sim.rigid_body.periodic_gait import find_periodic_gait
+    from lls_sim.rigid_body.return_map import ReturnMap
+
+    rm = ReturnMap(design.to_lls_params())
+    g = result.gait
+    pg = find_periodic_gait(rm, g.beta_des_td, g.delta)
+    tr = rm.stance_trajectory(pg.v, pg.delta, pg.theta, pg.theta_dot, pg.beta_td, pg.omega)
+    events = result.events
+    tds = [e for e in events if e.kind == EventKind.TOUCHDOWN and e.side == "left"]
+    los = [e for e in events if e.kind == EventKind.LIFTOFF and e.side == "left"]
+    td = tds[-3]
+    lo = next(e for e in los if e.step_index == td.step_index)
+    log = result.log
+    m = _window(log, td.time, lo.time)
+    t = log["t"][m] - td.time
+    fig, ax = plt.subplots(1, 3, figsize=(12, 3.6))
+    ax[0].plot(tr.t, np.hypot(tr.states[:, 3], tr.states[:, 4]), "k--", label="rigid body")
+    ax[0].plot(t, np.hypot(log["vx"][m], log["vy"][m]), label="MuJoCo robot")
+    ax[0].set_ylabel("speed [m/s]")
+    ax[1].plot(tr.t, tr.force[:, 2], "k--")
+    ax[1].plot(t, log["f_left"][m])
+    ax[1].set_ylabel("leg force, compressive [N]")
+    ax[2].plot(tr.t, np.degrees(tr.states[:, 2] - tr.states[0, 2]), "k--")
+    ax[2].plot(t, np.degrees(log["yaw"][m] - log["yaw"][m][0]))
+    ax[2].set_ylabel("body angle - at touch-down [deg]")
+    for a in ax:
+        a.set_xlabel("time since left touch-down [s]")
+    ax[0].legend(fontsize=8)
+    fig.suptitle(f"A steady left stance vs the rigid-body periodic gait (beta_des = {g.beta_des_td:.3f} rad, "
+                 f"delta = {g.delta:.2f} rad)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def push_figure(result, push, path) -> Path:
     """Per-step touch-down speed and |heading| around a lateral push, with the 5 % band."""
     from .metrics import step_metrics
