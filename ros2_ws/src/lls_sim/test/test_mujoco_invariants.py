@@ -168,3 +168,31 @@ def test_encoders_within_half_a_count_and_contacts_are_the_pins():
         s, g = sim.sensors(), sim.ground_truth()
         assert np.all(np.abs(s.position - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
         assert s.contacts[g.stance] and not s.contacts["left" if g.stance == "right" else "right"]
+
+
+def test_hip_joint_angle_is_the_conventions_leg_angle_of_the_ground_truth_geometry():
+    """beta from the encoders == beta from the world positions of hip and foot, via conventions.py."""
+    from lls_control.conventions import angle_from_direction, hip_angle_to_leg_angle, ros_to_paper
+
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT)
+    checked = 0
+    for _ in range(800):
+        for e in loop.tick():
+            if e.kind.value != "touchdown":
+                continue
+            d = sim.data
+            hip = d.xpos[sim.model.body(f"{e.side}_leg").id][:2]
+            foot = sim.ground_truth().foot_position[e.side]
+            yaw = d.qpos[2]
+            # hip->foot in the body frame (REP-103), then in the paper's body frame (x right, y forward)
+            c, s = np.cos(yaw), np.sin(yaw)
+            w = foot - hip
+            body = np.array([c * w[0] + s * w[1], -s * w[0] + c * w[1]])
+            q_geometric = angle_from_direction(ros_to_paper(*body))
+            beta_geometric = hip_angle_to_leg_angle(q_geometric, e.side, "td")
+            beta_encoder = hip_angle_to_leg_angle(e.hip_angle, e.side, "td")
+            assert beta_encoder == pytest.approx(beta_geometric, abs=0.01)
+            assert 0.8 < beta_geometric < 1.3
+            checked += 1
+    assert checked >= 3
