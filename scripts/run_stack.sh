@@ -4,7 +4,17 @@
 #   scripts/run_stack.sh [--backend mujoco|serial] [--port DEV] [--speed V]
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--record FILE.mcap]
-#                        [--log-dir DIR] [--summary-json FILE]
+#                        [--log-dir DIR] [--summary-json FILE] [--seed N]
+#
+#   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
+#               or the board emulator, on --port DEV; real time only)
+#   --speed     commanded forward speed [m/s] (default: the YAML files' 1.0)
+#   --duration  robot time to run after arming [s] (default 20)
+#   --mode      lockstep (default; deterministic) or realtime
+#   --speed-step T:V   command V m/s at robot time T s
+#   --record    record every topic to this MCAP file (Foxglove)
+#   --log-dir   where each node's log, summary.json and steps.csv go
+#               (default out/run_<date>)
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
@@ -29,7 +39,7 @@ log_dir=""
 summary_json=""
 extra_bridge=()
 
-usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
 die() { echo "run_stack.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -43,9 +53,10 @@ while [ $# -gt 0 ]; do
         --record) record="${2:-}"; shift 2 ;;
         --log-dir) log_dir="${2:-}"; shift 2 ;;
         --summary-json) summary_json="${2:-}"; shift 2 ;;
+        --seed) extra_bridge+=(-p "seed:=${2:-}"); shift 2 ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
-        *) usage >&2; die "unknown option '$1'" ;;
+        *) die "unknown option '$1' (see --help)" ;;
     esac
 done
 
@@ -124,7 +135,8 @@ start_node swing_controller lls_control swing_controller
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi
-sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "stepping:=$mode")
+sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_csv:=$log_dir/steps.csv"
+          -p "stepping:=$mode")
 [ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"

@@ -26,6 +26,8 @@ setup(
             'bridge = lls_sim.nodes.bridge:main',
             'supervisor = lls_sim.nodes.supervisor:main',
             'recorder = lls_sim.nodes.recorder:main',
+            'lls_analysis = lls_sim.rigid_body.cli:main',
+            'lls_sim_run = lls_sim.mujoco_model.cli:main',
         ],
     },
 )

@@ -10,6 +10,8 @@ supervisor:
     speed_step: ''
     # write the summary here as JSON (empty: do not); allowed: a str
     summary_json: ''
+    # write the per-step metrics here as CSV (empty: do not); allowed: a str
+    steps_csv: ''
     # give up arming the bridge after this [s, wall]; allowed: [0.1, 3600]
     arm_timeout: 60.0
     # robot time without a touch-down that means the gait is lost [s]; allowed: [0.05, 3600]

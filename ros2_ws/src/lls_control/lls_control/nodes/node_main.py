@@ -10,6 +10,7 @@ usual ways a node ends into clean exits:
 """
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from typing import Callable, Optional
@@ -37,13 +38,16 @@ def make_executor(kind: str = 'single'):
 
 
 def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
-             args: Optional[list] = None, executor_kind: str = 'single',
+             args: Optional[list] = None, executor_kind: Optional[str] = None,
              startup_errors: tuple = ()) -> int:
     """Create the node with node_factory() and spin it until shutdown.
 
     ``startup_errors``: further exception types that mean "cannot start"
     (a missing serial port, ...): one line on stderr, exit status 1.
+    ``executor_kind`` defaults to $LLS_EXECUTOR or 'single' (the benchmark
+    sets LLS_EXECUTOR=events to compare executors).
     """
+    executor_kind = executor_kind or os.environ.get('LLS_EXECUTOR', 'single')
     # Our own signal handling (not rclpy's, which shuts the context down at
     # once): SIGINT and SIGTERM only set a flag that the spin loop checks, so
     # no exception lands inside rclpy's C++ calls and on_shutdown() still has

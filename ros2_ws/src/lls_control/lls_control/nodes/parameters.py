@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.parameter import Parameter
 
 
 class ParameterError(ValueError):
@@ -101,10 +102,17 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict:
     """Declare every spec on node; return {name: checked value}.
 
     Raises ParameterError (one line, naming the parameter and the allowed
-    range) for the first bad value.
+    range) for the first bad value. The range goes into the descriptor only
+    after our own check, so the user sees our message, not rclpy's.
     """
     values = {}
     for spec in specs:
-        param = node.declare_parameter(spec.name, spec.default, spec.descriptor())
+        full = spec.descriptor()
+        bare = ParameterDescriptor(description=full.description, dynamic_typing=True)
+        param = node.declare_parameter(spec.name, spec.default, bare)
         values[spec.name] = spec.check(param.value)
+        if full.floating_point_range or full.integer_range or full.read_only:
+            if isinstance(values[spec.name], float) and not isinstance(param.value, float):
+                node.set_parameters([Parameter(spec.name, value=values[spec.name])])
+            node.set_descriptor(spec.name, full)
     return values

@@ -69,6 +69,10 @@ class Backend(abc.ABC):
         """Simulation ground truth, or None where there is none (hardware)."""
         return None
 
+    def applied_torque(self):
+        """Joint torques [N m] the motors apply (JointState effort), or None if unknown."""
+        return None
+
     def diagnostics(self) -> dict:
         """Key/value pairs for /diagnostics."""
         return {}

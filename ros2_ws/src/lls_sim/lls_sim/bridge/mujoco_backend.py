@@ -63,6 +63,10 @@ class MujocoBackend(Backend):
     def ground_truth(self):
         return self.sim.ground_truth()
 
+    def applied_torque(self):
+        """Joint torques [N m] the motors apply now (JointState effort)."""
+        return self.sim.applied_torque
+
     def diagnostics(self) -> dict:
         return {'backend': 'mujoco', 'gait_speed': f'{self.gait.speed:.3f}',
                 'sim_time': f'{self.sim.time:.3f}'}

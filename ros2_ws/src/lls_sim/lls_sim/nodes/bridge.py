@@ -256,17 +256,26 @@ class Bridge(Node):
                 self.publish_tick(resend=True)
 
     def realtime_loop(self) -> None:
-        """Real time: one control period per dt of wall time, commands as they arrive."""
+        """Real time: one control period per dt of wall time, commands as they arrive.
+
+        A simulated backend is paced here to the wall clock; a hardware
+        backend paces itself (its advance() returns with the board's next
+        state frame).
+        """
         next_t = time.monotonic()
         while self._running:
-            next_t += self.dt
-            delay = next_t - time.monotonic()
-            if delay > 0.0002:
-                time.sleep(delay - 0.0002)
-            while time.monotonic() < next_t:
-                pass
+            if self.backend.simulated:
+                next_t += self.dt
+                delay = next_t - time.monotonic()
+                if delay > 0.0002:
+                    time.sleep(delay - 0.0002)
+                while time.monotonic() < next_t:
+                    pass
+            else:
+                self.backend.advance()
             with self.lock:
                 now = time.monotonic()
+                self.check_link()
                 if self.state == 'armed':
                     if not self.supervisor.answered_all(self.tick_ns):
                         self.ticks_late += 1
@@ -274,12 +283,22 @@ class Bridge(Node):
                         self.disarm(f'no commands from {st.name} for {self.p["command_timeout"] * 1e3:.0f} ms: '
                                     'safe stop, call ~/arm to re-arm', safe_stop=True)
                     if self.state == 'armed':
-                        self.step_and_publish()
+                        if self.backend.simulated:
+                            self.step_and_publish()
+                        else:
+                            self.tick += 1
+                            self.publish_tick()
                         continue
-                if now - self.tick_sent_at > 0.1:
-                    self.publish_tick(resend=True)   # disarmed: keep the graph fed at 10 Hz
-            if now - next_t > 0.1:
+                if now - self.tick_sent_at > 0.1 or not self.backend.simulated:
+                    self.publish_tick(resend=self.backend.simulated)
+            if self.backend.simulated and now - next_t > 0.1:
                 next_t = now  # fell far behind (suspended?): do not try to catch up
+
+    def check_link(self) -> None:
+        """Hardware: a lost link is a safe stop (lock held)."""
+        up = getattr(self.backend, 'link_up', True)
+        if not up and self.state == 'armed':
+            self.disarm('link to the board lost: safe stop, call ~/arm once it is back', safe_stop=True)
 
     # ------------------------------------------------------------------ publishing
     def publish_tick(self, resend: bool = False) -> None:
@@ -297,14 +316,15 @@ class Bridge(Node):
         fc.header.stamp = stamp
         fc.header.frame_id = 'base_link'
         self.pub_fc.publish(fc)
-        truth = self.backend.ground_truth() if self.backend.simulated else None
+        effort = self.backend.applied_torque()
         js = JointState(name=list(reading.joint_names), position=reading.position.tolist(),
                         velocity=reading.velocity.tolist(),
-                        effort=(truth.joint_torque.tolist() if truth is not None else []))
+                        effort=effort.tolist() if effort is not None else [])
         js.header.stamp = stamp
         self.pub_js.publish(js)
-        if truth is not None and not resend and self.tick % self.p['ground_truth_decimation'] == 0:
-            self.publish_ground_truth(truth, stamp)
+        if (self.backend.simulated and not resend
+                and self.tick % self.p['ground_truth_decimation'] == 0):
+            self.publish_ground_truth(self.backend.ground_truth(), stamp)
 
     def publish_ground_truth(self, truth, stamp: Time) -> None:
         odom = Odometry()

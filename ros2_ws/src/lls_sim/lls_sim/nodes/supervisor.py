@@ -10,7 +10,8 @@ Used by scripts/run_stack.sh. It
    ``speed_step`` = "T:V" publishes V at robot time T;
 3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
-   summary (lls_sim.run_summary), writes it to ``summary_json`` and exits 0.
+   summary (lls_sim.run_summary), writes it to ``summary_json`` (and the
+   per-step metrics to ``steps_csv``) and exits 0.
 
 It exits 1 when the bridge cannot be armed, or when the gait is lost (no
 touch-down for ``stall_timeout`` s of robot time).
@@ -20,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import rclpy
@@ -36,6 +38,7 @@ from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_msgs_py.msg import GaitEvent
+from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
 from lls_sim.run_summary import summarise
 
 PARAMETERS = (
@@ -43,6 +46,7 @@ PARAMETERS = (
     ParamSpec('speed', 1.0, 'commanded forward speed published on /cmd_vel [m/s]', 0.0, 10.0),
     ParamSpec('speed_step', '', '"T:V": command V m/s at robot time T s (empty: none)'),
     ParamSpec('summary_json', '', 'write the summary here as JSON (empty: do not)'),
+    ParamSpec('steps_csv', '', 'write the per-step metrics here as CSV (empty: do not)'),
     ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
     ParamSpec('stall_timeout', 1.0, 'robot time without a touch-down that means the gait is lost [s]',
               0.05, 3600.0),
@@ -179,6 +183,8 @@ class Supervisor(Node):
         summary = summarise(self.events, log, self.commanded, wall, robot,
                             ticks=int(self.diag.get('ticks', 0)), ticks_late=int(self.diag.get('ticks_late', 0)))
         print(summary.text(), flush=True)
+        if self.p['steps_csv']:
+            write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=self.events)))
         if self.p['summary_json']:
             with open(self.p['summary_json'], 'w') as fh:
                 json.dump({**summary.as_dict(), 'stepping': self.p['stepping'],

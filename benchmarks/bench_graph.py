@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""Benchmark of the ROS node graph (prints figures; not a test).
+
+1. Lockstep real-time factor of the whole graph at a 1 kHz control rate
+   (robot time / wall time, from the supervisor's summary), with the
+   SingleThreadedExecutor the nodes use and with rclpy's EventsExecutor.
+2. Real-time mode: p50 / p99 latency from a /joint_states sample to the
+   command that answers it (measured in the bridge), and the share of 1 kHz
+   ticks whose commands arrived before the next tick.
+
+Usage (after scripts/setup.sh):  python benchmarks/bench_graph.py [--duration S]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(duration: float, mode: str, executor: str, domain: int) -> dict:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain),
+               LLS_EXECUTOR=executor)
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
+               '--log-dir', tmp]
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60 + 60 * duration)
+        summary = Path(tmp, 'summary.json')
+        if proc.returncode != 0 or not summary.exists():
+            return {'error': (proc.stdout + proc.stderr)[-600:]}
+        return json.loads(summary.read_text())
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--duration', type=float, default=10.0, help='robot time per run [s]')
+    ap.add_argument('--skip-events', action='store_true', help='do not try the EventsExecutor')
+    args = ap.parse_args()
+    print(f'node graph benchmark: {os.cpu_count()} cores, {args.duration:g} s of robot time per run')
+
+    for executor in ('single',) + (() if args.skip_events else ('events',)):
+        s = run(args.duration, 'lockstep', executor, 90)
+        if 'error' in s:
+            print(f'lockstep, {executor:6s} executor: FAILED: {s["error"]!r}')
+            continue
+        b = s['bridge']
+        print(f'lockstep, {executor:6s} executor: real-time factor {s["real_time_factor"]:.2f} '
+              f'({s["sim_time"]:.1f} s robot in {s["wall_time"]:.1f} s wall), tick round trip '
+              f'p50 {b["latency_p50_ms"]} ms p99 {b["latency_p99_ms"]} ms, {s["strides"]} strides')
+
+    s = run(args.duration, 'realtime', 'single', 91)
+    if 'error' in s:
+        print(f'realtime: FAILED: {s["error"]!r}')
+        return 1
+    b = s['bridge']
+    ticks, late = int(b['ticks']), int(b['ticks_late'])
+    print(f'realtime, single executor: sample->command latency p50 {b["latency_p50_ms"]} ms, '
+          f'p99 {b["latency_p99_ms"]} ms; ticks on time {100.0 * (ticks - late) / max(ticks, 1):.2f}% '
+          f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

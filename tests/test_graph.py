@@ -1,0 +1,176 @@
+"""The node graph run through scripts/run_stack.sh: the robot runs through ROS.
+
+Each test starts the real graph (bridge with the MuJoCo backend, contact
+detector, leg-angle planner, crank and swing controllers, supervisor) with
+`ros2 run`, on a ROS domain of its own, and stops it by PID at the end.
+Speeds are compared with the command and with the periodic gait of the
+rigid-body model (the gait table), strides counted from the gait events.
+"""
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from ros_processes import wait_for_line
+
+REPO = Path(__file__).resolve().parent.parent
+RUN_STACK = str(REPO / 'scripts' / 'run_stack.sh')
+
+pytestmark = pytest.mark.ros
+
+
+def read_steps(path):
+    with open(path) as fh:
+        return [{k: (v if k == 'side' else float(v)) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def run_graph(processes, env, log_dir, *args, timeout=400.0, name='run_stack'):
+    """Run the whole graph to completion; returns (exit code, summary dict or None)."""
+    proc = processes.start(name, [RUN_STACK, '--log-dir', str(log_dir), *args], env)
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f'run_stack.sh did not finish within {timeout} s')
+    summary = log_dir / 'summary.json'
+    return proc.returncode, (json.loads(summary.read_text()) if summary.exists() else None)
+
+
+@pytest.fixture(scope='module')
+def main_run(ros_env_factory, tmp_path_factory):
+    """The main job: lockstep, 1.0 m/s, 22 s of robot time."""
+    from ros_processes import ProcessGroup
+    env = ros_env_factory.acquire()
+    log_dir = tmp_path_factory.mktemp('main_run')
+    group = ProcessGroup(log_dir / 'outer')
+    try:
+        code, summary = run_graph(group, env, log_dir, '--speed', '1.0', '--duration', '22')
+    finally:
+        group.stop_all()
+        ros_env_factory.release(env)
+    return code, summary, log_dir
+
+
+def test_main_job_runs_60_strides_at_the_commanded_speed(main_run):
+    code, summary, log_dir = main_run
+    assert code == 0, (log_dir / 'supervisor.log').read_text()[-2000:]
+    assert summary['sim_time'] >= 20.0
+    assert summary['strides'] >= 60
+    assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
+    assert summary['stepping'] == 'lockstep'
+
+
+def test_main_job_is_a_stable_periodic_gait(main_run):
+    """No instability: every stride of the second half repeats the first half's."""
+    _, _, log_dir = main_run
+    steps = read_steps(log_dir / 'steps.csv')
+    assert len(steps) >= 120
+    half = steps[len(steps) // 2:]
+    speeds = [s['mean_speed'] for s in half]
+    periods = [s['stance_time'] for s in half]
+    assert max(speeds) - min(speeds) < 0.15 * (sum(speeds) / len(speeds))
+    assert max(periods) - min(periods) < 0.15 * (sum(periods) / len(periods))
+    # Left and right stances alternate, as the LLS does.
+    assert all(a['side'] != b['side'] for a, b in zip(steps, steps[1:]))
+    # Touch-down angles stay near beta_des of the gait table at 1.0 m/s.
+    from lls_control.gait_table import GaitTable
+    beta_des = GaitTable.default().lookup(1.0).beta_des_td
+    assert all(abs(s['beta_td'] - beta_des) < 0.1 for s in half)
+
+
+def test_lockstep_steps_one_tick_per_millisecond(main_run):
+    """Lockstep advances exactly one 1 ms period per answered tick (lateness is wall time only)."""
+    _, summary, _ = main_run
+    # The count comes from the bridge's last /diagnostics (1 Hz): up to a second old.
+    assert 0.9 * 1000 * summary['sim_time'] <= summary['ticks'] <= 1000 * summary['sim_time'] + 5
+
+
+def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env, tmp_path):
+    code, summary = run_graph(processes, ros_env, tmp_path, '--speed', '1.0', '--duration', '9',
+                              '--speed-step', '3:0.75')
+    assert code == 0
+    steps = read_steps(tmp_path / 'steps.csv')
+    before = [s['mean_speed'] for s in steps if 1.5 < s['t_td'] < 3.0]
+    # 10 strides = 20 steps after the command (applied from the next touch-down).
+    after = [s['mean_speed'] for s in steps if s['t_td'] > 3.0][10:20]
+    assert len(before) >= 4 and len(after) == 10
+    mean_before, mean_after = sum(before) / len(before), sum(after) / len(after)
+    assert mean_after < mean_before - 0.05, (mean_before, mean_after)
+    assert summary['commanded_speed'] == pytest.approx(0.75)
+
+
+def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_path):
+    runs = []
+    for k in range(2):
+        log_dir = tmp_path / f'run{k}'
+        code, _ = run_graph(processes, ros_env, log_dir, '--duration', '3', '--seed', '7',
+                            name=f'run_stack{k}')
+        assert code == 0
+        runs.append((log_dir / 'steps.csv').read_text())
+    assert runs[0].count('\n') >= 10
+    assert runs[0] == runs[1]
+
+
+def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, ros_env, tmp_path):
+    record = tmp_path / 'run.mcap'
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '60',
+                                         '--record', str(record)], ros_env)
+    wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
+    # The gait events are on the graph while it runs (the user's debugging view).
+    echo = subprocess.run(['ros2', 'topic', 'echo', '/gait_events', '--once'], env=ros_env,
+                          capture_output=True, text=True, timeout=60)
+    assert echo.returncode == 0, echo.stderr
+    assert re.search(r'^leg: [01]$', echo.stdout, re.M) and re.search(r'^step_index: \d+$', echo.stdout, re.M)
+    assert re.search(r'^beta: [0-9.]+$', echo.stdout, re.M)
+    pid = int(re.search(r'started crank_controller \(pid (\d+)', (proc_log := processes.logs()['run_stack'])).group(1))
+    killed_at = time.time()
+    os.kill(pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    out = processes.logs()['run_stack']
+    assert proc.returncode != 0
+    assert "node 'crank_controller' died" in out
+    bridge_log = (tmp_path / 'bridge.log').read_text()
+    stamps = [float(m.group(1)) for m in re.finditer(r'\[(\d+\.\d+)\] \[bridge\]: .*zero torque', bridge_log)]
+    assert stamps, bridge_log[-2000:]
+    delay = stamps[0] - killed_at
+    print(f'zero torque commanded {delay * 1e3:.1f} ms after the crank controller was killed')
+    assert delay < 0.05 + 0.2   # the 50 ms command timeout, plus slack for a loaded machine
+    # Nothing of the graph is left running.
+    for name in ('bridge', 'contact_detector', 'leg_angle_planner', 'swing_controller', 'supervisor'):
+        m = re.search(rf'started {name} \(pid (\d+)', proc_log)
+        with pytest.raises(ProcessLookupError):
+            os.kill(int(m.group(1)), 0)
+    # The recording survived the abnormal stop and holds the graph's topics.
+    from mcap_ros2.reader import read_ros2_messages
+    topics = {}
+    for msg in read_ros2_messages(str(record)):
+        topics[msg.channel.topic] = topics.get(msg.channel.topic, 0) + 1
+    assert topics.get('/gait_events', 0) >= 2 and topics.get('/joint_states', 0) >= 100, topics
+
+
+@pytest.mark.parametrize('pkg,exe,args,needle', [
+    ('lls_control', 'leg_angle_planner', ['-p', 'c1:=0.9', '-p', 'c2:=0.5'], r"'c1' \+ 'c2' = 1\.4.*allowed \[-0\.99, 0\.99\]"),
+    ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 500\]"),
+    ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
+    ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),
+])
+def test_bad_parameters_stop_the_node_at_start(ros_env, pkg, exe, args, needle):
+    result = subprocess.run(['ros2', 'run', pkg, exe, '--ros-args', *args], env=ros_env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert re.search(needle, lines[0]), lines[0]
+
+
+def test_run_stack_rejects_an_unknown_backend(ros_env):
+    result = subprocess.run([RUN_STACK, '--backend', 'warp'], env=ros_env, capture_output=True,
+                            text=True, timeout=30)
+    assert result.returncode == 2
+    assert "--backend must be mujoco or serial, got 'warp'" in result.stderr
