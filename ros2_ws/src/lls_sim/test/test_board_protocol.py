@@ -1,0 +1,69 @@
+"""Round trips and byte layouts of the board protocol's messages (docs/serial_protocol.md)."""
+import struct
+import sys
+from pathlib import Path
+
+from hypothesis import given, settings
+
+from lls_sim.board import protocol as p
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
+from board_strategies import messages  # noqa: E402
+
+
+# Payload sizes as tabulated in docs/serial_protocol.md, section 3.
+DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 66,
+             p.MsgType.IMPEDANCE: 81, p.MsgType.CURRENT: 17, p.MsgType.STATE: 66,
+             p.MsgType.BOARD_INFO: 10}
+
+
+@settings(max_examples=300, deadline=None)
+@given(messages)
+def test_every_message_round_trips(msg):
+    body = p.pack_body(msg, 1234)
+    result = p.parse_body(body)
+    assert result.cause == ''
+    assert result.packet.seq == 1234 and result.packet.message == msg
+
+
+def test_payload_sizes_match_the_spec():
+    assert {t: p.MESSAGE_CLASSES[t].LAYOUT.size for t in p.MsgType} == DOC_SIZES
+
+
+def test_state_layout_by_offset():
+    """Fields sit at the documented offsets (read back with plain struct)."""
+    msg = p.State(board_time_us=0x0102030405060708, last_command_seq=0xA1A2, last_rx_seq=0xB1B2,
+                  faults=int(p.Fault.WATCHDOG | p.Fault.RESET), status=int(p.Status.ARMED), contacts=0b10,
+                  rx_bad_frames=7, counts=(-1, 2, -3, 4), rate=(1.5, -2.5, 0.0, 8.0),
+                  current=(0.5, 1.0, -1.0, 12.0))
+    payload = msg.payload()
+    assert struct.unpack_from('<Q', payload, 0)[0] == 0x0102030405060708
+    assert struct.unpack_from('<HHH', payload, 8) == (0xA1A2, 0xB1B2, 0x0003)
+    assert payload[14] == 1 and payload[15] == 2
+    assert struct.unpack_from('<H', payload, 16)[0] == 7
+    for i in range(4):
+        assert struct.unpack_from('<iff', payload, 18 + 12 * i) == (msg.counts[i], msg.rate[i], msg.current[i])
+
+
+def test_impedance_layout_by_offset():
+    msg = p.Impedance(mask=0b1010, position=(1.0, 2.0, 3.0, 4.0), velocity=(5.0, 6.0, 7.0, 8.0),
+                      effort=(9.0, 10.0, 11.0, 12.0), kp=(13.0, 14.0, 15.0, 16.0), kd=(17.0, 18.0, 19.0, 20.0))
+    payload = msg.payload()
+    assert payload[0] == 0b1010
+    for i in range(4):
+        assert struct.unpack_from('<5f', payload, 1 + 20 * i) == (
+            msg.position[i], msg.velocity[i], msg.effort[i], msg.kp[i], msg.kd[i])
+
+
+def test_header_and_sequence_wrap():
+    body = p.pack_body(p.Arm(1), 65536 + 3)
+    assert body[:4] == bytes([p.PROTOCOL_VERSION, 0x03, 3, 0])
+    assert p.seq_delta(2, 65535) == 3
+    assert p.seq_delta(10, 9) == 1
+
+
+def test_parse_body_names_causes():
+    assert p.parse_body(b'\x01\x02').cause == 'short'
+    assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(4)).cause == 'version'
+    assert p.parse_body(bytes([1, 0x7F, 0, 0])).cause == 'type'
+    assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(3)).cause == 'length'
