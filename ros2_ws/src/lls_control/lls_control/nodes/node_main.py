@@ -62,8 +62,16 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
         node = node_factory()
         executor = make_executor(executor_kind)
         executor.add_node(node)
+        profile_dir = os.environ.get('LLS_PROFILE_DIR')
+        if profile_dir:  # developer aid: cProfile of the spin loop, one file per node
+            import cProfile
+            profiler = cProfile.Profile()
+            profiler.enable()
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
+        if profile_dir:
+            profiler.disable()
+            profiler.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
     except ParameterError as err:
         print(f'{name}: {err}', file=sys.stderr, flush=True)
         return 2
