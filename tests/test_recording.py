@@ -55,3 +55,43 @@ def test_recorded_messages_decode_to_what_was_published(tmp_path):
     assert (e.leg, e.event, e.step_index) == (1, 1, 17)
     assert e.hip_angle == -2.1 and e.beta == 1.04
     assert got['/gait_events'].log_time_ns == 2_000
+
+
+def test_recording_reads_back_into_the_runner_log(tmp_path):
+    """Odometry twist (base_link frame) is rotated back to the world frame; forces summed."""
+    import math
+
+    from lls_msgs_py.msg import GaitEvent, LegForces
+    from nav_msgs.msg import Odometry
+
+    from lls_sim.recording.recording_log import load_recording
+
+    path = tmp_path / 'r.mcap'
+    rec = McapRecorder(str(path))
+    rec.add_topic('/ground_truth/odom', 'nav_msgs/msg/Odometry')
+    rec.add_topic('/ground_truth/leg_forces', 'lls_msgs_py/msg/LegForces')
+    rec.add_topic('/gait_events', 'lls_msgs_py/msg/GaitEvent')
+    yaw = 0.3
+    for k in range(3):
+        o = Odometry()
+        o.header.stamp.sec, o.header.stamp.nanosec = 1, k * 5_000_000
+        o.pose.pose.position.x = 0.01 * k
+        o.pose.pose.orientation.z, o.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        o.twist.twist.linear.x = 1.0          # forward in base_link
+        rec.write('/ground_truth/odom', rclpy_serialization.serialize_message(o), k)
+        f = LegForces(left_stance=True)
+        f.header.stamp = o.header.stamp
+        f.left_force.x, f.right_force.y = 2.0, -3.0
+        rec.write('/ground_truth/leg_forces', rclpy_serialization.serialize_message(f), k)
+    ev = GaitEvent(leg=GaitEvent.RIGHT, event=GaitEvent.TOUCHDOWN, hip_angle=-1.0, step_index=4)
+    ev.header.stamp.sec = 1
+    rec.write('/gait_events', rclpy_serialization.serialize_message(ev), 9)
+    rec.close()
+
+    run = load_recording(str(path))
+    assert run.log['t'].tolist() == pytest.approx([1.0, 1.005, 1.01])
+    assert run.log['vx'][0] == pytest.approx(math.cos(yaw)) and run.log['vy'][0] == pytest.approx(math.sin(yaw))
+    assert run.log['yaw'][2] == pytest.approx(yaw)
+    assert run.log['fx'][1] == 2.0 and run.log['fy'][1] == -3.0
+    (e,) = run.events
+    assert (e.side, e.kind.value, e.step_index, e.hip_angle) == ('right', 'touchdown', 4, -1.0)
