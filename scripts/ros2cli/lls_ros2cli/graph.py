@@ -7,7 +7,7 @@ for DDS discovery before reading the graph.
 import os
 import time
 
-DEFAULT_SPIN_TIME = 0.5
+DEFAULT_SPIN_TIME = 1.0
 POLL_PERIOD = 0.05
 QUIET_PERIOD = 0.3
 HIDDEN_NODE_PREFIX = '_'
@@ -56,19 +56,25 @@ def graph_snapshot(node):
 
 
 def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
-    """Wait at least ``spin_time`` s, then until the graph is unchanged for ``quiet`` s.
+    """Wait for discovery: ``spin_time`` s, then until the graph is unchanged for ``quiet`` s.
 
-    Bounded by ``max(4 * spin_time, 2 s)`` so a busy graph cannot hang a command.
+    There is no daemon holding a warm graph cache, so this is time-based, as
+    ros2cli's own ``--no-daemon`` mode (which spins 0.5 s). Fast DDS finds an
+    existing participant in 0.05-0.3 s most times, but now and then only at
+    that participant's next periodic announcement (up to ~3 s later): use
+    ``--spin-time 3`` for a listing that must be complete. Bounded by
+    ``max(4 * spin_time, 3 s)`` so a busy graph cannot hang a command.
     """
+    import rclpy
     start = time.monotonic()
-    deadline = start + max(4 * spin_time, 2.0)
+    deadline = start + max(4 * spin_time, 3.0)
     last = graph_snapshot(node)
     last_change = start
     while True:
         now = time.monotonic()
         if now >= deadline or (now - start >= spin_time and now - last_change >= quiet):
             return
-        time.sleep(POLL_PERIOD)
+        rclpy.spin_once(node, timeout_sec=POLL_PERIOD)
         current = graph_snapshot(node)
         if current != last:
             last, last_change = current, time.monotonic()
@@ -120,6 +126,14 @@ def wait_for_topic_types(node, topic, timeout):
         if time.monotonic() >= deadline:
             return []
         time.sleep(POLL_PERIOD)
+
+
+def wait_for_topic(node, topic, timeout, spin_time=0.3):
+    """Wait (up to ``timeout`` s) for ``topic``, then briefly for the rest of its endpoints."""
+    types = wait_for_topic_types(node, topic, timeout)
+    if types:
+        settle(node, spin_time)
+    return types
 
 
 def wait_forever_for_topic_types(node, topic):

@@ -4,6 +4,9 @@ echo, hz and pub live in topic_echo.py, topic_hz.py and topic_pub.py.
 """
 from lls_ros2cli import graph, topic_echo, topic_hz, topic_pub
 
+# How long `topic info` / `topic type` wait for the topic to be discovered.
+TOPIC_WAIT = 5.0
+
 
 def add_arguments(parser):
     """Sub-verbs of ``ros2 topic``."""
@@ -72,21 +75,18 @@ def list_main(args):
 def type_main(args):
     """``ros2 topic type <topic>``: one line per type."""
     with graph.CliNode() as node:
-        graph.settle(node, args.spin_time)
-        expanded = graph.expand_topic(node, args.topic_name)
-        for name, types in graph.topic_names_and_types(node, args.include_hidden_topics):
-            if name == expanded:
-                print('\n'.join(types))
-                return 0
-    return 1
+        types = graph.wait_for_topic(node, args.topic_name, TOPIC_WAIT)
+    if not types:
+        return 1
+    print('\n'.join(types))
+    return 0
 
 
 def info_main(args):
     """``ros2 topic info <topic> [-v]`` in the real tool's format."""
     with graph.CliNode() as node:
-        graph.settle(node, args.spin_time)
         expanded = graph.expand_topic(node, args.topic_name)
-        types = dict(graph.topic_names_and_types(node, True)).get(expanded)
+        types = graph.wait_for_topic(node, expanded, TOPIC_WAIT)
         if not types:
             return f"Unknown topic '{args.topic_name}'"
         publishers = node.get_publishers_info_by_topic(expanded)

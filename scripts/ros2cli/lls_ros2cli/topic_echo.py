@@ -2,7 +2,7 @@
 from lls_ros2cli import graph, msg_types, qos
 
 DEFAULT_TRUNCATE_LENGTH = 128
-DEFAULT_DISCOVERY_TIMEOUT = 3.0
+DEFAULT_DISCOVERY_TIMEOUT = 5.0
 
 
 def non_negative_int(text):

@@ -1,0 +1,456 @@
+"""The project's ``ros2`` command against real running nodes and our own messages.
+
+Runs whatever ``ros2`` the sourced environment provides: the fallback
+(scripts/ros2cli) here, the real ros2cli on a Jazzy install (the few
+fallback-only checks are skipped there). Expected values are written out
+in this file, never produced by the code under test.
+"""
+import os
+import re
+import shutil
+import subprocess
+import textwrap
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+import yaml
+
+from ros_processes import ProcessGroup, read_text, wait_for_line, wait_for_node
+
+pytestmark = pytest.mark.ros
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+INSTALLED_GAIT_EVENT_MSG = (
+    REPO_ROOT / 'ros2_ws' / 'install' / 'lls_msgs_py' / 'share' / 'lls_msgs_py' / 'msg'
+    / 'GaitEvent.msg')
+TALKER_RATE_HZ = 20.0
+GAIT_TOPIC = '/gait_events'
+CLI_TIMEOUT = 60
+# No ros2 daemon in the fallback: listings wait long enough to be complete.
+LISTING_SPIN = ('--spin-time', '3.2')
+
+# What the talker below publishes, written out independently.
+EXPECTED_GAIT_EVENT = {
+    'header': {'stamp': {'sec': 1234, 'nanosec': 5678}, 'frame_id': 'base_link'},
+    'leg': 1,
+    'event': 1,
+    'hip_angle': -0.375,
+    'beta': 0.6125,
+    'step_index': 42,
+}
+GAIT_EVENT_FIELD_ORDER = ['header', 'leg', 'event', 'hip_angle', 'beta', 'step_index']
+
+TALKER_SCRIPT = '''\
+import os
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from lls_msgs_py.msg import GaitEvent
+
+
+def main():
+    rclpy.init(args=sys.argv)
+    node = rclpy.create_node('gait_talker')
+    topic = node.declare_parameter('topic', '/gait_events').value
+    rate_hz = node.declare_parameter('rate_hz', 20.0).value
+    publisher = node.create_publisher(GaitEvent, topic, 10)
+    msg = GaitEvent()
+    msg.header.stamp.sec = 1234
+    msg.header.stamp.nanosec = 5678
+    msg.header.frame_id = 'base_link'
+    msg.leg = GaitEvent.RIGHT
+    msg.event = GaitEvent.LIFTOFF
+    msg.hip_angle = -0.375
+    msg.beta = 0.6125
+    msg.step_index = 42
+    node.create_timer(1.0 / rate_hz, lambda: publisher.publish(msg))
+    print(f'READY pid={os.getpid()} node={node.get_fully_qualified_name()} '
+          f'args={sys.argv[1:]}', flush=True)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    print('STOPPED', flush=True)
+    rclpy.try_shutdown()
+
+
+main()
+'''
+
+LISTENER_SCRIPT = '''\
+import array
+import importlib
+import json
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+
+def plain(value):
+    if hasattr(value, 'get_fields_and_field_types'):
+        return {name: plain(getattr(value, name))
+                for name in value.get_fields_and_field_types()}
+    if isinstance(value, (list, tuple, array.array)):
+        return [plain(v) for v in value]
+    if hasattr(value, 'tolist'):
+        return value.tolist()
+    return value
+
+
+def main():
+    package, _, name = sys.argv[2].split('/')
+    message_class = getattr(importlib.import_module(package + '.msg'), name)
+    rclpy.init()
+    node = rclpy.create_node('test_listener')
+    node.create_subscription(
+        message_class, sys.argv[1],
+        lambda msg: print('RECEIVED ' + json.dumps(plain(msg)), flush=True), 10)
+    print('READY', flush=True)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    rclpy.try_shutdown()
+
+
+main()
+'''
+
+
+# ------------------------------------------------------------------ helpers
+
+def ros2(env, *args, timeout=CLI_TIMEOUT):
+    """Run ``ros2 <args>`` with ``env``; the CompletedProcess (text)."""
+    executable = shutil.which('ros2', path=env['PATH'])
+    assert executable, 'no ros2 on the PATH of the sourced environment'
+    return subprocess.run([executable, *args], env=env, capture_output=True, text=True,
+                          stdin=subprocess.DEVNULL, timeout=timeout)
+
+
+def is_fallback(env):
+    return env.get('LLS_ROS2_CLI') == 'fallback'
+
+
+def python_of(env):
+    return str(Path(env['VIRTUAL_ENV']) / 'bin' / 'python')
+
+
+def write_script(directory, name, text, executable=True, shebang=None):
+    path = Path(directory) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text((f'#!{shebang}\n' if shebang else '') + text)
+    path.chmod(0o755 if executable else 0o644)
+    return path
+
+
+def single_error_line(result):
+    """The one stderr line of a failed command (fails if there are more or none)."""
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, f'expected one error line, got:\n{result.stderr}'
+    assert 'Traceback' not in result.stderr
+    return lines[0]
+
+
+def yaml_documents(text):
+    """The YAML documents of echo's output (each ended by a '---' line)."""
+    assert text.rstrip().endswith('---'), text
+    chunks = re.split(r'^---$', text, flags=re.MULTILINE)
+    return [yaml.safe_load(chunk) for chunk in chunks if chunk.strip()]
+
+
+def received_messages(log_path):
+    """The JSON payloads the listener printed."""
+    import json
+    return [json.loads(line.split(' ', 1)[1]) for line in read_text(log_path).splitlines()
+            if line.startswith('RECEIVED ')]
+
+
+def wait_for_received(process, count, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while len(received_messages(process.log_path)) < count:
+        assert time.monotonic() < deadline, read_text(process.log_path)
+        time.sleep(0.05)
+    return received_messages(process.log_path)
+
+
+def start_listener(group, env, directory, topic, type_name):
+    script = write_script(directory, 'listener.py', LISTENER_SCRIPT)
+    listener = group.start(f'listener{topic.replace("/", "_")}',
+                           [python_of(env), script, topic, type_name], env)
+    wait_for_line(listener.log_path, r'^READY', 30, listener)
+    return listener
+
+
+@pytest.fixture(scope='module')
+def gait_graph(ros_env_factory, tmp_path_factory):
+    """A domain with a GaitEvent talker at 20 Hz on /gait_events (node /gait_talker)."""
+    env = ros_env_factory.acquire()
+    directory = tmp_path_factory.mktemp('gait_graph')
+    group = ProcessGroup(directory)
+    try:
+        script = write_script(directory, 'gait_talker.py', TALKER_SCRIPT)
+        talker = group.start('gait_talker', [
+            python_of(env), script, '--ros-args', '-p', f'rate_hz:={TALKER_RATE_HZ}'], env)
+        wait_for_line(talker.log_path, r'^READY', 30, talker)
+        wait_for_node(env, '/gait_talker', timeout=20)
+        yield SimpleNamespace(env=env, talker=talker, group=group, directory=directory)
+    finally:
+        group.stop_all()
+        ros_env_factory.release(env)
+
+
+@pytest.fixture
+def demo_prefix(tmp_path, ros_env):
+    """A temporary ament prefix with package demo_pkg, prepended to AMENT_PREFIX_PATH."""
+    prefix = tmp_path / 'demo_prefix'
+    marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / 'demo_pkg'
+    marker.parent.mkdir(parents=True)
+    marker.write_text('')
+    lib = prefix / 'lib' / 'demo_pkg'
+    write_script(lib, 'gait_talker', TALKER_SCRIPT, shebang=python_of(ros_env))
+    write_script(lib, 'hello', 'echo "hello from demo_pkg: $*"\n', shebang='/bin/sh')
+    write_script(lib, 'not_executable', 'echo never\n', executable=False, shebang='/bin/sh')
+    env = dict(ros_env)
+    env['AMENT_PREFIX_PATH'] = f'{prefix}{os.pathsep}{env["AMENT_PREFIX_PATH"]}'
+    return SimpleNamespace(prefix=prefix, env=env)
+
+
+# ------------------------------------------------------------------ command line
+
+def test_unknown_verb_exits_2_and_lists_verbs(ros_env):
+    result = ros2(ros_env, 'no_such_verb')
+    assert result.returncode == 2
+    for verb in ('run', 'topic', 'node', 'interface'):
+        assert verb in result.stderr
+
+
+def test_help_lists_verbs_and_topic_sub_verbs(ros_env):
+    top = ros2(ros_env, '--help')
+    assert top.returncode == 0
+    for verb in ('run', 'topic', 'node', 'interface'):
+        assert verb in top.stdout
+    topic = ros2(ros_env, 'topic', '--help')
+    assert topic.returncode == 0
+    for sub_verb in ('list', 'echo', 'hz', 'pub'):
+        assert sub_verb in topic.stdout
+
+
+# ------------------------------------------------------------------ ros2 run
+
+def test_run_unknown_package_is_one_line_error(ros_env):
+    result = ros2(ros_env, 'run', 'no_such_pkg', 'talker')
+    assert result.returncode != 0
+    assert single_error_line(result) == "Package 'no_such_pkg' not found"
+
+
+@pytest.mark.parametrize('executable', ['no_such_exe', 'not_executable'])
+def test_run_unknown_executable_is_one_line_error(demo_prefix, executable):
+    result = ros2(demo_prefix.env, 'run', 'demo_pkg', executable)
+    assert result.returncode != 0
+    assert single_error_line(result) == 'No executable found'
+
+
+def test_run_passes_arguments_and_does_not_need_rclpy(demo_prefix, tmp_path):
+    env = dict(demo_prefix.env)
+    if is_fallback(env):  # an rclpy that cannot be imported: `ros2 run` must not need it
+        write_script(tmp_path / 'broken' / 'rclpy', '__init__.py',
+                     'raise ImportError("ros2 run imported rclpy")\n', executable=False)
+        env['PYTHONPATH'] = f'{tmp_path / "broken"}{os.pathsep}{env["PYTHONPATH"]}'
+    result = ros2(env, 'run', 'demo_pkg', 'hello', 'a b', '--flag', '--ros-args', '-r', 'x:=y')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == 'hello from demo_pkg: a b --flag --ros-args -r x:=y\n'
+
+
+def test_run_execs_node_found_through_ament_index_and_ctrl_c_stops_it(demo_prefix,
+                                                                       processes):
+    run = processes.start('ros2_run', [
+        shutil.which('ros2', path=demo_prefix.env['PATH']), 'run', 'demo_pkg', 'gait_talker',
+        '--ros-args', '-r', '__node:=demo_talker'], demo_prefix.env)
+    ready = wait_for_line(run.log_path, r'^READY pid=(\d+) node=(\S+)', 30, run)
+    assert ready.group(2) == '/demo_talker'
+    if is_fallback(demo_prefix.env):  # exec'd in place, as the brief requires
+        assert int(ready.group(1)) == run.pid
+    nodes = ros2(demo_prefix.env, 'node', 'list', *LISTING_SPIN)
+    assert '/demo_talker' in nodes.stdout.splitlines()
+    os.killpg(run.pid, 2)  # Ctrl-C
+    assert run.wait(timeout=10) == 0
+    assert 'STOPPED' in read_text(run.log_path)
+
+
+# ------------------------------------------------------------------ graph
+
+def test_node_list_shows_the_talker_and_hides_the_cli_node(gait_graph):
+    result = ros2(gait_graph.env, 'node', 'list', *LISTING_SPIN)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert '/gait_talker' in lines
+    assert lines == sorted(lines)
+    assert not any(line.split('/')[-1].startswith('_') for line in lines)
+
+
+def test_topic_list_with_types(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'list', '-t', *LISTING_SPIN)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert f'{GAIT_TOPIC} [lls_msgs_py/msg/GaitEvent]' in lines
+    assert '/rosout [rcl_interfaces/msg/Log]' in lines
+    assert lines == sorted(lines)
+    plain = ros2(gait_graph.env, 'topic', 'list', *LISTING_SPIN)
+    assert GAIT_TOPIC in plain.stdout.splitlines()
+    assert '[' not in plain.stdout
+
+
+def test_topic_info(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'info', GAIT_TOPIC)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == [
+        'Type: lls_msgs_py/msg/GaitEvent', 'Publisher count: 1', 'Subscription count: 0']
+
+
+# ------------------------------------------------------------------ echo
+
+def test_echo_once_prints_the_published_message_as_yaml(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'echo', '--once', GAIT_TOPIC)
+    assert result.returncode == 0, result.stderr
+    documents = yaml_documents(result.stdout)
+    assert documents == [EXPECTED_GAIT_EVENT]
+    assert list(documents[0]) == GAIT_EVENT_FIELD_ORDER
+    # Block style, nested mappings indented by two spaces.
+    assert result.stdout.startswith(
+        'header:\n  stamp:\n    sec: 1234\n    nanosec: 5678\n  frame_id: base_link\nleg: 1\n')
+
+
+def test_echo_with_explicit_type_and_nested_field(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'echo', '--once', '--field', 'header.stamp',
+                  GAIT_TOPIC, 'lls_msgs_py/msg/GaitEvent')
+    assert result.returncode == 0, result.stderr
+    assert yaml_documents(result.stdout) == [{'sec': 1234, 'nanosec': 5678}]
+
+
+def test_echo_primitive_field(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'echo', '--once', '--field', 'beta', GAIT_TOPIC)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == '0.6125\n---\n'
+
+
+def test_echo_of_a_topic_that_does_not_exist_fails_with_one_line(gait_graph):
+    extra = ['--discovery-timeout', '1'] if is_fallback(gait_graph.env) else []
+    start = time.monotonic()
+    result = ros2(gait_graph.env, 'topic', 'echo', *extra, '/no_such_topic')
+    assert result.returncode != 0
+    assert '/no_such_topic' in single_error_line(result) or not is_fallback(gait_graph.env)
+    assert time.monotonic() - start < 20
+
+
+# ------------------------------------------------------------------ hz
+
+def test_hz_measures_the_talker_rate(gait_graph):
+    hz = gait_graph.group.start(
+        'topic_hz', [shutil.which('ros2', path=gait_graph.env['PATH']), 'topic', 'hz',
+                     GAIT_TOPIC, '--window', '40'], gait_graph.env)
+    report = re.compile(r'^average rate: (\d+\.\d{3})\n'
+                        r'\tmin: \d+\.\d{3}s max: \d+\.\d{3}s std dev: \d+\.\d{5}s '
+                        r'window: (\d+)$', re.MULTILINE)
+    deadline = time.monotonic() + 30
+    try:
+        while len(report.findall(read_text(hz.log_path))) < 2:
+            assert hz.poll() is None, read_text(hz.log_path)
+            assert time.monotonic() < deadline, read_text(hz.log_path)
+            time.sleep(0.1)
+    finally:
+        gait_graph.group.stop(hz)
+    rate, window = report.findall(read_text(hz.log_path))[-1]
+    assert abs(float(rate) - TALKER_RATE_HZ) <= 0.1 * TALKER_RATE_HZ
+    assert 1 < int(window) <= 40
+
+
+# ------------------------------------------------------------------ pub
+
+def test_pub_once_is_received_by_a_running_subscriber(gait_graph):
+    listener = start_listener(gait_graph.group, gait_graph.env, gait_graph.directory,
+                              '/impedance_test', 'lls_msgs_py/msg/ImpedanceCommand')
+    result = ros2(gait_graph.env, 'topic', 'pub', '--once', '/impedance_test',
+                  'lls_msgs_py/msg/ImpedanceCommand',
+                  '{header: {frame_id: base_link}, name: [left_hip, right_crank], '
+                  'position: [0.25, -1], kp: [12.5, 3]}')
+    assert result.returncode == 0, result.stderr
+    [received] = wait_for_received(listener, 1)
+    assert received == {
+        'header': {'stamp': {'sec': 0, 'nanosec': 0}, 'frame_id': 'base_link'},
+        'name': ['left_hip', 'right_crank'], 'position': [0.25, -1.0],
+        'velocity': [], 'effort': [], 'kp': [12.5, 3.0], 'kd': []}
+
+
+BAD_VALUES = [
+    ('{leg: 1, no_such_field: 2}', 'no_such_field'),
+    ('{hip_angle: fast}', 'hip_angle'),
+    ('{header: {stamp: {sec: [1]}}}', 'header.stamp.sec'),
+    ('{leg: 300}', 'leg'),
+    ('{leg: [1', 'YAML'),
+]
+
+
+def test_pub_with_values_that_do_not_fit_fails_and_publishes_nothing(gait_graph):
+    listener = start_listener(gait_graph.group, gait_graph.env, gait_graph.directory,
+                              '/bad_pub_test', 'lls_msgs_py/msg/GaitEvent')
+    for values, named in BAD_VALUES:
+        result = ros2(gait_graph.env, 'topic', 'pub', '--once', '/bad_pub_test',
+                      'lls_msgs_py/msg/GaitEvent', values)
+        assert result.returncode != 0, values
+        line = single_error_line(result)
+        if is_fallback(gait_graph.env):
+            assert named in line, (values, line)
+        assert 'publishing #' not in result.stdout
+    good = ros2(gait_graph.env, 'topic', 'pub', '--once', '/bad_pub_test',
+                'lls_msgs_py/msg/GaitEvent', '{step_index: 7}')
+    assert good.returncode == 0, good.stderr
+    received = wait_for_received(listener, 1)
+    time.sleep(0.3)
+    received = received_messages(listener.log_path)
+    assert [m['step_index'] for m in received] == [7]
+
+
+def test_pub_unknown_type_fails(ros_env):
+    result = ros2(ros_env, 'topic', 'pub', '--once', '/x', 'lls_msgs_py/msg/NoSuchType', '{}')
+    assert result.returncode != 0
+    assert single_error_line(result) == 'The passed message type is invalid'
+
+
+# ------------------------------------------------------------------ interface
+
+def test_interface_show_prints_the_msg_file_and_expands_the_header(ros_env):
+    result = ros2(ros_env, 'interface', 'show', 'lls_msgs_py/msg/GaitEvent')
+    assert result.returncode == 0, result.stderr
+    source = INSTALLED_GAIT_EVENT_MSG.read_text().rstrip('\n').split('\n')
+    source = [line.rstrip() for line in source]
+    header_at = source.index('std_msgs/Header header')
+    expanded_header = [
+        '\tbuiltin_interfaces/Time stamp',
+        '\t\tint32 sec',
+        '\t\tuint32 nanosec',
+        '\tstring frame_id',
+    ]
+    expected = source[:header_at + 1] + expanded_header + source[header_at + 1:]
+    assert result.stdout.rstrip('\n').split('\n') == expected
+    assert 'uint8 LIFTOFF=1' in result.stdout
+
+
+def test_interface_show_unknown_type_fails(ros_env):
+    result = ros2(ros_env, 'interface', 'show', 'lls_msgs_py/msg/NoSuchType')
+    assert result.returncode != 0
+    assert 'NoSuchType' in single_error_line(result)
+
+
+# ------------------------------------------------------------------ param (bonus)
+
+def test_param_get_and_set_on_the_talker(gait_graph):
+    got = ros2(gait_graph.env, 'param', 'get', '/gait_talker', 'rate_hz')
+    assert got.returncode == 0, got.stderr
+    assert got.stdout.strip() == 'Double value is: 20.0'
+    put = ros2(gait_graph.env, 'param', 'set', '/gait_talker', 'topic', '/renamed')
+    assert put.returncode == 0, put.stderr
+    assert put.stdout.strip() == 'Set parameter successful'
