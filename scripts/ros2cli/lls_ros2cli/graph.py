@@ -10,6 +10,8 @@ import time
 DEFAULT_SPIN_TIME = 1.0
 POLL_PERIOD = 0.05
 QUIET_PERIOD = 0.3
+# Fast DDS's periodic participant announcement (plus margin): the longest discovery wait.
+ANNOUNCEMENT_PERIOD = 3.2
 HIDDEN_NODE_PREFIX = '_'
 
 
@@ -62,22 +64,33 @@ def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
     ros2cli's own ``--no-daemon`` mode (which spins 0.5 s). Fast DDS finds an
     existing participant in 0.05-0.3 s most times, but now and then only at
     that participant's next periodic announcement (up to ~3 s later): use
-    ``--spin-time 3`` for a listing that must be complete. Bounded by
-    ``max(4 * spin_time, 3 s)`` so a busy graph cannot hang a command.
+    ``--spin-time 3`` for a listing that must be complete. While no other
+    node at all has been seen, waiting goes on up to ANNOUNCEMENT_PERIOD
+    (an empty graph is more likely a slow discovery than an empty domain).
+    Bounded by ``max(4 * spin_time, 3.2 s)``.
     """
     import rclpy
     start = time.monotonic()
-    deadline = start + max(4 * spin_time, 3.0)
+    deadline = start + max(4 * spin_time, ANNOUNCEMENT_PERIOD)
     last = graph_snapshot(node)
     last_change = start
     while True:
         now = time.monotonic()
-        if now >= deadline or (now - start >= spin_time and now - last_change >= quiet):
+        if now >= deadline:
+            return
+        waited_enough = now - start >= spin_time and now - last_change >= quiet
+        if waited_enough and (_sees_other_nodes(node) or now - start >= ANNOUNCEMENT_PERIOD):
             return
         rclpy.spin_once(node, timeout_sec=POLL_PERIOD)
         current = graph_snapshot(node)
         if current != last:
             last, last_change = current, time.monotonic()
+
+
+def _sees_other_nodes(node):
+    """True once a node other than this CLI's own is in the graph."""
+    own = (node.get_name(), node.get_namespace())
+    return any(entry != own for entry in node.get_node_names_and_namespaces())
 
 
 def is_hidden_name(name):
