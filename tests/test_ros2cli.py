@@ -385,6 +385,19 @@ def test_pub_once_is_received_by_a_running_subscriber(gait_graph):
         'velocity': [], 'effort': [], 'kp': [12.5, 3.0], 'kd': []}
 
 
+def test_pub_times_publishes_that_many_messages(gait_graph):
+    listener = start_listener(gait_graph.group, gait_graph.env, gait_graph.directory,
+                              '/times_test', 'lls_msgs_py/msg/GaitEvent')
+    result = ros2(gait_graph.env, 'topic', 'pub', '-t', '3', '-r', '10', '/times_test',
+                  'lls_msgs_py/msg/GaitEvent', '{leg: 1, step_index: 5}')
+    assert result.returncode == 0, result.stderr
+    assert re.findall(r'^publishing #(\d+): ', result.stdout, re.MULTILINE) == ['1', '2', '3']
+    wait_for_received(listener, 3)
+    time.sleep(0.3)
+    received = received_messages(listener.log_path)
+    assert [(m['leg'], m['step_index']) for m in received] == [(1, 5)] * 3
+
+
 BAD_VALUES = [
     ('{leg: 1, no_such_field: 2}', 'no_such_field'),
     ('{hip_angle: fast}', 'hip_angle'),
