@@ -5,11 +5,11 @@ Runs whatever ``ros2`` the sourced environment provides: the fallback
 fallback-only checks are skipped there). Expected values are written out
 in this file, never produced by the code under test.
 """
+import json
 import os
 import re
 import shutil
 import subprocess
-import textwrap
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -164,7 +164,6 @@ def yaml_documents(text):
 
 def received_messages(log_path):
     """The JSON payloads the listener printed."""
-    import json
     return [json.loads(line.split(' ', 1)[1]) for line in read_text(log_path).splitlines()
             if line.startswith('RECEIVED ')]
 

@@ -41,11 +41,10 @@ def profile_from_args(args):
     """The QoSProfile: the preset, with each given --qos-* option applied."""
     from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSPresetProfiles,
                            QoSProfile, QoSReliabilityPolicy)
-    key = 'system_default' if args.qos_profile == 'default' else args.qos_profile
-    if args.qos_profile == 'default':
+    if args.qos_profile == 'default':  # rclpy's default: reliable, volatile, keep last 10
         profile = QoSProfile(depth=10)
     else:
-        preset = QoSPresetProfiles.get_from_short_key(key)
+        preset = QoSPresetProfiles.get_from_short_key(args.qos_profile)
         profile = QoSProfile(**{name: getattr(preset, name) for name in (
             'history', 'depth', 'reliability', 'durability')})
     if args.qos_reliability is not None:

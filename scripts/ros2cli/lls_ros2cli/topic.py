@@ -99,7 +99,9 @@ def info_main(args):
 
 def print_endpoints(kind, endpoints, verbose):
     """The ``Publisher count: N`` section (and, verbose, each endpoint's details)."""
-    print(f'{"" if not verbose else chr(10)}{kind} count: {len(endpoints)}')
+    if verbose:
+        print()
+    print(f'{kind} count: {len(endpoints)}')
     if not verbose:
         return
     print()
