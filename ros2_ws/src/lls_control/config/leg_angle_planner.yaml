@@ -12,6 +12,8 @@ leg_angle_planner:
     gait_table: ''
     # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
     lo_source: previous_stance
+    # largest change of the planned speed per stance [m/s]: a /cmd_vel step is followed as a ramp; allowed: [0.0001, 10]
+    max_speed_change: 0.01
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

@@ -9,7 +9,9 @@ new target goes out on ``/touchdown_targets`` (lls_msgs_py/TouchdownTarget,
 transient-local) with the crank motion of eq. (1) for that stance. The
 commanded speed is latched at each touch-down: beta_des^TD, beta_des^LO,
 omega and the crank phase come from the gait table at that speed, so one
-stance is planned from one speed. At start one plan per leg (step 0) is
+stance is planned from one speed. A step of the command is followed as a
+ramp of at most ``max_speed_change`` per stance (an abrupt change of omega
+and beta_des makes the robot stumble). At start one plan per leg (step 0) is
 published from the gait at ``speed``.
 
 Which beta^LO feeds which touch-down: see lls_control.leg_angle_planner
@@ -37,6 +39,8 @@ PARAMETERS = (
     ParamSpec('gait_table', '', 'gait table CSV (speed -> gait); empty: the packaged one'),
     ParamSpec('lo_source', PlannerParams.lo_source.value, 'which stance\'s beta^LO feeds the next touch-down',
               choices=tuple(s.value for s in LoSource)),
+    ParamSpec('max_speed_change', 0.01, 'largest change of the planned speed per stance [m/s]: '
+              'a /cmd_vel step is followed as a ramp', 0.0001, 10.0),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
@@ -98,12 +102,20 @@ class LegAnglePlannerNode(Node):
             self.get_logger().info(f'commanded speed {speed:.3f} m/s (from the next touch-down)')
         self.commanded = speed
 
+    def follow_command(self) -> None:
+        """At a touch-down: move the planned gait towards the command, at most one ramp step."""
+        target = self.lookup(self.commanded).speed
+        step = self.p['max_speed_change']
+        speed = self.gait.speed + min(max(target - self.gait.speed, -step), step)
+        if speed != self.gait.speed:
+            self.gait = self.lookup(speed)
+            self.planner.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)
+
     def on_event(self, msg: GaitEvent) -> None:
         side = SIDE_OF_LEG[msg.leg]
         kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
-        if kind == EventKind.TOUCHDOWN and self.lookup(self.commanded).speed != self.gait.speed:
-            self.gait = self.lookup(self.commanded)
-            self.planner.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)
+        if kind == EventKind.TOUCHDOWN:
+            self.follow_command()
         if not self.started:
             # The first stance (step 0) began before the graph did: no touch-down event.
             self.started = True

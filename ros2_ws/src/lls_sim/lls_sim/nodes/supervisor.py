@@ -19,7 +19,6 @@ touch-down for ``stall_timeout`` s of robot time).
 from __future__ import annotations
 
 import json
-import math
 import time
 from types import SimpleNamespace
 
@@ -39,6 +38,7 @@ from lls_control.nodes.qos import EVENT_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_msgs_py.msg import GaitEvent
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
+from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
 from lls_sim.run_summary import summarise
 
 PARAMETERS = (
@@ -77,7 +77,7 @@ class Supervisor(Node):
         self.exit_code = 0
         self.commanded = self.p['speed']
         self.events = []
-        self.log = {k: [] for k in ('t', 'x', 'y', 'vx', 'vy', 'yaw', 'yaw_rate')}
+        self.log = {k: [] for k in LOG_FIELDS}
         self.diag = {}
         self.armed_wall = None
         self.armed_robot = None
@@ -102,16 +102,10 @@ class Supervisor(Node):
             self.last_td = t
 
     def on_odom(self, msg: Odometry) -> None:
-        t = ns_of(msg.header.stamp) * 1e-9
-        q = msg.pose.pose.orientation
-        yaw = 2.0 * math.atan2(q.z, q.w)
-        c, s = math.cos(yaw), math.sin(yaw)
-        bx, by = msg.twist.twist.linear.x, msg.twist.twist.linear.y
-        for key, value in (('t', t), ('x', msg.pose.pose.position.x), ('y', msg.pose.pose.position.y),
-                           ('vx', c * bx - s * by), ('vy', s * bx + c * by), ('yaw', yaw),
-                           ('yaw_rate', msg.twist.twist.angular.z)):
+        row = odom_row(msg)
+        for key, value in zip(LOG_FIELDS, row):
             self.log[key].append(value)
-        self.robot_time = t
+        self.robot_time = row[0]
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
