@@ -104,10 +104,16 @@ def format_value(value, args):
 
 
 def resolve_message_class(node, args):
-    """The message class: from the argument, else from the graph (waiting a little)."""
+    """The message class: from the argument, else from the graph (waiting a little).
+
+    Either way the topic's publishers are given a moment to be discovered,
+    so that the QoS can be matched to them.
+    """
     if args.message_type is not None:
-        return msg_types.message_class(args.message_type)
-    types = graph.wait_for_topic_types(node, args.topic_name, args.discovery_timeout)
+        message_class = msg_types.message_class(args.message_type)
+        graph.wait_for_topic(node, args.topic_name, args.spin_time)
+        return message_class
+    types = graph.wait_for_topic(node, args.topic_name, args.discovery_timeout)
     if not types:
         raise RuntimeError(
             f"Could not determine the type for the passed topic '{args.topic_name}': "
@@ -151,7 +157,6 @@ def main(args):
     from rclpy.task import Future
     parse_field_path(args.field)
     with graph.CliNode() as node:
-        graph.settle(node, args.spin_time)
         message_class = resolve_message_class(node, args)
         topic = graph.expand_topic(node, args.topic_name)
         profile = qos.subscription_profile(node, topic, args)

@@ -90,8 +90,7 @@ def main(args):
     from lls_ros2cli.topic_echo import make_filter
     keep = make_filter(args.filter_expr)
     with graph.CliNode() as node:
-        graph.settle(node, args.spin_time)
-        types = graph.wait_for_topic_types(node, args.topic_name, timeout=0.0)
+        types = graph.wait_for_topic_types(node, args.topic_name, timeout=args.spin_time)
         if not types:
             print(f'WARNING: topic [{args.topic_name}] does not appear to be published yet',
                   flush=True)
