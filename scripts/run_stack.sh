@@ -5,6 +5,7 @@
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
+#                        [--composed]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -15,6 +16,8 @@
 #   --record    record every topic to this MCAP file (Foxglove)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>)
+#   --composed  the four lls_control nodes in one process (`controllers`):
+#               fewer context switches per tick, a faster lockstep
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
@@ -37,6 +40,7 @@ speed_step=""
 record=""
 log_dir=""
 summary_json=""
+composed=0
 extra_bridge=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
@@ -54,6 +58,7 @@ while [ $# -gt 0 ]; do
         --log-dir) log_dir="${2:-}"; shift 2 ;;
         --summary-json) summary_json="${2:-}"; shift 2 ;;
         --seed) extra_bridge+=(-p "seed:=${2:-}"); shift 2 ;;
+        --composed) composed=1; shift ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
@@ -128,10 +133,24 @@ echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$R
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 start_node bridge lls_sim bridge "${bridge_args[@]}"
-start_node contact_detector lls_control contact_detector
-start_node leg_angle_planner lls_control leg_angle_planner "${speed_args[@]}"
-start_node crank_controller lls_control crank_controller
-start_node swing_controller lls_control swing_controller
+if [ $composed -eq 1 ]; then
+    # One process, one executor for the four lls_control nodes (same names and topics).
+    cfg=()
+    for n in contact_detector leg_angle_planner crank_controller swing_controller; do
+        cfg+=(--params-file "$(share lls_control "$n")")
+    done
+    planner_speed=()
+    [ -n "$speed" ] && planner_speed=(-p "leg_angle_planner:speed:=$speed")
+    ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_speed[@]}" \
+        > "$log_dir/controllers.log" 2>&1 &
+    pid_of[controllers]=$!; name_of[$!]=controllers; order+=(controllers)
+    echo "  started controllers (pid $!, log $log_dir/controllers.log)"
+else
+    start_node contact_detector lls_control contact_detector
+    start_node leg_angle_planner lls_control leg_angle_planner "${speed_args[@]}"
+    start_node crank_controller lls_control crank_controller
+    start_node swing_controller lls_control swing_controller
+fi
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi

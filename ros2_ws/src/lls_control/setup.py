@@ -28,6 +28,7 @@ setup(
             'leg_angle_planner = lls_control.nodes.leg_angle_planner_node:main',
             'crank_controller = lls_control.nodes.crank_controller_node:main',
             'swing_controller = lls_control.nodes.swing_controller_node:main',
+            'controllers = lls_control.nodes.controllers_node:main',
         ],
     },
 )

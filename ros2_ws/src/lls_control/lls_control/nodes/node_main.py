@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -47,6 +47,13 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
     ``executor_kind`` defaults to $LLS_EXECUTOR or 'single' (the benchmark
     sets LLS_EXECUTOR=events to compare executors).
     """
+    return run_nodes([node_factory], name, args, executor_kind, startup_errors)
+
+
+def run_nodes(node_factories: Sequence[Callable[[], 'rclpy.node.Node']], name: str,
+              args: Optional[list] = None, executor_kind: Optional[str] = None,
+              startup_errors: tuple = ()) -> int:
+    """Several nodes in one process and one executor (composition), else as run_node."""
     executor_kind = executor_kind or os.environ.get('LLS_EXECUTOR', 'single')
     # Our own signal handling (not rclpy's, which shuts the context down at
     # once): SIGINT and SIGTERM only set a flag that the spin loop checks, so
@@ -57,13 +64,14 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(True))
     signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
-    node = None
+    nodes = []
     try:
-        node = node_factory()
         executor = make_executor(executor_kind)
-        executor.add_node(node)
+        for factory in node_factories:
+            nodes.append(factory())
+            executor.add_node(nodes[-1])
         profile_dir = os.environ.get('LLS_PROFILE_DIR')
-        if profile_dir:  # developer aid: cProfile of the spin loop, one file per node
+        if profile_dir:  # developer aid: cProfile of the spin loop, one file per process
             import cProfile
             profiler = cProfile.Profile()
             profiler.enable()
@@ -81,7 +89,7 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in reversed(nodes):
             shutdown = getattr(node, 'on_shutdown', None)
             if shutdown is not None:
                 try:
@@ -92,4 +100,4 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
         if rclpy.ok():
             rclpy.shutdown()
     # A node that ends the run itself (the supervisor) sets exit_code.
-    return int(getattr(node, 'exit_code', 0) or 0)
+    return max([int(getattr(node, 'exit_code', 0) or 0) for node in nodes] + [0])
