@@ -21,12 +21,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def run(duration: float, mode: str, executor: str, domain: int) -> dict:
+def run(duration: float, mode: str, executor: str, domain: int, composed: bool = False) -> dict:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain),
                LLS_EXECUTOR=executor)
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
-               '--log-dir', tmp]
+               '--log-dir', tmp] + (['--composed'] if composed else [])
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60 + 60 * duration)
         summary = Path(tmp, 'summary.json')
         if proc.returncode != 0 or not summary.exists():
@@ -41,25 +41,29 @@ def main() -> int:
     args = ap.parse_args()
     print(f'node graph benchmark: {os.cpu_count()} cores, {args.duration:g} s of robot time per run')
 
-    for executor in ('single',) + (() if args.skip_events else ('events',)):
-        s = run(args.duration, 'lockstep', executor, 90)
+    variants = [('single', False), ('single', True)] + ([] if args.skip_events else [('events', False)])
+    for executor, composed in variants:
+        label = f'{executor} executor, {"composed" if composed else "one process per node"}'
+        s = run(args.duration, 'lockstep', executor, 90, composed)
         if 'error' in s:
-            print(f'lockstep, {executor:6s} executor: FAILED: {s["error"]!r}')
+            print(f'lockstep, {label}: FAILED: {s["error"]!r}')
             continue
         b = s['bridge']
-        print(f'lockstep, {executor:6s} executor: real-time factor {s["real_time_factor"]:.2f} '
+        print(f'lockstep, {label}: real-time factor {s["real_time_factor"]:.2f} '
               f'({s["sim_time"]:.1f} s robot in {s["wall_time"]:.1f} s wall), tick round trip '
               f'p50 {b["latency_p50_ms"]} ms p99 {b["latency_p99_ms"]} ms, {s["strides"]} strides')
 
-    s = run(args.duration, 'realtime', 'single', 91)
-    if 'error' in s:
-        print(f'realtime: FAILED: {s["error"]!r}')
-        return 1
-    b = s['bridge']
-    ticks, late = int(b['ticks']), int(b['ticks_late'])
-    print(f'realtime, single executor: sample->command latency p50 {b["latency_p50_ms"]} ms, '
-          f'p99 {b["latency_p99_ms"]} ms; ticks on time {100.0 * (ticks - late) / max(ticks, 1):.2f}% '
-          f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides')
+    for composed in (False, True):
+        label = 'composed' if composed else 'one process per node'
+        s = run(args.duration, 'realtime', 'single', 91, composed)
+        if 'error' in s:
+            print(f'realtime, {label}: FAILED: {s["error"]!r}')
+            continue
+        b = s['bridge']
+        ticks, late = int(b['ticks']), int(b['ticks_late'])
+        print(f'realtime, {label}: sample->command latency p50 {b["latency_p50_ms"]} ms, '
+              f'p99 {b["latency_p99_ms"]} ms; ticks on time {100.0 * (ticks - late) / max(ticks, 1):.2f}% '
+              f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides')
     return 0
 
 
