@@ -264,6 +264,24 @@ def test_run_passes_arguments_and_does_not_need_rclpy(demo_prefix, tmp_path):
     assert result.stdout == 'hello from demo_pkg: a b --flag --ros-args -r x:=y\n'
 
 
+def test_run_prefix_goes_before_the_executable(demo_prefix):
+    result = ros2(demo_prefix.env, 'run', '--prefix', 'echo PREFIXED', 'demo_pkg', 'hello', 'x')
+    assert result.returncode == 0, result.stderr
+    executable = demo_prefix.prefix / 'lib' / 'demo_pkg' / 'hello'
+    assert result.stdout == f'PREFIXED {executable} x\n'
+
+
+def test_run_with_two_executables_of_that_name_lists_both(demo_prefix):
+    duplicate = write_script(demo_prefix.prefix / 'lib' / 'demo_pkg' / 'tools', 'hello',
+                             'echo other\n', shebang='/bin/sh')
+    result = ros2(demo_prefix.env, 'run', 'demo_pkg', 'hello')
+    assert result.returncode != 0
+    assert result.stderr.splitlines() == [
+        'Multiple executables found:',
+        f'- {demo_prefix.prefix / "lib" / "demo_pkg" / "hello"}',
+        f'- {duplicate}']
+
+
 def test_run_execs_node_found_through_ament_index_and_ctrl_c_stops_it(demo_prefix,
                                                                        processes):
     run = processes.start('ros2_run', [
