@@ -1,0 +1,281 @@
+"""The board emulator: the firmware on a pty, driving the MuJoCo robot in real time.
+
+Every 1 ms of wall time :class:`BoardEmulator` reads what the host wrote,
+hands the valid frames to :class:`.board_firmware.BoardFirmware`, samples the
+robot's encoders and foot switches (:class:`RobotSim`), runs the firmware's
+impedance loop, applies its torques to the robot for the next period
+(zero-order hold, as the board's current loop does), steps the physics one
+period and sends the STATE frame. Faults (:class:`FaultSpec`) are injected
+on the wire and in the board.
+
+``time_scale`` < 1 runs the board clock (and so the physics, the 1 kHz loop
+and the watchdog) slower than the wall clock, for a host that cannot keep a
+1 ms loop: the wire carries the same frames at ``1000 * time_scale`` per
+second of wall time.
+
+The robot starts on the gait table's periodic gait (a left touch-down) and,
+with ``hold_until_armed`` (default), is held there until the first ARM, like
+the MuJoCo backend, which does not step while disarmed: the run starts at
+speed instead of from rest.
+"""
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from typing import Callable, List, Optional
+
+import numpy as np
+
+from lls_control.gait_table import GaitTable
+from lls_control.impedance import JointImpedance
+from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+
+from .board_firmware import BoardFirmware, FirmwareParams
+from .framing import FrameDecoder, encode_frame
+from .protocol import MOTOR_NAMES, PROTOCOL_VERSION, Message
+from .pty_port import PtyPort
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """What goes wrong. Times in seconds of board time from the emulator's start."""
+
+    corrupt_rate: float = 0.0            # probability that a byte on the wire (both ways) is damaged
+    drop_rate: float = 0.0               # fraction of board -> host frames not sent
+    latency: float = 0.0                 # added delay of board -> host frames [s]
+    disconnect_at: Optional[float] = None
+    disconnect_for: float = 1.0          # unplugged for this long [s]
+    reset_at: Optional[float] = None     # the board reboots at this time
+    version: int = PROTOCOL_VERSION      # protocol version the board speaks
+    garbage: bool = False                # not the board: random bytes, ignores input
+
+    def __post_init__(self) -> None:
+        for name in ('corrupt_rate', 'drop_rate'):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f'FaultSpec.{name} = {getattr(self, name)} must be in [0, 1]')
+        if self.latency < 0 or self.disconnect_for < 0:
+            raise ValueError('FaultSpec.latency and disconnect_for must be >= 0 s')
+        if not 0 <= self.version <= 255:
+            raise ValueError(f'FaultSpec.version = {self.version} must be a byte')
+
+
+@dataclass(frozen=True)
+class EmulatorConfig:
+    """The emulated robot and the program's outputs."""
+
+    speed: float = 1.0                   # start on the gait table's gait at this speed [m/s]
+    seed: int = 0
+    link: Optional[str] = None           # stable symlink to the pty slave
+    truth_log: Optional[str] = None      # CSV of the ground truth
+    truth_period: float = 0.005          # [s]
+    duration: Optional[float] = None     # stop after this wall time [s] (None: until stopped)
+    hold_until_armed: bool = True
+    control_dt: float = 0.001
+    watchdog: float = 0.02               # the board's default watchdog [s]
+    time_scale: float = 1.0              # board seconds per wall second (< 1: slow-motion HIL)
+
+    def __post_init__(self) -> None:
+        if not 0.01 <= self.time_scale <= 1.0:
+            raise ValueError(f'EmulatorConfig.time_scale = {self.time_scale} must be in [0.01, 1]')
+
+
+class WireFaults:
+    """Drops, corruption and latency of the bytes on the wire."""
+
+    def __init__(self, spec: FaultSpec, rng: np.random.Generator):
+        self.spec = spec
+        self.rng = rng
+        self.queue: List[tuple] = []     # (due time, bytes)
+        self.frames_dropped = 0
+        self.bytes_corrupted = 0
+
+    def corrupt(self, data: bytes) -> bytes:
+        rate = self.spec.corrupt_rate
+        if rate <= 0.0 or not data:
+            return data
+        hit = self.rng.random(len(data)) < rate
+        if not hit.any():
+            return data
+        arr = np.frombuffer(data, np.uint8).copy()
+        arr[hit] ^= self.rng.integers(1, 256, int(hit.sum()), dtype=np.uint8)
+        self.bytes_corrupted += int(hit.sum())
+        return arr.tobytes()
+
+    def outgoing(self, frame: bytes, now: float) -> None:
+        """Queue a board -> host frame (maybe dropped, corrupted, delayed)."""
+        if self.spec.drop_rate > 0.0 and self.rng.random() < self.spec.drop_rate:
+            self.frames_dropped += 1
+            return
+        self.queue.append((now + self.spec.latency, self.corrupt(frame)))
+
+    def due(self, now: float) -> bytes:
+        """The bytes to write now."""
+        if not self.queue:
+            return b''
+        n = 0
+        while n < len(self.queue) and self.queue[n][0] <= now + 1e-9:
+            n += 1
+        out = b''.join(data for _, data in self.queue[:n])
+        del self.queue[:n]
+        return out
+
+
+class TruthLog:
+    """Ground truth of the emulated robot as CSV (the HIL test's speed reference)."""
+
+    COLUMNS = ('board_time', 'sim_time', 'x', 'y', 'yaw', 'vx', 'vy', 'armed', 'stance')
+
+    def __init__(self, path: Optional[str], period: float):
+        self.period = period
+        self.next_t = 0.0
+        self._fh = open(path, 'w', newline='') if path else None
+        self._csv = csv.writer(self._fh) if self._fh else None
+        if self._csv:
+            self._csv.writerow(self.COLUMNS)
+        self._rows = 0
+
+    def maybe_write(self, board_time: float, sim: RobotSim, armed: bool) -> None:
+        if self._csv is None or board_time + 1e-9 < self.next_t:
+            return
+        self.next_t = board_time + self.period
+        g = sim.ground_truth()
+        self._csv.writerow((f'{board_time:.4f}', f'{g.time:.4f}', f'{g.position[0]:.5f}', f'{g.position[1]:.5f}',
+                            f'{g.yaw:.5f}', f'{g.velocity[0]:.5f}', f'{g.velocity[1]:.5f}', int(armed),
+                            g.stance or ''))
+        self._rows += 1
+        if self._rows % 100 == 0:
+            self._fh.flush()
+
+    def close(self) -> None:
+        if self._fh:
+            self._fh.close()
+            self._fh = self._csv = None
+
+
+class BoardEmulator:
+    """The emulated board on a pty (see the module docstring)."""
+
+    def __init__(self, config: EmulatorConfig = EmulatorConfig(), faults: FaultSpec = FaultSpec(),
+                 log: Callable[[str], None] = print):
+        self.config = config
+        self.faults = faults
+        self.log = log
+        self.rng = np.random.default_rng(config.seed)
+        self.wire = WireFaults(faults, self.rng)
+        self.port = PtyPort(config.link)
+        self.decoder = FrameDecoder()
+        self.firmware = BoardFirmware(FirmwareParams(watchdog=config.watchdog, control_dt=config.control_dt))
+        self.sim = RobotSim(seed=config.seed)
+        gait = GaitTable.default().lookup(config.speed)
+        self.sim.reset(config.seed, InitialState.from_gait(gait, stance='left'))
+        self.resolution = self.sim.encoders.resolution
+        self.truth = TruthLog(config.truth_log, config.truth_period)
+        self.held = config.hold_until_armed
+        self.seq = 0
+        self.ticks = 0
+        self.overruns = 0
+        self.frames_rx = 0
+        self._reconnect_at: Optional[float] = None
+        self._reset_done = False
+        self._disconnect_done = False
+        self._running = True
+
+    # ------------------------------------------------------------ program
+    def run(self) -> None:
+        """Open the pty and serve at 1 kHz until :meth:`stop` or the duration."""
+        self.port.open()
+        where = f'{self.port.slave_path}' + (f' (link {self.config.link})' if self.config.link else '')
+        self.log(f'board emulator: serving on {where}')
+        self.send(self.firmware.info(), 0.0)
+        dt = self.config.control_dt
+        wall_dt = dt / self.config.time_scale
+        start = time.monotonic()
+        k = 0
+        try:
+            while self._running:
+                now = k * dt
+                if self.config.duration is not None and now >= self.config.duration:
+                    break
+                self.tick(now)
+                k += 1
+                delay = start + k * wall_dt - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                elif delay < -0.05:
+                    skipped = int(-delay / wall_dt)
+                    self.overruns += 1
+                    k += skipped
+        finally:
+            self.close()
+
+    def stop(self) -> None:
+        self._running = False
+
+    def close(self) -> None:
+        self.port.close()
+        self.truth.close()
+        self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} overruns), '
+                 f'{self.frames_rx} frames received, {self.decoder.stats.bad_total} bad, '
+                 f'{self.wire.frames_dropped} sent frames dropped, {self.wire.bytes_corrupted} bytes corrupted')
+
+    # ------------------------------------------------------------ one period
+    def tick(self, now: float) -> None:
+        """One 1 ms period at board clock ``now`` [s]."""
+        self.ticks += 1
+        self.scheduled_faults(now)
+        if self.faults.garbage:
+            self.port.write(self.rng.bytes(64))
+            self.port.read()
+            return
+        self.receive(now)
+        reading = self.sim.sensors()
+        counts = np.rint(reading.position / self.resolution).astype(np.int64)
+        out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']))
+        if self.firmware.armed:
+            self.held = False
+        self.sim.motors_enabled = self.firmware.armed
+        self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
+        self.send(out.state, now)
+        self.port.write(self.wire.due(now))
+        if not self.held:
+            self.sim.step(1)
+        self.truth.maybe_write(now, self.sim, self.firmware.armed)
+
+    def receive(self, now: float) -> None:
+        data = self.port.read()
+        if not data:
+            return
+        bad_before = self.decoder.stats.bad_total
+        packets = self.decoder.feed(self.wire.corrupt(data))
+        for _ in range(self.decoder.stats.bad_total - bad_before):
+            self.firmware.rx_error()
+        for packet in packets:
+            if self.faults.version != PROTOCOL_VERSION:
+                self.firmware.rx_error()     # a board of another version rejects our frames
+                continue
+            self.frames_rx += 1
+            for reply in self.firmware.receive(packet, now):
+                self.send(reply, now)
+
+    def send(self, message: Message, now: float) -> None:
+        self.seq = (self.seq + 1) & 0xFFFF
+        self.wire.outgoing(encode_frame(message, self.seq, version=self.faults.version), now)
+
+    def scheduled_faults(self, now: float) -> None:
+        f = self.faults
+        if f.reset_at is not None and not self._reset_done and now >= f.reset_at:
+            self._reset_done = True
+            self.log(f'board emulator: board reset at t={now:.3f} s')
+            self.seq = 0
+            self.send(self.firmware.boot(now), now)
+        if f.disconnect_at is not None and not self._disconnect_done and now >= f.disconnect_at:
+            self._disconnect_done = True
+            self._reconnect_at = now + f.disconnect_for
+            self.log(f'board emulator: disconnected at t={now:.3f} s for {f.disconnect_for:g} s')
+            self.port.close()
+            self.decoder.reset()
+        if self._reconnect_at is not None and now >= self._reconnect_at:
+            self._reconnect_at = None
+            self.port.open()
+            self.log(f'board emulator: reconnected at t={now:.3f} s on {self.port.slave_path}')
