@@ -299,6 +299,9 @@ class Bridge(Node):
         up = getattr(self.backend, 'link_up', True)
         if not up and self.state == 'armed':
             self.disarm('link to the board lost: safe stop, call ~/arm once it is back', safe_stop=True)
+        fault = getattr(self.backend, 'board_fault', '')
+        if fault and self.state == 'armed':
+            self.disarm(f'{fault}: safe stop, call ~/arm to re-arm', safe_stop=True)
 
     # ------------------------------------------------------------------ publishing
     def publish_tick(self, resend: bool = False) -> None:
