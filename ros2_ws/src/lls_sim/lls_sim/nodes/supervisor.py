@@ -83,6 +83,7 @@ class Supervisor(Node):
         self.armed_robot = None
         self.robot_time = None
         self.last_td = None
+        self.last_td_wall = None          # when the last touch-down arrived (monotonic) [s]
         self.arm_call = None
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -100,6 +101,7 @@ class Supervisor(Node):
         self.events.append(LegEvent(kind, SIDE_OF_LEG[msg.leg], t, msg.hip_angle, msg.step_index))
         if kind == EventKind.TOUCHDOWN:
             self.last_td = t
+            self.last_td_wall = time.monotonic()
 
     def on_odom(self, msg: Odometry) -> None:
         row = odom_row(msg)
@@ -135,6 +137,8 @@ class Supervisor(Node):
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
         last = self.last_td if self.last_td is not None else self.armed_robot
+        if self.robot_time is None and self.last_td_wall is not None:
+            last = self.last_td_wall - self.armed_wall   # hardware: event stamps are the board's clock
         if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
