@@ -183,3 +183,13 @@ def test_parse_yaml_values_rejects_non_mappings_in_one_line(yaml_io, text):
     with pytest.raises(ValueError) as caught:
         yaml_io.parse_yaml_values(text)
     assert '\n' not in str(caught.value)
+
+
+def test_csv_line_flattens_nested_fields_and_arrays(ros_imports, msgs):
+    from lls_ros2cli.csv_text import message_to_csv
+    command = msgs.ImpedanceCommand(name=['left_hip', 'right_hip'], position=[0.5, -1.0],
+                                    kp=[10.0, 20.0])
+    stamp(command.header, 3, 7, 'base_link')
+    assert message_to_csv(command) == '3,7,base_link,left_hip,right_hip,0.5,-1.0,,,10.0,20.0,'
+    assert message_to_csv(command, truncate_length=1) == (
+        '3,7,b...,l...,...,0.5,...,,,10.0,...,')

@@ -38,6 +38,9 @@ def add_arguments(parser):
                         help="Type of the ROS message (e.g. 'std_msgs/msg/String')")
     qos.add_qos_arguments(parser, 'subscribe', 'sensor_data')
     parser.add_argument(
+        '--csv', action='store_true',
+        help='Output all recursive fields separated by commas (e.g. for plotting)')
+    parser.add_argument(
         '--field', type=str, default=None,
         help="Echo a selected field of a message. Use '.' to select sub-fields. "
              "For example, to echo the position field of a nav_msgs/msg/Odometry "
@@ -94,10 +97,13 @@ def select_field(msg, path):
 
 def format_value(value, args):
     """The text printed for one message (or selected field), ending with ``---``."""
-    from lls_ros2cli import yaml_io
+    from lls_ros2cli import csv_text, yaml_io
     if not hasattr(value, 'get_fields_and_field_types'):
         return f'{value}\n---'
     truncate = None if args.full_length else args.truncate_length
+    if args.csv:
+        return csv_text.message_to_csv(value, truncate_length=truncate, no_arr=args.no_arr,
+                                       no_str=args.no_str)
     text = yaml_io.message_to_yaml(value, truncate_length=truncate, no_arr=args.no_arr,
                                    no_str=args.no_str, flow_style=args.flow_style)
     return text + '---'
