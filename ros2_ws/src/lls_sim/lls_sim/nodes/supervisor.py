@@ -13,8 +13,9 @@ Used by scripts/run_stack.sh. It
    summary (lls_sim.run_summary), writes it to ``summary_json`` (and the
    per-step metrics to ``steps_csv``) and exits 0.
 
-It exits 1 when the bridge cannot be armed, or when the gait is lost (no
-touch-down for ``stall_timeout`` s of robot time).
+It exits 1 when the bridge cannot be armed, when the bridge reports a safe
+stop on /diagnostics, or when the gait is lost (no touch-down for
+``stall_timeout`` s of robot time).
 """
 from __future__ import annotations
 
@@ -126,6 +127,11 @@ class Supervisor(Node):
     def tick(self) -> None:
         if self.armed_wall is None:
             self.try_arm()
+            return
+        if self.diag.get('state') == 'safe_stop':
+            self.get_logger().error('the bridge is in safe stop (a controller went silent or the '
+                                    'link was lost; see its log): ending the run')
+            self.finish(1)
             return
         t = self.now_robot()
         if t is None:
