@@ -16,12 +16,17 @@ second of wall time.
 The robot starts on the gait table's periodic gait (a left touch-down) and,
 with ``hold_until_armed`` (default), is held there until the first ARM, like
 the MuJoCo backend, which does not step while disarmed: the run starts at
-speed instead of from rest.
+speed instead of from rest. While held, the board clock stands still too
+(STATE frames keep coming, with the same board time), as the MuJoCo
+backend's sim time does, so the controllers start in step with the robot.
+Times of scheduled faults count from the emulator's start (wall time x
+``time_scale``), held or not.
 """
 from __future__ import annotations
 
 import csv
 import time
+from collections import Counter
 from dataclasses import dataclass
 from typing import Callable, List, Optional
 
@@ -33,7 +38,7 @@ from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 
 from .board_firmware import BoardFirmware, FirmwareParams
 from .framing import FrameDecoder, encode_frame
-from .protocol import MOTOR_NAMES, PROTOCOL_VERSION, Message
+from .protocol import MOTOR_NAMES, PROTOCOL_VERSION, Fault, Message
 from .pty_port import PtyPort
 
 
@@ -122,35 +127,37 @@ class WireFaults:
 
 
 class TruthLog:
-    """Ground truth of the emulated robot as CSV (the HIL test's speed reference)."""
+    """Ground truth of the emulated robot as CSV (the HIL test's speed reference).
+
+    Rows are kept in memory and written when the emulator stops (a file
+    write in the 1 ms loop could stall it on a busy disk).
+    """
 
     COLUMNS = ('board_time', 'sim_time', 'x', 'y', 'yaw', 'vx', 'vy', 'armed', 'stance')
 
     def __init__(self, path: Optional[str], period: float):
+        self.path = path
         self.period = period
         self.next_t = 0.0
-        self._fh = open(path, 'w', newline='') if path else None
-        self._csv = csv.writer(self._fh) if self._fh else None
-        if self._csv:
-            self._csv.writerow(self.COLUMNS)
-        self._rows = 0
+        self.rows: List[tuple] = []
 
     def maybe_write(self, board_time: float, sim: RobotSim, armed: bool) -> None:
-        if self._csv is None or board_time + 1e-9 < self.next_t:
+        if self.path is None or board_time + 1e-9 < self.next_t:
             return
         self.next_t = board_time + self.period
         g = sim.ground_truth()
-        self._csv.writerow((f'{board_time:.4f}', f'{g.time:.4f}', f'{g.position[0]:.5f}', f'{g.position[1]:.5f}',
-                            f'{g.yaw:.5f}', f'{g.velocity[0]:.5f}', f'{g.velocity[1]:.5f}', int(armed),
-                            g.stance or ''))
-        self._rows += 1
-        if self._rows % 100 == 0:
-            self._fh.flush()
+        self.rows.append((board_time, g.time, g.position[0], g.position[1], g.yaw, g.velocity[0],
+                          g.velocity[1], int(armed), g.stance or ''))
 
     def close(self) -> None:
-        if self._fh:
-            self._fh.close()
-            self._fh = self._csv = None
+        if self.path is None:
+            return
+        with open(self.path, 'w', newline='') as fh:
+            out = csv.writer(fh)
+            out.writerow(self.COLUMNS)
+            for r in self.rows:
+                out.writerow([f'{r[0]:.4f}', f'{r[1]:.4f}'] + [f'{v:.5f}' for v in r[2:7]] + [r[7], r[8]])
+        self.path = None
 
 
 class BoardEmulator:
@@ -176,10 +183,13 @@ class BoardEmulator:
         self.ticks = 0
         self.overruns = 0
         self.frames_rx = 0
+        self.received = Counter()            # valid host frames by message type
+        self._was_armed = False
         self._reconnect_at: Optional[float] = None
         self._reset_done = False
         self._disconnect_done = False
         self._running = True
+        self.wire_time = 0.0
 
     # ------------------------------------------------------------ program
     def run(self) -> None:
@@ -187,17 +197,18 @@ class BoardEmulator:
         self.port.open()
         where = f'{self.port.slave_path}' + (f' (link {self.config.link})' if self.config.link else '')
         self.log(f'board emulator: serving on {where}')
-        self.send(self.firmware.info(), 0.0)
+        self.send(self.firmware.info())
         dt = self.config.control_dt
         wall_dt = dt / self.config.time_scale
         start = time.monotonic()
         k = 0
+        held_ticks = 0
         try:
             while self._running:
-                now = k * dt
-                if self.config.duration is not None and now >= self.config.duration:
+                if self.config.duration is not None and k * dt >= self.config.duration:
                     break
-                self.tick(now)
+                self.tick((k - held_ticks) * dt)
+                held_ticks += int(self.held)
                 k += 1
                 delay = start + k * wall_dt - time.monotonic()
                 if delay > 0:
@@ -205,7 +216,10 @@ class BoardEmulator:
                 elif delay < -0.05:
                     skipped = int(-delay / wall_dt)
                     self.overruns += 1
+                    self.log(f'board emulator: {-delay * 1e3:.0f} ms late at t={k * dt:.3f} s: '
+                             f'skipping {skipped} periods')
                     k += skipped
+                    held_ticks += skipped if self.held else 0
         finally:
             self.close()
 
@@ -218,11 +232,14 @@ class BoardEmulator:
         self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} overruns), '
                  f'{self.frames_rx} frames received, {self.decoder.stats.bad_total} bad, '
                  f'{self.wire.frames_dropped} sent frames dropped, {self.wire.bytes_corrupted} bytes corrupted')
+        self.log('board emulator: received ' + (', '.join(f'{k} {v}' for k, v in sorted(self.received.items()))
+                                                 or 'nothing'))
 
     # ------------------------------------------------------------ one period
     def tick(self, now: float) -> None:
         """One 1 ms period at board clock ``now`` [s]."""
         self.ticks += 1
+        self.wire_time = self.ticks * self.config.control_dt     # emulator time, held or not
         self.scheduled_faults(now)
         if self.faults.garbage:
             self.port.write(self.rng.bytes(64))
@@ -232,12 +249,14 @@ class BoardEmulator:
         reading = self.sim.sensors()
         counts = np.rint(reading.position / self.resolution).astype(np.int64)
         out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']))
+        if self.firmware.armed != self._was_armed:
+            self.log_arming(now, out.state.faults)
         if self.firmware.armed:
             self.held = False
         self.sim.motors_enabled = self.firmware.armed
         self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
-        self.send(out.state, now)
-        self.port.write(self.wire.due(now))
+        self.send(out.state)
+        self.port.write(self.wire.due(self.wire_time))
         if not self.held:
             self.sim.step(1)
         self.truth.maybe_write(now, self.sim, self.firmware.armed)
@@ -255,27 +274,37 @@ class BoardEmulator:
                 self.firmware.rx_error()     # a board of another version rejects our frames
                 continue
             self.frames_rx += 1
+            self.received[type(packet.message).__name__] += 1
             for reply in self.firmware.receive(packet, now):
-                self.send(reply, now)
+                self.send(reply)
 
-    def send(self, message: Message, now: float) -> None:
+    def log_arming(self, now: float, faults: int) -> None:
+        """Say when the motors go on or off (board time, and wall time for the tests)."""
+        self._was_armed = self.firmware.armed
+        names = ','.join(f.name for f in Fault if f and faults & f) or 'none'
+        last = self.firmware.last_command_at
+        self.log(f'board emulator: {"ARMED" if self._was_armed else "DISARMED"} at t={now:.4f} s '
+                 f'(wall {time.time():.4f}; faults {names}; last command at t={last:.4f} s)')
+
+    def send(self, message: Message) -> None:
         self.seq = (self.seq + 1) & 0xFFFF
-        self.wire.outgoing(encode_frame(message, self.seq, version=self.faults.version), now)
+        self.wire.outgoing(encode_frame(message, self.seq, version=self.faults.version), self.wire_time)
 
     def scheduled_faults(self, now: float) -> None:
-        f = self.faults
-        if f.reset_at is not None and not self._reset_done and now >= f.reset_at:
+        """Reset and disconnect at their emulator times; ``now`` is the board clock."""
+        f, t = self.faults, self.wire_time
+        if f.reset_at is not None and not self._reset_done and t >= f.reset_at:
             self._reset_done = True
             self.log(f'board emulator: board reset at t={now:.3f} s')
             self.seq = 0
-            self.send(self.firmware.boot(now), now)
-        if f.disconnect_at is not None and not self._disconnect_done and now >= f.disconnect_at:
+            self.send(self.firmware.boot(now))
+        if f.disconnect_at is not None and not self._disconnect_done and t >= f.disconnect_at:
             self._disconnect_done = True
-            self._reconnect_at = now + f.disconnect_for
-            self.log(f'board emulator: disconnected at t={now:.3f} s for {f.disconnect_for:g} s')
+            self._reconnect_at = t + f.disconnect_for
+            self.log(f'board emulator: disconnected at t={t:.3f} s for {f.disconnect_for:g} s')
             self.port.close()
             self.decoder.reset()
-        if self._reconnect_at is not None and now >= self._reconnect_at:
+        if self._reconnect_at is not None and t >= self._reconnect_at:
             self._reconnect_at = None
             self.port.open()
-            self.log(f'board emulator: reconnected at t={now:.3f} s on {self.port.slave_path}')
+            self.log(f'board emulator: reconnected at t={t:.3f} s on {self.port.slave_path}')

@@ -245,7 +245,7 @@ class SerialBackend(Backend):
         if self._armed and not msg.armed and not self.board_fault:
             self.board_fault = f'the board disarmed itself (faults: {fault_names(msg.faults)})'
         t = msg.board_time_us * 1e-6 + self._time_offset
-        if t <= self._last_time and self.latest is not None:     # the board rebooted: keep time monotonic
+        if t < self._last_time and self.latest is not None:      # the board rebooted: keep time monotonic
             self._time_offset += self._last_time - t + self.params.control_dt
             t = self._last_time + self.params.control_dt
         with self.cond:
