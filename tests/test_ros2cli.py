@@ -45,6 +45,7 @@ GAIT_EVENT_FIELD_ORDER = ['header', 'leg', 'event', 'hip_angle', 'beta', 'step_i
 TALKER_SCRIPT = '''\
 import os
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -66,7 +67,16 @@ def main():
     msg.hip_angle = -0.375
     msg.beta = 0.6125
     msg.step_index = 42
-    node.create_timer(1.0 / rate_hz, lambda: publisher.publish(msg))
+    published = [0]
+
+    def publish():
+        publisher.publish(msg)
+        published[0] += 1
+
+    node.create_timer(1.0 / rate_hz, publish)
+    # The rate actually achieved (a loaded machine can make the timer skip periods).
+    node.create_timer(1.0, lambda: print(f'PUBLISHED {published[0]} {time.monotonic():.4f}',
+                                          flush=True))
     print(f'READY pid={os.getpid()} node={node.get_fully_qualified_name()} '
           f'args={sys.argv[1:]}', flush=True)
     try:
@@ -381,8 +391,15 @@ def test_hz_measures_the_talker_rate(gait_graph):
     finally:
         gait_graph.group.stop(hz)
     rate, window = report.findall(read_text(hz.log_path))[-1]
-    assert abs(float(rate) - TALKER_RATE_HZ) <= 0.1 * TALKER_RATE_HZ
     assert 1 < int(window) <= 40
+    # Compare with the rate the talker achieved over the last ~2 s (the hz window),
+    # which is TALKER_RATE_HZ unless the machine is overloaded.
+    counts = [(int(n), float(t)) for n, t in re.findall(
+        r'^PUBLISHED (\d+) ([\d.]+)$', read_text(gait_graph.talker.log_path), re.MULTILINE)]
+    (n0, t0), (n1, t1) = counts[-3], counts[-1]
+    achieved = (n1 - n0) / (t1 - t0)
+    assert abs(float(rate) - achieved) <= 0.1 * achieved, (rate, achieved)
+    assert abs(achieved - TALKER_RATE_HZ) <= 0.5 * TALKER_RATE_HZ, 'talker starved'
 
 
 # ------------------------------------------------------------------ pub
