@@ -101,6 +101,8 @@ class BoardFirmware:
         return []
 
     def _arm(self, now: float) -> None:
+        if self.armed:
+            return                                 # a repeated ARM changes nothing
         if self.config is None:
             self.faults |= Fault.NOT_CONFIGURED
             return

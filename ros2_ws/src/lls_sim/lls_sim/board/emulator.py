@@ -46,7 +46,8 @@ from .pty_port import PtyPort
 class FaultSpec:
     """What goes wrong. Times in seconds of board time from the emulator's start."""
 
-    corrupt_rate: float = 0.0            # probability that a byte on the wire (both ways) is damaged
+    corrupt_rate: float = 0.0            # probability that a board -> host byte is damaged
+    corrupt_rx_rate: float = 0.0         # probability that a host -> board byte is damaged
     drop_rate: float = 0.0               # fraction of board -> host frames not sent
     latency: float = 0.0                 # added delay of board -> host frames [s]
     disconnect_at: Optional[float] = None
@@ -56,7 +57,7 @@ class FaultSpec:
     garbage: bool = False                # not the board: random bytes, ignores input
 
     def __post_init__(self) -> None:
-        for name in ('corrupt_rate', 'drop_rate'):
+        for name in ('corrupt_rate', 'corrupt_rx_rate', 'drop_rate'):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f'FaultSpec.{name} = {getattr(self, name)} must be in [0, 1]')
         if self.latency < 0 or self.disconnect_for < 0:
@@ -95,8 +96,8 @@ class WireFaults:
         self.frames_dropped = 0
         self.bytes_corrupted = 0
 
-    def corrupt(self, data: bytes) -> bytes:
-        rate = self.spec.corrupt_rate
+    def corrupt(self, data: bytes, rate: float) -> bytes:
+        """``data`` with each byte damaged (XOR with a random nonzero byte) with probability ``rate``."""
         if rate <= 0.0 or not data:
             return data
         hit = self.rng.random(len(data)) < rate
@@ -112,7 +113,7 @@ class WireFaults:
         if self.spec.drop_rate > 0.0 and self.rng.random() < self.spec.drop_rate:
             self.frames_dropped += 1
             return
-        self.queue.append((now + self.spec.latency, self.corrupt(frame)))
+        self.queue.append((now + self.spec.latency, self.corrupt(frame, self.spec.corrupt_rate)))
 
     def due(self, now: float) -> bytes:
         """The bytes to write now."""
@@ -266,7 +267,7 @@ class BoardEmulator:
         if not data:
             return
         bad_before = self.decoder.stats.bad_total
-        packets = self.decoder.feed(self.wire.corrupt(data))
+        packets = self.decoder.feed(self.wire.corrupt(data, self.faults.corrupt_rx_rate))
         for _ in range(self.decoder.stats.bad_total - bad_before):
             self.firmware.rx_error()
         for packet in packets:
@@ -274,7 +275,10 @@ class BoardEmulator:
                 self.firmware.rx_error()     # a board of another version rejects our frames
                 continue
             self.frames_rx += 1
-            self.received[type(packet.message).__name__] += 1
+            name = type(packet.message).__name__
+            self.received[name] += 1
+            if name in ('Impedance', 'Current') and not self.firmware.armed:
+                self.received[f'{name}(disarmed)'] += 1
             for reply in self.firmware.receive(packet, now):
                 self.send(reply)
 

@@ -1,7 +1,7 @@
 """``board_emulator``: the motor board on a pty, backed by the MuJoCo robot.
 
     board_emulator --link /tmp/lls_board [--speed 1.0] [--truth-log truth.csv]
-                   [--corrupt 0.01] [--drop 0.001] [--latency 0.002]
+                   [--corrupt 0.01] [--corrupt-rx 0.005] [--drop 0.001] [--latency 0.002]
                    [--disconnect-at 5 --disconnect-for 1] [--reset-at 8]
                    [--protocol-version 2] [--garbage] [--duration 30]
 
@@ -34,7 +34,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument('--priority', type=int, default=20,
                     help='SCHED_FIFO priority (the board has its own processor; 0: normal scheduling)')
     f = ap.add_argument_group('fault injection')
-    f.add_argument('--corrupt', type=float, default=0.0, help='probability per byte (both ways) of damage')
+    f.add_argument('--corrupt', type=float, default=0.0, help='probability per board -> host byte of damage')
+    f.add_argument('--corrupt-rx', type=float, default=0.0, help='probability per host -> board byte of damage')
     f.add_argument('--drop', type=float, default=0.0, help='fraction of board -> host frames dropped')
     f.add_argument('--latency', type=float, default=0.0, help='added board -> host delay [s]')
     f.add_argument('--disconnect-at', type=float, help='unplug at this time [s]')
@@ -60,7 +61,7 @@ def set_priority(priority: int) -> str:
 def main(argv=None) -> int:
     args = parse_args(argv)
     try:
-        faults = FaultSpec(corrupt_rate=args.corrupt, drop_rate=args.drop, latency=args.latency,
+        faults = FaultSpec(corrupt_rate=args.corrupt, corrupt_rx_rate=args.corrupt_rx, drop_rate=args.drop, latency=args.latency,
                            disconnect_at=args.disconnect_at, disconnect_for=args.disconnect_for,
                            reset_at=args.reset_at, version=args.protocol_version, garbage=args.garbage)
         config = EmulatorConfig(speed=args.speed, seed=args.seed, link=args.link, truth_log=args.truth_log,

@@ -20,6 +20,7 @@ the link is down; ``board_fault`` is non-empty when the board disarmed itself
 """
 from __future__ import annotations
 
+import gc
 import os
 import threading
 import time
@@ -33,7 +34,8 @@ from lls_control.impedance import ImpedanceBatch, JointImpedance
 from lls_sim.board.framing import CAUSES, FrameDecoder, encode_frame
 from lls_sim.board.link import DISCONNECTED, LinkParams, LinkSupervisor
 from lls_sim.board.protocol import (MOTOR_NAMES, NUM_MOTORS, PROTOCOL_VERSION, Arm, ArmAction, BoardInfo,
-                                    Config, Fault, Heartbeat, Hello, Impedance, Message, MotorConfig, State)
+                                    Config, Fault, Heartbeat, Hello, Impedance, Message, MotorConfig, State,
+                                    Status)
 from lls_sim.bridge.backend import JOINT_NAMES, Backend, BackendError
 from lls_sim.bridge.command_supervision import LatencyStats
 from lls_sim.mujoco_model.motors import DriveLimits, load_motors
@@ -134,6 +136,7 @@ class SerialBackend(Backend):
         self.frame_interval = params.control_dt     # smoothed wall time between STATE frames [s]
         self._last_state_at: Optional[float] = None
         self._frame_gaps = 0
+        self._config_sent_at = 0.0
         self.board_info: Optional[BoardInfo] = None
         self.board_fault = ''
         self._armed = False
@@ -145,6 +148,11 @@ class SerialBackend(Backend):
         for t in self._threads:
             t.start()
         self._wait_first_state()
+        # Objects alive now (the node, rclpy, numpy, MuJoCo tables) never become
+        # garbage: keep them out of the collector, so a full collection does not
+        # stall the 1 kHz loop past the board's 20 ms watchdog.
+        gc.collect()
+        gc.freeze()
 
     # ------------------------------------------------------------ start-up
     def _open(self) -> serial.Serial:
@@ -242,6 +250,9 @@ class SerialBackend(Backend):
             if sent is not None:
                 self.rtt.add(now - sent)
                 self.rtt_window.add(now - sent)
+        if not msg.status & Status.CONFIGURED and now - self._config_sent_at > self.params.hello_period:
+            self._config_sent_at = now                # lost on the wire, or the board rebooted
+            self.writer.send(self.config)
         if self._armed and not msg.armed and not self.board_fault:
             self.board_fault = f'the board disarmed itself (faults: {fault_names(msg.faults)})'
         t = msg.board_time_us * 1e-6 + self._time_offset
@@ -307,8 +318,13 @@ class SerialBackend(Backend):
         self.writer.send(self.config)
 
     def _log(self, level: str, text: str) -> None:
-        if self.logger is not None:
-            getattr(self.logger, level)(text)
+        # One call site per severity: rclpy's logger refuses a new severity at the same site.
+        if self.logger is None:
+            return
+        if level == 'error':
+            self.logger.error(text)
+        else:
+            self.logger.info(text)
 
     # ------------------------------------------------------------ Backend
     @property
@@ -375,11 +391,13 @@ class SerialBackend(Backend):
             self.board_fault = 'cannot arm: the link to the board is down'
             return
         self.setpoints.clear()
-        self.writer.send(Arm(ArmAction.ARM))
         deadline = time.monotonic() + self.params.arm_timeout
-        with self.cond:
-            ok = self.cond.wait_for(lambda: self.latest is not None and self.latest.armed,
-                                    max(0.0, deadline - time.monotonic()))
+        ok = False
+        while not ok and time.monotonic() < deadline:     # re-sent: a frame may be lost on the wire
+            self.writer.send(Arm(ArmAction.ARM))
+            with self.cond:
+                ok = self.cond.wait_for(lambda: self.latest is not None and self.latest.armed,
+                                        min(0.01, max(0.0, deadline - time.monotonic())))
         if ok:
             self._armed = True
         else:
