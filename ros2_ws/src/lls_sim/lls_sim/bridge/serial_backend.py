@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import gc
 import os
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -55,6 +56,7 @@ class SerialParams:
     arm_timeout: float = 0.05
     first_state_timeout: float = 0.5
     watchdog: float = 0.02
+    gil_switch_interval: float = 0.0002
     link: LinkParams = field(default_factory=LinkParams)
 
 
@@ -153,6 +155,9 @@ class SerialBackend(Backend):
         # stall the 1 kHz loop past the board's 20 ms watchdog.
         gc.collect()
         gc.freeze()
+        # The reader thread must get the GIL within a fraction of the 1 ms period
+        # (default switch interval: 5 ms, which showed as a 5 ms round-trip p99).
+        sys.setswitchinterval(min(sys.getswitchinterval(), self.params.gil_switch_interval))
 
     # ------------------------------------------------------------ start-up
     def _open(self) -> serial.Serial:
