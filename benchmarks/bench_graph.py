@@ -3,7 +3,8 @@
 
 1. Lockstep real-time factor of the whole graph at a 1 kHz control rate
    (robot time / wall time, from the supervisor's summary), with the
-   SingleThreadedExecutor the nodes use and with rclpy's EventsExecutor.
+   EventsExecutor the nodes use and with rclpy's SingleThreadedExecutor,
+   one process per node and composed.
 2. Real-time mode: p50 / p99 latency from a /joint_states sample to the
    command that answers it (measured in the bridge), and the share of 1 kHz
    ticks whose commands arrived before the next tick.
@@ -37,11 +38,10 @@ def run(duration: float, mode: str, executor: str, domain: int, composed: bool =
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=10.0, help='robot time per run [s]')
-    ap.add_argument('--skip-events', action='store_true', help='do not try the EventsExecutor')
     args = ap.parse_args()
     print(f'node graph benchmark: {os.cpu_count()} cores, {args.duration:g} s of robot time per run')
 
-    variants = [('single', False), ('single', True)] + ([] if args.skip_events else [('events', False)])
+    variants = [('events', False), ('events', True), ('single', False)]
     for executor, composed in variants:
         label = f'{executor} executor, {"composed" if composed else "one process per node"}'
         s = run(args.duration, 'lockstep', executor, 90, composed)
@@ -55,7 +55,7 @@ def main() -> int:
 
     for composed in (False, True):
         label = 'composed' if composed else 'one process per node'
-        s = run(args.duration, 'realtime', 'single', 91, composed)
+        s = run(args.duration, 'realtime', 'events', 91, composed)
         if 'error' in s:
             print(f'realtime, {label}: FAILED: {s["error"]!r}')
             continue

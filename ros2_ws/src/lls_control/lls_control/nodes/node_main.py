@@ -22,13 +22,15 @@ from rclpy.signals import SignalHandlerOptions
 from lls_control.nodes.parameters import ParameterError
 
 
-def make_executor(kind: str = 'single'):
+def make_executor(kind: str = 'events'):
     """The executor the nodes spin with.
 
-    ``single`` is rclpy's SingleThreadedExecutor, which every node uses.
-    ``events`` is rclpy.experimental.EventsExecutor: with the Jazzy 7.1.6
-    wheels it spins one core at 100 % while idle and ignores SIGINT (measured
-    in benchmarks/bench_graph.py), so it is only there for that comparison.
+    ``events`` (the default) is rclpy.experimental.EventsExecutor, ``single``
+    the SingleThreadedExecutor. Measured side by side on the lockstep graph
+    (benchmarks/bench_graph.py): events 0.44x real time, single 0.26x, with
+    the same gait. Both are spun with spin_once(timeout) in run_nodes(): with
+    these Jazzy wheels EventsExecutor.spin() itself busy-waits at 100 % CPU
+    and ignores SIGINT, spin_once() does neither.
     """
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
@@ -44,8 +46,8 @@ def run_node(node_factory: Callable[[], 'rclpy.node.Node'], name: str,
 
     ``startup_errors``: further exception types that mean "cannot start"
     (a missing serial port, ...): one line on stderr, exit status 1.
-    ``executor_kind`` defaults to $LLS_EXECUTOR or 'single' (the benchmark
-    sets LLS_EXECUTOR=events to compare executors).
+    ``executor_kind`` defaults to $LLS_EXECUTOR or 'events' (the benchmark
+    sets LLS_EXECUTOR=single to compare executors).
     """
     return run_nodes([node_factory], name, args, executor_kind, startup_errors)
 
@@ -54,7 +56,7 @@ def run_nodes(node_factories: Sequence[Callable[[], 'rclpy.node.Node']], name: s
               args: Optional[list] = None, executor_kind: Optional[str] = None,
               startup_errors: tuple = ()) -> int:
     """Several nodes in one process and one executor (composition), else as run_node."""
-    executor_kind = executor_kind or os.environ.get('LLS_EXECUTOR', 'single')
+    executor_kind = executor_kind or os.environ.get('LLS_EXECUTOR', 'events')
     # Our own signal handling (not rclpy's, which shuts the context down at
     # once): SIGINT and SIGTERM only set a flag that the spin loop checks, so
     # no exception lands inside rclpy's C++ calls and on_shutdown() still has
