@@ -108,15 +108,20 @@ def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env,
 
 
 def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_path):
+    """Same seed, same gait events to the last digit; also with the controllers composed."""
     runs = []
-    for k in range(2):
+    for k, extra in enumerate(([], [], ['--composed'])):
         log_dir = tmp_path / f'run{k}'
-        code, _ = run_graph(processes, ros_env, log_dir, '--duration', '3', '--seed', '7',
+        code, _ = run_graph(processes, ros_env, log_dir, '--duration', '3', '--seed', '7', *extra,
                             name=f'run_stack{k}')
         assert code == 0
         runs.append((log_dir / 'steps.csv').read_text())
     assert runs[0].count('\n') >= 10
     assert runs[0] == runs[1]
+    # The composed run may end a few ms later (robot time is checked at 20 Hz):
+    # every step both runs completed is the same.
+    n = min(runs[0].count('\n'), runs[2].count('\n'))
+    assert runs[0].splitlines()[:n] == runs[2].splitlines()[:n]
 
 
 def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, ros_env, tmp_path):

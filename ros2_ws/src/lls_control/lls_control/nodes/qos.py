@@ -8,7 +8,9 @@
   re-sends an unanswered tick after ``resend_period``.
 - ``PLAN_QOS`` for /touchdown_targets: reliable and transient-local, so a
   controller that starts late still gets the planner's initial plans.
-- ``EVENT_QOS`` for /gait_events: reliable, deep enough for bursts.
+- ``EVENT_QOS`` for /gait_events: reliable and transient-local with the last
+  100 events, so a planner or supervisor whose subscription matches late
+  still gets the first events (a missed touch-down would change the plans).
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -18,4 +20,5 @@ PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                       reliability=ReliabilityPolicy.RELIABLE)
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)

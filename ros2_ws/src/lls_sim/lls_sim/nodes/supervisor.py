@@ -90,8 +90,8 @@ class Supervisor(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
         self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10)
-        self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
-        self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, 100)
+        self.sub_events = self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
+        self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, 100)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
         self.create_timer(0.05, self.tick, clock=steady)
 
@@ -160,8 +160,20 @@ class Supervisor(Node):
             return
         if self.arm_call is not None or not self.arm_client.service_is_ready():
             return
+        if not self.graph_connected():
+            return
         self.arm_call = self.arm_client.call_async(Trigger.Request())
         self.arm_call.add_done_callback(self.on_arm_reply)
+
+    def graph_connected(self) -> bool:
+        """Arm only once what the run is measured from reaches us (else early events are lost)."""
+        if not self.diag:
+            return False          # the bridge's first /diagnostics says which backend it runs
+        if self.sub_events.get_publisher_count() < 1:
+            return False
+        if self.diag.get('backend') == 'mujoco' and self.sub_odom.get_publisher_count() < 1:
+            return False
+        return self.count_subscribers('/gait_events') >= 2   # the planner's and ours
 
     def on_arm_reply(self, future) -> None:
         self.arm_call = None
