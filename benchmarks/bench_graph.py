@@ -30,9 +30,12 @@ def run(duration: float, mode: str, executor: str, domain: int, composed: bool =
                '--log-dir', tmp] + (['--composed'] if composed else [])
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60 + 60 * duration)
         summary = Path(tmp, 'summary.json')
-        if proc.returncode != 0 or not summary.exists():
+        if not summary.exists():
             return {'error': (proc.stdout + proc.stderr)[-600:]}
-        return json.loads(summary.read_text())
+        result = json.loads(summary.read_text())
+        if proc.returncode != 0:
+            result['ended'] = f'run ended early (exit {proc.returncode}, bridge state {result["bridge"].get("state")})'
+        return result
 
 
 def main() -> int:
@@ -63,7 +66,8 @@ def main() -> int:
         ticks, late = int(b['ticks']), int(b['ticks_late'])
         print(f'realtime, {label}: sample->command latency p50 {b["latency_p50_ms"]} ms, '
               f'p99 {b["latency_p99_ms"]} ms; ticks on time {100.0 * (ticks - late) / max(ticks, 1):.2f}% '
-              f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides')
+              f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides'
+              + (f'; {s["ended"]}' if 'ended' in s else ''))
     return 0
 
 

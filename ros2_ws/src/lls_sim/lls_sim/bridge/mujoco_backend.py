@@ -21,10 +21,16 @@ class MujocoBackend(Backend):
     simulated = True
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
-                 sim: Optional[RobotSim] = None):
+                 sim: Optional[RobotSim] = None, control_period: Optional[float] = None):
         table = gait_table if gait_table is not None else GaitTable.default()
         self.gait = table.lookup(speed)
         self.sim = sim if sim is not None else RobotSim(seed=seed)
+        base = self.sim.design.numerics.control_dt
+        period = base if control_period is None else float(control_period)
+        self.periods_per_tick = int(round(period / base))
+        if self.periods_per_tick < 1 or abs(self.periods_per_tick * base - period) > 1e-9:
+            raise ValueError(f'a control period of {period * 1e3:g} ms is not a whole number of the '
+                             f"model's {base * 1e3:g} ms periods")
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
         self._armed = False
         self.sim.motors_enabled = False
@@ -58,7 +64,7 @@ class MujocoBackend(Backend):
         return self._armed
 
     def advance(self) -> None:
-        self.sim.step(1)
+        self.sim.step(self.periods_per_tick)
 
     def ground_truth(self):
         return self.sim.ground_truth()

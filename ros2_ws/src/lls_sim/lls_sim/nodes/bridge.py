@@ -86,9 +86,11 @@ def make_backend(p: dict, logger):
     if p['backend'] == 'mujoco':
         from lls_sim.bridge.mujoco_backend import MujocoBackend
         try:
-            return MujocoBackend(speed=p['speed'], seed=p['seed'])
-        except ValueError as err:  # speed outside the gait table
-            raise ParameterError(f"parameter 'speed' = {p['speed']!r}: {err}") from err
+            return MujocoBackend(speed=p['speed'], seed=p['seed'],
+                                 control_period=1.0 / p['control_rate'])
+        except ValueError as err:  # speed outside the gait table, or a rate the model cannot step
+            name = 'control_rate' if 'control period' in str(err) else 'speed'
+            raise ParameterError(f"parameter '{name}' = {p[name]!r}: {err}") from err
     try:
         from lls_sim.bridge.serial_backend import SerialBackend
     except ImportError as err:
