@@ -25,6 +25,7 @@ Times of scheduled faults count from the emulator's start (wall time x
 from __future__ import annotations
 
 import csv
+import gc
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -195,6 +196,8 @@ class BoardEmulator:
     # ------------------------------------------------------------ program
     def run(self) -> None:
         """Open the pty and serve at 1 kHz until :meth:`stop` or the duration."""
+        gc.collect()
+        gc.freeze()        # the model, tables and modules are never garbage: keep collections short
         self.port.open()
         where = f'{self.port.slave_path}' + (f' (link {self.config.link})' if self.config.link else '')
         self.log(f'board emulator: serving on {where}')

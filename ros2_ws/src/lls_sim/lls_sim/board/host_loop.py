@@ -49,3 +49,36 @@ def run_closed_loop(backend, speed: float, duration: float) -> ClosedLoop:
     while time.monotonic() - start < duration and backend.armed and backend.link_up:
         loop.tick()
     return loop
+
+
+def main(argv=None) -> int:
+    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S]``: run, print the diagnostics as JSON."""
+    import argparse
+    import json
+
+    from lls_sim.bridge.backend import BackendError
+    from lls_sim.bridge.serial_backend import SerialBackend
+
+    ap = argparse.ArgumentParser(prog='host_loop', description=main.__doc__)
+    ap.add_argument('port')
+    ap.add_argument('--speed', type=float, default=1.0)
+    ap.add_argument('--duration', type=float, default=20.0, help='wall seconds')
+    args = ap.parse_args(argv)
+    try:
+        backend = SerialBackend(args.port)
+    except BackendError as err:
+        print(f'host_loop: {err}')
+        return 1
+    try:
+        loop = run_closed_loop(backend, args.speed, args.duration)
+        result = {'armed': backend.armed, 'link_up': backend.link_up, 'board_fault': backend.board_fault,
+                  'events': len(loop.events), 'rtt_ms': [1e3 * backend.rtt.percentile(q) for q in (50, 99)],
+                  **backend.diagnostics()}
+    finally:
+        backend.close()
+    print(json.dumps(result))
+    return 0 if result['armed'] else 1
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
