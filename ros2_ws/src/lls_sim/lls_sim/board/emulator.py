@@ -218,12 +218,13 @@ class BoardEmulator:
                 if delay > 0:
                     time.sleep(delay)
                 elif delay < -0.05:
-                    skipped = int(-delay / wall_dt)
+                    # The emulator was descheduled: the board's clock (and the physics) pause
+                    # rather than jump, or the watchdog would see commands that wait in the
+                    # pty as a silent host.
                     self.overruns += 1
                     self.log(f'board emulator: {-delay * 1e3:.0f} ms late at t={k * dt:.3f} s: '
-                             f'skipping {skipped} periods')
-                    k += skipped
-                    held_ticks += skipped if self.held else 0
+                             f'the board clock pauses for that long')
+                    start -= delay
         finally:
             self.close()
 

@@ -11,6 +11,7 @@ Ctrl-C (SIGINT) or SIGTERM stop it (the symlink is removed).
 from __future__ import annotations
 
 import argparse
+import ctypes
 import os
 import signal
 import sys
@@ -47,15 +48,27 @@ def parse_args(argv=None) -> argparse.Namespace:
     return ap.parse_args(argv)
 
 
+MCL_CURRENT, MCL_FUTURE = 1, 2
+
+
+def lock_memory() -> bool:
+    """mlockall: no page of this process is reclaimed or swapped (a page-in stalls the 1 ms loop)."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.mlockall(MCL_CURRENT | MCL_FUTURE) == 0
+    except (OSError, AttributeError):
+        return False
+
+
 def set_priority(priority: int) -> str:
-    """Real-time scheduling for the emulator process, if allowed; what was done."""
+    """Real-time scheduling and locked memory for this process, if allowed; what was done."""
     if priority <= 0:
         return 'normal scheduling'
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (PermissionError, OSError) as err:
         return f'normal scheduling (SCHED_FIFO {priority} not allowed: {err.strerror})'
-    return f'SCHED_FIFO priority {priority}'
+    return f'SCHED_FIFO priority {priority}' + (', memory locked' if lock_memory() else '')
 
 
 def main(argv=None) -> int:

@@ -64,6 +64,8 @@ def main(argv=None) -> int:
     ap.add_argument('--speed', type=float, default=1.0)
     ap.add_argument('--duration', type=float, default=20.0, help='wall seconds')
     args = ap.parse_args(argv)
+    from lls_sim.board.emulator_cli import lock_memory
+    lock_memory()
     try:
         backend = SerialBackend(args.port)
     except BackendError as err:
