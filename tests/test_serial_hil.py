@@ -220,7 +220,7 @@ HIL_WALL = 85.0
     'time that is 2-4 control periods and the gait falls within a second (the MuJoCo realtime graph '
     'safe-stops on this machine too); at --time-scale 0.25 it runs ~3-5 s of robot time (15-30 steps) '
     'and then loses the gait, and slower scales trip the supervisor\'s 1 s wall-time stall check. '
-    'The controllers over the same link in one process pass (test_board_hil_closed_loop.py).'))
+    'The controllers over the same link in one process: test_board_hil_closed_loop.py.'))
 def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(processes, ros_env, tmp_path):
     truth = tmp_path / 'truth.csv'
     emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth,
