@@ -12,7 +12,10 @@ and over ``--duration`` seconds of armed running prints
 * the round trip command -> the first STATE frame whose ``last_command_seq``
   is that command (the board applied it), p50 / p99 (SerialBackend's own
   measurement, published on /diagnostics);
-* the CPU use of the bridge process (utime + stime from /proc).
+* the CPU use of the bridge process (utime + stime from /proc);
+
+then the same link figures for the controllers in one process without ROS
+(``python -m lls_sim.board.host_loop``), the light host.
 
 Every process started here is stopped (by PID, process group) at the end.
 """
@@ -107,6 +110,26 @@ def run(duration: float, workdir: Path, env) -> dict:
             stop(proc)
 
 
+def run_host_loop(duration: float, workdir: Path, env) -> dict:
+    """The controllers in one process over SerialBackend (lls_sim.board.host_loop): the link without ROS."""
+    link = workdir / 'board2'
+    emulator = start([sys.executable, EMULATOR, '--link', link], workdir / 'emulator2.log', env)
+    try:
+        wait_until(link.exists, 30, 'the emulator')
+        t0 = time.monotonic()
+        host = subprocess.run([*fifo_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
+                               '--duration', str(duration)], env=env, capture_output=True, text=True,
+                              timeout=duration + 60)
+        d = json.loads(host.stdout.splitlines()[-1])
+        wall = time.monotonic() - t0
+        rx, lost = int(d['frames_rx']), int(d['frames_dropped'])
+        return {'armed': d['armed'], 'frame_rate': rx / wall, 'delivered': rx / max(rx + lost, 1),
+                'rtt_p50_ms': d['rtt_ms'][0], 'rtt_p99_ms': d['rtt_ms'][1], 'lost': lost,
+                'bad_frames': int(d['bad_frames'])}
+    finally:
+        stop(emulator)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--duration', type=float, default=20.0, help='armed seconds measured')
@@ -129,6 +152,15 @@ def main(argv=None) -> int:
           f'applied it, {r["rtt_samples"]} samples)   target p99 < 2 ms')
     print(f'  bridge process CPU      {100 * r["cpu"]:8.1f} % of one core')
     ok = r['delivered'] >= 0.999 and r['rtt_p99_ms'] < 2.0
+    print('  targets: ' + ('met' if ok else 'NOT met'))
+    with tempfile.TemporaryDirectory(prefix='bench_serial_') as tmp:
+        h = run_host_loop(args.duration, Path(tmp), env)
+    print(f'controllers in one process over the same link (lls_sim.board.host_loop, no ROS), '
+          f'{"armed throughout" if h["armed"] else "DISARMED before the end"}:')
+    print(f'  state frames received   {h["frame_rate"]:8.1f} /s   (incl. start-up)')
+    print(f'  delivered               {100 * h["delivered"]:8.3f} %   ({h["lost"]} lost, {h["bad_frames"]} bad)')
+    print(f'  round trip p50 / p99    {h["rtt_p50_ms"]:.3f} / {h["rtt_p99_ms"]:.3f} ms')
+    ok = h['delivered'] >= 0.999 and h['rtt_p99_ms'] < 2.0
     print('  targets: ' + ('met' if ok else 'NOT met'))
     return 0
 
