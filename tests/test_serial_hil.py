@@ -218,8 +218,9 @@ HIL_WALL = 85.0
 @pytest.mark.xfail(strict=False, reason=(
     'the ROS graph answers a tick 1.4 ms (p50) / 3.4 ms (p99) after it, also at SCHED_FIFO: at real '
     'time that is 2-4 control periods and the gait falls within a second (the MuJoCo realtime graph '
-    'safe-stops on this machine too); at --time-scale 0.25 it runs ~3-5 s of robot time (15-30 steps) '
-    'and then loses the gait, and slower scales trip the supervisor\'s 1 s wall-time stall check. '
+    'safe-stops on this machine too); at --time-scale 0.25 it passed in 1 of 2 runs after the graph moved '
+    'to the EventsExecutor (the other: 30 strides at 0.926 m/s, then the gait was lost; before: 15-30 steps), '
+    'and slower scales trip the supervisor\'s 1 s wall-time stall check. '
     'The controllers over the same link in one process: test_board_hil_closed_loop.py.'))
 def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(processes, ros_env, tmp_path):
     truth = tmp_path / 'truth.csv'
@@ -231,6 +232,7 @@ def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(proc
     rc = stack.wait(timeout=HIL_WALL + 90)
     processes.stop(emulator)
     strides, speed = truth_gait(truth)
+    print(f'\nHIL graph at time scale {HIL_SCALE}: {strides} strides, mean speed {speed:.3f} m/s (truth log)')
     summary = json.loads((logs / 'summary.json').read_text())
     bridge = summary['bridge']
     assert bridge['link'] == 'up' and int(bridge['bad_frames']) == 0, bridge
