@@ -389,6 +389,9 @@ class Bridge(Node):
     # ------------------------------------------------------------------ shutdown
     def on_shutdown(self) -> None:
         self._running = False
+        thread = getattr(self, '_thread', None)
+        if thread is not None:
+            thread.join(timeout=1.0)   # no publish from it once the node is going
         with self.lock:
             self.backend.disarm()
             self.get_logger().info('shutdown: motors at zero torque')
