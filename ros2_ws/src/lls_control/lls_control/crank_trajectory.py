@@ -18,12 +18,12 @@ All functions accept floats or numpy arrays for ``t_since_td``.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from lls_control.conventions import CRANK_PHASE_TD
+from lls_control.validation import check_finite_fields
 
 
 @dataclass(frozen=True)
@@ -36,14 +36,7 @@ class CrankProfile:
     phase_td: float = CRANK_PHASE_TD
 
     def __post_init__(self) -> None:
-        for name in ("l0", "l_dev", "omega", "phase_td"):
-            value = getattr(self, name)
-            try:
-                ok = math.isfinite(float(value))
-            except (TypeError, ValueError):
-                ok = False
-            if not ok:
-                raise ValueError(f"CrankProfile.{name} must be a finite number, got {value!r}")
+        check_finite_fields(self, ("l0", "l_dev", "omega", "phase_td"))
         if self.l0 <= 0.0:
             raise ValueError(f"CrankProfile.l0 must be > 0 m, got {self.l0!r}")
         if not (0.0 <= self.l_dev < self.l0):

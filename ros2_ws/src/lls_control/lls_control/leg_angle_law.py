@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 from lls_control.conventions import check_leg_angle
+from lls_control.validation import check_finite_fields
 
 
 @dataclass(frozen=True)
@@ -26,14 +27,7 @@ class LegAngleGains:
     c2: float = -0.02
 
     def __post_init__(self) -> None:
-        for name in ("c1", "c2"):
-            value = getattr(self, name)
-            try:
-                ok = math.isfinite(float(value))
-            except (TypeError, ValueError):
-                ok = False
-            if not ok:
-                raise ValueError(f"LegAngleGains.{name} must be a finite number, got {value!r}")
+        check_finite_fields(self, ("c1", "c2"))
 
 
 def c3_coefficient(gains: LegAngleGains, beta_des_td: float, beta_des_lo: float) -> float:
