@@ -267,12 +267,12 @@ class Bridge(Node):
         next_t = time.monotonic()
         while self._running:
             if self.backend.simulated:
+                # Sleep, never spin: a busy-wait would hold the GIL that the
+                # executor thread needs to take the controllers' commands.
                 next_t += self.dt
                 delay = next_t - time.monotonic()
-                if delay > 0.0002:
-                    time.sleep(delay - 0.0002)
-                while time.monotonic() < next_t:
-                    pass
+                if delay > 0.0:
+                    time.sleep(delay)
             else:
                 self.backend.advance()
             with self.lock:
