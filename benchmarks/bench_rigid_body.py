@@ -18,30 +18,15 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from lls_sim.rigid_body.params import SECTION_IV_A, LLSParams
 from lls_sim.rigid_body.periodic_gait import find_periodic_gait
-from lls_sim.rigid_body.return_map import ReturnMap
+from lls_sim.rigid_body.return_map import LiftOff, ReturnMap
 from lls_sim.rigid_body.stability import nontrivial_eigenvalues, stance_jacobian, step_jacobian
 from lls_sim.rigid_body.sweeps import compute_gait_surface
-
-
-@dataclass(frozen=True)
-class _LiftOff:
-    v: float
-    delta: float
-    theta: float
-    theta_dot: float
-    beta_lo: float
-    duration: float
-
-    @property
-    def mirrored(self):
-        return np.array([self.v, -self.delta, -self.theta, -self.theta_dot])
 
 
 class ScipyReturnMap:
@@ -87,7 +72,7 @@ class ScipyReturnMap:
         bx, by = ct * (-ux) + st * (-uy), -st * (-ux) + ct * (-uy)  # hip->foot in body frame
         beta_lo = math.atan2(-bx, -by)
         heading = math.atan2(-y1[3], y1[4])
-        return _LiftOff(math.hypot(y1[3], y1[4]), heading - y1[2], y1[2], y1[5], beta_lo, t1)
+        return LiftOff(math.hypot(y1[3], y1[4]), heading - y1[2], y1[2], y1[5], beta_lo, t1)
 
 
 def _time(fn, n):
