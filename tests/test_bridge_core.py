@@ -66,3 +66,21 @@ def test_tick_pairs_complete_in_any_order_and_drop_stale():
     assert sync.last_complete_ns == 20
     with pytest.raises(ValueError, match='unknown sample kind'):
         sync.add('odom', 30, None)
+
+
+def test_summary_without_ground_truth_counts_strides_from_events():
+    """On the robot (no odometry) strides and stride frequency still come from the events."""
+    from lls_control.contact_events import EventKind, LegEvent
+    from lls_sim.run_summary import summarise
+
+    events, t = [], 0.0
+    for n in range(1, 21):                        # 20 stances of 0.16 s, alternating legs
+        side = 'right' if n % 2 else 'left'
+        events.append(LegEvent(EventKind.TOUCHDOWN, side, t, 0.0, n))
+        t += 0.16
+        events.append(LegEvent(EventKind.LIFTOFF, side, t, 0.0, n))
+    empty = {k: np.array([]) for k in ('t', 'x', 'y', 'vx', 'vy', 'yaw', 'yaw_rate')}
+    s = summarise(events, empty, 1.0, wall_time=4.0, sim_time=3.2)
+    assert (s.steps, s.strides) == (20, 10)
+    assert s.stride_frequency == pytest.approx(1.0 / 0.32)
+    assert math.isnan(s.mean_speed)

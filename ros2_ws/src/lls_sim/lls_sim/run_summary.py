@@ -79,13 +79,31 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         last = _course(log, steady[-k].t_td, steady[-1].t_lo)
         drift = (last - first + math.pi) % (2 * math.pi) - math.pi
         drift_rate = drift / max(steady[-1].t_lo - steady[0].t_td, 1e-9)
+    n_steps = len(steps)
+    if len(log.get('t', ())) == 0:
+        # No ground truth (the robot): steps and stride frequency from the events alone.
+        n_steps, stride_frequency = event_gait(events, skip_strides)
     err = (mean_speed - commanded_speed) / commanded_speed if commanded_speed else float('nan')
     return RunSummary(
         sim_time=sim_time, wall_time=wall_time,
         real_time_factor=sim_time / wall_time if wall_time > 0 else float('nan'),
-        steps=len(steps), strides=len(steps) // 2, commanded_speed=commanded_speed,
+        steps=n_steps, strides=n_steps // 2, commanded_speed=commanded_speed,
         mean_speed=mean_speed, speed_error=err, stride_frequency=stride_frequency,
         heading_drift=drift, heading_drift_rate=drift_rate, ticks=ticks, ticks_late=ticks_late)
+
+
+def event_gait(events: Sequence, skip_strides: int = 2) -> tuple:
+    """(complete stances, stride frequency [Hz]) from gait events alone (no ground truth).
+
+    A stance is complete when its touch-down and lift-off (same step index)
+    were both seen; the stride frequency is the inverse of the mean time
+    between touch-downs of the same leg, after the first ``skip_strides``.
+    """
+    from lls_control.contact_events import EventKind
+    td = {e.step_index: e for e in events if e.kind == EventKind.TOUCHDOWN}
+    complete = sum(1 for e in events if e.kind == EventKind.LIFTOFF and e.step_index in td)
+    periods = [td[n].time - td[n - 2].time for n in sorted(td) if n - 2 in td and n > 2 * skip_strides]
+    return complete, (1.0 / float(np.mean(periods)) if periods else float('nan'))
 
 
 def _course(log: dict, t0: float, t1: float) -> float:
