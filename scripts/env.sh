@@ -4,7 +4,8 @@
 # command: the real ros2cli where one exists (a system Jazzy install), else
 # the project's compatible fallback (scripts/ros2cli/). Exports
 # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless you set it yourself, so DDS
-# discovery never leaves this machine by accident.
+# discovery never leaves this machine by accident, and ROS_DOMAIN_ID=42 (the
+# orchestrator's default) unless you set one.
 #
 # Run scripts/setup.sh first; this file only sets variables.
 
@@ -15,6 +16,8 @@ else
 fi
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# The project's own domain (run_stack.sh uses the same default), unless set.
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 export LLS_ROOT="$_lls_root"
 
 if [ ! -f "$_lls_root/ros2_ws/install/setup.bash" ]; then

@@ -19,6 +19,7 @@ PYTHON="${PYTHON:-python3}"
 # Keep DDS on loopback even for the build (nothing here talks DDS, but a
 # sourced setup file must never leave a process that does).
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 
 current_step=""
 fail() {
