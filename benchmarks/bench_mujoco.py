@@ -4,7 +4,8 @@
 
 Prints three layers so the cost is attributable:
   physics   mujoco.mj_step alone, 2 substeps per 1 ms control period (the floor);
-  RobotSim  + the impedance law, drive limits, casters and the stance switch every substep;
+  RobotSim  + setpoints and drive envelope into MuJoCo's affine actuators and the casters once
+            per period, the stance switch every substep;
   closed    + sensors, contact events, planner and the four controllers at 1 kHz (the runner).
 """
 from __future__ import annotations
@@ -41,6 +42,14 @@ def main() -> None:
     t0 = time.perf_counter()
     mujoco.mj_step(sim.model, sim.data, nstep=n * substeps)
     print(f"physics  (mj_step x{substeps}/period):  {_rtf(args.duration, time.perf_counter() - t0)}")
+    from lls_sim.mujoco_model.robot_params import RobotDesign
+
+    coarse = RobotDesign().replace(numerics={"physics_dt": 0.001})
+    one = RobotSim(coarse)
+    one.reset(state=InitialState.from_gait(gait))
+    t0 = time.perf_counter()
+    mujoco.mj_step(one.model, one.data, nstep=n)
+    print(f"physics  (mj_step x1, 1 ms step):   {_rtf(args.duration, time.perf_counter() - t0)}")
 
     sim.reset(state=InitialState.from_gait(gait))
     t0 = time.perf_counter()
@@ -50,9 +59,6 @@ def main() -> None:
     result = run(RunConfig(speed=1.0, duration=args.duration, record=False))
     print(f"closed loop (controllers at 1 kHz): {_rtf(args.duration, result.wall_time)}"
           f"  [{len(result.events) // 4} strides, {'FAILED ' + result.failure if result.failed else 'ok'}]")
-    from lls_sim.mujoco_model.robot_params import RobotDesign
-
-    coarse = RobotDesign().replace(numerics={"physics_dt": 0.001})
     result = run(RunConfig(speed=1.0, duration=args.duration, record=False), design=coarse)
     print(f"closed loop, 1 ms physics step:      {_rtf(args.duration, result.wall_time)}"
           f"  [{len(result.events) // 4} strides, {'FAILED ' + result.failure if result.failed else 'ok'}]")

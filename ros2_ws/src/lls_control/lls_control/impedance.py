@@ -38,6 +38,10 @@ class JointImpedance:
     kd: float = 0.0
 
     def __post_init__(self) -> None:
+        # Fast path (1 kHz, four joints): a finite sum means every term is finite.
+        if (isinstance(self.name, str) and self.name and self.kp >= 0.0 and self.kd >= 0.0
+                and math.isfinite(self.position + self.velocity + self.effort + self.kp + self.kd)):
+            return
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"JointImpedance.name must be a non-empty string, got {self.name!r}")
         for field_name in ("position", "velocity", "effort", "kp", "kd"):
@@ -55,13 +59,25 @@ class JointImpedance:
         return cls(name=name)
 
 
+def impedance_affine(cmd):
+    """The law as an affine function of the joint state: tau = offset + slope_q q + slope_qd qd.
+
+    Returns ``(offset, slope_q, slope_qd)`` = (kp q_des + kd qd_des + tau_ff, -kp, -kd).
+    This is the form an executor that evaluates the law itself at its own
+    rate takes (MuJoCo's affine-bias actuator in the sim: force = ctrl +
+    biasprm[1] q + biasprm[2] qd, see lls_sim.mujoco_model.robot_sim).
+    """
+    return cmd.kp * cmd.position + cmd.kd * cmd.velocity + cmd.effort, -cmd.kp, -cmd.kd
+
+
 def impedance_torque(cmd, q, qd):
-    """tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff  [N m].
+    """tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff  [N m], evaluated via :func:`impedance_affine`.
 
     ``cmd`` is a :class:`JointImpedance` (then q, qd are floats) or an
     :class:`ImpedanceBatch` (then q, qd are arrays in the batch's joint order).
     """
-    return cmd.kp * (cmd.position - q) + cmd.kd * (cmd.velocity - qd) + cmd.effort
+    offset, slope_q, slope_qd = impedance_affine(cmd)
+    return offset + slope_q * q + slope_qd * qd
 
 
 class ImpedanceBatch:

@@ -196,3 +196,41 @@ def test_hip_joint_angle_is_the_conventions_leg_angle_of_the_ground_truth_geomet
             assert 0.8 < beta_geometric < 1.3
             checked += 1
     assert checked >= 3
+
+
+
+def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_the_drive():
+    """MuJoCo's affine actuators apply impedance_torque(q, qd) of each substep, within the envelope.
+
+    Setpoints are chosen so that one joint saturates (the left crank, far from its
+    q_des) and the others do not; the reference torque is computed here from the
+    state of the second substep of a period with impedance_torque and the drive
+    envelope at the period's start, independently of the actuator parameters.
+    """
+    from lls_control.impedance import impedance_torque
+    from lls_sim.mujoco_model.motors import MotorArray
+
+    sim = RobotSim()
+    sim.reset(state=InitialState.from_gait(FIG7_GAIT))
+    cmds = [JointImpedance("left_hip", 1.0, 0.5, 0.001, 0.05, 0.002),
+            JointImpedance("left_crank", 40.0, 20.0, 0.0, 5.0, 0.1),
+            JointImpedance("right_hip", -2.0, -0.3, -0.002, 0.02, 0.001),
+            JointImpedance("right_crank", 2.0, 23.0, 0.01, 0.3, 0.01)]
+    sim.apply_impedance(cmds)
+    sim.step(3)
+    drives = MotorArray([sim.motors.for_joint(n) for n in sim.joint_names])
+    qadr, dadr = sim._qadr, sim._dadr
+    lo, hi = drives.torque_limits(sim.data.qvel[dadr].copy())
+    sim._actuate()                                   # what step() does at the start of a period
+    mujoco.mj_step(sim.model, sim.data)              # first substep
+    mujoco.mj_forward(sim.model, sim.data)           # forces on the second substep's state
+    q, qd = sim.data.qpos[qadr].copy(), sim.data.qvel[dadr].copy()
+    law = np.array([impedance_torque(c, q[i], qd[i]) for i, c in enumerate(cmds)])
+    expected = np.minimum(np.maximum(law, lo), hi)
+    assert np.allclose(sim.data.actuator_force, expected, rtol=1e-12, atol=1e-15)
+    assert law[1] > hi[1] and expected[1] == hi[1]                        # the crank saturates
+    assert np.all(np.abs(law[[0, 2, 3]] - expected[[0, 2, 3]]) < 1e-15)   # the others do not
+    motors_off = RobotSim(motors_enabled=False)
+    motors_off.apply_impedance(cmds)
+    motors_off.step(1)
+    assert np.all(motors_off.applied_torque == 0.0)

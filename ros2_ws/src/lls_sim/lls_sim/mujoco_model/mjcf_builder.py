@@ -150,8 +150,12 @@ def build_mjcf(design: RobotDesign, motors: MotorSet) -> str:
     # Body inertia: yaw about the COM is the design value; the other two only keep MuJoCo happy.
     iz = body.yaw_inertia
     legs, equalities, tendons = zip(*(_leg_xml(design, motors, side) for side in SIDES))
+    # The impedance law as MuJoCo evaluates it every physics step (lls_control.impedance.impedance_affine):
+    # force = ctrl + biasprm[1] q + biasprm[2] qd, clamped to forcerange (the drive envelope);
+    # RobotSim writes ctrl, biasprm and forcerange once per control period.
     actuators = "\n".join(
-        f'    <motor name="{side}_{j}" joint="{side}_{j}" gear="1"/>'
+        f'    <general name="{side}_{j}" joint="{side}_{j}" gainprm="1" biastype="affine" biasprm="0 0 0"'
+        f' forcelimited="true" forcerange="-1 1"/>'
         for side in SIDES for j in ("hip", "crank"))
     return f"""<mujoco model="lls_runner">
   <compiler angle="radian" autolimits="true"/>

@@ -114,10 +114,15 @@ class MotorArray:
         self._i = np.array([m.drive.current for m in self.motors])
         self._gain = np.array([m.torque_gain for m in self.motors])
 
-    def saturate(self, joint_torque: np.ndarray, joint_speed: np.ndarray) -> np.ndarray:
+    def torque_limits(self, joint_speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) joint torque [N m] the drives can give at ``joint_speed`` (lo <= hi)."""
         i_min, i_max = drive_current_limits(joint_speed, self._ratio, self._kt, self._r, self._v, self._i)
         lo = self._gain * i_min
-        return np.minimum(np.maximum(joint_torque, lo), np.maximum(lo, self._gain * i_max))
+        return lo, np.maximum(lo, self._gain * i_max, out=i_max)
+
+    def saturate(self, joint_torque: np.ndarray, joint_speed: np.ndarray) -> np.ndarray:
+        lo, hi = self.torque_limits(joint_speed)
+        return np.minimum(np.maximum(joint_torque, lo), hi)
 
     def current(self, joint_torque: np.ndarray) -> np.ndarray:
         return joint_torque / self._gain

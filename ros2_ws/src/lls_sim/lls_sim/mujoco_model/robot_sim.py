@@ -1,13 +1,17 @@
 """RobotSim: the distributed-mass robot as the sim bridge (and the standalone runner) sees it.
 
 One call of :meth:`RobotSim.step` advances one 1 ms control period made of
-several physics substeps.  In every substep the joint torques come from the
-latest impedance setpoints through :func:`lls_control.impedance.impedance_torque`
-(as the motor board would), are clipped to each motor's speed-dependent
-envelope (:mod:`.motors`), the caster friction and any external push are
-applied to the body, MuJoCo steps, and the release mechanism
-(:class:`.foot_pin.StanceSwitch`) swaps the pinned foot when the stance leg's
-force returns to zero.  The sensors are sampled at the end of each period.
+several physics substeps.  At the start of the period the latest impedance
+setpoints go to MuJoCo's affine actuators in the form of
+:func:`lls_control.impedance.impedance_affine`, so the law
+tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff is evaluated on the state of
+every substep (as the motor board would, at its loop rate), clamped to each
+motor's speed-dependent drive envelope (:mod:`.motors`, evaluated at the
+joint speeds at the start of the period); the caster friction and any
+external push on the body are set for the period.  After every substep the
+release mechanism (:class:`.foot_pin.StanceSwitch`) swaps the pinned foot
+when the stance leg's force returns to zero.  The sensors are sampled at the
+end of each period.
 
 Joint names: ``left_hip``, ``left_crank``, ``right_hip``, ``right_crank``;
 foot contacts ``left``, ``right``.  World frame REP-103.
@@ -22,7 +26,7 @@ import mujoco
 import numpy as np
 
 from lls_control.conventions import CRANK_ANGLE_AT_TD, leg_angle_to_hip_angle
-from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_torque
+from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_affine
 
 from .crank_slider import CrankSlider
 from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransition
@@ -124,6 +128,12 @@ class RobotSim:
             self._leg_q[side] = {
                 j: (m.jnt_qposadr[self._jid(f"{side}_{j}")], m.jnt_dofadr[self._jid(f"{side}_{j}")])
                 for j in ("hip", "crank", "rod_pivot", "slider", "piston")}
+        actuators = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu))
+        if actuators != JOINT_NAMES:
+            raise ValueError(f"actuators {actuators} must be the joints {JOINT_NAMES} in that order")
+        # Views into MuJoCo's buffers, made once (each attribute access builds a new view).
+        self._actuator_views = (self.data.ctrl, m.actuator_biasprm, m.actuator_forcerange)
+        self._qvel = self.data.qvel
         self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self._foot_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in SIDES}
         self._leg_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_leg") for s in SIDES}
@@ -236,32 +246,29 @@ class RobotSim:
     def step(self, n: int = 1) -> list[StanceTransition]:
         """Advance ``n`` control periods; returns the stance transitions that happened."""
         events = []
+        m, d = self.model, self.data
         for _ in range(int(n)):
+            self._actuate()
+            self._apply_body_forces()
             for _ in range(self._substeps):
-                ev = self._substep()
-                if ev is not None:
-                    events.append(ev)
+                mujoco.mj_step(m, d)
+                event = self.stance_switch.update(d.time, d, self._spring_forces())
+                if event is not None:
+                    self._set_stance_damper(event.planted)
+                    events.append(event)
+        self._torque[:] = d.actuator_force
         self.transitions.extend(events)
         self._sensor_cache = None
         return events
 
-    def _substep(self) -> Optional[StanceTransition]:
-        m, d = self.model, self.data
-        q = d.qpos[self._qadr]
-        qd = d.qvel[self._dadr]
-        tau = impedance_torque(self.setpoints, q, qd)
+    def _actuate(self) -> None:
+        """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period."""
+        ctrl, bias, limits = self._actuator_views
         if self.motors_enabled:
-            tau = self._motor_array.saturate(tau, qd)
+            ctrl[:], bias[:, 1], bias[:, 2] = impedance_affine(self.setpoints)
+            limits[:, 0], limits[:, 1] = self._motor_array.torque_limits(self._qvel[self._dadr])
         else:
-            tau = np.zeros_like(tau)
-        self._torque[:] = tau
-        d.ctrl[:] = tau
-        self._apply_body_forces()
-        mujoco.mj_step(m, d)
-        event = self.stance_switch.update(d.time, d, self._spring_forces())
-        if event is not None:
-            self._set_stance_damper(event.planted)
-        return event
+            ctrl[:] = bias[:, 1] = bias[:, 2] = limits[:, 0] = limits[:, 1] = 0.0
 
     def _set_stance_damper(self, stance: str) -> None:
         """With damper_on = 'total' the hip-to-foot damper acts on the stance leg only."""
@@ -285,8 +292,8 @@ class RobotSim:
 
     def _spring_forces(self) -> dict:
         """Compressive spring force of each leg [N]; lift-off is at its zero (rigid-body convention)."""
-        d = self.data
-        return {side: -self._k * d.qpos[qa] for side, (qa, _) in self._piston.items()}
+        qpos, k = self.data.qpos, self._k
+        return {side: -k * qpos[qa] for side, (qa, _) in self._piston.items()}
 
     def _leg_forces(self) -> dict:
         """Compressive leg force, spring + damper [N]."""
@@ -311,7 +318,10 @@ class RobotSim:
 
     @property
     def applied_torque(self) -> np.ndarray:
-        """Joint torques [N m] of the last substep (after the drive limits), JOINT_NAMES order."""
+        """Joint torques [N m] of the last substep (after the drive limits), JOINT_NAMES order.
+
+        The actuators are in JOINT_NAMES order (mjcf_builder), so this is MuJoCo's actuator_force.
+        """
         return self._torque.copy()
 
     def ground_truth(self) -> GroundTruth:
