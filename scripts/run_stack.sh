@@ -5,7 +5,7 @@
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
-#                        [--composed]
+#                        [--composed] [--rt-priority auto|N|off]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -18,6 +18,10 @@
 #               (default out/run_<date>)
 #   --composed  the four lls_control nodes in one process (`controllers`):
 #               fewer context switches per tick, a faster lockstep
+#   --rt-priority  SCHED_FIFO priority N (1-99) for the nodes on the 1 kHz
+#               path (bridge and the lls_control nodes; not the supervisor or
+#               recorder), as on a robot's real-time computer. auto (default):
+#               10 if this user may (chrt -f), else off with a note.
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
@@ -41,6 +45,7 @@ record=""
 log_dir=""
 summary_json=""
 composed=0
+rt_priority=auto
 extra_bridge=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
@@ -59,6 +64,7 @@ while [ $# -gt 0 ]; do
         --summary-json) summary_json="${2:-}"; shift 2 ;;
         --seed) extra_bridge+=(-p "seed:=${2:-}"); shift 2 ;;
         --composed) composed=1; shift ;;
+        --rt-priority) rt_priority="${2:-}"; shift 2 ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
@@ -72,6 +78,14 @@ if [ "$backend" = serial ]; then
     [ "$mode" = realtime ] || { echo "run_stack.sh: the serial backend runs in real time; using --mode realtime" >&2; mode=realtime; }
 fi
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
+case "$rt_priority" in
+    auto) if chrt -f 10 true 2>/dev/null; then rt_priority=10; else
+              echo "run_stack.sh: no real-time scheduling for this user (chrt -f); nodes run at normal priority" >&2
+              rt_priority=off; fi ;;
+    off) ;;
+    *) [[ "$rt_priority" =~ ^[0-9]+$ ]] && [ "$rt_priority" -ge 1 ] && [ "$rt_priority" -le 99 ] \
+           || die "--rt-priority must be auto, off or an integer in [1, 99], got '$rt_priority'" ;;
+esac
 
 # DDS on loopback, on a domain of our own (override by exporting them first).
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
@@ -98,9 +112,15 @@ declare -A pid_of=()     # node name -> pid
 declare -A name_of=()    # pid -> node name
 order=()                 # start order; stopped bridge first, then reversed
 
+rt_nodes=" bridge contact_detector leg_angle_planner crank_controller swing_controller controllers "
+rt_env() {  # rt_env NAME: the LLS_RT_PRIORITY setting of node NAME (node_main applies it)
+    if [ "$rt_priority" != off ] && [[ "$rt_nodes" == *" $1 "* ]]; then echo "LLS_RT_PRIORITY=$rt_priority"
+    else echo "LLS_RT_PRIORITY=off"; fi
+}
+
 start_node() {  # start_node NAME PKG EXE [ros-args...]
     local name="$1" pkg="$2" exe="$3"; shift 3
-    ros2 run "$pkg" "$exe" --ros-args --params-file "$(share "$pkg" "$name")" \
+    env "$(rt_env "$name")" ros2 run "$pkg" "$exe" --ros-args --params-file "$(share "$pkg" "$name")" \
         -r "__node:=$name" "${common[@]}" "$@" > "$log_dir/$name.log" 2>&1 &
     local pid=$!
     pid_of[$name]=$pid
@@ -129,7 +149,7 @@ stop_all() {  # bridge first (zero torque), then the rest in reverse start order
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 start_node bridge lls_sim bridge "${bridge_args[@]}"
@@ -141,7 +161,7 @@ if [ $composed -eq 1 ]; then
     done
     planner_speed=()
     [ -n "$speed" ] && planner_speed=(-p "leg_angle_planner:speed:=$speed")
-    ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_speed[@]}" \
+    env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_speed[@]}" \
         > "$log_dir/controllers.log" 2>&1 &
     pid_of[controllers]=$!; name_of[$!]=controllers; order+=(controllers)
     echo "  started controllers (pid $!, log $log_dir/controllers.log)"

@@ -181,3 +181,19 @@ def test_run_stack_rejects_an_unknown_backend(ros_env):
                             text=True, timeout=30)
     assert result.returncode == 2
     assert "--backend must be mujoco or serial, got 'warp'" in result.stderr
+
+
+def test_run_stack_rejects_a_bad_rt_priority(ros_env):
+    result = subprocess.run([RUN_STACK, '--rt-priority', '120'], env=ros_env, capture_output=True,
+                            text=True, timeout=30)
+    assert result.returncode == 2
+    assert "--rt-priority must be auto, off or an integer in [1, 99], got '120'" in result.stderr
+
+
+def test_a_bad_rt_priority_in_the_environment_stops_the_node_at_start(ros_env):
+    env = dict(ros_env, LLS_RT_PRIORITY='high')
+    result = subprocess.run(['ros2', 'run', 'lls_control', 'contact_detector'], env=env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.strip() == ('contact_detector: LLS_RT_PRIORITY must be an integer in [1, 99] '
+                                     "or \"off\", got 'high'"), result.stderr

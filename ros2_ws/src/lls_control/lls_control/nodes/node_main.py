@@ -7,6 +7,10 @@ usual ways a node ends into clean exits:
   one line ``<node>: <message>`` on stderr and exit status 2, nothing driven;
 - Ctrl-C / SIGINT / SIGTERM: the node's ``on_shutdown()`` runs (the bridge
   commands zero torque there) and the process exits 0.
+
+Once the nodes are built the heap is frozen for the garbage collector, and
+with ``$LLS_RT_PRIORITY`` set every thread goes to SCHED_FIFO
+(:mod:`lls_control.nodes.realtime`).
 """
 from __future__ import annotations
 
@@ -20,6 +24,14 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 
 from lls_control.nodes.parameters import ParameterError
+from lls_control.nodes.realtime import freeze_heap, priority_from_env, set_fifo_priority
+
+
+def realtime_threads(node, priority: int) -> None:
+    """SCHED_FIFO for every thread of the process; the outcome goes to the node's log."""
+    changed, message = set_fifo_priority(priority)
+    if changed or 'not permitted' in message:
+        node.get_logger().info(message)
 
 
 def make_executor(kind: str = 'events'):
@@ -57,6 +69,11 @@ def run_nodes(node_factories: Sequence[Callable[[], 'rclpy.node.Node']], name: s
               startup_errors: tuple = ()) -> int:
     """Several nodes in one process and one executor (composition), else as run_node."""
     executor_kind = executor_kind or os.environ.get('LLS_EXECUTOR', 'events')
+    try:
+        rt_priority = priority_from_env()
+    except ValueError as err:
+        print(f'{name}: {err}', file=sys.stderr, flush=True)
+        return 2
     # Our own signal handling (not rclpy's, which shuts the context down at
     # once): SIGINT and SIGTERM only set a flag that the spin loop checks, so
     # no exception lands inside rclpy's C++ calls and on_shutdown() still has
@@ -72,13 +89,20 @@ def run_nodes(node_factories: Sequence[Callable[[], 'rclpy.node.Node']], name: s
         for factory in node_factories:
             nodes.append(factory())
             executor.add_node(nodes[-1])
+        freeze_heap()
+        if rt_priority is not None:
+            realtime_threads(nodes[0], rt_priority)
         profile_dir = os.environ.get('LLS_PROFILE_DIR')
         if profile_dir:  # developer aid: cProfile of the spin loop, one file per process
             import cProfile
             profiler = cProfile.Profile()
             profiler.enable()
+        spins = 0
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
+            spins += 1
+            if rt_priority is not None and spins == 100:
+                realtime_threads(nodes[0], rt_priority)   # threads the middleware started since
         if profile_dir:
             profiler.disable()
             profiler.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
