@@ -34,6 +34,7 @@ physics to the wall clock and applies commands as they arrive.
 """
 from __future__ import annotations
 
+import collections
 import math
 import threading
 import time
@@ -121,6 +122,7 @@ class Bridge(Node):
         self.tick = 0
         self.tick_ns = 0
         self.tick_sent_at = 0.0           # wall (monotonic) time the current tick was published
+        self.sent_at = collections.OrderedDict()   # stamp [ns] -> first publication, recent ticks
         self.tick_zeroed = False          # lockstep: late joints already zeroed this tick
         self.last_late_report = 0.0
         self.ticks_late = 0
@@ -215,8 +217,9 @@ class Bridge(Node):
                 return
             if self.supervisor.record(source, stamp_ns, msg.name, now) and self.state == 'armed':
                 self.get_logger().info(f'commands from {source} resumed')
-            if stamp_ns == self.tick_ns:
-                self.latency.add(now - self.tick_sent_at)
+            sent = self.sent_at.get(stamp_ns)
+            if sent is not None:       # also a late answer to an earlier tick (real time)
+                self.latency.add(now - sent)
             if self.state == 'armed':
                 self.backend.apply(cmds)
             if self.lockstep and self.state == 'armed' and self.supervisor.answered_all(self.tick_ns):
@@ -311,9 +314,12 @@ class Bridge(Node):
         t = self.backend.time
         stamp = stamp_of(t)
         self.tick_ns = ns_of(stamp)
+        self.tick_sent_at = time.monotonic()
         if not resend:
             self.tick_zeroed = False
-        self.tick_sent_at = time.monotonic()
+            self.sent_at[self.tick_ns] = self.tick_sent_at
+            if len(self.sent_at) > 200:
+                self.sent_at.popitem(last=False)
         if self.pub_clock is not None and not resend and self.tick % self.p['clock_decimation'] == 0:
             self.pub_clock.publish(ClockMsg(clock=stamp))
         reading = self.backend.read()
