@@ -5,7 +5,7 @@
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
-#                        [--composed] [--rt-priority auto|N|off]
+#                        [--composed | --one-process] [--rt-priority auto|N|off]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -18,6 +18,10 @@
 #               (default out/run_<date>)
 #   --composed  the four lls_control nodes in one process (`controllers`):
 #               fewer context switches per tick, a faster lockstep
+#   --one-process  the bridge and the four lls_control nodes in one process
+#               (`ros2 run lls_sim graph`): the 1 kHz exchange stays inside
+#               the process; the fastest lockstep and the only real-time
+#               configuration that holds 1 kHz on a 2-core machine
 #   --rt-priority  SCHED_FIFO priority N (1-99) for the nodes on the 1 kHz
 #               path (bridge and the lls_control nodes; not the supervisor or
 #               recorder), as on a robot's real-time computer. auto (default):
@@ -45,6 +49,7 @@ record=""
 log_dir=""
 summary_json=""
 composed=0
+one_process=0
 rt_priority=auto
 extra_bridge=()
 
@@ -64,6 +69,7 @@ while [ $# -gt 0 ]; do
         --summary-json) summary_json="${2:-}"; shift 2 ;;
         --seed) extra_bridge+=(-p "seed:=${2:-}"); shift 2 ;;
         --composed) composed=1; shift ;;
+        --one-process) one_process=1; shift ;;
         --rt-priority) rt_priority="${2:-}"; shift 2 ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
@@ -77,6 +83,7 @@ if [ "$backend" = serial ]; then
     [ -n "$port" ] || die "--backend serial needs --port DEV (e.g. /dev/ttyUSB0)"
     [ "$mode" = realtime ] || { echo "run_stack.sh: the serial backend runs in real time; using --mode realtime" >&2; mode=realtime; }
 fi
+[ $composed -eq 1 ] && [ $one_process -eq 1 ] && die "--composed and --one-process exclude each other"
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
 case "$rt_priority" in
     auto) if chrt -f 10 true 2>/dev/null; then rt_priority=10; else
@@ -112,7 +119,7 @@ declare -A pid_of=()     # node name -> pid
 declare -A name_of=()    # pid -> node name
 order=()                 # start order; stopped bridge first, then reversed
 
-rt_nodes=" bridge contact_detector leg_angle_planner crank_controller swing_controller controllers "
+rt_nodes=" bridge contact_detector leg_angle_planner crank_controller swing_controller controllers graph "
 rt_env() {  # rt_env NAME: the LLS_RT_PRIORITY setting of node NAME (node_main applies it)
     if [ "$rt_priority" != off ] && [[ "$rt_nodes" == *" $1 "* ]]; then echo "LLS_RT_PRIORITY=$rt_priority"
     else echo "LLS_RT_PRIORITY=off"; fi
@@ -152,8 +159,25 @@ trap 'interrupted=1' INT TERM
 echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
-start_node bridge lls_sim bridge "${bridge_args[@]}"
-if [ $composed -eq 1 ]; then
+if [ $one_process -eq 1 ]; then
+    # One process, one executor for the bridge and the four lls_control nodes (same names and topics).
+    cfg=(--params-file "$(share lls_sim bridge)")
+    for n in contact_detector leg_angle_planner crank_controller swing_controller; do
+        cfg+=(--params-file "$(share lls_control "$n")")
+    done
+    node_args=()   # the bridge's -p NAME:=VALUE become bridge:NAME:=VALUE (node-specific)
+    for a in "${bridge_args[@]}"; do [ "$a" = -p ] && node_args+=(-p) || node_args+=("bridge:$a"); done
+    [ -n "$speed" ] && node_args+=(-p "leg_angle_planner:speed:=$speed")
+    env "$(rt_env graph)" ros2 run lls_sim graph --ros-args "${cfg[@]}" "${common[@]}" "${node_args[@]}" \
+        > "$log_dir/graph.log" 2>&1 &
+    pid_of[graph]=$!; name_of[$!]=graph; order+=(graph)
+    echo "  started graph: bridge + lls_control nodes (pid $!, log $log_dir/graph.log)"
+else
+    start_node bridge lls_sim bridge "${bridge_args[@]}"
+fi
+if [ $one_process -eq 1 ]; then
+    :   # started with the bridge above
+elif [ $composed -eq 1 ]; then
     # One process, one executor for the four lls_control nodes (same names and topics).
     cfg=()
     for n in contact_detector leg_angle_planner crank_controller swing_controller; do

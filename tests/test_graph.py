@@ -108,9 +108,9 @@ def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env,
 
 
 def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_path):
-    """Same seed, same gait events to the last digit; also with the controllers composed."""
+    """Same seed, same gait events to the last digit; also composed, and all in one process."""
     runs = []
-    for k, extra in enumerate(([], [], ['--composed'])):
+    for k, extra in enumerate(([], [], ['--composed'], ['--one-process'])):
         log_dir = tmp_path / f'run{k}'
         code, _ = run_graph(processes, ros_env, log_dir, '--duration', '3', '--seed', '7', *extra,
                             name=f'run_stack{k}')
@@ -120,8 +120,9 @@ def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_pa
     assert runs[0] == runs[1]
     # The composed run may end a few ms later (robot time is checked at 20 Hz):
     # every step both runs completed is the same.
-    n = min(runs[0].count('\n'), runs[2].count('\n'))
-    assert runs[0].splitlines()[:n] == runs[2].splitlines()[:n]
+    for other in runs[2:]:
+        n = min(runs[0].count('\n'), other.count('\n'))
+        assert n >= 10 and runs[0].splitlines()[:n] == other.splitlines()[:n]
 
 
 def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, ros_env, tmp_path):

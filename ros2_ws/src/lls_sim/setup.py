@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'bridge = lls_sim.nodes.bridge:main',
+            'graph = lls_sim.nodes.graph:main',
             'supervisor = lls_sim.nodes.supervisor:main',
             'recorder = lls_sim.nodes.recorder:main',
             'board_emulator = lls_sim.board.emulator_cli:main',

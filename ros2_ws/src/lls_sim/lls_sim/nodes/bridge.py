@@ -134,6 +134,11 @@ class Bridge(Node):
         self.publish_tick()
         if self.lockstep:
             self.create_timer(0.005, self.lockstep_watch, clock=self.steady)
+        elif self.backend.simulated:
+            # Paced by a steady-clock timer in the executor's own thread: a second Python
+            # thread would contend with the command callbacks for the GIL (in one process
+            # with the controllers, `graph`, that made most ticks late).
+            self.create_timer(self.dt, self.realtime_tick, clock=self.steady)
         else:
             self._running = True
             self._thread = threading.Thread(target=self.realtime_loop, name='realtime', daemon=True)
@@ -261,43 +266,35 @@ class Bridge(Node):
                 self.publish_tick(resend=True)
 
     def realtime_loop(self) -> None:
-        """Real time: one control period per dt of wall time, commands as they arrive.
-
-        A simulated backend is paced here to the wall clock; a hardware
-        backend paces itself (its advance() returns with the board's next
-        state frame).
-        """
-        next_t = time.monotonic()
+        """Real time on hardware: paced by the board (advance() returns with its next state frame)."""
         while self._running:
-            if self.backend.simulated:
-                # Sleep, never spin: a busy-wait would hold the GIL that the
-                # executor thread needs to take the controllers' commands.
-                next_t += self.dt
-                delay = next_t - time.monotonic()
-                if delay > 0.0:
-                    time.sleep(delay)
-            else:
-                self.backend.advance()
-            with self.lock:
-                now = time.monotonic()
-                self.check_link()
+            self.backend.advance()
+            self.realtime_tick()
+
+    def realtime_tick(self) -> None:
+        """One real-time period: count a late tick, supervise the sources, step (sim) and publish.
+
+        A simulated backend calls this from a 1 / control_rate steady-clock timer
+        (missed periods are skipped, never caught up); hardware from realtime_loop().
+        """
+        with self.lock:
+            now = time.monotonic()
+            self.check_link()
+            if self.state == 'armed':
+                if not self.supervisor.answered_all(self.tick_ns):
+                    self.ticks_late += 1
+                for st in self.supervisor.expired(now, self.armed_at):
+                    self.disarm(f'no commands from {st.name} for {self.p["command_timeout"] * 1e3:.0f} ms: '
+                                'safe stop, call ~/arm to re-arm', safe_stop=True)
                 if self.state == 'armed':
-                    if not self.supervisor.answered_all(self.tick_ns):
-                        self.ticks_late += 1
-                    for st in self.supervisor.expired(now, self.armed_at):
-                        self.disarm(f'no commands from {st.name} for {self.p["command_timeout"] * 1e3:.0f} ms: '
-                                    'safe stop, call ~/arm to re-arm', safe_stop=True)
-                    if self.state == 'armed':
-                        if self.backend.simulated:
-                            self.step_and_publish()
-                        else:
-                            self.tick += 1
-                            self.publish_tick()
-                        continue
-                if now - self.tick_sent_at > 0.1 or not self.backend.simulated:
-                    self.publish_tick(resend=self.backend.simulated)
-            if self.backend.simulated and now - next_t > 0.1:
-                next_t = now  # fell far behind (suspended?): do not try to catch up
+                    if self.backend.simulated:
+                        self.step_and_publish()
+                    else:
+                        self.tick += 1
+                        self.publish_tick()
+                    return
+            if now - self.tick_sent_at > 0.1 or not self.backend.simulated:
+                self.publish_tick(resend=self.backend.simulated)
 
     def check_link(self) -> None:
         """Hardware: a lost link is a safe stop (lock held)."""

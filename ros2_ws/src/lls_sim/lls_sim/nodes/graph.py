@@ -1,0 +1,33 @@
+"""``graph``: the bridge and the four lls_control nodes in one process.
+
+``ros2 run lls_sim graph --ros-args --params-file bridge.yaml --params-file contact_detector.yaml ...``
+
+The same five nodes as ``bridge``, ``contact_detector``, ``leg_angle_planner``,
+``crank_controller`` and ``swing_controller`` (same names, topics, services
+and parameters; node-specific overrides as ``-p bridge:stepping:=realtime``),
+spun by one executor in one process, as a ROS 2 component container would.
+All of them share the process's DDS participant, so the 1 kHz exchange
+(/foot_contact and /joint_states out, the two ImpedanceCommand answers back)
+is delivered inside the process instead of through shared memory to four
+other processes; every topic is still on DDS for ``ros2 topic echo``, the
+supervisor and the recorder. ``run_stack.sh --one-process`` uses it; see
+docs/node_graph.md for what it buys (benchmarks/bench_graph.py) and what it
+costs (one crash takes all five nodes down; the bridge's zero-torque
+shutdown still runs, and a hardware board's own watchdog disarms it).
+"""
+from lls_control.nodes.contact_detector_node import ContactDetector
+from lls_control.nodes.crank_controller_node import CrankControllerNode
+from lls_control.nodes.leg_angle_planner_node import LegAnglePlannerNode
+from lls_control.nodes.node_main import run_nodes
+from lls_control.nodes.swing_controller_node import SwingControllerNode
+from lls_sim.bridge.backend import BackendError
+from lls_sim.nodes.bridge import Bridge
+
+
+def main(args=None) -> int:
+    return run_nodes([Bridge, ContactDetector, LegAnglePlannerNode, CrankControllerNode, SwingControllerNode],
+                     'graph', args, startup_errors=(BackendError,))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
