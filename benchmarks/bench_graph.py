@@ -4,7 +4,8 @@
 1. Lockstep real-time factor of the whole graph at a 1 kHz control rate
    (robot time / wall time, from the supervisor's summary), with the
    EventsExecutor the nodes use and with rclpy's SingleThreadedExecutor,
-   one process per node and composed, with the 1 kHz path at SCHED_FIFO
+   one process per node, the controllers composed, and the bridge with the
+   controllers in one process (--one-process), with the 1 kHz path at SCHED_FIFO
    (run_stack.sh --rt-priority auto, the default) and at normal priority.
 2. Real-time mode: p50 / p99 latency from a /joint_states sample to the
    command that answers it (measured in the bridge; late answers count),
@@ -23,13 +24,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def run(duration: float, mode: str, executor: str, domain: int, composed: bool = False,
+LAYOUTS = {'separate': ([], 'one process per node'), 'composed': (['--composed'], 'controllers composed'),
+           'one-process': (['--one-process'], 'bridge + controllers in one process')}
+
+
+def run(duration: float, mode: str, executor: str, domain: int, layout: str = 'separate',
         rt_priority: str = 'auto') -> dict:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain),
                LLS_EXECUTOR=executor)
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
-               '--log-dir', tmp, '--rt-priority', rt_priority] + (['--composed'] if composed else [])
+               '--log-dir', tmp, '--rt-priority', rt_priority] + LAYOUTS[layout][0]
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60 + 60 * duration)
         summary = Path(tmp, 'summary.json')
         if not summary.exists():
@@ -48,12 +53,11 @@ def main() -> int:
 
     fifo = 'SCHED_FIFO 10' if subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0 \
         else 'normal priority (no chrt -f here)'
-    variants = [('events', False, 'auto'), ('events', True, 'auto'), ('events', False, 'off'),
-                ('single', False, 'auto')]
-    for executor, composed, rt in variants:
-        label = (f'{executor} executor, {"composed" if composed else "one process per node"}, '
-                 f'{fifo if rt == "auto" else "normal priority"}')
-        s = run(args.duration, 'lockstep', executor, 90, composed, rt)
+    variants = [('events', 'separate', 'auto'), ('events', 'composed', 'auto'), ('events', 'one-process', 'auto'),
+                ('events', 'separate', 'off'), ('single', 'separate', 'auto')]
+    for executor, layout, rt in variants:
+        label = f'{executor} executor, {LAYOUTS[layout][1]}, {fifo if rt == "auto" else "normal priority"}'
+        s = run(args.duration, 'lockstep', executor, 90, layout, rt)
         if 'error' in s:
             print(f'lockstep, {label}: FAILED: {s["error"]!r}')
             continue
@@ -62,10 +66,9 @@ def main() -> int:
               f'({s["sim_time"]:.1f} s robot in {s["wall_time"]:.1f} s wall), tick round trip '
               f'p50 {b["latency_p50_ms"]} ms p99 {b["latency_p99_ms"]} ms, {s["strides"]} strides')
 
-    for composed, rt in ((False, 'auto'), (True, 'auto'), (False, 'off')):
-        label = (f'{"composed" if composed else "one process per node"}, '
-                 f'{fifo if rt == "auto" else "normal priority"}')
-        s = run(args.duration, 'realtime', 'events', 91, composed, rt)
+    for layout, rt in (('separate', 'auto'), ('composed', 'auto'), ('one-process', 'auto'), ('separate', 'off')):
+        label = f'{LAYOUTS[layout][1]}, {fifo if rt == "auto" else "normal priority"}'
+        s = run(args.duration, 'realtime', 'events', 91, layout, rt)
         if 'error' in s:
             print(f'realtime, {label}: FAILED: {s["error"]!r}')
             continue
