@@ -21,7 +21,7 @@ messages = st.one_of(
     st.builds(p.Heartbeat, u32),
     st.builds(p.Arm, st.sampled_from([0, 1])),
     st.builds(p.Config, u16, per_motor(motor_configs)),
-    st.builds(p.Impedance, st.integers(0, p.ALL_MOTORS), per_motor(f32), per_motor(f32),
+    st.builds(p.Impedance, st.integers(0, p.ALL_MOTORS), u32, per_motor(f32), per_motor(f32),
               per_motor(f32), per_motor(f32), per_motor(f32)),
     st.builds(p.Current, st.integers(0, p.ALL_MOTORS), per_motor(f32)),
     st.builds(p.State, st.integers(0, 2**64 - 1), u16, u16, u16, u8, u8, u16, per_motor(i32),

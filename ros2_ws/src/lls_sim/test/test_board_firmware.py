@@ -18,8 +18,8 @@ def config(watchdog_ms=20):
     return p.Config(watchdog_ms, tuple(p.MotorConfig(CPR, r, LIMIT, g) for r, g in zip(RATIOS, GAINS)))
 
 
-def impedance(q, qd=(0.0,) * 4, tau=(0.0,) * 4, kp=(0.0,) * 4, kd=(0.0,) * 4, mask=p.ALL_MOTORS):
-    return p.Impedance(mask, tuple(q), tuple(qd), tuple(tau), tuple(kp), tuple(kd))
+def impedance(q, qd=(0.0,) * 4, tau=(0.0,) * 4, kp=(0.0,) * 4, kd=(0.0,) * 4, mask=p.ALL_MOTORS, sample_us=0):
+    return p.Impedance(mask, sample_us, tuple(q), tuple(qd), tuple(tau), tuple(kp), tuple(kd))
 
 
 class Board:
@@ -101,19 +101,47 @@ def test_law_is_the_impedance_law_on_encoder_counts_with_current_limit():
     b = armed_board()
     kp, kd, q_des, qd_des, tau_ff = (2.0, 3.0, 0.4, 0.5), (0.05, 0.1, 0.0, 0.02), (0.1, -0.2, 0.3, 0.0), \
         (1.0, 0.0, -1.0, 2.0), (0.01, -0.02, 0.0, 100.0)
-    b.send(impedance(q_des, qd_des, tau_ff, kp, kd))
+    b.send(impedance(q_des, qd_des, tau_ff, kp, kd))   # computed for the sample at t = 0
     b.step(counts=(1000, -500, 0, 20))
-    out = b.step(counts=(1010, -520, 3, 20))       # rates: (+10, -20, +3, 0) counts per ms
+    out = b.step(counts=(1010, -520, 3, 20))       # rates: (+10, -20, +3, 0) counts per ms; t = 1 ms
     for i in range(4):
         rad = 2 * math.pi / (CPR * RATIOS[i])
         q = (1000, -500, 0, 20)[i] * rad + ((10, -20, 3, 0)[i]) * rad
         qd = (10, -20, 3, 0)[i] * rad / DT
-        tau = kp[i] * (q_des[i] - q) + kd[i] * (qd_des[i] - qd) + tau_ff[i]
+        # q_des advanced along qd_des from the command's sample (t = 0) to this period's (1 ms).
+        tau = kp[i] * (q_des[i] + qd_des[i] * DT - q) + kd[i] * (qd_des[i] - qd) + tau_ff[i]
         current = max(-LIMIT, min(LIMIT, tau / GAINS[i]))
         assert out.current[i] == pytest.approx(current, rel=1e-5, abs=1e-6)
         assert out.torque[i] == pytest.approx(current * GAINS[i], rel=1e-5, abs=1e-6)
         assert out.state.rate[i] == pytest.approx((10, -20, 3, 0)[i] / DT)
     assert out.current[3] == LIMIT and out.state.faults & p.Fault.CURRENT_LIMIT
+
+
+def torque_after(delay_periods, sample_us, watchdog=0.02, kp=2.0, qd_des=3.0):
+    """Torque on channel 0 (q = 0) in the period ``delay_periods`` after t = 5 ms, for q_des = 0."""
+    b = Board(watchdog=watchdog)
+    b.send(config(watchdog_ms=int(watchdog * 1000)))
+    b.send(p.Arm(p.ArmAction.ARM))
+    for _ in range(5):
+        b.step()
+    for _ in range(delay_periods):
+        b.send(impedance((0.0,) * 4, kp=(kp,) * 4))        # keeps the watchdog fed
+        b.step()
+    b.send(impedance((0.0,) * 4, qd=(qd_des,) * 4, kp=(kp,) * 4, sample_us=sample_us))
+    return b.step().torque[0]
+
+
+def test_a_setpoint_late_by_some_periods_is_executed_as_meant_for_its_sample():
+    """q_des + qd_des (now - sample time): the same torque however long the frame took to arrive."""
+    kp, qd = 2.0, 3.0
+    fresh = torque_after(0, 5000)
+    assert fresh == pytest.approx(0.0, abs=1e-12)                 # meant for this very sample
+    for late in (1, 2, 5):
+        # Sampled at 5 ms, executed at (5 + late) ms: the reference has moved on by qd * late ms.
+        assert torque_after(late, 5000) == pytest.approx(kp * qd * late * DT, rel=1e-9)
+    # Never further than the watchdog time, never backwards (a sample time ahead of the board).
+    assert torque_after(0, 5000 - 200_000) == pytest.approx(kp * qd * 0.02, rel=1e-9)
+    assert torque_after(0, 5000 + 3000) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_mask_keeps_the_other_channels_and_last_command_seq_is_reported():

@@ -13,7 +13,7 @@ from board_strategies import messages  # noqa: E402
 
 # Payload sizes as tabulated in docs/serial_protocol.md, section 3.
 DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 66,
-             p.MsgType.IMPEDANCE: 81, p.MsgType.CURRENT: 17, p.MsgType.STATE: 66,
+             p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STATE: 66,
              p.MsgType.BOARD_INFO: 10}
 
 
@@ -46,13 +46,22 @@ def test_state_layout_by_offset():
 
 
 def test_impedance_layout_by_offset():
-    msg = p.Impedance(mask=0b1010, position=(1.0, 2.0, 3.0, 4.0), velocity=(5.0, 6.0, 7.0, 8.0),
-                      effort=(9.0, 10.0, 11.0, 12.0), kp=(13.0, 14.0, 15.0, 16.0), kd=(17.0, 18.0, 19.0, 20.0))
+    msg = p.Impedance(mask=0b1010, sample_time_us=0xA1B2C3D4, position=(1.0, 2.0, 3.0, 4.0),
+                      velocity=(5.0, 6.0, 7.0, 8.0), effort=(9.0, 10.0, 11.0, 12.0), kp=(13.0, 14.0, 15.0, 16.0),
+                      kd=(17.0, 18.0, 19.0, 20.0))
     payload = msg.payload()
     assert payload[0] == 0b1010
+    assert struct.unpack_from('<I', payload, 1)[0] == 0xA1B2C3D4
     for i in range(4):
-        assert struct.unpack_from('<5f', payload, 1 + 20 * i) == (
+        assert struct.unpack_from('<5f', payload, 5 + 20 * i) == (
             msg.position[i], msg.velocity[i], msg.effort[i], msg.kp[i], msg.kd[i])
+
+
+def test_sample_time_age_wraps_at_32_bits_and_is_never_negative():
+    assert p.age_us(5_000, 2_000) == 3_000
+    assert p.age_us(100, (1 << 32) - 900) == 1_000          # the 32-bit board time wrapped in between
+    assert p.age_us(2_000, 5_000) == 0                      # a sample time ahead of the board: no age
+    assert p.age_us((1 << 32) + 7, 7) == 0
 
 
 def test_header_and_sequence_wrap():

@@ -5,6 +5,12 @@ and, once per 1 ms period, samples its encoders and contact switches, runs
 the impedance law of :mod:`lls_control.impedance` on the latest setpoints,
 clips the currents and builds the STATE message (:meth:`BoardFirmware.control`).
 
+Each IMPEDANCE frame names the board time of the sample it was computed from;
+the law advances that setpoint's position along its velocity to the present
+sample (``q_des + qd_des * age``, age at most the watchdog time), so the one
+or two periods a command spends on the way (sample -> host -> board) do not
+make the board track a reference that is late by as much.
+
 Safety: the motors are driven only while armed; arming needs a CONFIG since
 boot; while armed, no valid command for the watchdog time (default 20 ms)
 turns the motors off and sets the WATCHDOG fault until the next ARM.
@@ -20,7 +26,7 @@ import numpy as np
 from lls_control.impedance import ImpedanceBatch, impedance_torque
 
 from .protocol import (MOTOR_NAMES, NUM_MOTORS, Arm, ArmAction, BoardInfo, Config, Current, Fault, Hello,
-                       Heartbeat, Impedance, Message, Packet, State, Status)
+                       Heartbeat, Impedance, Message, Packet, State, Status, age_us)
 
 
 @dataclass(frozen=True)
@@ -66,6 +72,7 @@ class BoardFirmware:
         self.last_rx_seq = 0
         self.rx_bad_frames = 0
         self.setpoints.clear()
+        self.setpoint_time = np.zeros(NUM_MOTORS)     # board time of each setpoint's sample [s]
         self.current_mode = np.zeros(NUM_MOTORS, bool)
         self.current_setpoint = np.zeros(NUM_MOTORS)
         self._last_counts: Optional[np.ndarray] = None
@@ -140,10 +147,12 @@ class BoardFirmware:
             return
         if not self.armed:
             return
+        sample_time = now - 1e-6 * age_us(self._board_time_us(now), msg.sample_time_us)
         for i in range(NUM_MOTORS):
             if msg.mask & (1 << i):
                 for name in ('position', 'velocity', 'effort', 'kp', 'kd'):
                     getattr(self.setpoints, name)[i] = getattr(msg, name)[i]
+                self.setpoint_time[i] = sample_time
                 self.current_mode[i] = False
         self._command_applied(seq, now)
 
@@ -173,9 +182,9 @@ class BoardFirmware:
         current = np.zeros(NUM_MOTORS)
         torque = np.zeros(NUM_MOTORS)
         if self.armed:
-            current, torque = self._law(counts, rate)
+            current, torque = self._law(now, counts, rate)
         state = State(
-            board_time_us=int(round((now - self.boot_time) * 1e6)),
+            board_time_us=self._board_time_us(now),
             last_command_seq=self.last_command_seq, last_rx_seq=self.last_rx_seq,
             faults=int(self.faults | self.transient), status=int(self._status()),
             contacts=int(bool(contacts[0])) | (int(bool(contacts[1])) << 1),
@@ -185,16 +194,21 @@ class BoardFirmware:
         self.transient = Fault.NONE
         return ControlOutput(torque, current, state)
 
+    def _board_time_us(self, now: float) -> int:
+        return int(round((now - self.boot_time) * 1e6))
+
     def _rates(self, counts: np.ndarray) -> np.ndarray:
         """Counts per second by differencing over the period (zero on the first sample)."""
         last = self._last_counts if self._last_counts is not None else counts
         self._last_counts = counts
         return (counts - last) / self.params.control_dt
 
-    def _law(self, counts: np.ndarray, rate: np.ndarray):
+    def _law(self, now: float, counts: np.ndarray, rate: np.ndarray):
         q = counts * self._rad_per_count
         qd = rate * self._rad_per_count
-        tau = impedance_torque(self.setpoints, q, qd)
+        # kp (q_des + qd_des age - q) = kp (q_des - (q - qd_des age)): the setpoint advanced to now.
+        age = np.clip(now - self.setpoint_time, 0.0, self.watchdog)
+        tau = impedance_torque(self.setpoints, q - self.setpoints.velocity * age, qd)
         current = np.where(self.current_mode, self.current_setpoint, tau / self._gain)
         clipped = np.clip(current, -self._limit, self._limit)
         if np.any(clipped != current):

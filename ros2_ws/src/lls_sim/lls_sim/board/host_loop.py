@@ -21,15 +21,19 @@ class SerialRobot:
     def __init__(self, backend, design: RobotDesign = RobotDesign()):
         self.backend = backend
         self.design = design
+        self._sample_time = None
 
     def reset(self, seed=None, state=None) -> None:
         """The board's robot is where it is (the emulator starts on the gait's touch-down)."""
 
     def sensors(self):
-        return self.backend.read()
+        reading = self.backend.read()
+        self._sample_time = reading.time
+        return reading
 
     def apply_impedance(self, commands) -> None:
-        self.backend.apply(list(commands))
+        """The commands answer the last sample read (ClosedLoop reads, computes, applies)."""
+        self.backend.apply(list(commands), stamp=self._sample_time)
 
     def step(self, n: int = 1) -> list:
         for _ in range(int(n)):

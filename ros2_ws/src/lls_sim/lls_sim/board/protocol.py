@@ -25,6 +25,7 @@ ALL_MOTORS = (1 << NUM_MOTORS) - 1
 
 HEADER = struct.Struct('<BBH')           # version, type, sequence number
 SEQ_MODULO = 1 << 16
+TIME_US_MASK = (1 << 32) - 1     # 32-bit board times (command sample times) wrap after 71 min
 
 
 class MsgType(IntEnum):
@@ -163,13 +164,19 @@ class Config:
 class Impedance:
     """Host -> board: impedance setpoints of the channels in ``mask`` (bit i = channel i).
 
-    The board runs tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff at 1 kHz
+    The board runs tau = kp (q_des(t) - q) + kd (qd_des - qd) + tau_ff at 1 kHz
     on the latest setpoint of each channel; channels not in the mask keep theirs.
+    ``sample_time_us`` is the board time [us, modulo 2^32] of the STATE sample
+    the setpoints were computed from: the board advances the position along the
+    velocity to its own sample time, q_des(t) = q_des + qd_des (t - sample time)
+    (at most the watchdog time), so a setpoint that spent one or more periods in
+    flight is executed as it was meant for that time.
     """
 
     TYPE: ClassVar[MsgType] = MsgType.IMPEDANCE
-    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<B' + 'fffff' * NUM_MOTORS)
+    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<BI' + 'fffff' * NUM_MOTORS)
     mask: int
+    sample_time_us: int
     position: Tuple[float, ...]
     velocity: Tuple[float, ...]
     effort: Tuple[float, ...]
@@ -180,13 +187,19 @@ class Impedance:
         flat = []
         for i in range(NUM_MOTORS):
             flat += [self.position[i], self.velocity[i], self.effort[i], self.kp[i], self.kd[i]]
-        return self.LAYOUT.pack(self.mask & ALL_MOTORS, *flat)
+        return self.LAYOUT.pack(self.mask & ALL_MOTORS, self.sample_time_us & TIME_US_MASK, *flat)
 
     @classmethod
     def from_payload(cls, data: bytes) -> 'Impedance':
         v = cls.LAYOUT.unpack(data)
-        cols = [tuple(v[1 + k::5][:NUM_MOTORS]) for k in range(5)]
-        return cls(v[0], *cols)
+        cols = [tuple(v[2 + k::5][:NUM_MOTORS]) for k in range(5)]
+        return cls(v[0], v[1], *cols)
+
+
+def age_us(now_us: int, sample_time_us: int) -> int:
+    """How long before ``now_us`` the (32-bit, wrapping) ``sample_time_us`` was [us]; 0 if it is ahead."""
+    age = (now_us - sample_time_us) & TIME_US_MASK
+    return 0 if age >= 1 << 31 else age
 
 
 @dataclass(frozen=True)

@@ -42,8 +42,14 @@ class Backend(abc.ABC):
         """The latest sensor sample (lls_sim.mujoco_model.sensors.SensorReading)."""
 
     @abc.abstractmethod
-    def apply(self, commands: Iterable[JointImpedance]) -> None:
-        """Set impedance setpoints of the named joints (others keep theirs)."""
+    def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
+        """Set impedance setpoints of the named joints (others keep theirs).
+
+        ``stamp`` [s, backend time]: the sample the commands were computed from
+        (None: the latest). The board uses it to execute a setpoint that was in
+        flight for a period or two as meant (serial backend); a simulation that
+        steps only once every command is in (lockstep) has no such delay.
+        """
 
     @abc.abstractmethod
     def zero_torque(self, joints: Optional[Iterable[str]] = None) -> None:

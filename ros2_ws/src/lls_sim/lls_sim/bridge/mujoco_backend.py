@@ -42,7 +42,7 @@ class MujocoBackend(Backend):
     def read(self):
         return self.sim.sensors()
 
-    def apply(self, commands: Iterable[JointImpedance]) -> None:
+    def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
         if self._armed:
             self.sim.apply_impedance(commands)
 

@@ -8,9 +8,12 @@ counts per turn, gear ratios, current limits from config/motors.yaml) and then
   supervises the link (:class:`LinkSupervisor`: down after 50 ms of silence),
   measures the round trip command -> STATE that applied it, and reopens the
   port when it comes back after an unplug (HELLO + CONFIG again);
-* the **writer** (:class:`FrameWriter`) sends the merged impedance setpoints
-  of all four motors as they are applied, from the caller's thread, re-sends
-  them in a period without a new one, and a heartbeat thread keeps the
+* the **writer** (:class:`FrameWriter`) sends the impedance setpoints of the
+  joints a command names as it is applied, from the caller's thread, each
+  frame stamped with the board time of the sample the command answers (the
+  board advances the setpoint along its velocity to the period it executes
+  it in: docs/serial_protocol.md, IMPEDANCE); it re-sends the current
+  setpoints in a period without a new one, and a heartbeat thread keeps the
   board's ``last_rx_seq`` moving while no command flows.
 
 Commands reach the board only while armed with the link up: a disarmed board
@@ -34,9 +37,9 @@ import serial
 from lls_control.impedance import ImpedanceBatch, JointImpedance
 from lls_sim.board.framing import CAUSES, FrameDecoder, encode_frame
 from lls_sim.board.link import DISCONNECTED, LinkParams, LinkSupervisor
-from lls_sim.board.protocol import (MOTOR_NAMES, NUM_MOTORS, PROTOCOL_VERSION, Arm, ArmAction, BoardInfo,
-                                    Config, Fault, Heartbeat, Hello, Impedance, Message, MotorConfig, State,
-                                    Status)
+from lls_sim.board.protocol import (ALL_MOTORS, MOTOR_NAMES, NUM_MOTORS, PROTOCOL_VERSION, TIME_US_MASK, Arm,
+                                    ArmAction, BoardInfo, Config, Fault, Heartbeat, Hello, Impedance, Message,
+                                    MotorConfig, State, Status)
 from lls_sim.bridge.backend import JOINT_NAMES, Backend, BackendError
 from lls_sim.bridge.command_supervision import LatencyStats
 from lls_sim.mujoco_model.motors import DriveLimits, load_motors
@@ -133,6 +136,7 @@ class SerialBackend(Backend):
         self._last_time = 0.0
         self._last_applied_seq: Optional[int] = None
         self.setpoints = ImpedanceBatch(JOINT_NAMES)
+        self.sample_time_us = np.zeros(NUM_MOTORS, np.int64)   # board time each setpoint answers [us]
         self._sent_this_period = False
         self.resent = 0
         self.frame_interval = params.control_dt     # smoothed wall time between STATE frames [s]
@@ -356,7 +360,7 @@ class SerialBackend(Backend):
             self.cond.wait_for(lambda: self.states > self._consumed, timeout)
             self._consumed = self.states
         if not self._sent_this_period and self._may_command():
-            self._send_setpoints()
+            self._send_setpoints(ALL_MOTORS)
             self.resent += 1
         self._sent_this_period = False
 
@@ -371,18 +375,35 @@ class SerialBackend(Backend):
     def _may_command(self) -> bool:
         return self._armed and not self.board_fault and self.link_up
 
-    def apply(self, commands: Iterable[JointImpedance]) -> None:
-        """Merge the setpoints into the current ones and send them all (armed, link up only)."""
+    def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
+        """Set and send the named joints' setpoints (armed, link up only), computed for time ``stamp``.
+
+        ``stamp`` [s, this backend's time] is the sample the commands answer
+        (the /joint_states stamp); None: the latest sample.
+        """
         if not self._may_command():
             return
-        self.setpoints.update(list(commands))
-        self._send_setpoints()
+        commands = list(commands)
+        self.setpoints.update(commands)
+        with self.cond:
+            t = self._last_time if stamp is None else stamp
+            sample_us = int(round((t - self._time_offset) * 1e6))
+        mask = 0
+        for c in commands:
+            i = self.setpoints.index(c.name)
+            mask |= 1 << i
+            self.sample_time_us[i] = sample_us
+        self._send_setpoints(mask)
 
-    def _send_setpoints(self) -> None:
+    def _send_setpoints(self, mask: int) -> None:
+        """IMPEDANCE frames for the channels in ``mask``, one per distinct sample time."""
         sp = self.setpoints
-        msg = Impedance((1 << NUM_MOTORS) - 1, tuple(sp.position), tuple(sp.velocity), tuple(sp.effort),
-                        tuple(sp.kp), tuple(sp.kd))
-        self.writer.send(msg, command=True)
+        channels = [i for i in range(NUM_MOTORS) if mask & (1 << i)]
+        for sample_us in sorted({int(self.sample_time_us[i]) for i in channels}):
+            sub = sum(1 << i for i in channels if self.sample_time_us[i] == sample_us)
+            msg = Impedance(sub, sample_us & TIME_US_MASK, tuple(sp.position), tuple(sp.velocity),
+                            tuple(sp.effort), tuple(sp.kp), tuple(sp.kd))
+            self.writer.send(msg, command=True)
         self._sent_this_period = True
 
     def zero_torque(self, joints=None) -> None:

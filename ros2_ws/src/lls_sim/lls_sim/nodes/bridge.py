@@ -226,7 +226,7 @@ class Bridge(Node):
             if sent is not None:       # also a late answer to an earlier tick (real time)
                 self.latency.add(now - sent)
             if self.state == 'armed':
-                self.backend.apply(cmds)
+                self.backend.apply(cmds, stamp_ns * 1e-9)
             if self.lockstep and self.state == 'armed' and self.supervisor.answered_all(self.tick_ns):
                 self.step_and_publish()
             elif (self.p['arm_on_start'] and self.state == 'disarmed' and self.ticks_stepped == 0
@@ -308,8 +308,10 @@ class Bridge(Node):
     # ------------------------------------------------------------------ publishing
     def publish_tick(self, resend: bool = False) -> None:
         """Publish the sensors of the current tick (lock held or at start)."""
-        t = self.backend.time
-        stamp = stamp_of(t)
+        # The stamp is the sample's own time: a board frame arriving between reading the
+        # backend's clock and its sensors would otherwise pair one period's data with the next's stamp.
+        reading = self.backend.read()
+        stamp = stamp_of(reading.time)
         self.tick_ns = ns_of(stamp)
         self.tick_sent_at = time.monotonic()
         if not resend:
@@ -319,7 +321,6 @@ class Bridge(Node):
                 self.sent_at.popitem(last=False)
         if self.pub_clock is not None and not resend and self.tick % self.p['clock_decimation'] == 0:
             self.pub_clock.publish(ClockMsg(clock=stamp))
-        reading = self.backend.read()
         fc = FootContact(left=bool(reading.contacts['left']), right=bool(reading.contacts['right']))
         fc.header.stamp = stamp
         fc.header.frame_id = 'base_link'
