@@ -2,6 +2,12 @@
 # from the node's declarations; edit values here, keep the keys).
 swing_controller:
   ros__parameters:
+    # consecutive samples a new contact state must persist; allowed: [1, 100]
+    debounce_samples: 2
+    # longest wait for the planner's stance plan [s]; allowed: [0.001, 60]
+    plan_timeout: 1.0
+    # hold the answer to an event's tick until the plan made from that event is there (deterministic lockstep); false: answer at once and apply the plan when it arrives (real time); allowed: a bool
+    hold_for_plan: true
     # hip PD stiffness in swing [N m/rad]; allowed: [0.001, 1000]
     kp: 1.6
     # hip PD damping in swing [N m s/rad]; allowed: [0, 100]

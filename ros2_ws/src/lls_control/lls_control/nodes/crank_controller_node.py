@@ -14,7 +14,7 @@ from __future__ import annotations
 from lls_control.crank_controller import CrankController, CrankGains
 from lls_control.crank_trajectory import CrankProfile
 from lls_control.nodes.conversions import SIDE_OF_LEG
-from lls_control.nodes.leg_controller_node import SIDES, LegControllerNode
+from lls_control.nodes.leg_controller_node import COMMON_PARAMETERS, SIDES, LegControllerNode  # noqa: F401 (YAML)
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
 

@@ -13,8 +13,14 @@ for stance n+1 the planner derives from that very event; the controller
 holds its answer to that tick until the plan is there (at most
 ``plan_timeout``, then it keeps the previous plan and says so). This makes a
 lockstep run deterministic: every plan takes effect at the tick of the event
-it was made from, whatever the message timing. At start, the planner's two
-initial plans (step 0) are awaited before the first answer.
+it was made from, whatever the message timing. In real time that hold would
+leave the bridge without commands for the planner's round trip at every
+touch-down (the crank of the new stance leg held at its reset angle), so
+there ``hold_for_plan`` is false (run_stack.sh sets it): the tick is answered
+at once with the previous plan and the new one is applied when it arrives
+(only the lifted leg's swing target changes, and the swing profile restarts
+smoothly from its current reference). At start, the planner's two initial
+plans (step 0) are awaited before the first answer in both cases.
 
 Subclasses build their per-leg core controllers and say what an event and a
 plan mean to them.
@@ -41,6 +47,9 @@ SIDES = ('left', 'right')
 COMMON_PARAMETERS = (
     ParamSpec('debounce_samples', DebounceParams.samples, 'consecutive samples a new contact state must persist', 1, 100),
     ParamSpec('plan_timeout', 1.0, 'longest wait for the planner\'s stance plan [s]', 0.001, 60.0),
+    ParamSpec('hold_for_plan', True, 'hold the answer to an event\'s tick until the plan made from that event '
+              'is there (deterministic lockstep); false: answer at once and apply the plan when it arrives '
+              '(real time)'),
 )
 
 
@@ -56,7 +65,7 @@ class LegControllerNode(Node):
         self.plans: Dict[Tuple[str, int], TouchdownTarget] = {}
         self.needed: list = []               # plans (side, step) the pending tick waits for
         self.pending: Optional[int] = None   # stamp [ns] of the tick not yet answered
-        self.pending_since = 0.0
+        self.needed_since = 0.0              # wall time the oldest needed plan was first needed
         self.tick_data = None                # (t, joints, contacts) of the latest tick
         self.last_answer: Optional[ImpedanceCommand] = None
         qos = TICK_QOS
@@ -101,9 +110,9 @@ class LegControllerNode(Node):
             for ev in self.detector.update(t, contacts, {s: joints[f'{s}_hip'][0] for s in SIDES}):
                 self.leg_event(ev, joints)
                 if ev.kind == EventKind.TOUCHDOWN:
+                    if not self.needed:
+                        self.needed_since = time.monotonic()
                     self.needed.append((other_side(ev.side), ev.step_index + 1))
-        if self.pending is None:
-            self.pending_since = time.monotonic()
         self.pending = stamp_ns
         self.try_answer()
 
@@ -111,10 +120,17 @@ class LegControllerNode(Node):
         self.plans[(SIDE_OF_LEG[msg.leg], int(msg.step_index))] = msg
         if self.pending is not None:
             self.try_answer()
+        elif self.legs is not None and self.needed and not self.missing_plans():
+            self.use_needed_plans()      # not held (real time): from the next tick on
+
+    def missing_plans(self) -> list:
+        return [key for key in self.needed if key not in self.plans]
 
     def try_answer(self) -> None:
-        """Apply the plans the pending tick needs, then answer it; or keep waiting."""
-        if any(key not in self.plans for key in self.needed):
+        """Apply the plans the pending tick needs, then answer it; or keep waiting (hold_for_plan)."""
+        if self.missing_plans():
+            if self.legs is not None and not self.p['hold_for_plan']:
+                self.answer()            # with the previous plans; the new one is applied on arrival
             return
         self.use_needed_plans()
         self.answer()
@@ -140,9 +156,9 @@ class LegControllerNode(Node):
         self.pending = None
 
     def check_plan_timeout(self) -> None:
-        if self.pending is None or not self.needed:
+        if not self.needed or (self.pending is None and self.p['hold_for_plan']):
             return
-        if time.monotonic() - self.pending_since < self.p['plan_timeout']:
+        if time.monotonic() - self.needed_since < self.p['plan_timeout']:
             return
         missing = [f'{side} stance {step}' for side, step in self.needed if (side, step) not in self.plans]
         if self.legs is None:
@@ -155,4 +171,5 @@ class LegControllerNode(Node):
             f'{self.p["plan_timeout"]:g} s: keeping the previous plan')
         self.needed = [k for k in self.needed if k in self.plans]
         self.use_needed_plans()
-        self.answer()
+        if self.pending is not None:
+            self.answer()

@@ -11,7 +11,7 @@ from the lift-off angle to the planner's touch-down hip angle
 from __future__ import annotations
 
 from lls_control.nodes.conversions import SIDE_OF_LEG
-from lls_control.nodes.leg_controller_node import SIDES, LegControllerNode
+from lls_control.nodes.leg_controller_node import COMMON_PARAMETERS, SIDES, LegControllerNode  # noqa: F401 (YAML)
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
 from lls_control.swing_controller import SwingController, SwingGains
