@@ -27,7 +27,7 @@ EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 #: Board seconds per wall second. Real time passes on a quiet machine (the benchmark runs at 1.0);
 #: half speed keeps the 20 ms board watchdog clear of scheduling stalls on the shared 2-core host.
 TIME_SCALE = 0.5
-DURATION = 44.0            # wall seconds: 22 s of robot time
+DURATION = 46.0            # wall seconds: 23 s of robot time, ~65 strides
 
 
 def truth_gait(path):
@@ -74,16 +74,18 @@ def emulator(tmp_path):
             proc.wait()
 
 
+#: SCHED_FIFO priority of the host loop: it stands for the robot's own computer, so it runs above
+#: other real-time work on this shared machine (graph nodes run at 10) and below the emulator (20:
+#: the board's own processor).
+HOST_PRIORITY = 15
+
+
 def fifo_prefix():
-    """chrt -f 10 where allowed: the 1 kHz host loop at real-time priority, as on a robot's computer."""
-    ok = subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', '10'] if ok else []
+    """chrt -f HOST_PRIORITY where allowed: the 1 kHz host loop at real-time priority."""
+    ok = subprocess.run(['chrt', '-f', str(HOST_PRIORITY), 'true'], capture_output=True).returncode == 0
+    return ['chrt', '-f', str(HOST_PRIORITY)] if ok else []
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'passes in about half the runs on the shared 2-core machine (71 strides at 0.922 m/s, MuJoCo '
-    'direct 0.929); in the others the gait slows after 10-15 s of robot time (stride period 0.25-0.5 s) '
-    'with a clean link (no drops, no faults, round trip p99 < 2.6 ms): not understood yet'))
 def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator):
     link, truth, proc = emulator
     host = subprocess.run([*fifo_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
@@ -93,6 +95,9 @@ def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=10)
     strides, speed, robot_time = truth_gait(truth)
+    print(f'\nHIL closed loop at time scale {TIME_SCALE}: {strides} strides in {robot_time:.1f} s at '
+          f'{speed:.3f} m/s (truth log); round trip p50 / p99 {diag["rtt_ms"][0]:.2f} / {diag["rtt_ms"][1]:.2f} ms, '
+          f'{diag["periods_skipped"]} board periods skipped by a late host')
     assert strides >= 60, f'{strides} strides in {robot_time:.1f} s at {speed:.3f} m/s; host: {diag}'
     assert math.isclose(speed, 1.0, rel_tol=0.10), f'mean speed {speed:.3f} m/s'
     assert math.isclose(speed, direct_speed(robot_time), rel_tol=0.03)

@@ -132,6 +132,7 @@ class SerialBackend(Backend):
         self.latest: Optional[State] = None
         self.states = 0
         self._consumed = 0
+        self.skipped = 0
         self._time_offset = 0.0
         self._last_time = 0.0
         self._last_applied_seq: Optional[int] = None
@@ -358,6 +359,7 @@ class SerialBackend(Backend):
         timeout = self.params.advance_timeout_periods * max(self.params.control_dt, self.frame_interval)
         with self.cond:
             self.cond.wait_for(lambda: self.states > self._consumed, timeout)
+            self.skipped += max(0, self.states - self._consumed - 1)    # periods this host was too late for
             self._consumed = self.states
         if not self._sent_this_period and self._may_command():
             self._send_setpoints(ALL_MOTORS)
@@ -456,6 +458,7 @@ class SerialBackend(Backend):
             'rtt_all_p50_ms': f'{self.rtt.percentile(50) * 1e3:.3f}',
             'rtt_all_p99_ms': f'{self.rtt.percentile(99) * 1e3:.3f}',
             'rtt_samples': str(self.rtt.count), 'setpoints_resent': str(self.resent),
+            'periods_skipped': str(self.skipped),
             'board_fault': self.board_fault or 'none',
         }
         if last is not None:
