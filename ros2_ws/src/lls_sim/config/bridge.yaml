@@ -8,7 +8,7 @@ bridge:
     stepping: lockstep
     # control ticks per second [Hz]; allowed: [50, 5000]
     control_rate: 1000.0
-    # silence after which a source's joints get zero torque [s]; allowed: [0.001, 10]
+    # silence after which a source's joints get zero torque [s of the robot's clock]; allowed: [0.001, 10]
     command_timeout: 0.05
     # lockstep wait after which the late node is reported [s]; allowed: [0.01, 600]
     lockstep_timeout: 2.0

@@ -22,8 +22,10 @@ each name in ``command_sources`` and executes them at the physics rate
 Safety: the motors are not driven until the bridge is armed (service
 ``~/arm``, std_srvs/Trigger, accepted once every command source has been
 heard; ``~/disarm`` to stop). In real time, a source silent for longer than
-``command_timeout`` (default 50 ms) disarms the motors (zero torque) until
-re-armed. In lockstep, time does not pass without the commands, so the late
+``command_timeout`` (default 50 ms of the backend's clock: sim time, or the
+board's, which an emulator slowed down with ``--time-scale`` or paused by a
+stall of its own runs slower than the wall clock) disarms the motors (zero
+torque) until re-armed. In lockstep, time does not pass without the commands, so the late
 source's joints get zero torque while the bridge waits, and after
 ``lockstep_timeout`` the bridge logs which node is late. On shutdown every
 motor gets zero torque first.
@@ -63,8 +65,8 @@ PARAMETERS = (
     ParamSpec('stepping', 'lockstep', 'lockstep (deterministic) or realtime (paced to the wall clock)',
               choices=('lockstep', 'realtime')),
     ParamSpec('control_rate', 1000.0, 'control ticks per second [Hz]', 50.0, 5000.0),
-    ParamSpec('command_timeout', 0.05, 'silence after which a source\'s joints get zero torque [s]',
-              0.001, 10.0),
+    ParamSpec('command_timeout', 0.05,
+              'silence after which a source\'s joints get zero torque [s of the robot\'s clock]', 0.001, 10.0),
     ParamSpec('lockstep_timeout', 2.0, 'lockstep wait after which the late node is reported [s]',
               0.01, 600.0),
     ParamSpec('command_sources', ['crank_controller', 'swing_controller'],
@@ -183,7 +185,7 @@ class Bridge(Node):
         with self.lock:
             self.backend.arm()
             self.state = 'armed'
-            self.armed_at = time.monotonic()
+            self.armed_at = self.backend.time     # command supervision runs on the robot's clock
             for st in self.supervisor.sources.values():
                 st.silent = False
                 st.last_stamp_ns = None   # answers given while disarmed were not applied
@@ -220,7 +222,8 @@ class Bridge(Node):
                 self.get_logger().error(f'rejected command from {source}: {err}',
                                         throttle_duration_sec=1.0)
                 return
-            if self.supervisor.record(source, stamp_ns, msg.name, now) and self.state == 'armed':
+            if (self.supervisor.record(source, stamp_ns, msg.name, self.backend.time)
+                    and self.state == 'armed'):
                 self.get_logger().info(f'commands from {source} resumed')
             sent = self.sent_at.get(stamp_ns)
             if sent is not None:       # also a late answer to an earlier tick (real time)
@@ -283,7 +286,7 @@ class Bridge(Node):
             if self.state == 'armed':
                 if not self.supervisor.answered_all(self.tick_ns):
                     self.ticks_late += 1
-                for st in self.supervisor.expired(now, self.armed_at):
+                for st in self.supervisor.expired(self.backend.time, self.armed_at):
                     self.disarm(f'no commands from {st.name} for {self.p["command_timeout"] * 1e3:.0f} ms: '
                                 'safe stop, call ~/arm to re-arm', safe_stop=True)
                 if self.state == 'armed':
