@@ -59,24 +59,32 @@ class JointImpedance:
         return cls(name=name)
 
 
-def impedance_affine(cmd):
+def impedance_affine(cmd, age=0.0):
     """The law as an affine function of the joint state: tau = offset + slope_q q + slope_qd qd.
 
-    Returns ``(offset, slope_q, slope_qd)`` = (kp q_des + kd qd_des + tau_ff, -kp, -kd).
+    Returns ``(offset, slope_q, slope_qd)`` = (kp (q_des + qd_des age) + kd qd_des + tau_ff, -kp, -kd).
     This is the form an executor that evaluates the law itself at its own
     rate takes (MuJoCo's affine-bias actuator in the sim: force = ctrl +
     biasprm[1] q + biasprm[2] qd, see lls_sim.mujoco_model.robot_sim).
+
+    ``age`` [s] (scalar or per joint): how long before the present the sample
+    the setpoint was computed from was taken. The desired position moves on
+    along the desired velocity, q_des + qd_des age, so a setpoint that spent a
+    control period or two on its way from the sample to the motor is executed
+    at the reference it meant, not at one that is late by as much. Age 0 (the
+    default; lockstep, the standalone loop) is the law as written.
     """
-    return cmd.kp * cmd.position + cmd.kd * cmd.velocity + cmd.effort, -cmd.kp, -cmd.kd
+    return cmd.kp * (cmd.position + cmd.velocity * age) + cmd.kd * cmd.velocity + cmd.effort, -cmd.kp, -cmd.kd
 
 
-def impedance_torque(cmd, q, qd):
-    """tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff  [N m], evaluated via :func:`impedance_affine`.
+def impedance_torque(cmd, q, qd, age=0.0):
+    """tau = kp (q_des + qd_des age - q) + kd (qd_des - qd) + tau_ff  [N m], via :func:`impedance_affine`.
 
     ``cmd`` is a :class:`JointImpedance` (then q, qd are floats) or an
-    :class:`ImpedanceBatch` (then q, qd are arrays in the batch's joint order).
+    :class:`ImpedanceBatch` (then q, qd are arrays in the batch's joint order);
+    ``age`` as in :func:`impedance_affine` (0: tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff).
     """
-    offset, slope_q, slope_qd = impedance_affine(cmd)
+    offset, slope_q, slope_qd = impedance_affine(cmd, age)
     return offset + slope_q * q + slope_qd * qd
 
 

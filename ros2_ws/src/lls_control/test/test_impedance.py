@@ -49,3 +49,14 @@ def test_batch_equals_per_joint_evaluation_and_keeps_unnamed_setpoints():
 def test_invalid_setpoints_are_rejected_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         JointImpedance("left_hip", **{field: value})
+
+
+def test_age_moves_the_desired_position_along_the_desired_velocity():
+    cmd = JointImpedance("left_crank", position=0.4, velocity=20.0, effort=0.01, kp=0.5, kd=0.02)
+    q, qd = 0.3, 18.0
+    # Written out independently: kp (q_des + qd_des age - q) + kd (qd_des - qd) + tau_ff.
+    expected = 0.5 * (0.4 + 20.0 * 0.003 - 0.3) + 0.02 * (20.0 - 18.0) + 0.01
+    assert impedance_torque(cmd, q, qd, age=0.003) == pytest.approx(expected)
+    assert impedance_torque(cmd, q, qd, age=0.0) == impedance_torque(cmd, q, qd)
+    # The same as executing the fresh setpoint at the state shifted back by qd_des age.
+    assert impedance_torque(cmd, q, qd, age=0.003) == pytest.approx(impedance_torque(cmd, q - 20.0 * 0.003, qd))

@@ -218,6 +218,7 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
             JointImpedance("right_crank", 2.0, 23.0, 0.01, 0.3, 0.01)]
     sim.apply_impedance(cmds)
     sim.step(3)
+    sim.apply_impedance(cmds)                        # fresh again: age 0, the law as written
     drives = MotorArray([sim.motors.for_joint(n) for n in sim.joint_names])
     qadr, dadr = sim._qadr, sim._dadr
     lo, hi = drives.torque_limits(sim.data.qvel[dadr].copy())
@@ -234,3 +235,29 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
     motors_off.apply_impedance(cmds)
     motors_off.step(1)
     assert np.all(motors_off.applied_torque == 0.0)
+
+
+def test_a_late_setpoint_is_executed_advanced_along_its_velocity_by_its_age():
+    """Real time: a setpoint whose sample is 2 ms old acts as q_des + qd_des 2 ms; on time, as written.
+
+    The reference torque is computed here with impedance_torque at the state the
+    forces are evaluated on; the age is capped at max_setpoint_age.
+    """
+    from lls_control.impedance import impedance_torque
+
+    cmd = JointImpedance("left_crank", 1.0, 23.0, 0.0, 0.5, 0.01)   # inside the drive envelope
+    for age, cap, expected_age in ((0.0, 0.02, 0.0), (0.002, 0.02, 0.002), (0.05, 0.02, 0.02)):
+        sim = RobotSim(max_setpoint_age=cap)
+        sim.reset(state=InitialState.from_gait(FIG7_GAIT))
+        sim.step(2)
+        sim.apply_impedance([cmd], stamp=sim.time - age)
+        sim._actuate()
+        mujoco.mj_forward(sim.model, sim.data)
+        i = sim.joint_names.index("left_crank")
+        q, qd = sim.data.qpos[sim._qadr[i]], sim.data.qvel[sim._dadr[i]]
+        assert sim.data.actuator_force[i] == pytest.approx(impedance_torque(cmd, q, qd, expected_age), abs=1e-12)
+        if expected_age:
+            assert sim.data.actuator_force[i] == pytest.approx(
+                impedance_torque(cmd, q, qd) + cmd.kp * cmd.velocity * expected_age, abs=1e-12)
+    with pytest.raises(ValueError, match="max_setpoint_age"):
+        RobotSim(max_setpoint_age=-1.0)

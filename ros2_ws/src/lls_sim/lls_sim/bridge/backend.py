@@ -47,8 +47,9 @@ class Backend(abc.ABC):
 
         ``stamp`` [s, backend time]: the sample the commands were computed from
         (None: the latest). The board uses it to execute a setpoint that was in
-        flight for a period or two as meant (serial backend); a simulation that
-        steps only once every command is in (lockstep) has no such delay.
+        flight for a period or two as meant (serial backend), and so does the
+        MuJoCo backend in real time (RobotSim.apply_impedance); in lockstep a
+        command is always applied at its own sample, age 0.
         """
 
     @abc.abstractmethod

@@ -44,7 +44,7 @@ class MujocoBackend(Backend):
 
     def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
         if self._armed:
-            self.sim.apply_impedance(commands)
+            self.sim.apply_impedance(commands, stamp)
 
     def zero_torque(self, joints=None) -> None:
         names = self.joint_names if joints is None else tuple(joints)

@@ -87,7 +87,7 @@ class RobotSim:
     def __init__(self, design: Optional[RobotDesign] = None, motors: Optional[MotorSet] = None,
                  seed: int = 0, motors_enabled: bool = True,
                  stance_switch: StanceSwitchParams = StanceSwitchParams(),
-                 encoder: EncoderParams = EncoderParams()):
+                 encoder: EncoderParams = EncoderParams(), max_setpoint_age: float = 0.02):
         self.design = design if design is not None else RobotDesign()
         self.motors = motors if motors is not None else load_motors()
         self.motors_enabled = motors_enabled
@@ -97,6 +97,10 @@ class RobotSim:
         self._substeps = int(round(self.design.numerics.control_dt / self.design.numerics.physics_dt))
         self._index_model()
         self.setpoints = ImpedanceBatch(JOINT_NAMES)
+        self.setpoint_time = np.zeros(len(JOINT_NAMES))   # time of the sample each setpoint answers [s]
+        if not max_setpoint_age >= 0.0:
+            raise ValueError(f"RobotSim max_setpoint_age must be >= 0 s, got {max_setpoint_age!r}")
+        self.max_setpoint_age = float(max_setpoint_age)
         self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
@@ -177,6 +181,7 @@ class RobotSim:
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         self.setpoints.clear()
+        self.setpoint_time[:] = 0.0
         self.transitions = []
         self._push_until = -1.0
         self._torque[:] = 0.0
@@ -229,9 +234,19 @@ class RobotSim:
         d.qvel[cols] = np.linalg.solve(jacp[:2, cols], rhs)
 
     # --- commands -------------------------------------------------------------------------
-    def apply_impedance(self, commands: Iterable[JointImpedance]) -> None:
-        """Set impedance setpoints by joint name; joints not named keep their last setpoint."""
-        self.setpoints.update(list(commands))
+    def apply_impedance(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
+        """Set impedance setpoints by joint name; joints not named keep their last setpoint.
+
+        ``stamp`` [s]: the time of the sample the commands were computed from
+        (None: now). A setpoint applied later than its sample (real time: it
+        was in flight) is executed advanced along its velocity by its age, at
+        most ``max_setpoint_age``, as the board does (lls_control.impedance.impedance_affine).
+        """
+        commands = list(commands)
+        self.setpoints.update(commands)
+        t = self.time if stamp is None else float(stamp)
+        for c in commands:
+            self.setpoint_time[self.setpoints.index(c.name)] = t
 
     def apply_torques(self, torques: Mapping[str, float]) -> None:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
@@ -265,7 +280,10 @@ class RobotSim:
         """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period."""
         ctrl, bias, limits = self._actuator_views
         if self.motors_enabled:
-            ctrl[:], bias[:, 1], bias[:, 2] = impedance_affine(self.setpoints)
+            age = self.time - self.setpoint_time
+            age[age < 0.5 * self.design.numerics.physics_dt] = 0.0    # on time (lockstep): the law as written
+            np.minimum(age, self.max_setpoint_age, out=age)
+            ctrl[:], bias[:, 1], bias[:, 2] = impedance_affine(self.setpoints, age)
             limits[:, 0], limits[:, 1] = self._motor_array.torque_limits(self._qvel[self._dadr])
         else:
             ctrl[:] = bias[:, 1] = bias[:, 2] = limits[:, 0] = limits[:, 1] = 0.0
