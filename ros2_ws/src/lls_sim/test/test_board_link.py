@@ -64,3 +64,20 @@ def test_frame_rate_per_period():
 def test_params_are_validated():
     with pytest.raises(ValueError, match='silence_timeout'):
         LinkParams(silence_timeout=0.0)
+
+
+def test_the_board_period_is_measured_and_lost_frames_do_not_lengthen_it():
+    link = LinkSupervisor()
+    link.on_open(0.0)
+    run_frames(link, 0.0, 1.0, skip=set(range(0, 1000, 2)))     # every other frame lost
+    assert link.period == pytest.approx(0.001, rel=1e-6) and link.dropped == 499
+
+
+def test_silence_is_counted_in_board_periods_against_a_slowed_board():
+    """50 ms at 1 kHz; 100 ms when the board's period is 2 ms of wall time (emulator at half speed)."""
+    link = LinkSupervisor(LinkParams(silence_timeout=0.05))
+    link.on_open(0.0)
+    run_frames(link, 0.0, 2.0, dt=0.002)
+    last = 1.998
+    assert link.period == pytest.approx(0.002, rel=1e-6)
+    assert link.state(last + 0.09) == UP and link.state(last + 0.11) == DOWN

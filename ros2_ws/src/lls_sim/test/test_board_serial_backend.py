@@ -119,6 +119,7 @@ def test_a_period_without_a_command_resends_the_setpoints_with_their_own_sample_
 def test_after_a_board_reset_sample_times_are_on_the_new_board_clock(rig):
     board, backend = rig
     time.sleep(0.3)
+    before = backend.read().time
     board.reset_requested = True                           # the board reboots: its clock restarts at 0
     wait_for(lambda: backend.board_fault != '')            # the host sees the reset (armed: a fault)
     backend.disarm()                                       # the bridge's safe stop
@@ -130,4 +131,4 @@ def test_after_a_board_reset_sample_times_are_on_the_new_board_clock(rig):
     backend.apply([JointImpedance('left_hip', position=0.1, kp=1.0)], stamp=t)
     wait_for(lambda: len(board.impedance) > n0)
     board_now_us = backend.latest.board_time_us
-    assert t > 0.3 and 0 <= board_now_us - board.impedance[n0].sample_time_us < 5000
+    assert t > before and 0 <= board_now_us - board.impedance[n0].sample_time_us < 5000

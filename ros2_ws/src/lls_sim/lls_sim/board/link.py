@@ -6,7 +6,14 @@
 * ``disconnected``: the port is closed (never opened, unplugged, error);
   :meth:`LinkSupervisor.should_try_open` says when to retry opening it;
 * ``up``: valid frames arrive;
-* ``down``: the port is open but no valid frame for ``silence_timeout``.
+* ``down``: the port is open but no valid frame for ``silence_timeout``, counted
+  in board periods: 50 ms on the robot (1 kHz), longer against an emulator
+  running slower than real time (``--time-scale``) or paused by a stall of
+  its own, whose board period is longer than 1 ms of wall time.
+
+The board period is measured from the frames (smoothed wall time per board
+period, a sequence gap of k counting k periods, so lost frames do not make it
+look longer).
 
 It also counts dropped frames (gaps in the board's sequence numbers), link
 downs, reconnects, and the received frame rate per diagnostics period.
@@ -23,15 +30,17 @@ UP, DOWN, DISCONNECTED = 'up', 'down', 'disconnected'
 
 @dataclass(frozen=True)
 class LinkParams:
-    """Silence after which the link is down [s], and the port re-open period [s]."""
+    """Silence after which the link is down [s at the nominal board period], the port re-open
+    period [s], and the board's nominal period [s]."""
 
     silence_timeout: float = 0.05
     reopen_period: float = 0.1
+    nominal_period: float = 0.001
 
     def __post_init__(self) -> None:
-        if not (self.silence_timeout > 0 and self.reopen_period > 0):
-            raise ValueError(f'LinkParams: silence_timeout = {self.silence_timeout} s and reopen_period = '
-                             f'{self.reopen_period} s must be > 0')
+        if not (self.silence_timeout > 0 and self.reopen_period > 0 and self.nominal_period > 0):
+            raise ValueError(f'LinkParams: silence_timeout = {self.silence_timeout} s, reopen_period = '
+                             f'{self.reopen_period} s and nominal_period = {self.nominal_period} s must be > 0')
 
 
 class LinkSupervisor:
@@ -51,6 +60,8 @@ class LinkSupervisor:
         self._was_up = False
         self._rate_frames = 0
         self._rate_since: Optional[float] = None
+        self.period = params.nominal_period      # measured board period [s of wall time]
+        self._periods_seen = 0
 
     # ------------------------------------------------------------ events
     def on_open(self, now: float) -> None:
@@ -78,17 +89,29 @@ class LinkSupervisor:
             gap = seq_delta(seq, self.last_seq)
             if 1 < gap < 0x8000:
                 self.dropped += gap - 1
+            if 0 < gap < 0x8000 and self.last_frame_at is not None:
+                self._measure_period((now - self.last_frame_at) / gap)
         self.last_seq = seq
         self.last_frame_at = now
         self.frames += 1
         self._rate_frames += 1
         self._note(True)
 
+    def _measure_period(self, interval: float) -> None:
+        """Smooth the board period: a plain mean of the first intervals, then an exponential one."""
+        self._periods_seen += 1
+        weight = max(1.0 / self._periods_seen, 0.02)
+        self.period += weight * (min(interval, 0.1) - self.period)
+
     # ------------------------------------------------------------ queries
+    def silence_limit(self) -> float:
+        """Silence [s] after which the link is down: silence_timeout in board periods."""
+        return self.params.silence_timeout * max(1.0, self.period / self.params.nominal_period)
+
     def state(self, now: float) -> str:
         if not self.port_open:
             return DISCONNECTED
-        if self.last_frame_at is None or now - self.last_frame_at > self.params.silence_timeout:
+        if self.last_frame_at is None or now - self.last_frame_at > self.silence_limit():
             self._note(False)
             return DOWN
         return UP

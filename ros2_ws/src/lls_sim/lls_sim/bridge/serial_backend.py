@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import gc
 import os
+import select
 import sys
 import threading
 import time
@@ -54,13 +55,17 @@ class SerialParams:
     hello_period: float = 0.1
     read_timeout: float = 0.005
     control_dt: float = 0.001
-    advance_timeout_periods: float = 2.0
+    advance_timeout_periods: float = 1.5
     heartbeat_period: float = 0.02
     arm_timeout: float = 0.05
     first_state_timeout: float = 0.5
     watchdog: float = 0.02
     gil_switch_interval: float = 0.0002
     link: LinkParams = field(default_factory=LinkParams)
+
+
+#: Largest read from the port at once [bytes] (a STATE frame is 77).
+READ_SIZE = 65536
 
 
 def board_config(watchdog: float, encoder: EncoderParams = EncoderParams(), motors=None,
@@ -124,7 +129,7 @@ class SerialBackend(Backend):
         self.config = board_config(params.watchdog, encoder, motors)
         self.rad_per_count = np.array([m.rad_per_count for m in self.config.motors])
         self.decoder = FrameDecoder()
-        self.link = LinkSupervisor(params.link)
+        self.link = LinkSupervisor(params.link)      # also measures the board period (link.period)
         self.writer = FrameWriter()
         self.rtt = LatencyStats()
         self.rtt_window = LatencyStats(window=2000)
@@ -140,14 +145,13 @@ class SerialBackend(Backend):
         self.sample_time_us = np.zeros(NUM_MOTORS, np.int64)   # board time each setpoint answers [us]
         self._sent_this_period = False
         self.resent = 0
-        self.frame_interval = params.control_dt     # smoothed wall time between STATE frames [s]
-        self._last_state_at: Optional[float] = None
-        self._frame_gaps = 0
         self._config_sent_at = 0.0
         self.board_info: Optional[BoardInfo] = None
         self.board_fault = ''
         self._armed = False
         self._running = True
+        self._listened_at: Optional[float] = None    # the reader's last look at the port (monotonic)
+        self._link_was_up = False
         self._serial = self._open_checked()
         self._handshake()
         self._threads = [threading.Thread(target=self._reader, name='board-reader', daemon=True),
@@ -224,18 +228,38 @@ class SerialBackend(Backend):
 
     # ------------------------------------------------------------ threads
     def _reader(self) -> None:
+        """Wait for the port with poll(), then take all it holds with one read (a frame per wake-up)."""
+        polled, poller = None, None
         while self._running:
             ser = self._serial
             if ser is None:
                 self._try_reopen()
                 continue
             try:
-                data = ser.read(ser.in_waiting or 1)
-            except (serial.SerialException, OSError, TypeError):
+                if ser is not polled:
+                    poller = select.poll()
+                    poller.register(ser.fileno(), select.POLLIN | select.POLLERR | select.POLLHUP)
+                    polled = ser
+                ready = poller.poll(self.params.read_timeout * 1e3)
+                data = self._read_ready(ser.fileno()) if ready else b''
+            except (OSError, ValueError, serial.SerialException):
                 self._port_lost()
                 continue
+            now = time.monotonic()
+            self._listened_at = now
             if data:
-                self._handle(self.decoder.feed(data), time.monotonic())
+                self._handle(self.decoder.feed(data), now)
+
+    @staticmethod
+    def _read_ready(fd: int) -> bytes:
+        """The bytes waiting on a port that poll() said is ready; OSError if it is gone."""
+        try:
+            data = os.read(fd, READ_SIZE)
+        except BlockingIOError:
+            return b''
+        if not data:
+            raise OSError('end of file: the device is gone')
+        return data
 
     def _handle(self, packets, now: float) -> None:
         for packet in packets:
@@ -247,12 +271,6 @@ class SerialBackend(Backend):
                 self._on_board_info(msg)
 
     def _on_state(self, msg: State, now: float) -> None:
-        if self._last_state_at is not None:
-            self._frame_gaps += 1
-            gap = min(now - self._last_state_at, 0.1)
-            weight = max(1.0 / self._frame_gaps, 0.02)     # a plain mean first, then smoothed
-            self.frame_interval += weight * (gap - self.frame_interval)
-        self._last_state_at = now
         seq = msg.last_command_seq
         if seq != self._last_applied_seq:
             self._last_applied_seq = seq
@@ -339,7 +357,17 @@ class SerialBackend(Backend):
     # ------------------------------------------------------------ Backend
     @property
     def link_up(self) -> bool:
-        return self.link.is_up(time.monotonic())
+        """Valid frames within the silence limit, as far as this host was listening.
+
+        If the reader thread has not run for a while (this process was stalled, e.g. by the
+        scheduler), the board's frames may be waiting unread: the link is judged by the last
+        verdict until the reader has looked again.
+        """
+        now = time.monotonic()
+        if self._listened_at is not None and now - self._listened_at > self.params.read_timeout + 0.01:
+            return self._link_was_up
+        self._link_was_up = self.link.is_up(now)
+        return self._link_was_up
 
     @property
     def time(self) -> float:
@@ -354,14 +382,16 @@ class SerialBackend(Backend):
         While armed, a period in which no new setpoint went out re-sends the
         current one: the board's watchdog then watches this host (the bridge
         alive and the link up), the bridge's own command supervision watches
-        the controllers.
+        the controllers. So does a period whose STATE frame did not come (lost
+        on the wire): the host's frames are lost as often, and the watchdog
+        needs some of them to arrive every 20 ms.
         """
-        timeout = self.params.advance_timeout_periods * max(self.params.control_dt, self.frame_interval)
+        timeout = self.params.advance_timeout_periods * max(self.params.control_dt, self.link.period)
         with self.cond:
-            self.cond.wait_for(lambda: self.states > self._consumed, timeout)
+            fresh = self.cond.wait_for(lambda: self.states > self._consumed, timeout)
             self.skipped += max(0, self.states - self._consumed - 1)    # periods this host was too late for
             self._consumed = self.states
-        if not self._sent_this_period and self._may_command():
+        if (not fresh or not self._sent_this_period) and self._may_command():
             self._send_setpoints(ALL_MOTORS)
             self.resent += 1
         self._sent_this_period = False
@@ -447,7 +477,7 @@ class SerialBackend(Backend):
         last = self.latest
         out = {
             'backend': 'serial', 'port': self.port_name, 'link': self.link.state(now),
-            'board_frame_interval_ms': f'{self.frame_interval * 1e3:.3f}',
+            'board_frame_interval_ms': f'{self.link.period * 1e3:.3f}',
             'board_frame_rate_hz': f'{self.link.frame_rate(now):.1f}',
             'frames_rx': str(self.link.frames), 'frames_tx': str(self.writer.frames),
             'frames_dropped': str(self.link.dropped), 'bad_frames': str(stats.bad_total),
