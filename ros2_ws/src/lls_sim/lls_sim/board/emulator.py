@@ -43,6 +43,12 @@ from .protocol import MOTOR_NAMES, PROTOCOL_VERSION, Fault, Message
 from .pty_port import PtyPort
 
 
+#: Periods the emulator may fall behind the wall clock and catch up; beyond, the board clock pauses.
+MAX_LAG_PERIODS = 2
+#: Pauses longer than this [s] are logged.
+LOG_LAG = 0.02
+
+
 @dataclass(frozen=True)
 class FaultSpec:
     """What goes wrong. Times in seconds of board time from the emulator's start."""
@@ -190,6 +196,7 @@ class BoardEmulator:
         self._reconnect_at: Optional[float] = None
         self._reset_done = False
         self._disconnect_done = False
+        self.disarmed_commands_wall: List[float] = []     # first and last wall time a command found it disarmed
         self._running = True
         self.wire_time = 0.0
 
@@ -217,13 +224,16 @@ class BoardEmulator:
                 delay = start + k * wall_dt - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
-                elif delay < -0.05:
-                    # The emulator was descheduled: the board's clock (and the physics) pause
-                    # rather than jump, or the watchdog would see commands that wait in the
-                    # pty as a silent host.
+                elif delay < -MAX_LAG_PERIODS * wall_dt:
+                    # The emulator was descheduled (a board never is: it has its own processor):
+                    # the board's clock (and the physics) pause rather than catch up. Catching up
+                    # runs the missed periods back to back, faster than any host can answer, and
+                    # 20 of them look like a silent host to the watchdog (a 40 ms stall at time
+                    # scale 0.5 tripped it).
                     self.overruns += 1
-                    self.log(f'board emulator: {-delay * 1e3:.0f} ms late at t={k * dt:.3f} s: '
-                             f'the board clock pauses for that long')
+                    if delay < -LOG_LAG:
+                        self.log(f'board emulator: {-delay * 1e3:.0f} ms late at t={k * dt:.3f} s: '
+                                 f'the board clock pauses for that long')
                     start -= delay
         finally:
             self.close()
@@ -234,11 +244,14 @@ class BoardEmulator:
     def close(self) -> None:
         self.port.close()
         self.truth.close()
-        self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} overruns), '
+        self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} pauses of the board clock), '
                  f'{self.frames_rx} frames received, {self.decoder.stats.bad_total} bad, '
                  f'{self.wire.frames_dropped} sent frames dropped, {self.wire.bytes_corrupted} bytes corrupted')
         self.log('board emulator: received ' + (', '.join(f'{k} {v}' for k, v in sorted(self.received.items()))
                                                  or 'nothing'))
+        if self.disarmed_commands_wall:
+            w, n = self.disarmed_commands_wall, sum(v for k, v in self.received.items() if '(disarmed)' in k)
+            self.log(f'board emulator: {n} commands arrived while disarmed, wall {w[0]:.4f} to {w[-1]:.4f}')
 
     # ------------------------------------------------------------ one period
     def tick(self, now: float) -> None:
@@ -283,6 +296,7 @@ class BoardEmulator:
             self.received[name] += 1
             if name in ('Impedance', 'Current') and not self.firmware.armed:
                 self.received[f'{name}(disarmed)'] += 1
+                self.disarmed_commands_wall[1:] = [time.time()]
             for reply in self.firmware.receive(packet, now):
                 self.send(reply)
 
@@ -303,16 +317,16 @@ class BoardEmulator:
         f, t = self.faults, self.wire_time
         if f.reset_at is not None and not self._reset_done and t >= f.reset_at:
             self._reset_done = True
-            self.log(f'board emulator: board reset at t={now:.3f} s')
+            self.log(f'board emulator: board reset at t={now:.3f} s (wall {time.time():.4f})')
             self.seq = 0
             self.send(self.firmware.boot(now))
         if f.disconnect_at is not None and not self._disconnect_done and t >= f.disconnect_at:
             self._disconnect_done = True
             self._reconnect_at = t + f.disconnect_for
-            self.log(f'board emulator: disconnected at t={t:.3f} s for {f.disconnect_for:g} s')
+            self.log(f'board emulator: disconnected at t={t:.3f} s (wall {time.time():.4f}) for {f.disconnect_for:g} s')
             self.port.close()
             self.decoder.reset()
         if self._reconnect_at is not None and t >= self._reconnect_at:
             self._reconnect_at = None
             self.port.open()
-            self.log(f'board emulator: reconnected at t={t:.3f} s on {self.port.slave_path}')
+            self.log(f'board emulator: reconnected at t={t:.3f} s (wall {time.time():.4f}) on {self.port.slave_path}')
