@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+from array import array
 from typing import Dict, Iterable, Tuple
 
 from builtin_interfaces.msg import Time
@@ -40,13 +41,14 @@ def joint_map(js) -> Dict[str, Tuple[float, float]]:
 
 def impedance_msg(commands: Iterable[JointImpedance], stamp: Time) -> ImpedanceCommand:
     """An ImpedanceCommand answering the sample stamped ``stamp``."""
+    commands = list(commands)
     msg = ImpedanceCommand()
     msg.header.stamp = stamp
-    for c in commands:
-        msg.name.append(c.name)
-        msg.position.append(c.position)
-        msg.velocity.append(c.velocity)
-        msg.effort.append(c.effort)
-        msg.kp.append(c.kp)
-        msg.kd.append(c.kd)
+    msg.name = [c.name for c in commands]
+    # Whole float64[] fields as array('d'): one assignment each (1 kHz path).
+    msg.position = array('d', [c.position for c in commands])
+    msg.velocity = array('d', [c.velocity for c in commands])
+    msg.effort = array('d', [c.effort for c in commands])
+    msg.kp = array('d', [c.kp for c in commands])
+    msg.kd = array('d', [c.kd for c in commands])
     return msg

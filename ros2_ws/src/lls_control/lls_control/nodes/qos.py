@@ -11,6 +11,13 @@
 - ``EVENT_QOS`` for /gait_events: reliable and transient-local with the last
   100 events, so a planner or supervisor whose subscription matches late
   still gets the first events (a missed touch-down would change the plans).
+- ``GROUND_TRUTH_QOS`` for /ground_truth/odom and /ground_truth/leg_forces
+  (sim only, 200 Hz): reliable with 10 s of history on both ends. Their
+  consumers (supervisor, recorder) run at normal priority beside a 1 kHz
+  path at SCHED_FIFO and can be starved for a while; with a short reliable
+  history the writer overwrote what they had not acknowledged yet, the
+  supervisor's speed and heading per step then depended on the load (the
+  lockstep determinism test caught it).
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -22,3 +29,5 @@ PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+GROUND_TRUTH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2000,
+                              reliability=ReliabilityPolicy.RELIABLE)

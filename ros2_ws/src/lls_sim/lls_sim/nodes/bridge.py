@@ -54,7 +54,7 @@ from lls_control.conventions import yaw_paper_to_ros
 from lls_control.impedance import JointImpedance
 from lls_control.nodes.conversions import ns_of, stamp_of
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.qos import TICK_QOS
+from lls_control.nodes.qos import GROUND_TRUTH_QOS, TICK_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_msgs_py.msg import FootContact, ImpedanceCommand, LegForces
 from lls_sim.bridge.backend import BackendError
@@ -160,8 +160,8 @@ class Bridge(Node):
         self.pub_odom = self.pub_forces = None
         if self.backend.simulated:
             self.pub_clock = self.create_publisher(ClockMsg, '/clock', TICK_QOS)
-            self.pub_odom = self.create_publisher(Odometry, '/ground_truth/odom', 10)
-            self.pub_forces = self.create_publisher(LegForces, '/ground_truth/leg_forces', 10)
+            self.pub_odom = self.create_publisher(Odometry, '/ground_truth/odom', GROUND_TRUTH_QOS)
+            self.pub_forces = self.create_publisher(LegForces, '/ground_truth/leg_forces', GROUND_TRUTH_QOS)
         for source in self.p['command_sources']:
             self.create_subscription(
                 ImpedanceCommand, f'/{source}/joint_commands',

@@ -35,7 +35,7 @@ from std_srvs.srv import Trigger
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.nodes.conversions import SIDE_OF_LEG, ns_of
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.qos import EVENT_QOS
+from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_msgs_py.msg import GaitEvent
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
@@ -91,7 +91,7 @@ class Supervisor(Node):
         self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
         self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10)
         self.sub_events = self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
-        self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, 100)
+        self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
         self.create_timer(0.05, self.tick, clock=steady)
 
