@@ -206,9 +206,9 @@ class BoardFirmware:
     def _law(self, now: float, counts: np.ndarray, rate: np.ndarray):
         q = counts * self._rad_per_count
         qd = rate * self._rad_per_count
-        # kp (q_des + qd_des age - q) = kp (q_des - (q - qd_des age)): the setpoint advanced to now.
+        # The setpoint advanced along its velocity to now (lls_control.impedance, the same law as the sim).
         age = np.clip(now - self.setpoint_time, 0.0, self.watchdog)
-        tau = impedance_torque(self.setpoints, q - self.setpoints.velocity * age, qd)
+        tau = impedance_torque(self.setpoints, q, qd, age)
         current = np.where(self.current_mode, self.current_setpoint, tau / self._gain)
         clipped = np.clip(current, -self._limit, self._limit)
         if np.any(clipped != current):
