@@ -373,7 +373,7 @@ class Bridge(Node):
             values = {
                 'state': self.state, 'stepping': self.p['stepping'],
                 'ticks': str(self.ticks_stepped), 'ticks_late': str(self.ticks_late),
-                'real_time_factor': f'{rtf:.3f}',
+                'real_time_factor': f'{rtf:.3f}', 'time': f'{self.backend.time:.4f}',
                 'latency_p50_ms': f'{self.latency.percentile(50) * 1e3:.3f}',
                 'latency_p99_ms': f'{self.latency.percentile(99) * 1e3:.3f}',
                 'stale_commands': str(self.stale_commands),

@@ -84,7 +84,7 @@ class Supervisor(Node):
         self.armed_robot = None
         self.robot_time = None
         self.last_td = None
-        self.last_td_wall = None          # when the last touch-down arrived (monotonic) [s]
+        self.robot_clock = None           # hardware: (backend time, monotonic arrival, real-time factor)
         self.arm_call = None
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -102,7 +102,6 @@ class Supervisor(Node):
         self.events.append(LegEvent(kind, SIDE_OF_LEG[msg.leg], t, msg.hip_angle, msg.step_index))
         if kind == EventKind.TOUCHDOWN:
             self.last_td = t
-            self.last_td_wall = time.monotonic()
 
     def on_odom(self, msg: Odometry) -> None:
         row = odom_row(msg)
@@ -114,12 +113,24 @@ class Supervisor(Node):
         for st in msg.status:
             if st.name == 'lls_sim: bridge':
                 self.diag = {kv.key: kv.value for kv in st.values}
+                if 'time' in self.diag:
+                    rtf = float(self.diag.get('real_time_factor', 0.0))
+                    self.robot_clock = (float(self.diag['time']), time.monotonic(), rtf if rtf > 0.0 else 1.0)
 
     # ------------------------------------------------------------ run
     def now_robot(self):
-        """Robot time [s]: sim time from ground truth, else wall time since arming."""
+        """Robot time [s]: sim time from ground truth, else the bridge's clock (the board's).
+
+        Without ground truth the bridge's /diagnostics carry its backend time (the board's clock:
+        the gait events' stamps are on it) and the real-time factor since arming; between two
+        of them the clock is extrapolated with that factor. An emulator slowed down with
+        --time-scale runs slower than the wall clock, and so do the duration and the stall check.
+        """
         if self.robot_time is not None:
             return self.robot_time
+        if self.robot_clock is not None:
+            t, at, rtf = self.robot_clock
+            return t + rtf * (time.monotonic() - at)
         if self.armed_wall is not None:
             return time.monotonic() - self.armed_wall
         return None
@@ -143,8 +154,6 @@ class Supervisor(Node):
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
         last = self.last_td if self.last_td is not None else self.armed_robot
-        if self.robot_time is None and self.last_td_wall is not None:
-            last = self.last_td_wall - self.armed_wall   # hardware: event stamps are the board's clock
         if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
