@@ -452,6 +452,8 @@ class SerialBackend(Backend):
         deadline = time.monotonic() + self.params.arm_timeout
         ok = False
         while not ok and time.monotonic() < deadline:     # re-sent: a frame may be lost on the wire
+            if self.latest is not None and not self.latest.status & Status.CONFIGURED:
+                self.writer.send(self.config)             # its CONFIG was lost too: ARM alone is refused
             self.writer.send(Arm(ArmAction.ARM))
             with self.cond:
                 ok = self.cond.wait_for(lambda: self.latest is not None and self.latest.armed,
