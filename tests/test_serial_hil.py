@@ -32,15 +32,17 @@ ROS_STAMP = re.compile(r'^\[(\w+)\] \[(\d+\.\d+)\] \[bridge\]: (.*)$', re.MULTIL
 pytestmark = pytest.mark.ros
 
 
-def fifo_prefix():
-    """chrt -f 10 where real-time scheduling is allowed.
+#: SCHED_FIFO priority of the host side (bridge, controllers, probe). It stands for the robot's own
+#: control computer: above other real-time work on this shared 2-core machine (the nodes of other
+#: graph runs take 10 and otherwise starve a 1 kHz loop past the 20 ms board watchdog), below the
+#: emulator (20: the board has its own processor).
+HOST_PRIORITY = 15
 
-    The host side (bridge, controllers) runs at SCHED_FIFO 10 as a robot's
-    control computer would: on this shared 2-core machine other test runs
-    otherwise starve a 1 kHz loop past the 20 ms board watchdog.
-    """
-    ok = subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', '10'] if ok else []
+
+def fifo_prefix():
+    """chrt -f HOST_PRIORITY where real-time scheduling is allowed."""
+    ok = subprocess.run(['chrt', '-f', str(HOST_PRIORITY), 'true'], capture_output=True).returncode == 0
+    return ['chrt', '-f', str(HOST_PRIORITY)] if ok else []
 
 
 def start_emulator(processes, env, tmp_path, *args, name='emulator'):
@@ -139,14 +141,27 @@ def test_run_stack_with_a_missing_port_exits_1_naming_the_bridge(ros_env, tmp_pa
 
 
 # --------------------------------------------------------------------------- faults
-def test_one_percent_corruption_keeps_running_and_is_counted(processes, ros_env, tmp_path):
-    emulator, _, bridge, out = armed_rig(processes, ros_env, tmp_path, '--corrupt', '0.01')
-    time.sleep(5.0)
+#: The fault tests run the emulator at half speed: the board's 20 ms watchdog is then 40 ms of wall time,
+#: which a stall of this shared machine's scheduler does not reach (a real-time host is what the
+#: tests of the host's reaction times below and the benchmark measure).
+FAULT_SCALE = 0.5
+#: When the scheduled faults strike [board seconds from the emulator's start]: after the rig is
+#: armed (~3 s of wall time, 1.5 s of board time).
+FAULT_AT = 4.0
+
+
+def test_one_percent_corruption_both_ways_keeps_running_and_is_counted(processes, ros_env, tmp_path):
+    """1 % of the bytes damaged in each direction: ~60 % of the host's 96-byte command frames and ~54 %
+    of the board's 77-byte state frames are lost, and the 20 ms watchdog must still never trip."""
+    emulator, _, bridge, out = armed_rig(processes, ros_env, tmp_path, '--corrupt', '0.01', '--corrupt-rx', '0.01',
+                                         '--time-scale', str(FAULT_SCALE))
+    time.sleep(10.0)
     d = wait_diagnostics(out, lambda d: float(d.get('wall', 0)) > time.time() - 1.5, 5, 'a fresh status')
     assert d['state'] == 'armed' and d['link'] == 'up', d
     host_bad = int(d['bad_crc']) + int(d['bad_cobs']) + int(d['bad_short']) + int(d['bad_length'])
-    assert host_bad > 100, d
-    assert float(d['board_frame_rate_hz']) > 300, d      # ~46 % of 77-byte frames survive 1 % per byte
+    assert host_bad > 1000, d                               # counted on /diagnostics, both sides
+    assert int(d['board_rx_bad_frames']) > 1000, d
+    assert float(d['board_frame_rate_hz']) > 150, d      # ~46 % of 77-byte frames survive 1 % per byte (x 0.5)
     assert not bridge_lines(bridge, 'safe stop')
     processes.stop(emulator)
     assert 'DISARMED at' not in read_text(emulator.log_path).split('stopped after')[0]
@@ -183,6 +198,66 @@ def test_emulator_killed_link_down_within_100_ms_back_after_restart_rearm_only_o
     assert counts.get('Impedance(disarmed)', 0) == 0, counts
 
 
+def emulator_walls(proc, event):
+    """Wall times of the emulator's '<event> at t=... (wall W' lines (ARMED, DISARMED, disconnected, ...)."""
+    return [float(w) for w in re.findall(rf'^board emulator: {event} at t=\S+ s \(wall (\d+\.\d+)',
+                                         read_text(proc.log_path), re.MULTILINE)]
+
+
+def rearm_only_on_request(processes, emulator, out):
+    """Still in safe stop a second later; armed again (a second ARMED) only after ~/arm is called."""
+    time.sleep(1.0)
+    assert last_diagnostics(out)['state'] == 'safe_stop'
+    assert len(emulator_walls(emulator, 'ARMED')) == 1, read_text(emulator.log_path)
+    requested_at = time.time()
+    request_arm(out)
+    wait_diagnostics(out, lambda d: d['state'] == 'armed' and d.get('board_armed') == 'True'
+                     and float(d['wall']) > requested_at, 10, 'the bridge and the board armed again')
+    processes.stop(emulator)
+    armed = emulator_walls(emulator, 'ARMED')
+    assert len(armed) == 2 and armed[1] > requested_at, armed
+    return read_text(emulator.log_path)
+
+
+def test_unplugged_for_a_second_link_down_nothing_commanded_back_up_rearm_only_on_request(
+        processes, ros_env, tmp_path):
+    emulator, _, bridge, out = armed_rig(processes, ros_env, tmp_path, '--disconnect-at', str(FAULT_AT),
+                                         '--disconnect-for', '0.5', '--time-scale', str(FAULT_SCALE))
+    assert not emulator_walls(emulator, 'disconnected'), 'the rig armed after the scheduled unplug'
+    unplugged = float(wait_for_line(emulator.log_path, r'disconnected at t=\S+ s \(wall (\d+\.\d+)\)',
+                                    FAULT_AT / FAULT_SCALE + 10, emulator).group(1))
+    wait_for_line(bridge.log_path, 'link to the board lost', 5, bridge)
+    (_, t_stop, _), = bridge_lines(bridge, 'link to the board lost')
+    assert t_stop - unplugged < 0.1, f'safe stop {1e3 * (t_stop - unplugged):.0f} ms after the unplug'
+    replugged = float(wait_for_line(emulator.log_path, r'reconnected at t=\S+ s \(wall (\d+\.\d+)\)',
+                                    10, emulator).group(1))
+    d = wait_diagnostics(out, lambda d: d['link'] == 'up' and int(d['reconnects']) >= 1
+                         and float(d['wall']) > replugged, 10, 'the link back up')
+    assert d['state'] == 'safe_stop' and d['board_armed'] == 'False', d
+    text = rearm_only_on_request(processes, emulator, out)
+    assert 'WATCHDOG' in re.search(r'DISARMED at .*faults (\S+);', text).group(1)   # its own watchdog
+    assert 'arrived while disarmed' not in text           # the bridge sent nothing to the disarmed board
+
+
+def test_board_reset_disarms_it_the_bridge_stops_driving_and_rearms_only_on_request(processes, ros_env, tmp_path):
+    emulator, _, bridge, out = armed_rig(processes, ros_env, tmp_path, '--reset-at', str(FAULT_AT),
+                                         '--time-scale', str(FAULT_SCALE))
+    assert 'board reset' not in read_text(emulator.log_path), 'the rig armed after the scheduled reset'
+    reset_at = float(wait_for_line(emulator.log_path, r'board reset at t=\S+ s \(wall (\d+\.\d+)\)',
+                                   FAULT_AT / FAULT_SCALE + 10, emulator).group(1))
+    d = wait_diagnostics(out, lambda d: d['state'] == 'safe_stop' and d.get('board_boot_count') == '2', 5,
+                         'a safe stop after the board reset')
+    assert d['link'] == 'up' and d['board_armed'] == 'False' and 'RESET' in d['board_faults'], d
+    (_, t_stop, text), = bridge_lines(bridge, 'safe stop')
+    assert 'reset' in text or 'RESET' in text, text
+    assert t_stop - reset_at < 0.1, f'safe stop {1e3 * (t_stop - reset_at):.0f} ms after the reset'
+    log = rearm_only_on_request(processes, emulator, out)
+    assert received_counts(log).get('Config', 0) >= 2      # configured again after the reboot
+    # Commands already on the wire when the board rebooted reach it disarmed; none once the host knew.
+    late = re.search(r'(\d+) commands arrived while disarmed, wall \S+ to (\S+)', log)
+    assert late is None or float(late.group(2)) - reset_at < 0.05, late.group(0)
+
+
 def test_host_killed_the_board_disarms_within_its_watchdog_time(processes, ros_env, tmp_path):
     emulator, _, bridge, _ = armed_rig(processes, ros_env, tmp_path)
     time.sleep(1.0)
@@ -211,30 +286,31 @@ def truth_gait(path):
     return steps // 2, float(np.hypot(*(xy[i1] - xy[i0])) / (t[i1] - t[i0]))
 
 
-HIL_SCALE = 0.25
-HIL_WALL = 85.0
+#: Board seconds per wall second: at 0.4 the graph's answers (0.8 ms p50, 3.5 ms p99 after the tick
+#: on this machine) are one board period (2.5 ms) late, rarely two, which the sample-stamped
+#: setpoints absorb; in real time they are 1-4 periods late and the gait falls; at 0.5 it lost
+#: the gait in some runs.
+HIL_SCALE = 0.4
+HIL_ROBOT_TIME = 22.5      # run_stack --duration: robot time (the board's clock), ~64 strides; 56 s wall
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'the ROS graph answers a tick 1.4 ms (p50) / 3.4 ms (p99) after it, also at SCHED_FIFO: at real '
-    'time that is 2-4 control periods and the gait falls within a second (the MuJoCo realtime graph '
-    'safe-stops on this machine too); at --time-scale 0.25 it passed in 1 of 2 runs after the graph moved '
-    'to the EventsExecutor (the other: 30 strides at 0.926 m/s, then the gait was lost; before: 15-30 steps), '
-    'and slower scales trip the supervisor\'s 1 s wall-time stall check. '
-    'The controllers over the same link in one process: test_board_hil_closed_loop.py.'))
 def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(processes, ros_env, tmp_path):
     truth = tmp_path / 'truth.csv'
     emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth,
                                     '--time-scale', str(HIL_SCALE))
     logs = tmp_path / 'stack'
+    rt = ['--rt-priority', str(HOST_PRIORITY)] if fifo_prefix() else ['--rt-priority', 'off']
     stack = processes.start('run_stack', [*fifo_prefix(), RUN_STACK, '--backend', 'serial', '--port', link,
-                                          '--duration', str(HIL_WALL), '--log-dir', logs], ros_env)
-    rc = stack.wait(timeout=HIL_WALL + 90)
+                                          '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs, *rt], ros_env)
+    rc = stack.wait(timeout=HIL_ROBOT_TIME / HIL_SCALE + 90)
     processes.stop(emulator)
     strides, speed = truth_gait(truth)
-    print(f'\nHIL graph at time scale {HIL_SCALE}: {strides} strides, mean speed {speed:.3f} m/s (truth log)')
     summary = json.loads((logs / 'summary.json').read_text())
     bridge = summary['bridge']
+    print(f'\nHIL graph at time scale {HIL_SCALE}: {strides} strides, mean speed {speed:.3f} m/s (truth log); '
+          f'answers p50 / p99 {bridge["latency_p50_ms"]} / {bridge["latency_p99_ms"]} ms after the tick, '
+          f'round trip p50 / p99 {bridge["rtt_all_p50_ms"]} / {bridge["rtt_all_p99_ms"]} ms, '
+          f'{bridge["periods_skipped"]} board periods skipped')
     assert bridge['link'] == 'up' and int(bridge['bad_frames']) == 0, bridge
     assert rc == 0, f'run_stack exit {rc}: {strides} strides, {speed:.3f} m/s; {read_text(stack.log_path)[-1500:]}'
     assert strides >= 60, f'{strides} strides'
