@@ -31,14 +31,16 @@ import tempfile
 import time
 from pathlib import Path
 
+from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
+
 REPO = Path(__file__).resolve().parent.parent
 EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 PROBE = REPO / 'tests' / 'board_host_probe.py'
 
 
 def fifo_prefix():
-    ok = subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', '10'] if ok else []
+    """The host side at SCHED_FIFO 15 where allowed, as in the HIL tests (the robot's own computer)."""
+    return chrt_prefix(HOST_PRIORITY)
 
 
 def cpu_seconds(pid: int) -> float:

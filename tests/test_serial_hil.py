@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
 from ros_processes import read_text, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent
@@ -32,17 +33,14 @@ ROS_STAMP = re.compile(r'^\[(\w+)\] \[(\d+\.\d+)\] \[bridge\]: (.*)$', re.MULTIL
 pytestmark = pytest.mark.ros
 
 
-#: SCHED_FIFO priority of the host side (bridge, controllers, probe). It stands for the robot's own
-#: control computer: above other real-time work on this shared 2-core machine (the nodes of other
-#: graph runs take 10 and otherwise starve a 1 kHz loop past the 20 ms board watchdog), below the
-#: emulator (20: the board has its own processor).
-HOST_PRIORITY = 15
-
-
 def fifo_prefix():
-    """chrt -f HOST_PRIORITY where real-time scheduling is allowed."""
-    ok = subprocess.run(['chrt', '-f', str(HOST_PRIORITY), 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', str(HOST_PRIORITY)] if ok else []
+    """chrt -f 15 where real-time scheduling is allowed, for the host side (bridge, controllers, probe).
+
+    It stands for the robot's own control computer: above other real-time work on this shared
+    2-core machine (the nodes of other graph runs take 10 and otherwise starve a 1 kHz loop past
+    the 20 ms board watchdog), below the emulator (20: the board has its own processor).
+    """
+    return chrt_prefix(HOST_PRIORITY)
 
 
 def start_emulator(processes, env, tmp_path, *args, name='emulator'):

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
 from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_control.gait_table import GaitTable
@@ -74,16 +75,10 @@ def emulator(tmp_path):
             proc.wait()
 
 
-#: SCHED_FIFO priority of the host loop: it stands for the robot's own computer, so it runs above
-#: other real-time work on this shared machine (graph nodes run at 10) and below the emulator (20:
-#: the board's own processor).
-HOST_PRIORITY = 15
-
-
 def fifo_prefix():
-    """chrt -f HOST_PRIORITY where allowed: the 1 kHz host loop at real-time priority."""
-    ok = subprocess.run(['chrt', '-f', str(HOST_PRIORITY), 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', str(HOST_PRIORITY)] if ok else []
+    """The host loop at SCHED_FIFO 15 where allowed: it stands for the robot's own computer, above
+    other real-time work on this shared machine (graph nodes run at 10), below the emulator (20)."""
+    return chrt_prefix(HOST_PRIORITY)
 
 
 def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator):

@@ -14,10 +14,17 @@ import argparse
 import ctypes
 import os
 import signal
+import subprocess
 import sys
 
 from .emulator import BoardEmulator, EmulatorConfig, FaultSpec
 from .protocol import PROTOCOL_VERSION
+
+#: SCHED_FIFO priorities of a hardware-in-the-loop rig on a shared machine: the emulator stands for
+#: the board's own processor, the host side (bridge, controllers) for the robot's own computer,
+#: above other real-time work (the graph's nodes take 10 by default, run_stack.sh --rt-priority).
+EMULATOR_PRIORITY = 20
+HOST_PRIORITY = 15
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -32,7 +39,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument('--time-scale', type=float, default=1.0,
                     help='board seconds per wall second (1: real time; 0.25: four times slower)')
     ap.add_argument('--no-hold', action='store_true', help='run the physics before the first ARM too')
-    ap.add_argument('--priority', type=int, default=20,
+    ap.add_argument('--priority', type=int, default=EMULATOR_PRIORITY,
                     help='SCHED_FIFO priority (the board has its own processor; 0: normal scheduling)')
     f = ap.add_argument_group('fault injection')
     f.add_argument('--corrupt', type=float, default=0.0, help='probability per board -> host byte of damage')
@@ -49,6 +56,12 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 MCL_CURRENT, MCL_FUTURE = 1, 2
+
+
+def chrt_prefix(priority: int = HOST_PRIORITY) -> list:
+    """``['chrt', '-f', N]`` to start a command at SCHED_FIFO N where this user may, else []."""
+    ok = subprocess.run(['chrt', '-f', str(priority), 'true'], capture_output=True).returncode == 0
+    return ['chrt', '-f', str(priority)] if ok else []
 
 
 def lock_memory() -> bool:
