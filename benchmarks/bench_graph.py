@@ -5,8 +5,8 @@
    (robot time / wall time, from the supervisor's summary), with the
    EventsExecutor the nodes use and with rclpy's SingleThreadedExecutor,
    one process per node, the controllers composed, and the bridge with the
-   controllers in one process (--one-process), with the 1 kHz path at SCHED_FIFO
-   (run_stack.sh --rt-priority auto, the default) and at normal priority.
+   controllers in one process (--one-process), at normal priority (the
+   lockstep default) and with the 1 kHz path at SCHED_FIFO 10.
 2. Real-time mode: p50 / p99 latency from a /joint_states sample to the
    command that answers it (measured in the bridge; late answers count),
    and the share of 1 kHz ticks whose commands arrived before the next tick.
@@ -53,10 +53,11 @@ def main() -> int:
 
     fifo = 'SCHED_FIFO 10' if subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0 \
         else 'normal priority (no chrt -f here)'
-    variants = [('events', 'separate', 'auto'), ('events', 'composed', 'auto'), ('events', 'one-process', 'auto'),
-                ('events', 'separate', 'off'), ('single', 'separate', 'auto')]
+    # Lockstep runs at normal priority by default (--rt-priority auto); FIFO shown for comparison.
+    variants = [('events', 'separate', 'off'), ('events', 'composed', 'off'), ('events', 'one-process', 'off'),
+                ('events', 'separate', '10'), ('events', 'one-process', '10'), ('single', 'separate', 'off')]
     for executor, layout, rt in variants:
-        label = f'{executor} executor, {LAYOUTS[layout][1]}, {fifo if rt == "auto" else "normal priority"}'
+        label = f'{executor} executor, {LAYOUTS[layout][1]}, {fifo if rt == "10" else "normal priority"}'
         s = run(args.duration, 'lockstep', executor, 90, layout, rt)
         if 'error' in s:
             print(f'lockstep, {label}: FAILED: {s["error"]!r}')
@@ -66,8 +67,8 @@ def main() -> int:
               f'({s["sim_time"]:.1f} s robot in {s["wall_time"]:.1f} s wall), tick round trip '
               f'p50 {b["latency_p50_ms"]} ms p99 {b["latency_p99_ms"]} ms, {s["strides"]} strides')
 
-    for layout, rt in (('separate', 'auto'), ('composed', 'auto'), ('one-process', 'auto'), ('separate', 'off')):
-        label = f'{LAYOUTS[layout][1]}, {fifo if rt == "auto" else "normal priority"}'
+    for layout, rt in (('separate', '10'), ('composed', '10'), ('one-process', '10'), ('separate', 'off')):
+        label = f'{LAYOUTS[layout][1]}, {fifo if rt == "10" else "normal priority"}'
         s = run(args.duration, 'realtime', 'events', 91, layout, rt)
         if 'error' in s:
             print(f'realtime, {label}: FAILED: {s["error"]!r}')

@@ -25,7 +25,9 @@
 #   --rt-priority  SCHED_FIFO priority N (1-99) for the nodes on the 1 kHz
 #               path (bridge and the lls_control nodes; not the supervisor or
 #               recorder), as on a robot's real-time computer. auto (default):
-#               10 if this user may (chrt -f), else off with a note.
+#               in real time 10 if this user may (chrt -f), else off with a
+#               note; in lockstep off (a lockstep graph is CPU-bound, at FIFO
+#               it would eat the kernel's real-time budget of other tasks).
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
@@ -86,7 +88,8 @@ fi
 [ $composed -eq 1 ] && [ $one_process -eq 1 ] && die "--composed and --one-process exclude each other"
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
 case "$rt_priority" in
-    auto) if chrt -f 10 true 2>/dev/null; then rt_priority=10; else
+    auto) if [ "$mode" = lockstep ]; then rt_priority=off
+          elif chrt -f 10 true 2>/dev/null; then rt_priority=10; else
               echo "run_stack.sh: no real-time scheduling for this user (chrt -f); nodes run at normal priority" >&2
               rt_priority=off; fi ;;
     off) ;;
