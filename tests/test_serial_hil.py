@@ -7,7 +7,6 @@ the test's own wall clock against the processes' log timestamps; speeds and
 strides of the HIL run come from the emulator's ground-truth log, not from
 the graph.
 """
-import csv
 import json
 import math
 import re
@@ -17,9 +16,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
+from lls_sim.board.emulator import TruthLog
 from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
 from ros_processes import read_text, wait_for_line
 
@@ -270,20 +269,6 @@ def test_host_killed_the_board_disarms_within_its_watchdog_time(processes, ros_e
 
 
 # --------------------------------------------------------------------------- the whole graph
-def truth_gait(path):
-    """(strides, mean speed [m/s]) of the armed part of the emulator's ground truth."""
-    rows = [r for r in csv.DictReader(open(path)) if r['armed'] == '1']
-    t = np.array([float(r['sim_time']) for r in rows])
-    xy = np.array([[float(r['x']), float(r['y'])] for r in rows])
-    stance = [r['stance'] for r in rows]
-    changes = [i for i in range(1, len(stance)) if stance[i] != stance[i - 1]]
-    steps = len(changes)
-    if steps < 8:
-        return steps // 2, float('nan')
-    i0, i1 = changes[4], changes[-1]                      # skip the first two strides
-    return steps // 2, float(np.hypot(*(xy[i1] - xy[i0])) / (t[i1] - t[i0]))
-
-
 #: Board seconds per wall second: at 0.4 the graph's answers (0.8 ms p50, 3.5 ms p99 after the tick
 #: on this machine) are one board period (2.5 ms) late, rarely two, which the sample-stamped
 #: setpoints absorb; in real time they are 1-4 periods late and the gait falls; at 0.5 it lost
@@ -302,7 +287,7 @@ def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(proc
                                           '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs, *rt], ros_env)
     rc = stack.wait(timeout=HIL_ROBOT_TIME / HIL_SCALE + 90)
     processes.stop(emulator)
-    strides, speed = truth_gait(truth)
+    strides, speed, _ = TruthLog.gait(truth)
     summary = json.loads((logs / 'summary.json').read_text())
     bridge = summary['bridge']
     print(f'\nHIL graph at time scale {HIL_SCALE}: {strides} strides, mean speed {speed:.3f} m/s (truth log); '

@@ -6,7 +6,6 @@ the standalone closed loop's controllers run here through SerialBackend
 ground-truth log and are compared with the command and with the MuJoCo
 closed loop run directly (no board, no link).
 """
-import csv
 import json
 import math
 import signal
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lls_sim.board.emulator import TruthLog
 from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
 from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_sim.mujoco_model.runner import ClosedLoop
@@ -29,16 +29,6 @@ EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 #: half speed keeps the 20 ms board watchdog clear of scheduling stalls on the shared 2-core host.
 TIME_SCALE = 0.5
 DURATION = 46.0            # wall seconds: 23 s of robot time, ~65 strides
-
-
-def truth_gait(path):
-    rows = [r for r in csv.DictReader(open(path)) if r['armed'] == '1']
-    t = np.array([float(r['sim_time']) for r in rows])
-    xy = np.array([[float(r['x']), float(r['y'])] for r in rows])
-    stance = [r['stance'] for r in rows]
-    changes = [i for i in range(1, len(stance)) if stance[i] != stance[i - 1]]
-    i0, i1 = changes[4], changes[-1]
-    return len(changes) // 2, float(np.hypot(*(xy[i1] - xy[i0])) / (t[i1] - t[i0])), t[-1] - t[0]
 
 
 def direct_speed(seconds):
@@ -89,7 +79,7 @@ def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator
     diag = json.loads(host.stdout.splitlines()[-1])
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=10)
-    strides, speed, robot_time = truth_gait(truth)
+    strides, speed, robot_time = TruthLog.gait(truth)
     print(f'\nHIL closed loop at time scale {TIME_SCALE}: {strides} strides in {robot_time:.1f} s at '
           f'{speed:.3f} m/s (truth log); round trip p50 / p99 {diag["rtt_ms"][0]:.2f} / {diag["rtt_ms"][1]:.2f} ms, '
           f'{diag["periods_skipped"]} board periods skipped by a late host')

@@ -157,6 +157,24 @@ class TruthLog:
         self.rows.append((board_time, g.time, g.position[0], g.position[1], g.yaw, g.velocity[0],
                           g.velocity[1], int(armed), g.stance or ''))
 
+    @staticmethod
+    def gait(path) -> tuple:
+        """(strides, mean speed [m/s], robot time [s]) of the armed part of a written log.
+
+        The speed is over whole steps after the first two strides (nan with fewer than 8 steps).
+        """
+        with open(path, newline='') as fh:
+            rows = [r for r in csv.DictReader(fh) if r['armed'] == '1']
+        t = np.array([float(r['sim_time']) for r in rows])
+        xy = np.array([[float(r['x']), float(r['y'])] for r in rows])
+        stance = [r['stance'] for r in rows]
+        changes = [i for i in range(1, len(stance)) if stance[i] != stance[i - 1]]
+        robot_time = float(t[-1] - t[0]) if len(t) else 0.0
+        if len(changes) < 8:
+            return len(changes) // 2, float('nan'), robot_time
+        i0, i1 = changes[4], changes[-1]
+        return len(changes) // 2, float(np.hypot(*(xy[i1] - xy[i0])) / (t[i1] - t[i0])), robot_time
+
     def close(self) -> None:
         if self.path is None:
             return
