@@ -110,6 +110,10 @@ mkdir -p "$log_dir"
 summary_json="${summary_json:-$log_dir/summary.json}"
 
 share() { echo "$ROOT/ros2_ws/install/$1/share/$1/config/$2.yaml"; }
+controller_params=()   # the four lls_control nodes' YAML files, for a process that composes them
+for n in contact_detector leg_angle_planner crank_controller swing_controller; do
+    controller_params+=(--params-file "$(share lls_control "$n")")
+done
 
 sim_time=true
 [ "$backend" = serial ] && sim_time=false
@@ -166,10 +170,7 @@ bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${e
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then
     # One process, one executor for the bridge and the four lls_control nodes (same names and topics).
-    cfg=(--params-file "$(share lls_sim bridge)")
-    for n in contact_detector leg_angle_planner crank_controller swing_controller; do
-        cfg+=(--params-file "$(share lls_control "$n")")
-    done
+    cfg=(--params-file "$(share lls_sim bridge)" "${controller_params[@]}")
     node_args=()   # the bridge's -p NAME:=VALUE become bridge:NAME:=VALUE (node-specific)
     for a in "${bridge_args[@]}"; do [ "$a" = -p ] && node_args+=(-p) || node_args+=("bridge:$a"); done
     [ -n "$speed" ] && node_args+=(-p "leg_angle_planner:speed:=$speed")
@@ -184,10 +185,7 @@ if [ $one_process -eq 1 ]; then
     :   # started with the bridge above
 elif [ $composed -eq 1 ]; then
     # One process, one executor for the four lls_control nodes (same names and topics).
-    cfg=()
-    for n in contact_detector leg_angle_planner crank_controller swing_controller; do
-        cfg+=(--params-file "$(share lls_control "$n")")
-    done
+    cfg=("${controller_params[@]}")
     planner_speed=()
     [ -n "$speed" ] && planner_speed=(-p "leg_angle_planner:speed:=$speed")
     env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_speed[@]}" \

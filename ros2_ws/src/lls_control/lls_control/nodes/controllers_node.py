@@ -17,9 +17,12 @@ from lls_control.nodes.node_main import run_nodes
 from lls_control.nodes.swing_controller_node import SwingControllerNode
 
 
+#: The four lls_control nodes, in the order they are built (also composed with the bridge: lls_sim graph).
+CONTROLLER_NODES = (ContactDetector, LegAnglePlannerNode, CrankControllerNode, SwingControllerNode)
+
+
 def main(args=None) -> int:
-    return run_nodes([ContactDetector, LegAnglePlannerNode, CrankControllerNode, SwingControllerNode],
-                     'controllers', args)
+    return run_nodes(CONTROLLER_NODES, 'controllers', args)
 
 
 if __name__ == '__main__':

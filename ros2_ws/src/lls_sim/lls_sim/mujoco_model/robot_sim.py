@@ -101,6 +101,7 @@ class RobotSim:
         if not max_setpoint_age >= 0.0:
             raise ValueError(f"RobotSim max_setpoint_age must be >= 0 s, got {max_setpoint_age!r}")
         self.max_setpoint_age = float(max_setpoint_age)
+        self._on_time_age = 0.5 * self.design.numerics.physics_dt   # younger: on time (lockstep), age 0
         self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
@@ -281,7 +282,7 @@ class RobotSim:
         ctrl, bias, limits = self._actuator_views
         if self.motors_enabled:
             age = self.time - self.setpoint_time
-            age[age < 0.5 * self.design.numerics.physics_dt] = 0.0    # on time (lockstep): the law as written
+            age[age < self._on_time_age] = 0.0          # on time (lockstep): the law as written
             np.minimum(age, self.max_setpoint_age, out=age)
             ctrl[:], bias[:, 1], bias[:, 2] = impedance_affine(self.setpoints, age)
             limits[:, 0], limits[:, 1] = self._motor_array.torque_limits(self._qvel[self._dadr])

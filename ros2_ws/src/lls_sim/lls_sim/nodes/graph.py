@@ -15,18 +15,14 @@ docs/node_graph.md for what it buys (benchmarks/bench_graph.py) and what it
 costs (one crash takes all five nodes down; the bridge's zero-torque
 shutdown still runs, and a hardware board's own watchdog disarms it).
 """
-from lls_control.nodes.contact_detector_node import ContactDetector
-from lls_control.nodes.crank_controller_node import CrankControllerNode
-from lls_control.nodes.leg_angle_planner_node import LegAnglePlannerNode
+from lls_control.nodes.controllers_node import CONTROLLER_NODES
 from lls_control.nodes.node_main import run_nodes
-from lls_control.nodes.swing_controller_node import SwingControllerNode
 from lls_sim.bridge.backend import BackendError
 from lls_sim.nodes.bridge import Bridge
 
 
 def main(args=None) -> int:
-    return run_nodes([Bridge, ContactDetector, LegAnglePlannerNode, CrankControllerNode, SwingControllerNode],
-                     'graph', args, startup_errors=(BackendError,))
+    return run_nodes((Bridge, *CONTROLLER_NODES), 'graph', args, startup_errors=(BackendError,))
 
 
 if __name__ == '__main__':
