@@ -167,7 +167,18 @@ def test_one_percent_corruption_both_ways_keeps_running_and_is_counted(processes
 def test_emulator_killed_link_down_within_100_ms_back_after_restart_rearm_only_on_request(
         processes, ros_env, tmp_path):
     emulator, link, bridge, out = armed_rig(processes, ros_env, tmp_path)
-    time.sleep(1.0)
+    time.sleep(0.5)
+    # The kill has to find the rig armed. A host stall of this shared machine can trip the board's
+    # 20 ms watchdog first (seen in 1 of 3 CI runs, ~1 s after arming): re-arm and run again.
+    for _ in range(3):
+        if not bridge_lines(bridge, 'safe stop'):
+            break
+        stops = len(bridge_lines(bridge, 'safe stop'))
+        request_arm(out)
+        wait_diagnostics(out, lambda d: d['state'] == 'armed', 10, 'the rig armed again')
+        time.sleep(0.5)
+        if len(bridge_lines(bridge, 'safe stop')) == stops:
+            break
     killed_at = time.time()
     emulator.send_signal(signal.SIGKILL)
     emulator.wait()
