@@ -16,7 +16,6 @@ import sys
 import time
 from pathlib import Path
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -24,6 +23,7 @@ from std_srvs.srv import Trigger
 
 from lls_control.impedance import JointImpedance
 from lls_control.nodes.conversions import impedance_msg
+from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import TICK_QOS
 from lls_msgs_py.msg import ImpedanceCommand
 
@@ -70,16 +70,10 @@ class Probe(Node):
 def main() -> int:
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    rclpy.init()
-    node = Probe(out)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    # The nodes' own spin loop (EventsExecutor, clean SIGINT / SIGTERM): rclpy.spin's
+    # SingleThreadedExecutor cost this stand-in half a core at 1 kHz, on the cores the
+    # emulator and the bridge under test need.
+    return run_node(lambda: Probe(out), 'board_host_probe', args=sys.argv[:1])
 
 
 if __name__ == '__main__':
