@@ -29,6 +29,7 @@ class StubBoard:
         self.impedance = []
         self.seq = 0
         self.reset_requested = False
+        self.silent = False                           # True: the board sends no STATE (a stalled board)
         self._running = True
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -50,7 +51,9 @@ class StubBoard:
                     self.impedance.append(packet.message)
                 for reply in self.firmware.receive(packet, now):
                     self._send(reply)
-            self._send(self.firmware.control(now, (0, 0, 0, 0), (True, False)).state)
+            state = self.firmware.control(now, (0, 0, 0, 0), (True, False)).state
+            if not self.silent:
+                self._send(state)
             k += 1
             time.sleep(max(0.0, start + k * 0.001 - time.monotonic()))
 
@@ -132,3 +135,44 @@ def test_after_a_board_reset_sample_times_are_on_the_new_board_clock(rig):
     wait_for(lambda: len(board.impedance) > n0)
     board_now_us = backend.latest.board_time_us
     assert t > before and 0 <= board_now_us - board.impedance[n0].sample_time_us < 5000
+
+
+def test_drive_periods_runs_the_tick_in_the_reader_at_each_state_and_through_silence(rig):
+    board, backend = rig
+    calls = []
+    lock = threading.Lock()
+
+    def on_period():
+        with lock:
+            calls.append((threading.current_thread().name, backend.time, time.monotonic()))
+
+    states0 = backend.states
+    assert backend.drive_periods(on_period) is True
+    time.sleep(0.3)
+    with lock:
+        fresh = list(calls)
+        states = backend.states - states0
+    names = {name for name, _, _ in fresh}
+    new_sample = [b[1] > a[1] for a, b in zip(fresh, fresh[1:])]
+    assert names == {'board-reader'}
+    # One tick per STATE (two STATEs in one read make one tick); a silent tick only
+    # where the stub board's thread stalled for 1.5 periods.
+    assert states >= 200 and 0.8 * states <= sum(new_sample) <= states, f'{sum(new_sample)} ticks for {states} STATEs'
+
+    board.silent = True                               # no STATE: the tick still runs, every 1.5 periods
+    time.sleep(0.005)
+    with lock:
+        last_sample, n0, resent0 = backend.time, len(calls), backend.resent
+    time.sleep(0.03)                                  # (less than the 50 ms after which the link is down)
+    board.silent = False
+    with lock:
+        silent = [c for c in calls[n0:] if c[1] == last_sample]
+    gaps = [b[2] - a[2] for a, b in zip(silent, silent[1:])]
+    assert len(silent) >= 8, f'{len(silent)} ticks in 30 ms of silence'
+    assert min(gaps) >= 0.0014 and max(gaps) < 0.012, gaps
+    assert backend.resent - resent0 >= len(silent) - 1   # armed: each silent period re-sends the setpoints
+
+    backend.drive_periods(None)
+    n_stop = len(calls)
+    time.sleep(0.02)
+    assert len(calls) == n_stop, 'a tick after drive_periods(None) returned'

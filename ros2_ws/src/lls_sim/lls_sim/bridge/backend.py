@@ -10,7 +10,7 @@ a new backend starts disarmed.
 from __future__ import annotations
 
 import abc
-from typing import Iterable, Optional
+from typing import Callable, Iterable, Optional
 
 from lls_control.impedance import JointImpedance
 
@@ -71,6 +71,17 @@ class Backend(abc.ABC):
 
     def advance(self) -> None:
         """Simulated backends: step one control period. Hardware: nothing (time is real)."""
+
+    def drive_periods(self, on_period: Optional[Callable[[], None]]) -> bool:
+        """Hardware: call ``on_period()`` from the backend's own reader thread each period.
+
+        A backend that can (the serial board) calls it as each period's sample
+        arrives, and after 1.5 periods without one, and returns True; the
+        caller then needs no thread of its own blocked in :meth:`advance`
+        (whose wake-up cost the period a thread hand-over). ``None``: stop;
+        no call is running once this returns. Default: False (not supported).
+        """
+        return False
 
     def ground_truth(self):
         """Simulation ground truth, or None where there is none (hardware)."""

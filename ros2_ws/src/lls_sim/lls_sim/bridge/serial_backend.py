@@ -7,7 +7,10 @@ counts per turn, gear ratios, current limits from config/motors.yaml) and then
 * a **reader thread** decodes the 1 kHz STATE frames (:class:`FrameDecoder`),
   supervises the link (:class:`LinkSupervisor`: down after 50 ms of silence),
   measures the round trip command -> STATE that applied it, and reopens the
-  port when it comes back after an unplug (HELLO + CONFIG again);
+  port when it comes back after an unplug (HELLO + CONFIG again); given a
+  period handler (:meth:`SerialBackend.drive_periods`, the bridge's tick) it
+  runs it as each STATE arrives, in the same thread: a second thread woken
+  per period cost 0.2 ms median of hand-over (GIL and scheduler) at 1 kHz;
 * the **writer** (:class:`FrameWriter`) sends the impedance setpoints of the
   joints a command names as it is applied, from the caller's thread, each
   frame stamped with the board time of the sample the command answers (the
@@ -30,7 +33,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, Optional
+from typing import Callable, Dict, Iterable, Optional
 
 import numpy as np
 import serial
@@ -151,6 +154,9 @@ class SerialBackend(Backend):
         self._armed = False
         self._running = True
         self._listened_at: Optional[float] = None    # the reader's last look at the port (monotonic)
+        self._period_lock = threading.Lock()         # one period's end at a time (reader, advance)
+        self._on_period: Optional[Callable[[], None]] = None
+        self._period_at = time.monotonic()           # when the last period ended
         self._link_was_up = False
         self._serial = self._open_checked()
         self._handshake()
@@ -231,6 +237,8 @@ class SerialBackend(Backend):
         """Wait for the port with poll(), then take all it holds with one read (a frame per wake-up)."""
         polled, poller = None, None
         while self._running:
+            if self._on_period is not None and time.monotonic() - self._period_at >= self._silence_timeout():
+                self._run_period(fresh=False)        # no STATE for 1.5 periods: the tick still runs
             ser = self._serial
             if ser is None:
                 self._try_reopen()
@@ -240,7 +248,10 @@ class SerialBackend(Backend):
                     poller = select.poll()
                     poller.register(ser.fileno(), select.POLLIN | select.POLLERR | select.POLLHUP)
                     polled = ser
-                ready = poller.poll(self.params.read_timeout * 1e3)
+                timeout = self.params.read_timeout
+                if self._on_period is not None:
+                    timeout = min(timeout, max(0.0, self._period_at + self._silence_timeout() - time.monotonic()))
+                ready = poller.poll(timeout * 1e3)
                 data = self._read_ready(ser.fileno()) if ready else b''
             except (OSError, ValueError, serial.SerialException):
                 self._port_lost()
@@ -249,6 +260,8 @@ class SerialBackend(Backend):
             self._listened_at = now
             if data:
                 self._handle(self.decoder.feed(data), now)
+                if self._on_period is not None and self.states > self._consumed:
+                    self._run_period(fresh=True)
 
     @staticmethod
     def _read_ready(fd: int) -> bytes:
@@ -378,6 +391,32 @@ class SerialBackend(Backend):
 
         The board period is the smoothed interval of its frames (1 ms on the
         robot; longer when the emulator runs slower than real time).
+        """
+        with self.cond:
+            fresh = self.cond.wait_for(lambda: self.states > self._consumed, self._silence_timeout())
+        with self._period_lock:
+            self._end_period(fresh)
+
+    def drive_periods(self, on_period: Optional[Callable[[], None]]) -> bool:
+        """Run ``on_period()`` in the reader thread at each STATE (or 1.5 silent periods); None: stop."""
+        with self._period_lock:
+            self._period_at = time.monotonic()
+            self._on_period = on_period
+        return True
+
+    def _silence_timeout(self) -> float:
+        return self.params.advance_timeout_periods * max(self.params.control_dt, self.link.period)
+
+    def _run_period(self, fresh: bool) -> None:
+        with self._period_lock:
+            handler = self._on_period
+            if handler is None:
+                return
+            self._end_period(fresh)
+            handler()
+
+    def _end_period(self, fresh: bool) -> None:
+        """A period ends (its STATE came, or ``fresh`` False: it did not; period lock held).
 
         While armed, a period in which no new setpoint went out re-sends the
         current one: the board's watchdog then watches this host (the bridge
@@ -386,11 +425,10 @@ class SerialBackend(Backend):
         on the wire): the host's frames are lost as often, and the watchdog
         needs some of them to arrive every 20 ms.
         """
-        timeout = self.params.advance_timeout_periods * max(self.params.control_dt, self.link.period)
         with self.cond:
-            fresh = self.cond.wait_for(lambda: self.states > self._consumed, timeout)
             self.skipped += max(0, self.states - self._consumed - 1)    # periods this host was too late for
             self._consumed = self.states
+        self._period_at = time.monotonic()
         if (not fresh or not self._sent_this_period) and self._may_command():
             self._send_setpoints(ALL_MOTORS)
             self.resent += 1

@@ -143,8 +143,11 @@ class Bridge(Node):
             self.create_timer(self.dt, self.realtime_tick, clock=self.steady)
         else:
             self._running = True
-            self._thread = threading.Thread(target=self.realtime_loop, name='realtime', daemon=True)
-            self._thread.start()
+            # The board's reader thread runs the tick as each STATE arrives, if the backend
+            # can; else a thread of ours waits in advance() (one hand-over more per period).
+            if not self.backend.drive_periods(self.realtime_period):
+                self._thread = threading.Thread(target=self.realtime_loop, name='realtime', daemon=True)
+                self._thread.start()
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=self.steady)
         self.get_logger().info(
             f"backend={self.p['backend']} stepping={self.p['stepping']} "
@@ -176,14 +179,19 @@ class Bridge(Node):
                 missing = [s.name for s in self.supervisor.sources.values() if s.last_arrival is None]
                 resp.success, resp.message = False, f'not ready: no command yet from {", ".join(missing)}'
                 return resp
-            self.arm()
-            resp.success, resp.message = True, 'armed'
+        self.arm()
+        resp.success, resp.message = True, 'armed'
         return resp
 
     def arm(self) -> None:
-        """Drive the motors from now on (lock held; every source has been heard)."""
+        """Drive the motors from now on (every source has been heard; lock NOT held).
+
+        The backend's arm() may wait for the board to confirm (serial: up to
+        arm_timeout for a STATE that says ARMED); the board's reader thread,
+        which delivers that STATE, runs the tick under the lock.
+        """
+        self.backend.arm()
         with self.lock:
-            self.backend.arm()
             self.state = 'armed'
             self.armed_at = self.backend.time     # command supervision runs on the robot's clock
             for st in self.supervisor.sources.values():
@@ -209,19 +217,24 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ commands
     def on_command(self, source: str, msg: ImpedanceCommand) -> None:
+        if self._take_command(source, msg):
+            self.arm()      # arm_on_start: outside the lock (see arm())
+
+    def _take_command(self, source: str, msg: ImpedanceCommand) -> bool:
+        """Supervise and apply one command; True if the bridge should arm now (arm_on_start)."""
         stamp_ns = ns_of(msg.header.stamp)
         now = time.monotonic()
         with self.lock:
             if self.lockstep and stamp_ns != self.tick_ns:
                 self.stale_commands += 1
-                return
+                return False
             try:
                 cmds = [JointImpedance(n, p, v, e, kp, kd) for n, p, v, e, kp, kd in zip(
                     msg.name, msg.position, msg.velocity, msg.effort, msg.kp, msg.kd)]
             except ValueError as err:
                 self.get_logger().error(f'rejected command from {source}: {err}',
                                         throttle_duration_sec=1.0)
-                return
+                return False
             if (self.supervisor.record(source, stamp_ns, msg.name, self.backend.time)
                     and self.state == 'armed'):
                 self.get_logger().info(f'commands from {source} resumed')
@@ -232,9 +245,9 @@ class Bridge(Node):
                 self.backend.apply(cmds, stamp_ns * 1e-9)
             if self.lockstep and self.state == 'armed' and self.supervisor.answered_all(self.tick_ns):
                 self.step_and_publish()
-            elif (self.p['arm_on_start'] and self.state == 'disarmed' and self.ticks_stepped == 0
-                    and self.supervisor.ever_heard_all()):
-                self.arm()
+                return False
+            return (self.p['arm_on_start'] and self.state == 'disarmed' and self.ticks_stepped == 0
+                    and self.supervisor.ever_heard_all())
 
     # ------------------------------------------------------------------ stepping
     def step_and_publish(self) -> None:
@@ -274,11 +287,17 @@ class Bridge(Node):
             self.backend.advance()
             self.realtime_tick()
 
+    def realtime_period(self) -> None:
+        """Real time on hardware, from the backend's reader thread (drive_periods)."""
+        if self._running:
+            self.realtime_tick()
+
     def realtime_tick(self) -> None:
         """One real-time period: count a late tick, supervise the sources, step (sim) and publish.
 
         A simulated backend calls this from a 1 / control_rate steady-clock timer
-        (missed periods are skipped, never caught up); hardware from realtime_loop().
+        (missed periods are skipped, never caught up); hardware from its reader
+        thread (realtime_period) or, if it has none, from realtime_loop().
         """
         with self.lock:
             now = time.monotonic()
@@ -396,6 +415,7 @@ class Bridge(Node):
     # ------------------------------------------------------------------ shutdown
     def on_shutdown(self) -> None:
         self._running = False
+        self.backend.drive_periods(None)   # no tick runs once this returns
         thread = getattr(self, '_thread', None)
         if thread is not None:
             thread.join(timeout=1.0)   # no publish from it once the node is going
