@@ -11,7 +11,7 @@ of this shape can do on this machine with this middleware: the bridge's
 sample -> command latency p50 / p99 and the share of ticks answered by every
 controller before the next tick.
 
-    python benchmarks/bench_rclpy_floor.py [--seconds 8] [--controllers 2] [--rt-priority 10|off]
+    python benchmarks/bench_rclpy_floor.py [--seconds 8] [--controllers 2] [--rt-priority 10|off] [--one-process]
 
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) on domain 97.
 """
@@ -41,15 +41,13 @@ def _qos():
     return QoSProfile(depth=2, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
 
 
-def controller(index: int, seconds: float, priority) -> None:
+def controller_node(index: int):
+    """A controller that answers each JointState at once with an ImpedanceCommand (no control law)."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
 
     from lls_msgs_py.msg import FootContact, ImpedanceCommand
 
-    rclpy.init()
     node = rclpy.create_node(f'floor_controller_{index}')
     pub = node.create_publisher(ImpedanceCommand, f'/floor/cmd{index}', _qos())
     node.create_subscription(FootContact, '/floor/foot_contact', lambda m: None, _qos())
@@ -63,6 +61,16 @@ def controller(index: int, seconds: float, priority) -> None:
         pub.publish(cmd)
 
     node.create_subscription(JointState, '/floor/joint_states', answer, _qos())
+    return node
+
+
+def controller(index: int, seconds: float, priority) -> None:
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init()
+    node = controller_node(index)
     executor = EventsExecutor()
     executor.add_node(node)
     _fifo(priority)
@@ -107,22 +115,27 @@ class Bridge:
 
     def pace(self, priority) -> None:
         _fifo(priority)
-        next_t, k = time.monotonic(), 0
+        next_t, self.k = time.monotonic(), 0
         while self.running:
             next_t += 0.001
             delay = next_t - time.monotonic()
             if delay > 0.0:
                 time.sleep(delay)
-            k += 1
-            fc = self.FootContact(left=True, right=False)
-            fc.header.stamp.sec, fc.header.stamp.nanosec = divmod(k * 1_000_000, 1_000_000_000)
-            js = self.JointState(name=['left_hip', 'left_crank', 'right_hip', 'right_crank'],
-                                 position=[0.1] * 4, velocity=[0.2] * 4, effort=[0.3] * 4)
-            js.header.stamp = fc.header.stamp
-            with self.lock:
-                self.sent[k * 1_000_000] = [time.monotonic(), None]
-            self.pub_fc.publish(fc)
-            self.pub_js.publish(js)
+            self.publish_tick()
+
+    def publish_tick(self) -> None:
+        """One tick: FootContact and JointState with the tick's stamp."""
+        self.k += 1
+        k = self.k
+        fc = self.FootContact(left=True, right=False)
+        fc.header.stamp.sec, fc.header.stamp.nanosec = divmod(k * 1_000_000, 1_000_000_000)
+        js = self.JointState(name=['left_hip', 'left_crank', 'right_hip', 'right_crank'],
+                             position=[0.1] * 4, velocity=[0.2] * 4, effort=[0.3] * 4)
+        js.header.stamp = fc.header.stamp
+        with self.lock:
+            self.sent[k * 1_000_000] = [time.monotonic(), None]
+        self.pub_fc.publish(fc)
+        self.pub_js.publish(js)
 
     def on_time_share(self) -> float:
         """Ticks whose answers all came within 1 ms of the tick's publication."""
@@ -135,6 +148,9 @@ def main() -> int:
     ap.add_argument('--seconds', type=float, default=8.0)
     ap.add_argument('--controllers', type=int, default=2)
     ap.add_argument('--rt-priority', default='10', help='SCHED_FIFO priority of every process, or off')
+    ap.add_argument('--one-process', action='store_true',
+                    help='the controllers as nodes in the bridge process, one executor, paced by its '
+                         'steady-clock timer (as `ros2 run lls_sim graph`)')
     ap.add_argument('--role', default='bridge', help=argparse.SUPPRESS)
     ap.add_argument('--index', type=int, default=0, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -143,9 +159,10 @@ def main() -> int:
         controller(args.index, args.seconds, priority)
         return 0
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=DOMAIN)
-    children = [subprocess.Popen([sys.executable, __file__, '--role', 'controller', '--index', str(i),
-                                  '--seconds', str(args.seconds + 8), '--rt-priority', args.rt_priority])
-                for i in range(args.controllers)]
+    children = [] if args.one_process else [
+        subprocess.Popen([sys.executable, __file__, '--role', 'controller', '--index', str(i),
+                          '--seconds', str(args.seconds + 8), '--rt-priority', args.rt_priority])
+        for i in range(args.controllers)]
     import rclpy
     from rclpy.experimental import EventsExecutor
     try:
@@ -153,6 +170,9 @@ def main() -> int:
         bridge = Bridge(args.controllers)
         executor = EventsExecutor()
         executor.add_node(bridge.node)
+        if args.one_process:
+            for i in range(args.controllers):
+                executor.add_node(controller_node(i))
         deadline = time.monotonic() + 20
         while bridge.pub_js.get_subscription_count() < args.controllers and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
@@ -160,13 +180,21 @@ def main() -> int:
         while time.monotonic() < settle:
             executor.spin_once(timeout_sec=0.05)
         _fifo(priority)
-        pacer = threading.Thread(target=bridge.pace, args=(priority,))
-        pacer.start()
+        if args.one_process:
+            from rclpy.clock import Clock, ClockType
+            bridge.k = 0
+            timer = bridge.node.create_timer(0.001, bridge.publish_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            pacer = threading.Thread(target=bridge.pace, args=(priority,))
+            pacer.start()
         end = time.monotonic() + args.seconds
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
         bridge.running = False
-        pacer.join()
+        if args.one_process:
+            timer.cancel()
+        else:
+            pacer.join()
         settle = time.monotonic() + 0.2
         while time.monotonic() < settle:
             executor.spin_once(timeout_sec=0.05)
@@ -175,7 +203,9 @@ def main() -> int:
             print('no answers: the controllers never matched')
             return 1
         prio = f'SCHED_FIFO {priority}' if priority else 'normal priority'
-        print(f'rclpy floor, {args.controllers} controller process(es), {prio}, {os.cpu_count()} cores, '
+        layout = (f'{args.controllers} controller node(s) in the bridge process' if args.one_process
+                  else f'{args.controllers} controller process(es)')
+        print(f'rclpy floor, {layout}, {prio}, {os.cpu_count()} cores, '
               f'load {os.getloadavg()[0]:.1f}: {len(bridge.sent)} ticks; sample->command latency '
               f'p50 {lat[len(lat) // 2] * 1e3:.3f} ms, p99 {lat[int(0.99 * len(lat))] * 1e3:.3f} ms; '
               f'ticks answered by all within 1 ms {100 * bridge.on_time_share():.2f}%')
