@@ -14,8 +14,12 @@ and over ``--duration`` seconds of armed running prints
   measurement, published on /diagnostics);
 * the CPU use of the bridge process (utime + stime from /proc);
 
-then the same link figures for the controllers in one process without ROS
-(``python -m lls_sim.board.host_loop``), the light host.
+then the same against a board with its motors unplugged (the emulator's
+``--no-physics``: firmware, watchdog and wire without MuJoCo, so the board
+takes little of the 2 cores it shares with the host here; on the robot it
+has its own processor), and the same link figures for the controllers in
+one process without ROS (``python -m lls_sim.board.host_loop``), the light
+host.
 
 Every process started here is stopped (by PID, process group) at the end.
 """
@@ -80,12 +84,12 @@ def stop(proc: subprocess.Popen) -> None:
             continue
 
 
-def run(duration: float, workdir: Path, env) -> dict:
+def run(duration: float, workdir: Path, env, emulator_args=()) -> dict:
     link, out = workdir / 'board', workdir / 'probe'
     out.mkdir()
     procs = []
     try:
-        emulator = start([sys.executable, EMULATOR, '--link', link], workdir / 'emulator.log', env)
+        emulator = start([sys.executable, EMULATOR, '--link', link, *emulator_args], workdir / 'emulator.log', env)
         procs.append(emulator)
         wait_until(link.exists, 30, 'the emulator')
         bridge = start([*fifo_prefix(), 'ros2', 'run', 'lls_sim', 'bridge', '--ros-args', '-p', 'backend:=serial',
@@ -138,23 +142,27 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '77'))
-    with tempfile.TemporaryDirectory(prefix='bench_serial_') as tmp:
-        try:
-            r = run(args.duration, Path(tmp), env)
-        except (RuntimeError, KeyError) as err:
-            print(f'bench_serial: FAILED: {err}')
-            for log in sorted(Path(tmp).glob('*.log')):
-                print(f'--- {log.name}\n{log.read_text(errors="replace")[-1500:]}')
-            return 1
-    print(f'serial link benchmark ({os.cpu_count()} cores, {args.duration:g} s armed at 1 kHz over a pty)')
-    print(f'  state frames received   {r["frame_rate"]:8.1f} /s   (bridge state: {r["state"]})')
-    print(f'  delivered               {100 * r["delivered"]:8.3f} %   ({r["lost"]} lost, {r["bad_frames"]} bad)'
-          f'   target >= 99.9 %')
-    print(f'  round trip p50 / p99    {r["rtt_p50_ms"]:.3f} / {r["rtt_p99_ms"]:.3f} ms (command -> STATE that '
-          f'applied it, {r["rtt_samples"]} samples)   target p99 < 2 ms')
-    print(f'  bridge process CPU      {100 * r["cpu"]:8.1f} % of one core')
-    ok = r['delivered'] >= 0.999 and r['rtt_p99_ms'] < 2.0
-    print('  targets: ' + ('met' if ok else 'NOT met'))
+    for title, emulator_args in (
+            ('serial link benchmark', ()),
+            ('the same against a board with its motors unplugged (--no-physics: the emulator without '
+             'MuJoCo, nearly off the host\'s cores, as the robot\'s board is)', ('--no-physics',))):
+        with tempfile.TemporaryDirectory(prefix='bench_serial_') as tmp:
+            try:
+                r = run(args.duration, Path(tmp), env, emulator_args)
+            except (RuntimeError, KeyError) as err:
+                print(f'bench_serial: FAILED: {err}')
+                for log in sorted(Path(tmp).glob('*.log')):
+                    print(f'--- {log.name}\n{log.read_text(errors="replace")[-1500:]}')
+                return 1
+        print(f'{title} ({os.cpu_count()} cores, {args.duration:g} s armed at 1 kHz over a pty)')
+        print(f'  state frames received   {r["frame_rate"]:8.1f} /s   (bridge state: {r["state"]})')
+        print(f'  delivered               {100 * r["delivered"]:8.3f} %   ({r["lost"]} lost, {r["bad_frames"]} bad)'
+              f'   target >= 99.9 %')
+        print(f'  round trip p50 / p99    {r["rtt_p50_ms"]:.3f} / {r["rtt_p99_ms"]:.3f} ms (command -> STATE that '
+              f'applied it, {r["rtt_samples"]} samples)   target p99 < 2 ms')
+        print(f'  bridge process CPU      {100 * r["cpu"]:8.1f} % of one core')
+        ok = r['delivered'] >= 0.999 and r['rtt_p99_ms'] < 2.0
+        print('  targets: ' + ('met' if ok else 'NOT met'))
     with tempfile.TemporaryDirectory(prefix='bench_serial_') as tmp:
         h = run_host_loop(args.duration, Path(tmp), env)
     print(f'controllers in one process over the same link (lls_sim.board.host_loop, no ROS), '

@@ -21,6 +21,12 @@ speed instead of from rest. While held, the board clock stands still too
 backend's sim time does, so the controllers start in step with the robot.
 Times of scheduled faults count from the emulator's start (wall time x
 ``time_scale``), held or not.
+
+``physics`` False is the board on the bench with its motors unplugged: the
+firmware, watchdog and wire as usual, the encoders and foot switches frozen
+at the start pose and no MuJoCo step. It costs the emulator's processor a
+fraction of the physics run, for link benchmarks where the board should not
+take the host's cores (on the robot it has its own processor).
 """
 from __future__ import annotations
 
@@ -87,6 +93,7 @@ class EmulatorConfig:
     control_dt: float = 0.001
     watchdog: float = 0.02               # the board's default watchdog [s]
     time_scale: float = 1.0              # board seconds per wall second (< 1: slow-motion HIL)
+    physics: bool = True                 # False: motors unplugged (sensors frozen, no MuJoCo step)
 
     def __post_init__(self) -> None:
         if not 0.01 <= self.time_scale <= 1.0:
@@ -203,6 +210,7 @@ class BoardEmulator:
         gait = GaitTable.default().lookup(config.speed)
         self.sim.reset(config.seed, InitialState.from_gait(gait, stance='left'))
         self.resolution = self.sim.encoders.resolution
+        self._frozen = None if config.physics else self.sim.sensors()
         self.truth = TruthLog(config.truth_log, config.truth_period)
         self.held = config.hold_until_armed
         self.seq = 0
@@ -282,7 +290,7 @@ class BoardEmulator:
             self.port.read()
             return
         self.receive(now)
-        reading = self.sim.sensors()
+        reading = self._frozen if self._frozen is not None else self.sim.sensors()
         counts = np.rint(reading.position / self.resolution).astype(np.int64)
         out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']))
         if self.firmware.armed != self._was_armed:
@@ -290,10 +298,11 @@ class BoardEmulator:
         if self.firmware.armed:
             self.held = False
         self.sim.motors_enabled = self.firmware.armed
-        self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
+        if self._frozen is None:
+            self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
         self.send(out.state)
         self.port.write(self.wire.due(self.wire_time))
-        if not self.held:
+        if not self.held and self._frozen is None:
             self.sim.step(1)
         self.truth.maybe_write(now, self.sim, self.firmware.armed)
 

@@ -39,6 +39,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument('--time-scale', type=float, default=1.0,
                     help='board seconds per wall second (1: real time; 0.25: four times slower)')
     ap.add_argument('--no-hold', action='store_true', help='run the physics before the first ARM too')
+    ap.add_argument('--no-physics', action='store_true',
+                    help='motors unplugged: sensors frozen at the start pose, no MuJoCo step (link benchmarks)')
     ap.add_argument('--priority', type=int, default=EMULATOR_PRIORITY,
                     help='SCHED_FIFO priority (the board has its own processor; 0: normal scheduling)')
     f = ap.add_argument_group('fault injection')
@@ -92,7 +94,8 @@ def main(argv=None) -> int:
                            reset_at=args.reset_at, version=args.protocol_version, garbage=args.garbage)
         config = EmulatorConfig(speed=args.speed, seed=args.seed, link=args.link, truth_log=args.truth_log,
                                 duration=args.duration, hold_until_armed=not args.no_hold,
-                                watchdog=args.watchdog, time_scale=args.time_scale)
+                                watchdog=args.watchdog, time_scale=args.time_scale,
+                                physics=not args.no_physics)
     except ValueError as err:
         print(f'board_emulator: {err}', file=sys.stderr)
         return 2
