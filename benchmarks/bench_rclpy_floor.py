@@ -8,8 +8,8 @@ exchange and nothing else: a 'bridge' process publishes the two messages at
 answer each JointState with an ImpedanceCommand at once (no control law, no
 physics, no contact detector). What it measures is the least any rclpy graph
 of this shape can do on this machine with this middleware: the bridge's
-sample -> command latency p50 / p99 and the share of ticks answered by every
-controller before the next tick.
+sample -> command latency p50 / p99, the share of ticks answered by every
+controller before the next tick, and the CPU each process spends per tick.
 
     python benchmarks/bench_rclpy_floor.py [--seconds 8] [--controllers 2] [--rt-priority 10|off] [--one-process]
 
@@ -28,6 +28,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DOMAIN = '97'
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process so far [s] (all its threads, from /proc)."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def _fifo(priority):
@@ -187,9 +193,12 @@ def main() -> int:
         else:
             pacer = threading.Thread(target=bridge.pace, args=(priority,))
             pacer.start()
-        end = time.monotonic() + args.seconds
+        pids = [os.getpid()] + [c.pid for c in children]
+        cpu0, start = [cpu_seconds(pid) for pid in pids], time.monotonic()
+        end = start + args.seconds
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
+        cpu = [(cpu_seconds(pid) - c0) / (time.monotonic() - start) for pid, c0 in zip(pids, cpu0)]
         bridge.running = False
         if args.one_process:
             timer.cancel()
@@ -209,6 +218,11 @@ def main() -> int:
               f'load {os.getloadavg()[0]:.1f}: {len(bridge.sent)} ticks; sample->command latency '
               f'p50 {lat[len(lat) // 2] * 1e3:.3f} ms, p99 {lat[int(0.99 * len(lat))] * 1e3:.3f} ms; '
               f'ticks answered by all within 1 ms {100 * bridge.on_time_share():.2f}%')
+        # CPU of each process [ms per 1 ms tick]: what this shape of exchange costs in rclpy alone.
+        print(f'  CPU per tick: bridge process {cpu[0]:.2f} ms'
+              + ''.join(f', controller {i} {c:.2f} ms' for i, c in enumerate(cpu[1:]))
+              + ' (publish /foot_contact + /joint_states, take the answers'
+              + ('; the controllers\' takes and answers in the same process)' if args.one_process else ')'))
         rclpy.shutdown()
     finally:
         for child in children:
