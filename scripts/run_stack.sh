@@ -105,6 +105,13 @@ set +u
 source "$ROOT/scripts/env.sh" || die "environment not ready: run scripts/setup.sh"
 set -u
 
+# Fast DDS leaves the shared-memory files of a killed process behind ("zombie" ports and
+# segments in /dev/shm). A new participant that reuses such a port may never receive on it
+# (eProsima/Fast-DDS#5053, #5469 on 2.14): one node deaf for a whole run. Fast DDS's own tool
+# removes only the files whose owner is dead (their lock files are free), so live graphs of
+# other users or domains are untouched.
+if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 || true; fi
+
 log_dir="${log_dir:-$ROOT/out/run_$(date +%Y%m%d_%H%M%S)}"
 mkdir -p "$log_dir"
 summary_json="${summary_json:-$log_dir/summary.json}"

@@ -152,8 +152,15 @@ def pytest_runtest_makereport(item, call):
 
 
 @pytest.fixture
-def processes(request, tmp_path):
-    """A ProcessGroup logging to tmp_path; all its processes are stopped at teardown."""
+def processes(request, tmp_path, ros_base_env):
+    """A ProcessGroup logging to tmp_path; all its processes are stopped at teardown.
+
+    Before it starts anything, Fast DDS's shared-memory files left by killed
+    processes (earlier tests SIGKILL nodes on purpose) are removed with Fast
+    DDS's own ``fastdds shm clean``, which keeps every file a live process holds:
+    a participant that reuses a dead one's port may never receive on it.
+    """
+    subprocess.run(['fastdds', 'shm', 'clean'], env=ros_base_env, capture_output=True, timeout=30)
     group = ProcessGroup(tmp_path / 'logs')
     yield group
     group.stop_all()
