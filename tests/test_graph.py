@@ -145,6 +145,7 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
     assert "node 'crank_controller' died" in out
     bridge_log = (tmp_path / 'bridge.log').read_text()
     stamps = [float(m.group(1)) for m in re.finditer(r'\[(\d+\.\d+)\] \[bridge\]: .*zero torque', bridge_log)]
+    stamps = [t for t in stamps if t > killed_at]
     assert stamps, bridge_log[-2000:]
     delay = stamps[0] - killed_at
     print(f'zero torque commanded {delay * 1e3:.1f} ms after the crank controller was killed')
@@ -160,6 +161,33 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
     for msg in read_ros2_messages(str(record)):
         topics[msg.channel.topic] = topics.get(msg.channel.topic, 0) + 1
     assert topics.get('/gait_events', 0) >= 2 and topics.get('/joint_states', 0) >= 100, topics
+
+
+def test_a_stalled_controller_is_named_late_and_its_motors_zeroed_in_lockstep(processes, ros_env, tmp_path):
+    """Lockstep waits for a silent node: its joints at zero torque after command_timeout, and the
+    late node named after lockstep_timeout (config/bridge.yaml: 50 ms, 2 s), while the bridge keeps
+    re-sending the tick (every 20 ms) for it."""
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '60'], ros_env)
+    wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
+    time.sleep(1.0)
+    pid = int(re.search(r'started crank_controller \(pid (\d+)', processes.logs()['run_stack']).group(1))
+    stopped_at = time.time()
+    os.kill(pid, signal.SIGSTOP)          # alive (run_stack does not stop the graph), but silent
+    try:
+        late = wait_for_line(tmp_path / 'bridge.log', r'\[(\d+\.\d+)\] \[bridge\]: lockstep: late node\(s\) '
+                             r'crank_controller: tick t=\S+ s unanswered for (\S+) s', timeout=10, process=proc)
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    zeroed = re.search(r'\[(\d+\.\d+)\] \[bridge\]: lockstep: no command from crank_controller for tick '
+                       r't=\S+ s within 50 ms: motors of left_crank, right_crank at zero torque',
+                       (tmp_path / 'bridge.log').read_text())
+    assert zeroed, (tmp_path / 'bridge.log').read_text()[-2000:]
+    zero_delay, late_delay = float(zeroed.group(1)) - stopped_at, float(late.group(1)) - stopped_at
+    print(f'stalled crank controller: its motors at zero torque after {zero_delay * 1e3:.0f} ms, '
+          f'named late after {late_delay:.2f} s')
+    assert 0.0 < zero_delay < 0.05 + 0.2
+    assert 2.0 <= late_delay < 2.0 + 0.5 and float(late.group(2)) >= 2.0
+    assert proc.poll() is None            # a late node is waited for, not a crash
 
 
 @pytest.mark.parametrize('pkg,exe,args,needle', [

@@ -123,7 +123,8 @@ class Bridge(Node):
         self.armed_at = 0.0
         self.tick = 0
         self.tick_ns = 0
-        self.tick_sent_at = 0.0           # wall (monotonic) time the current tick was published
+        self.tick_sent_at = 0.0           # wall (monotonic) time the current tick was first published
+        self.published_at = 0.0           # ... last published (first time or re-sent)
         self.sent_at = collections.OrderedDict()   # stamp [ns] -> first publication, recent ticks
         self.tick_zeroed = False          # lockstep: late joints already zeroed this tick
         self.last_late_report = 0.0
@@ -200,7 +201,7 @@ class Bridge(Node):
             self.wall_start = time.monotonic()
             self.sim_start = self.backend.time
             self.get_logger().info('armed: motors driven by the controllers')
-            self.publish_tick(resend=True)   # ask for this tick's commands again
+            self.publish_tick()   # ask for this tick's commands again; its wait starts now
 
     def on_disarm(self, _req, resp):
         with self.lock:
@@ -261,7 +262,7 @@ class Bridge(Node):
         """Lockstep: zero the late joints after command_timeout, report, re-send."""
         now = time.monotonic()
         with self.lock:
-            waited = now - self.tick_sent_at
+            waited = now - self.tick_sent_at      # since the tick's first publication, not its re-sends
             if self.state == 'armed':
                 missing = self.supervisor.missing(self.tick_ns)
                 if missing and waited > self.p['command_timeout'] and not self.tick_zeroed:
@@ -278,7 +279,7 @@ class Bridge(Node):
                     self.get_logger().error(
                         f'lockstep: late node(s) {", ".join(missing)}: tick t={self.backend.time:.3f} s '
                         f'unanswered for {waited:.1f} s')
-            if waited > self.p['resend_period']:
+            if now - self.published_at > self.p['resend_period']:
                 self.publish_tick(resend=True)
 
     def realtime_loop(self) -> None:
@@ -315,7 +316,7 @@ class Bridge(Node):
                         self.tick += 1
                         self.publish_tick()
                     return
-            if now - self.tick_sent_at > 0.1 or not self.backend.simulated:
+            if now - self.published_at > 0.1 or not self.backend.simulated:
                 self.publish_tick(resend=self.backend.simulated)
 
     def check_link(self) -> None:
@@ -335,8 +336,9 @@ class Bridge(Node):
         reading = self.backend.read()
         stamp = stamp_of(reading.time)
         self.tick_ns = ns_of(stamp)
-        self.tick_sent_at = time.monotonic()
+        self.published_at = time.monotonic()
         if not resend:
+            self.tick_sent_at = self.published_at
             self.tick_zeroed = False
             self.sent_at[self.tick_ns] = self.tick_sent_at
             if len(self.sent_at) > 200:
