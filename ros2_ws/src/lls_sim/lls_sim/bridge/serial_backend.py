@@ -231,6 +231,10 @@ class SerialBackend(Backend):
             if not self.cond.wait_for(lambda: self.latest is not None, self.params.first_state_timeout):
                 self.close()
                 raise BackendError(f'the board on {self.port_name} answered HELLO but sends no STATE frames')
+        # The last verdict until the reader looks again (link_up): a STATE just came, so up. Left
+        # False, the start-up GC pass below (the reader cannot run) read as 'link down' to an ARM
+        # right after construction.
+        self._link_was_up = True
 
     # ------------------------------------------------------------ threads
     def _reader(self) -> None:
