@@ -286,6 +286,7 @@ def test_host_killed_the_board_disarms_within_its_watchdog_time(processes, ros_e
 #: the gait in some runs.
 HIL_SCALE = 0.4
 HIL_ROBOT_TIME = 22.5      # run_stack --duration: robot time (the board's clock), ~64 strides; 56 s wall
+HIL_LINK_TIMEOUT = 0.2     # [s of board time] = 0.5 s of wall time at HIL_SCALE
 
 
 def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(processes, ros_env, tmp_path):
@@ -294,8 +295,12 @@ def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(proc
                                     '--time-scale', str(HIL_SCALE))
     logs = tmp_path / 'stack'
     rt = ['--rt-priority', str(HOST_PRIORITY)] if fifo_prefix() else ['--rt-priority', 'off']
+    # The link is declared down after HIL_LINK_TIMEOUT of silence here, not 50 ms (the fault tests
+    # above keep the default): this VM now and then stalls every process, the emulator at FIFO 20
+    # included, for 100-350 ms (the emulator logs 'N ms late'), and a 56 s run met one in CI.
     stack = processes.start('run_stack', [*fifo_prefix(), RUN_STACK, '--backend', 'serial', '--port', link,
-                                          '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs, *rt], ros_env)
+                                          '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs, *rt,
+                                          '--bridge-arg', f'link_timeout:={HIL_LINK_TIMEOUT}'], ros_env)
     rc = stack.wait(timeout=HIL_ROBOT_TIME / HIL_SCALE + 90)
     processes.stop(emulator)
     strides, speed, _ = TruthLog.gait(truth)

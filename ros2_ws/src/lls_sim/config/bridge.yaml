@@ -22,6 +22,8 @@ bridge:
     port: ''
     # serial: baud rate of the board link; allowed: [9600, 12000000]
     baudrate: 3000000
+    # serial: silence after which the link is down, a safe stop [s, counted in board periods]; allowed: [0.005, 10]
+    link_timeout: 0.05
     # publish ground truth every N ticks (sim only); allowed: [1, 1000]
     ground_truth_decimation: 5
     # publish /clock every N ticks (sim only; every node with use_sim_time receives it); allowed: [1, 1000]

@@ -75,6 +75,8 @@ PARAMETERS = (
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
     ParamSpec('baudrate', 3000000, 'serial: baud rate of the board link', 9600, 12000000),
+    ParamSpec('link_timeout', 0.05, 'serial: silence after which the link is down, a safe stop '
+              '[s, counted in board periods]', 0.005, 10.0),
     ParamSpec('ground_truth_decimation', 5, 'publish ground truth every N ticks (sim only)', 1, 1000),
     ParamSpec('clock_decimation', 10, 'publish /clock every N ticks (sim only; every node with '
               'use_sim_time receives it)', 1, 1000),
@@ -100,7 +102,10 @@ def make_backend(p: dict, logger):
         raise BackendError(f'the serial backend is not available: {err}') from err
     if not p['port']:
         raise ParameterError("parameter 'port' is empty: the serial backend needs the board's device")
-    return SerialBackend(p['port'], baudrate=p['baudrate'], logger=logger)
+    from lls_sim.board.link import LinkParams
+    from lls_sim.bridge.serial_backend import SerialParams
+    params = SerialParams(link=LinkParams(silence_timeout=p['link_timeout']))
+    return SerialBackend(p['port'], baudrate=p['baudrate'], logger=logger, params=params)
 
 
 class Bridge(Node):
