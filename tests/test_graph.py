@@ -178,9 +178,10 @@ def test_a_stalled_controller_is_named_late_and_its_motors_zeroed_in_lockstep(pr
                              r'crank_controller: tick t=\S+ s unanswered for (\S+) s', timeout=10, process=proc)
     finally:
         os.kill(pid, signal.SIGCONT)
-    zeroed = re.search(r'\[(\d+\.\d+)\] \[bridge\]: lockstep: no command from crank_controller for tick '
-                       r't=\S+ s within 50 ms: motors of left_crank, right_crank at zero torque',
-                       (tmp_path / 'bridge.log').read_text())
+    # (On a loaded machine the swing controller may be late for the same tick: both are named.)
+    zeroed = re.search(r'\[(\d+\.\d+)\] \[bridge\]: lockstep: no command from [\w, ]*crank_controller[\w, ]* '
+                       r'for tick t=\S+ s within 50 ms: motors of [\w, ]*left_crank[\w, ]*right_crank[\w, ]* '
+                       r'at zero torque', (tmp_path / 'bridge.log').read_text())
     assert zeroed, (tmp_path / 'bridge.log').read_text()[-2000:]
     zero_delay, late_delay = float(zeroed.group(1)) - stopped_at, float(late.group(1)) - stopped_at
     print(f'stalled crank controller: its motors at zero torque after {zero_delay * 1e3:.0f} ms, '

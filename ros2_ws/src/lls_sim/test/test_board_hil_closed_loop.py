@@ -73,8 +73,11 @@ def fifo_prefix():
 
 def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator):
     link, truth, proc = emulator
+    # 0.2 s of board silence (0.4 s of wall time) before the link is down, not 50 ms: this VM now and
+    # then stalls every process, the emulator at FIFO 20 included, for 100-350 ms.
     host = subprocess.run([*fifo_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
-                           '--duration', str(DURATION)], capture_output=True, text=True, timeout=DURATION + 60)
+                           '--duration', str(DURATION), '--link-timeout', '0.2'],
+                          capture_output=True, text=True, timeout=DURATION + 60)
     assert host.returncode == 0, host.stdout + host.stderr
     diag = json.loads(host.stdout.splitlines()[-1])
     proc.send_signal(signal.SIGINT)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 from lls_control.gait_table import GaitTable
+from lls_sim.board.link import LinkParams
 from lls_sim.mujoco_model.robot_params import RobotDesign
 from lls_sim.mujoco_model.runner import ClosedLoop
 
@@ -65,22 +66,24 @@ def run_closed_loop(backend, speed: float, duration: float) -> ClosedLoop:
 
 
 def main(argv=None) -> int:
-    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S]``: run, print the diagnostics as JSON."""
+    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S] [--link-timeout S]``: run, print the diagnostics as JSON."""
     import argparse
     import json
 
     from lls_sim.bridge.backend import BackendError
-    from lls_sim.bridge.serial_backend import SerialBackend
+    from lls_sim.bridge.serial_backend import SerialBackend, SerialParams
 
     ap = argparse.ArgumentParser(prog='host_loop', description=main.__doc__)
     ap.add_argument('port')
     ap.add_argument('--speed', type=float, default=1.0)
     ap.add_argument('--duration', type=float, default=20.0, help='wall seconds')
+    ap.add_argument('--link-timeout', type=float, default=LinkParams().silence_timeout,
+                    help='silence until the link is down [s of board time] (the bridge\'s link_timeout)')
     args = ap.parse_args(argv)
     from lls_sim.board.emulator_cli import lock_memory
     lock_memory()
     try:
-        backend = SerialBackend(args.port)
+        backend = SerialBackend(args.port, params=SerialParams(link=LinkParams(silence_timeout=args.link_timeout)))
     except BackendError as err:
         print(f'host_loop: {err}')
         return 1
