@@ -160,7 +160,10 @@ def processes(request, tmp_path, ros_base_env):
     DDS's own ``fastdds shm clean``, which keeps every file a live process holds:
     a participant that reuses a dead one's port may never receive on it.
     """
-    subprocess.run(['fastdds', 'shm', 'clean'], env=ros_base_env, capture_output=True, timeout=30)
+    try:
+        subprocess.run(['fastdds', 'shm', 'clean'], env=ros_base_env, capture_output=True, timeout=30)
+    except FileNotFoundError:   # a middleware install without Fast DDS's tools: nothing to clean with
+        pass
     group = ProcessGroup(tmp_path / 'logs')
     yield group
     group.stop_all()
