@@ -75,11 +75,11 @@ class Backend(abc.ABC):
     def drive_periods(self, on_period: Optional[Callable[[], None]]) -> bool:
         """Hardware: call ``on_period()`` from the backend's own reader thread each period.
 
-        A backend that can (the serial board) calls it as each period's sample
-        arrives, and after 1.5 periods without one, and returns True; the
-        caller then needs no thread of its own blocked in :meth:`advance`
-        (whose wake-up cost the period a thread hand-over). ``None``: stop;
-        no call is running once this returns. Default: False (not supported).
+        A hardware backend (the serial board) calls it as each period's sample
+        arrives, and after 1.5 periods without one, and returns True: the
+        bridge's real-time tick runs from it. ``None``: stop; no call is
+        running once this returns. Default: False (simulated backends, which
+        the bridge steps itself).
         """
         return False
 

@@ -147,13 +147,11 @@ class Bridge(Node):
             # thread would contend with the command callbacks for the GIL (in one process
             # with the controllers, `graph`, that made most ticks late).
             self.create_timer(self.dt, self.realtime_tick, clock=self.steady)
-        else:
-            self._running = True
-            # The board's reader thread runs the tick as each STATE arrives, if the backend
-            # can; else a thread of ours waits in advance() (one hand-over more per period).
-            if not self.backend.drive_periods(self.realtime_period):
-                self._thread = threading.Thread(target=self.realtime_loop, name='realtime', daemon=True)
-                self._thread.start()
+        elif not self.backend.drive_periods(self.realtime_tick):
+            # Hardware: the board's reader thread runs the tick as each STATE arrives (a thread
+            # of ours woken per period would cost a hand-over of the GIL every period).
+            raise BackendError(f"the {self.p['backend']} backend cannot drive real-time periods "
+                               '(Backend.drive_periods)')
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=self.steady)
         self.get_logger().info(
             f"backend={self.p['backend']} stepping={self.p['stepping']} "
@@ -287,23 +285,12 @@ class Bridge(Node):
             if now - self.published_at > self.p['resend_period']:
                 self.publish_tick(resend=True)
 
-    def realtime_loop(self) -> None:
-        """Real time on hardware: paced by the board (advance() returns with its next state frame)."""
-        while self._running:
-            self.backend.advance()
-            self.realtime_tick()
-
-    def realtime_period(self) -> None:
-        """Real time on hardware, from the backend's reader thread (drive_periods)."""
-        if self._running:
-            self.realtime_tick()
-
     def realtime_tick(self) -> None:
         """One real-time period: count a late tick, supervise the sources, step (sim) and publish.
 
         A simulated backend calls this from a 1 / control_rate steady-clock timer
         (missed periods are skipped, never caught up); hardware from its reader
-        thread (realtime_period) or, if it has none, from realtime_loop().
+        thread (Backend.drive_periods) at each of the board's periods.
         """
         with self.lock:
             now = time.monotonic()
@@ -421,11 +408,7 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ shutdown
     def on_shutdown(self) -> None:
-        self._running = False
-        self.backend.drive_periods(None)   # no tick runs once this returns
-        thread = getattr(self, '_thread', None)
-        if thread is not None:
-            thread.join(timeout=1.0)   # no publish from it once the node is going
+        self.backend.drive_periods(None)   # no tick (no publish) runs once this returns
         with self.lock:
             self.backend.disarm()
             self.get_logger().info('shutdown: motors at zero torque')
