@@ -241,7 +241,7 @@ class SerialBackend(Backend):
         """Wait for the port with poll(), then take all it holds with one read (a frame per wake-up)."""
         polled, poller = None, None
         while self._running:
-            if self._on_period is not None and time.monotonic() - self._period_at >= self._silence_timeout():
+            if self._on_period is not None and self._silence_left() <= 0.0:
                 self._run_period(fresh=False)        # no STATE for 1.5 periods: the tick still runs
             ser = self._serial
             if ser is None:
@@ -254,7 +254,7 @@ class SerialBackend(Backend):
                     polled = ser
                 timeout = self.params.read_timeout
                 if self._on_period is not None:
-                    timeout = min(timeout, max(0.0, self._period_at + self._silence_timeout() - time.monotonic()))
+                    timeout = min(timeout, max(0.0, self._silence_left()))
                 ready = poller.poll(timeout * 1e3)
                 data = self._read_ready(ser.fileno()) if ready else b''
             except (OSError, ValueError, serial.SerialException):
@@ -410,6 +410,10 @@ class SerialBackend(Backend):
 
     def _silence_timeout(self) -> float:
         return self.params.advance_timeout_periods * max(self.params.control_dt, self.link.period)
+
+    def _silence_left(self) -> float:
+        """Time [s] until the current period counts as one without a STATE."""
+        return self._period_at + self._silence_timeout() - time.monotonic()
 
     def _run_period(self, fresh: bool) -> None:
         with self._period_lock:
