@@ -15,9 +15,6 @@ from lls_sim.board.link import LinkParams
 from lls_sim.mujoco_model.robot_params import RobotDesign
 from lls_sim.mujoco_model.runner import ClosedLoop
 
-#: Longest wait for the link to be judged up before arming [s].
-LINK_WAIT = 2.0
-
 
 class SerialRobot:
     """RobotSim's control interface on top of a SerialBackend (step = wait for the next STATE)."""
@@ -52,12 +49,6 @@ class SerialRobot:
 def run_closed_loop(backend, speed: float, duration: float) -> ClosedLoop:
     """Arm the board and run the controllers for ``duration`` wall seconds (or until disarmed)."""
     loop = ClosedLoop(SerialRobot(backend), GaitTable.default().lookup(speed))
-    # The link is judged from the board's frame rate, which the first frames only start to
-    # measure (and the backend's start-up GC pass may have kept the reader from them): arming
-    # at once was refused as 'link down' in a CI run. The bridge arms on request, much later.
-    deadline = time.monotonic() + LINK_WAIT
-    while not backend.link_up and time.monotonic() < deadline:
-        time.sleep(0.01)
     backend.arm()
     start = time.monotonic()
     while time.monotonic() - start < duration and backend.armed and backend.link_up:
