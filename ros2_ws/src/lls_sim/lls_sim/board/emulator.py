@@ -298,11 +298,11 @@ class BoardEmulator:
         if self.firmware.armed:
             self.held = False
         self.sim.motors_enabled = self.firmware.armed
-        if self._frozen is None:
+        if self.config.physics:
             self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
         self.send(out.state)
         self.port.write(self.wire.due(self.wire_time))
-        if not self.held and self._frozen is None:
+        if self.config.physics and not self.held:
             self.sim.step(1)
         self.truth.maybe_write(now, self.sim, self.firmware.armed)
 
