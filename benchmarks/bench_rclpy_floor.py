@@ -26,14 +26,10 @@ import threading
 import time
 from pathlib import Path
 
+from process_cpu import cpu_seconds
+
 ROOT = Path(__file__).resolve().parent.parent
 DOMAIN = '97'
-
-
-def cpu_seconds(pid: int) -> float:
-    """User + system CPU time of a process so far [s] (all its threads, from /proc)."""
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def _fifo(priority):

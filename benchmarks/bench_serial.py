@@ -35,21 +35,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
+from lls_sim.board.emulator_cli import chrt_prefix   # the host side at SCHED_FIFO 15 (HOST_PRIORITY)
+from process_cpu import cpu_seconds
 
 REPO = Path(__file__).resolve().parent.parent
 EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 PROBE = REPO / 'tests' / 'board_host_probe.py'
-
-
-def fifo_prefix():
-    """The host side at SCHED_FIFO 15 where allowed, as in the HIL tests (the robot's own computer)."""
-    return chrt_prefix(HOST_PRIORITY)
-
-
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def last_diagnostics(out: Path) -> dict:
@@ -92,11 +83,11 @@ def run(duration: float, workdir: Path, env, emulator_args=()) -> dict:
         emulator = start([sys.executable, EMULATOR, '--link', link, *emulator_args], workdir / 'emulator.log', env)
         procs.append(emulator)
         wait_until(link.exists, 30, 'the emulator')
-        bridge = start([*fifo_prefix(), 'ros2', 'run', 'lls_sim', 'bridge', '--ros-args', '-p', 'backend:=serial',
+        bridge = start([*chrt_prefix(), 'ros2', 'run', 'lls_sim', 'bridge', '--ros-args', '-p', 'backend:=serial',
                         '-p', 'stepping:=realtime', '-p', f'port:={link}', '-p', 'diagnostics_period:=0.5'],
                        workdir / 'bridge.log', env)
         procs.append(bridge)
-        procs.append(start([*fifo_prefix(), sys.executable, PROBE, out], workdir / 'probe.log', env))
+        procs.append(start([*chrt_prefix(), sys.executable, PROBE, out], workdir / 'probe.log', env))
         wait_until(lambda: last_diagnostics(out).get('link') == 'up', 60, 'the bridge on /diagnostics')
         (out / 'arm.request').touch()
         wait_until(lambda: last_diagnostics(out).get('state') == 'armed', 30, 'arming')
@@ -123,7 +114,7 @@ def run_host_loop(duration: float, workdir: Path, env) -> dict:
     try:
         wait_until(link.exists, 30, 'the emulator')
         t0 = time.monotonic()
-        host = subprocess.run([*fifo_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
+        host = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
                                '--duration', str(duration)], env=env, capture_output=True, text=True,
                               timeout=duration + 60)
         d = json.loads(host.stdout.splitlines()[-1])

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
+from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix   # chrt_prefix(): the host side at HOST_PRIORITY
 from ros_processes import read_text, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent
@@ -32,16 +32,6 @@ ROS_STAMP = re.compile(r'^\[(\w+)\] \[(\d+\.\d+)\] \[bridge\]: (.*)$', re.MULTIL
 pytestmark = pytest.mark.ros
 
 
-def fifo_prefix():
-    """chrt -f 15 where real-time scheduling is allowed, for the host side (bridge, controllers, probe).
-
-    It stands for the robot's own control computer: above other real-time work on this shared
-    2-core machine (the nodes of other graph runs take 10 and otherwise starve a 1 kHz loop past
-    the 20 ms board watchdog), below the emulator (20: the board has its own processor).
-    """
-    return chrt_prefix(HOST_PRIORITY)
-
-
 def start_emulator(processes, env, tmp_path, *args, name='emulator'):
     link = tmp_path / 'board'
     proc = processes.start(name, [sys.executable, EMULATOR, '--link', link, *args], env)
@@ -50,7 +40,7 @@ def start_emulator(processes, env, tmp_path, *args, name='emulator'):
 
 
 def start_bridge(processes, env, port, name='bridge'):
-    argv = [*fifo_prefix(), 'ros2', 'run', 'lls_sim', 'bridge', '--ros-args', '-p', 'backend:=serial',
+    argv = [*chrt_prefix(), 'ros2', 'run', 'lls_sim', 'bridge', '--ros-args', '-p', 'backend:=serial',
             '-p', 'stepping:=realtime', '-p', f'port:={port}']
     return processes.start(name, argv, env)
 
@@ -86,7 +76,7 @@ def armed_rig(processes, ros_env, tmp_path, *emulator_args):
     bridge = start_bridge(processes, ros_env, link)
     out = tmp_path / 'probe'
     out.mkdir()
-    processes.start('probe', [*fifo_prefix(), sys.executable, PROBE, out], ros_env)
+    processes.start('probe', [*chrt_prefix(), sys.executable, PROBE, out], ros_env)
     wait_for_line(bridge.log_path, 'disarmed \\(call ~/arm\\)', 30, bridge)
     deadline = time.monotonic() + 30
     while 'ARMED at' not in read_text(emulator.log_path):
@@ -294,11 +284,11 @@ def test_whole_graph_on_the_emulator_runs_60_strides_at_the_commanded_speed(proc
     emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth,
                                     '--time-scale', str(HIL_SCALE))
     logs = tmp_path / 'stack'
-    rt = ['--rt-priority', str(HOST_PRIORITY)] if fifo_prefix() else ['--rt-priority', 'off']
+    rt = ['--rt-priority', str(HOST_PRIORITY)] if chrt_prefix() else ['--rt-priority', 'off']
     # The link is declared down after HIL_LINK_TIMEOUT of silence here, not 50 ms (the fault tests
     # above keep the default): this VM now and then stalls every process, the emulator at FIFO 20
     # included, for 100-350 ms (the emulator logs 'N ms late'), and a 56 s run met one in CI.
-    stack = processes.start('run_stack', [*fifo_prefix(), RUN_STACK, '--backend', 'serial', '--port', link,
+    stack = processes.start('run_stack', [*chrt_prefix(), RUN_STACK, '--backend', 'serial', '--port', link,
                                           '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs, *rt,
                                           '--bridge-arg', f'link_timeout:={HIL_LINK_TIMEOUT}'], ros_env)
     rc = stack.wait(timeout=HIL_ROBOT_TIME / HIL_SCALE + 90)

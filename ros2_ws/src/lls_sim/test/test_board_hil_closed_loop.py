@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix
+from lls_sim.board.emulator_cli import chrt_prefix
 from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_control.gait_table import GaitTable
@@ -65,17 +65,11 @@ def emulator(tmp_path):
             proc.wait()
 
 
-def fifo_prefix():
-    """The host loop at SCHED_FIFO 15 where allowed: it stands for the robot's own computer, above
-    other real-time work on this shared machine (graph nodes run at 10), below the emulator (20)."""
-    return chrt_prefix(HOST_PRIORITY)
-
-
 def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator):
     link, truth, proc = emulator
     # 0.2 s of board silence (0.4 s of wall time) before the link is down, not 50 ms: this VM now and
     # then stalls every process, the emulator at FIFO 20 included, for 100-350 ms.
-    host = subprocess.run([*fifo_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
+    host = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
                            '--duration', str(DURATION), '--link-timeout', '0.2'],
                           capture_output=True, text=True, timeout=DURATION + 60)
     assert host.returncode == 0, host.stdout + host.stderr
