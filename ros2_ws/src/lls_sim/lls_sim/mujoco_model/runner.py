@@ -23,12 +23,15 @@ from typing import Optional
 
 import numpy as np
 
-from lls_control.contact_events import ContactEventDetector, DebounceParams, LegEvent
-from lls_control.crank_controller import CrankController, CrankGains
-from lls_control.crank_trajectory import CrankProfile
+from lls_control.contact_events import DebounceParams, LegEvent
+from lls_control.crank_controller import CrankGains
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
-from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
-from lls_control.swing_controller import SwingController, SwingGains
+from lls_control.leg_angle_planner import PlannerParams
+from lls_control.leg_servo import GaitServo, ServoConfig
+from lls_control.plan_making import StancePlanGains, SwingPlanGains
+from lls_control.swing_controller import SwingGains
 
 from .motors import MotorSet
 from .robot_params import RobotDesign
@@ -68,6 +71,18 @@ class ControllerConfig:
     crank: CrankGains = field(default_factory=CrankGains)
     swing: SwingGains = field(default_factory=SwingGains)
     debounce: DebounceParams = field(default_factory=DebounceParams)
+
+    def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
+        """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
+        return ServoConfig(design.leg.rest_length, design.leg.crank_length, gait.step_period,
+                           self.crank, self.swing, self.debounce)
+
+    def stance_plan_gains(self) -> StancePlanGains:
+        return StancePlanGains(self.crank.kp, self.crank.kd, self.crank.reset_fraction)
+
+    def swing_plan_gains(self) -> SwingPlanGains:
+        return SwingPlanGains(self.swing.kp, self.swing.kd, self.swing.inertia_feedforward,
+                              self.swing.recirculation_fraction)
 
 
 class Recorder:
@@ -114,7 +129,12 @@ class Recorder:
 
 
 class ClosedLoop:
-    """RobotSim + ContactEventDetector + LegAnglePlanner + 2 CrankControllers + 2 SwingControllers."""
+    """RobotSim + the board's GaitServo + the host's GaitController, at 1 kHz, plans handed over at once.
+
+    Each period: the servo senses the switches (events), the host answers
+    each event with its plans, the servo loads them and commands the joints,
+    the physics steps. This is the lockstep bridge's hand-over without ROS.
+    """
 
     def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
                  stance: str = "left"):
@@ -122,48 +142,30 @@ class ClosedLoop:
         self.gait = gait
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
-        design = sim.design
-        profile = CrankProfile(design.leg.rest_length, design.leg.crank_length, gait.omega, gait.phase_td)
+        self.host = GaitController(GaitPlanner(gait, config.planner), config.stance_plan_gains(),
+                                   config.swing_plan_gains())
         s0 = sim.sensors()
-        q = dict(zip(JOINT_NAMES, s0.position))
-        self.detector = ContactEventDetector(s0.contacts, config.debounce)
-        self.planner = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, config.planner)
-        self.planner.start(stance, gait.beta_des_td)
-        self.crank = {side: CrankController(side, profile, gait.step_period, config.crank,
-                                            in_stance=(side == stance), start_time=0.0,
-                                            crank_angle_now=q[f"{side}_crank"]) for side in SIDES}
-        self.swing = {side: SwingController(side, self.planner.target(side).hip_angle, gait.step_period,
-                                            config.swing, in_stance=(side == stance), start_time=0.0,
-                                            hip_angle_now=q[f"{side}_hip"]) for side in SIDES}
+        self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
+                               self.host.initial_plans())
         self.events: list[LegEvent] = []
 
     def tick(self) -> list[LegEvent]:
         """One 1 ms control period."""
         sim = self.sim
         s = sim.sensors()
-        pos = s.position
         t = s.time
-        events = self.detector.update(t, s.contacts, {"left": pos[0], "right": pos[2]})
+        events = self.servo.sense(t, s.position, s.contacts)
         for e in events:
-            crank_now = pos[1] if e.side == "left" else pos[3]
-            self.crank[e.side].on_event(e, crank_now)
-            self.swing[e.side].on_event(e)
-            new = self.planner.on_event(e)
-            if new is not None:
-                self.swing[new.side].set_target(new.hip_angle, t)
+            for plan in self.host.on_event(e):
+                self.servo.load(plan, t)
         if events:
             self.events.extend(events)
-        sim.apply_impedance((self.swing["left"].command(t), self.crank["left"].command(t),
-                             self.swing["right"].command(t), self.crank["right"].command(t)))
+        sim.apply_impedance(self.servo.command(t))
         sim.step(1)
-        return events
+        return list(events)
 
     def references(self) -> np.ndarray:
-        t = self.sim.time
-        return np.array([self.swing["left"].reference(t)[0] if not self.swing["left"].in_stance else np.nan,
-                         self.crank["left"].reference(t)[0],
-                         self.swing["right"].reference(t)[0] if not self.swing["right"].in_stance else np.nan,
-                         self.crank["right"].reference(t)[0]])
+        return np.array(self.servo.references(self.sim.time))
 
 
 @dataclass(frozen=True)
