@@ -67,7 +67,10 @@ if [ $MODE = system ]; then req="$ROOT/requirements-python.txt"; else req="$ROOT
 stamp="$VENV/.lls-requirements.sha256"
 want="$(cat "$req" "$ROOT/requirements-python.txt" "$ROOT/constraints.txt" | sha256sum | cut -d' ' -f1)-$MODE"
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-    "$VENV/bin/python" -m pip install --disable-pip-version-check -q -r "$req" -c "$ROOT/constraints.txt" \
+    # Not quiet: pip names each package as it collects it, with a progress bar
+    # per download on a terminal and one line per download in a log.
+    echo "    pip install -r $(basename "$req") (the first run fetches the wheels: a few minutes)"
+    "$VENV/bin/python" -m pip install --disable-pip-version-check -r "$req" -c "$ROOT/constraints.txt" \
         || fail "pip could not install $req; check the network to PyPI, then run scripts/setup.sh again"
     echo "$want" > "$stamp"
 else
@@ -95,9 +98,16 @@ step "colcon build"
         export CMAKE_PREFIX_PATH="$VENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
         export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
     fi
+    "$VENV/bin/python" -c 'import colcon_core' 2>/dev/null \
+        || { echo "the venv's python cannot import colcon; with a system Jazzy: apt-get install python3-colcon-common-extensions" >&2; exit 1; }
     cd "$WS"
-    # Python_EXECUTABLE pins CMake's rosidl generators to the venv's python.
-    colcon --log-level error build --symlink-install --event-handlers console_direct- \
+    # colcon runs with the venv's interpreter, so ament_python's setup.py runs
+    # with it too and the installed node scripts' shebangs name the venv's
+    # python (which sees mujoco, numba, cobs, mcap); in system mode the venv
+    # has --system-site-packages, so the apt colcon is importable from it.
+    # Python3_EXECUTABLE pins CMake's rosidl generators to the same python.
+    echo "    colcon build (full log: ros2_ws/colcon-build.log)"
+    "$VENV/bin/python" -m colcon --log-level error build --symlink-install --event-handlers console_direct- \
         --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF \
         > "$WS/colcon-build.log" 2>&1 \
         || { tail -n 30 "$WS/colcon-build.log" >&2; exit 1; }
