@@ -121,6 +121,7 @@ class GaitServo:
         self.stance_plans_late = 0
         self.swing_plans_late = 0
         self.plans_loaded = 0
+        self.plans_repeated = 0
         self.plans_rejected: collections.Counter = collections.Counter()
 
     # ---------------------------------------------------------------- plans
@@ -140,8 +141,19 @@ class GaitServo:
         A stance plan's crank motion takes effect at the leg's next touch-down;
         a swing plan re-targets the hip at once (mid-swing: smoothly, from the
         current reference).
+
+        Hosts re-send their latest plans (a frame may be lost): a plan equal to
+        the one the leg holds is a no-op (counted in ``plans_repeated``; it does
+        not restart a recirculation), and a plan for an earlier stance than the
+        one held (a re-send overtaken by a newer plan) is refused as STEP_PAST.
         """
+        held = (self.stance_plan if isinstance(plan, StancePlan) else self.swing_plan).get(plan.side)
+        if held is not None and plan == held:
+            self.plans_repeated += 1
+            return None
         problem = plan_problem(plan, self.step_index)
+        if problem is None and held is not None and plan.step_index < held.step_index:
+            problem = PlanReject.STEP_PAST
         if problem is not None:
             self.plans_rejected[problem] += 1
             return problem
@@ -202,8 +214,9 @@ class GaitServo:
                 hip("right"), self.crank["right"].reference(time)[0])
 
     def health(self) -> Dict[str, int]:
-        """Counters for diagnostics: plans loaded, late, refused by reason."""
-        out = {"plans_loaded": self.plans_loaded, "stance_plans_late": self.stance_plans_late,
+        """Counters for diagnostics: plans loaded, repeated (no-op), late, refused by reason."""
+        out = {"plans_loaded": self.plans_loaded, "plans_repeated": self.plans_repeated,
+               "stance_plans_late": self.stance_plans_late,
                "swing_plans_late": self.swing_plans_late,
                "plans_rejected": sum(self.plans_rejected.values())}
         out.update({f"rejected_{r.value}": n for r, n in sorted(self.plans_rejected.items())})

@@ -112,3 +112,24 @@ def test_a_swing_plan_arriving_mid_swing_retargets_without_a_jump():
     assert servo.command(t)[0].position == pytest.approx(before, abs=1e-12)
     _, cmds = run(servo, q, t, 0.3, {"left": False, "right": True})
     assert cmds[0].position == pytest.approx(0.8)
+
+
+def test_a_resent_plan_is_a_no_op_and_one_overtaken_by_a_newer_plan_is_step_past():
+    servo, q = make_servo()
+    run(servo, q, 0.0, 0.01, {"left": False, "right": True})    # left lifts off: recirculating
+    t = 0.03
+    run(servo, q, 0.01, t, {"left": False, "right": True})
+    newer = SwingPlan("left", 2, 0.8)
+    assert servo.load(newer, t) is None
+    ref_t = 0.05
+    expected = servo.command(ref_t)[0].position                # the recirculation as loaded at t
+    assert servo.load(SwingPlan("left", 2, 0.8), 0.045) is None    # the same plan re-sent later
+    assert servo.command(ref_t)[0].position == expected         # not restarted from 0.045
+    assert servo.health()["plans_repeated"] == 1 and servo.health()["plans_loaded"] == 1
+    # A re-send of an older plan arriving after the newer one: refused, the newer one stays.
+    assert servo.load(SwingPlan("left", 1, 0.9), 0.046) == PlanReject.STEP_PAST
+    assert servo.swing_plan["left"] == newer
+    assert servo.load(StancePlan("left", 2, 25.0), 0.046) is None
+    assert servo.load(StancePlan("left", 1, OMEGA), 0.046) == PlanReject.STEP_PAST
+    assert servo.stance_plan["left"].omega == 25.0
+    assert servo.health()["rejected_step_past"] == 2
