@@ -10,9 +10,9 @@
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
 
-  <depend>builtin_interfaces</depend>
-  <depend>std_msgs</depend>
+  <!-- The packages whose types the .msg files use (tests/test_package_deps.py). -->
   <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

@@ -7,20 +7,34 @@
   <maintainer email="lls-runner@example.com">LLS runner team</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
+  <!-- Exactly what the code imports (tests/test_package_deps.py checks it):
+       rosdep keys of rosdistro's rosdep/*.yaml and ROS package names.
+       The tests also import `crc` (an independent CRC-32 reference), which
+       has no rosdep key: requirements-python.txt pins it. -->
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>lls_msgs_py</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>lls_control</exec_depend>
+  <exec_depend>lls_msgs_py</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <exec_depend>python-cobs-pip</exec_depend>
+  <exec_depend>python3-imageio</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
