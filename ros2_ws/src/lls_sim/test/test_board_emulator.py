@@ -22,14 +22,13 @@ def states_of_ticks(physics: bool, ticks: int = 20):
 
 def test_with_physics_the_robot_moves_and_the_encoders_follow():
     states, advanced = states_of_ticks(physics=True)
-    assert len(states) == 20
+    assert len(states) == 4                         # a STATE every 5 periods (the v2 default decimation)
     assert advanced == pytest.approx(0.020, abs=1e-9)
     assert len({m.counts for m in states}) > 1      # the cranks turn at ~23 rad/s on the gait
 
 
 def test_motors_unplugged_freezes_the_sensors_and_never_steps_the_physics():
     states, advanced = states_of_ticks(physics=False)
-    assert len(states) == 20                           # still a STATE every period
     assert advanced == 0.0
     assert len({m.counts for m in states}) == 1
-    assert [m.board_time_us for m in states] == [1000 * k for k in range(20)]
+    assert [m.board_time_us for m in states] == [0, 5000, 10000, 15000]   # still a STATE every 5 periods

@@ -61,7 +61,7 @@ def test_crc_matches_the_crc_package():
 
 def test_wire_format_by_hand():
     """A HEARTBEAT frame built from the spec's table by hand equals encode_frame's."""
-    body = bytes([1, 0x02]) + struct.pack('<H', 513) + struct.pack('<I', 0xDEADBEEF)
+    body = bytes([p.PROTOCOL_VERSION, 0x02]) + struct.pack('<H', 513) + struct.pack('<I', 0xDEADBEEF)
     raw = body + struct.pack('<I', zlib.crc32(body))
     expected = b'\x00' + cobs.encode(raw) + b'\x00'
     assert framing.encode_frame(p.Heartbeat(0xDEADBEEF), 513) == expected

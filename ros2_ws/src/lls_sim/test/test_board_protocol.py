@@ -5,6 +5,9 @@ from pathlib import Path
 
 from hypothesis import given, settings
 
+from lls_control.contact_events import EventKind, LegEvent
+from lls_control.leg_plans import PlanReject, StancePlan, SwingPlan, plan_problem
+from lls_control.leg_servo import ServoConfig
 from lls_sim.board import protocol as p
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
@@ -12,9 +15,9 @@ from board_strategies import messages  # noqa: E402
 
 
 # Payload sizes as tabulated in docs/serial_protocol.md, section 3.
-DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 66,
-             p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STATE: 66,
-             p.MsgType.BOARD_INFO: 10}
+DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 126,
+             p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STANCE_PLAN: 45, p.MsgType.SWING_PLAN: 45,
+             p.MsgType.STATE: 76, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 22, p.MsgType.PLAN_ACK: 9}
 
 
 @settings(max_examples=300, deadline=None)
@@ -73,6 +76,56 @@ def test_header_and_sequence_wrap():
 
 def test_parse_body_names_causes():
     assert p.parse_body(b'\x01\x02').cause == 'short'
-    assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(4)).cause == 'version'
-    assert p.parse_body(bytes([1, 0x7F, 0, 0])).cause == 'type'
-    assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(3)).cause == 'length'
+    assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(4)).cause == 'version'     # a version-1 peer
+    assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(4), expected_version=1).cause == ''
+    assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(4), expected_version=1).version == 2
+    assert p.parse_body(bytes([2, 0x7F, 0, 0])).cause == 'type'
+    assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(3)).cause == 'length'
+
+
+def test_plan_layouts_by_offset_carry_the_hosts_float64_values_exactly():
+    stance = StancePlan('right', 0xA1B2C3D4, 23.372705382113082, -0.1, 6.0, 0.12, 0.95)
+    payload = p.StancePlanMsg(stance).payload()
+    assert payload[0] == 1 and struct.unpack_from('<I', payload, 1)[0] == 0xA1B2C3D4
+    assert struct.unpack_from('<5d', payload, 5) == (stance.omega, stance.crank_phase_td, 6.0, 0.12, 0.95)
+    swing = SwingPlan('left', 7, 1.04, 1.6, 0.03, 1e-4, 0.7)
+    payload = p.SwingPlanMsg(swing).payload()
+    assert payload[0] == 0 and struct.unpack_from('<I5d', payload, 1) == (7, 1.04, 1.6, 0.03, 1e-4, 0.7)
+    for msg in (p.StancePlanMsg(stance), p.SwingPlanMsg(swing)):
+        assert p.parse_body(p.pack_body(msg, 3)).packet.message == msg
+
+
+def test_an_unknown_leg_byte_decodes_to_a_plan_the_validator_refuses():
+    body = bytearray(p.pack_body(p.StancePlanMsg(StancePlan('left', 1, 20.0)), 1))
+    body[p.HEADER.size] = 7
+    plan = p.parse_body(bytes(body)).packet.message.plan
+    assert plan_problem(plan) == PlanReject.BAD_SIDE
+
+
+def test_contact_event_layout_and_its_leg_event():
+    event = LegEvent(EventKind.LIFTOFF, 'right', 12.345678, -0.75, 41)
+    msg = p.ContactEvent.of(event, boot_time=2.0)
+    payload = msg.payload()
+    assert struct.unpack_from('<QBBdI', payload, 0) == (10_345_678, 1, 1, -0.75, 41)
+    assert msg.leg_event(10.345678) == LegEvent(EventKind.LIFTOFF, 'right', 10.345678, -0.75, 41)
+    assert p.ContactEvent(0, 5, 0, 0.0, 0).leg_event(0.0) is None
+
+
+def test_plan_ack_results_name_every_reject_reason():
+    assert {r.reason for r in p.PlanResult if r.reason is not None} == set(PlanReject)
+    assert p.PlanResult.of(None) == p.PlanResult.LOADED
+    assert p.PlanResult.of(PlanReject.STEP_PAST).reason == PlanReject.STEP_PAST
+    assert p.PlanAck(0xBEEF, 1, 0, 9, 9).payload() == struct.pack('<HBBIB', 0xBEEF, 1, 0, 9, 9)
+
+
+def test_config_carries_the_servo_configuration_and_the_decimation():
+    servo = ServoConfig(l0=0.15, l_dev=0.02, step_period=0.17)
+    motors = tuple(p.MotorConfig(2048, 20.0 + i, 12.0, 0.5) for i in range(4))
+    msg = p.Config(200, motors, servo, 5)
+    payload = msg.payload()
+    assert struct.unpack_from('<HH', payload, 0) == (200, 5)
+    assert struct.unpack_from('<3d', payload, 68) == (0.15, 0.02, 0.17)
+    assert p.Config.from_payload(payload) == msg
+    bad = bytearray(payload)
+    struct.pack_into('<d', bad, 68, -1.0)                  # l0 < 0: decodes, with no servo, for the board to refuse
+    assert p.Config.from_payload(bytes(bad)).servo is None

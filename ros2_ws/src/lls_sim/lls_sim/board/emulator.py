@@ -1,17 +1,20 @@
 """The board emulator: the firmware on a pty, driving the MuJoCo robot in real time.
 
 Every 1 ms of wall time :class:`BoardEmulator` reads what the host wrote,
-hands the valid frames to :class:`.board_firmware.BoardFirmware`, samples the
-robot's encoders and foot switches (:class:`RobotSim`), runs the firmware's
-impedance loop, applies its torques to the robot for the next period
+hands the valid frames to :class:`.board_firmware.BoardFirmware` (protocol
+v2: plans, heartbeats, arming), samples the robot's encoders and foot
+switches (:class:`RobotSim`), runs the firmware's period (the leg servo and
+the impedance law), applies its torques to the robot for the next period
 (zero-order hold, as the board's current loop does), steps the physics one
-period and sends the STATE frame. Faults (:class:`FaultSpec`) are injected
-on the wire and in the board.
+period and sends what the firmware says (CONTACT_EVENTs at once, a STATE
+every ``state_decimation`` periods, PLAN_ACKs). Faults (:class:`FaultSpec`)
+are injected on the wire and in the board.
 
 ``time_scale`` < 1 runs the board clock (and so the physics, the 1 kHz loop
 and the watchdog) slower than the wall clock, for a host that cannot keep a
-1 ms loop: the wire carries the same frames at ``1000 * time_scale`` per
-second of wall time.
+1 ms loop: the wire carries the same frames, ``time_scale`` times as often.
+With the 1 kHz loop on the board (v2) the host works at stride rate and the
+HIL runs at time scale 1.
 
 The robot starts on the gait table's periodic gait (a left touch-down) and,
 with ``hold_until_armed`` (default), is held there until the first ARM, like
@@ -91,7 +94,7 @@ class EmulatorConfig:
     duration: Optional[float] = None     # stop after this wall time [s] (None: until stopped)
     hold_until_armed: bool = True
     control_dt: float = 0.001
-    watchdog: float = 0.02               # the board's default watchdog [s]
+    watchdog: float = 0.2                # the board's default host watchdog [s] (CONFIG may change it)
     time_scale: float = 1.0              # board seconds per wall second (< 1: slow-motion HIL)
     physics: bool = True                 # False: motors unplugged (sensors frozen, no MuJoCo step)
 
@@ -204,7 +207,7 @@ class BoardEmulator:
         self.rng = np.random.default_rng(config.seed)
         self.wire = WireFaults(faults, self.rng)
         self.port = PtyPort(config.link)
-        self.decoder = FrameDecoder()
+        self.decoder = FrameDecoder(version=faults.version)   # a board of another version rejects our frames
         self.firmware = BoardFirmware(FirmwareParams(watchdog=config.watchdog, control_dt=config.control_dt))
         self.sim = RobotSim(seed=config.seed)
         gait = GaitTable.default().lookup(config.speed)
@@ -273,6 +276,7 @@ class BoardEmulator:
         self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} pauses of the board clock), '
                  f'{self.frames_rx} frames received, {self.decoder.stats.bad_total} bad, '
                  f'{self.wire.frames_dropped} sent frames dropped, {self.wire.bytes_corrupted} bytes corrupted')
+        self.log('board emulator: servo ' + ', '.join(f'{k} {v}' for k, v in self.firmware.health().items()))
         self.log('board emulator: received ' + (', '.join(f'{k} {v}' for k, v in sorted(self.received.items()))
                                                  or 'nothing'))
         if self.disarmed_commands_wall:
@@ -294,13 +298,14 @@ class BoardEmulator:
         counts = np.rint(reading.position / self.resolution).astype(np.int64)
         out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']))
         if self.firmware.armed != self._was_armed:
-            self.log_arming(now, out.state.faults)
+            self.log_arming(now, int(self.firmware.faults))
         if self.firmware.armed:
             self.held = False
         self.sim.motors_enabled = self.firmware.armed
         if self.config.physics:
             self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
-        self.send(out.state)
+        for message in out.messages:
+            self.send(message)
         self.port.write(self.wire.due(self.wire_time))
         if self.config.physics and not self.held:
             self.sim.step(1)
@@ -315,9 +320,6 @@ class BoardEmulator:
         for _ in range(self.decoder.stats.bad_total - bad_before):
             self.firmware.rx_error()
         for packet in packets:
-            if self.faults.version != PROTOCOL_VERSION:
-                self.firmware.rx_error()     # a board of another version rejects our frames
-                continue
             self.frames_rx += 1
             name = type(packet.message).__name__
             self.received[name] += 1
@@ -331,9 +333,9 @@ class BoardEmulator:
         """Say when the motors go on or off (board time, and wall time for the tests)."""
         self._was_armed = self.firmware.armed
         names = ','.join(f.name for f in Fault if f and faults & f) or 'none'
-        last = self.firmware.last_command_at
+        last = self.firmware.last_heartbeat_at
         self.log(f'board emulator: {"ARMED" if self._was_armed else "DISARMED"} at t={now:.4f} s '
-                 f'(wall {time.time():.4f}; faults {names}; last command at t={last:.4f} s)')
+                 f'(wall {time.time():.4f}; faults {names}; last heartbeat at t={last:.4f} s)')
 
     def send(self, message: Message) -> None:
         self.seq = (self.seq + 1) & 0xFFFF

@@ -35,7 +35,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--truth-log', help='write the ground truth (t, x, y, yaw, vx, vy, armed) to this CSV')
     ap.add_argument('--duration', type=float, help='stop after this many seconds')
-    ap.add_argument('--watchdog', type=float, default=0.02, help='board watchdog default [s]')
+    ap.add_argument('--watchdog', type=float, default=0.2, help='board host-watchdog default [s] (the host\'s CONFIG may set another)')
     ap.add_argument('--time-scale', type=float, default=1.0,
                     help='board seconds per wall second (1: real time; 0.25: four times slower)')
     ap.add_argument('--no-hold', action='store_true', help='run the physics before the first ARM too')

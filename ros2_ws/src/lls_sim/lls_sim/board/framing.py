@@ -28,8 +28,8 @@ from .protocol import HEADER, PROTOCOL_VERSION, Message, Packet, pack_body, pars
 
 DELIMITER = b'\x00'
 CRC = struct.Struct('<I')
-#: Longest encoded frame accepted (the longest body is 4 + 81 + 4 bytes, plus COBS overhead).
-MAX_ENCODED = 128
+#: Longest encoded frame accepted (the longest body, CONFIG's, is 4 + 126 + 4 bytes, plus COBS overhead).
+MAX_ENCODED = 160
 #: Causes under which bad frames are counted.
 CAUSES = ('cobs', 'short', 'crc', 'version', 'type', 'length', 'oversize')
 
@@ -66,8 +66,9 @@ class DecodeStats:
 class FrameDecoder:
     """Streaming decoder: ``feed(bytes) -> [Packet, ...]``; never raises."""
 
-    def __init__(self, max_encoded: int = MAX_ENCODED):
+    def __init__(self, max_encoded: int = MAX_ENCODED, version: int = PROTOCOL_VERSION):
         self.max_encoded = max_encoded
+        self.version = version
         self.stats = DecodeStats()
         self._buffer = bytearray()
         self._discarding = False     # inside an over-long frame: skip to the next delimiter
@@ -117,7 +118,7 @@ class FrameDecoder:
         body, (crc_value,) = raw[:-CRC.size], CRC.unpack(raw[-CRC.size:])
         if crc32(body) != crc_value:
             return self._bad('crc')
-        result = parse_body(body)
+        result = parse_body(body, self.version)
         if result.packet is None:
             if result.cause == 'version':
                 self.stats.last_bad_version = result.version
