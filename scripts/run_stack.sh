@@ -127,7 +127,6 @@ sim_time=true
 
 common=(-p "use_sim_time:=$sim_time")
 # Real time: the leg controllers answer an event's tick at once, not after the planner's round trip.
-[ "$mode" = realtime ] && common+=(-p "hold_for_plan:=false")
 speed_args=()
 [ -n "$speed" ] && speed_args=(-p "speed:=$speed")
 

@@ -1,86 +1,174 @@
-"""The bridge's pure supervision pieces and the tick pairing, against hand-made timelines."""
-import math
-
-import numpy as np
+"""The bridge's pure core: arming, plan hand-over in lockstep, real-time pacing, safe stops (no ROS)."""
 import pytest
 
-from lls_control.tick_sync import TickSynchronizer
-from lls_sim.bridge.command_supervision import CommandSupervisor, LatencyStats
+from lls_control.contact_events import EventKind, LegEvent
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
+from lls_control.leg_plans import StancePlan, SwingPlan
+from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate
+from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
+from lls_sim.bridge.mujoco_backend import MujocoBackend
+from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+from lls_sim.mujoco_model.robot_sim import RobotSim
 
 
-def test_lockstep_gate_names_the_late_source():
-    sup = CommandSupervisor(['crank_controller', 'swing_controller'], timeout=0.05)
-    assert sup.missing(1000) == ['crank_controller', 'swing_controller']
-    sup.record('swing_controller', 1000, ['left_hip', 'right_hip'], now=0.0)
-    assert sup.missing(1000) == ['crank_controller'] and not sup.answered_all(1000)
-    sup.record('crank_controller', 1000, ['left_crank'], now=0.001)
-    assert sup.answered_all(1000)
-    assert sup.missing(2000) == ['crank_controller', 'swing_controller']   # a new tick
+class FakeBackend(Backend):
+    """A board that only counts: periods, plans, keepalives; its clock is set by the test."""
+
+    simulated = True
+
+    def __init__(self):
+        self.now = 0.0
+        self.plans, self.keepalives, self.periods = [], 0, 0
+        self._armed = False
+        self.link = True
+        self.events_at = {}          # period index -> events begin_period returns
+
+    @property
+    def time(self):
+        return self.now
+
+    def load_plan(self, plan):
+        self.plans.append(plan)
+
+    def poll(self):
+        return BackendUpdate()
+
+    def latest(self):
+        return None
+
+    def arm(self):
+        self._armed = True
+
+    def disarm(self):
+        self._armed = False
+
+    @property
+    def armed(self):
+        return self._armed
+
+    def keepalive(self):
+        self.keepalives += 1
+
+    @property
+    def link_up(self):
+        return self.link
+
+    def begin_period(self):
+        return self.events_at.get(self.periods, ())
+
+    def end_period(self):
+        self.periods += 1
+        self.now += 0.001
 
 
-def test_silent_source_expires_once_and_comes_back():
-    sup = CommandSupervisor(['a', 'b'], timeout=0.05)
-    sup.record('a', 1, ['j1'], now=1.00)
-    sup.record('b', 1, ['j2'], now=1.00)
-    assert sup.expired(now=1.04, since=0.0) == []
-    sup.record('a', 2, ['j1'], now=1.06)
-    newly = sup.expired(now=1.061, since=0.0)
-    assert [s.name for s in newly] == ['b'] and newly[0].joints == {'j2'}
-    assert sup.expired(now=1.2, since=0.0) == [] or sup.silent_sources() == ['a', 'b']
-    assert sup.record('b', 3, ['j2'], now=1.3) is True      # it was silent: back
-    assert 'b' not in sup.silent_sources()
+def initial(core):
+    for side, hip in (('left', 1.0), ('right', -1.0)):
+        core.on_plan(StancePlan(side, 0, 20.0))
+        core.on_plan(SwingPlan(side, 0, hip))
 
 
-def test_never_heard_source_counts_from_arming():
-    sup = CommandSupervisor(['a'], timeout=0.05)
-    assert not sup.ever_heard_all()
-    assert sup.expired(now=10.04, since=10.0) == []
-    assert [s.name for s in sup.expired(now=10.06, since=10.0)] == ['a']
+def test_arming_waits_for_both_legs_plans_from_both_sources_and_names_the_missing_one():
+    core = BridgeCore(FakeBackend(), BridgeParams(lockstep=True))
+    core.on_plan(StancePlan('left', 0, 20.0))
+    core.on_plan(StancePlan('right', 0, 20.0))
+    core.on_plan(SwingPlan('left', 0, 1.0))
+    with pytest.raises(BackendError, match='swing_controller'):
+        core.arm(0.0)
+    assert not core.backend.armed
+    core.on_plan(SwingPlan('right', 0, -1.0))
+    core.arm(0.0)
+    assert core.backend.armed and core.state == 'armed'
 
 
-def test_supervisor_rejects_bad_settings():
-    with pytest.raises(ValueError, match='timeout'):
-        CommandSupervisor(['a'], timeout=0.0)
-    with pytest.raises(ValueError, match='source'):
-        CommandSupervisor([], timeout=1.0)
+def test_lockstep_waits_at_a_touchdown_for_the_next_stance_plans_then_steps_on():
+    backend = FakeBackend()
+    backend.events_at[5] = (LegEvent(EventKind.TOUCHDOWN, 'right', 0.005, -1.0, 1),)
+    logs = []
+    core = BridgeCore(backend, BridgeParams(lockstep=True, lockstep_timeout=2.0),
+                      log=lambda level, text: logs.append((level, text)))
+    initial(core)
+    core.arm(0.0)
+    assert core.step_lockstep(0.0, max_periods=100) == 5          # stopped inside period 5
+    assert core.waiting == {('crank_controller', 'left', 2), ('swing_controller', 'left', 2)}
+    assert core.step_lockstep(1.0) == 0                           # still waiting: nothing moves
+    core.on_plan(StancePlan('left', 2, 20.0))
+    assert core.step_lockstep(2.5) == 0
+    assert any('late node(s) swing_controller' in text for _, text in logs)   # named after 2 s
+    assert 'crank_controller' not in core.late_sources()
+    core.on_plan(SwingPlan('left', 2, 1.0))
+    assert core.step_lockstep(2.6, max_periods=10) == 10
+    assert backend.periods == 15
 
 
-def test_latency_percentiles_match_numpy_on_a_wrapped_window():
-    stats = LatencyStats(window=100)
-    assert math.isnan(stats.percentile(50))
-    data = np.random.default_rng(3).exponential(1e-3, 250)
-    for x in data:
-        stats.add(x)
-    assert stats.count == 250
-    assert stats.percentile(99) == pytest.approx(np.percentile(data[150:], 99))
+def test_real_time_steps_the_periods_due_and_counts_late_and_skipped_ones():
+    backend = FakeBackend()
+    core = BridgeCore(backend, BridgeParams(lockstep=False, max_catch_up=20))
+    initial(core)
+    core.arm(100.0)
+    assert core.step_realtime(100.0005) == 0
+    assert core.step_realtime(100.0012) == 1 and core.periods_late == 0
+    assert core.step_realtime(100.0043) == 3 and core.periods_late == 2    # woke 2 periods late
+    assert core.step_realtime(100.1) == 20                                  # a stall: catch up 20 at most
+    assert core.periods_skipped == 100 - 4 - 20
+    assert backend.periods == 24
 
 
-def test_tick_pairs_complete_in_any_order_and_drop_stale():
-    sync = TickSynchronizer()
-    assert sync.add('foot_contact', 10, 'fc10') is None
-    assert sync.add('joint_states', 20, 'js20') is None          # tick 10's joint state was lost
-    assert sync.add('foot_contact', 20, 'fc20') == (20, {'joint_states': 'js20', 'foot_contact': 'fc20'})
-    assert sync.dropped == 1                                       # the unpaired tick 10
-    assert sync.add('joint_states', 10, 'late') is None            # older than the last complete tick
-    assert sync.add('joint_states', 20, 'resend') is None          # a repeat of the last tick
-    assert sync.last_complete_ns == 20
-    with pytest.raises(ValueError, match='unknown sample kind'):
-        sync.add('odom', 30, None)
+def test_a_silent_source_in_real_time_is_a_safe_stop_naming_it_and_the_watchdog_stays_fed():
+    backend = FakeBackend()
+    logs = []
+    core = BridgeCore(backend, BridgeParams(lockstep=False, source_timeout=0.5),
+                      log=lambda level, text: logs.append((level, text)))
+    initial(core)
+    core.arm(0.0)
+    for k in range(40):                     # 0.4 s: swing plans keep coming, stance plans stop
+        backend.now += 0.01
+        core.on_plan(SwingPlan('left', 0, 1.0))
+        core.supervise(backend.now)
+    assert core.state == 'armed'
+    fed = backend.keepalives
+    for k in range(20):
+        backend.now += 0.01
+        core.on_plan(SwingPlan('left', 0, 1.0))
+        core.supervise(backend.now)
+    assert core.state == 'safe_stop' and not backend.armed
+    assert 'crank_controller' in core.stop_reason and 'swing_controller' not in core.stop_reason
+    assert backend.keepalives == fed + 20   # the bridge is alive: the board's watchdog is fed
 
 
-def test_summary_without_ground_truth_counts_strides_from_events():
-    """On the robot (no odometry) strides and stride frequency still come from the events."""
-    from lls_control.contact_events import EventKind, LegEvent
-    from lls_sim.run_summary import summarise
+def test_a_lost_link_is_a_safe_stop():
+    backend = FakeBackend()
+    core = BridgeCore(backend, BridgeParams(lockstep=False))
+    initial(core)
+    core.arm(0.0)
+    backend.link = False
+    core.supervise(0.01)
+    assert core.state == 'safe_stop' and 'link' in core.stop_reason and not backend.armed
 
-    events, t = [], 0.0
-    for n in range(1, 21):                        # 20 stances of 0.16 s, alternating legs
-        side = 'right' if n % 2 else 'left'
-        events.append(LegEvent(EventKind.TOUCHDOWN, side, t, 0.0, n))
-        t += 0.16
-        events.append(LegEvent(EventKind.LIFTOFF, side, t, 0.0, n))
-    empty = {k: np.array([]) for k in ('t', 'x', 'y', 'vx', 'vy', 'yaw', 'yaw_rate')}
-    s = summarise(events, empty, 1.0, wall_time=4.0, sim_time=3.2)
-    assert (s.steps, s.strides) == (20, 10)
-    assert s.stride_frequency == pytest.approx(1.0 / 0.32)
-    assert math.isnan(s.mean_speed)
+
+def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
+    """The bridge core over the MuJoCo backend, plans from GaitController: the standalone loop's events."""
+    gait, _ = gait_for_speed(1.0)
+    loop = ClosedLoop(RobotSim(seed=0), gait)
+    while loop.sim.time < 3.0:
+        loop.tick()
+    backend = MujocoBackend(1.0, seed=0)
+    core = BridgeCore(backend, BridgeParams(lockstep=True))
+    host = GaitController(GaitPlanner(backend.gait))
+    for stance, swing in host.initial_plans().values():
+        core.on_plan(stance)
+        core.on_plan(swing)
+    core.arm(0.0)
+    events = []
+    while backend.time < 3.0:
+        core.step_lockstep(0.0, max_periods=1000)
+        for e in backend.poll().events:
+            events.append(e)
+            for plan in host.on_event(e):
+                core.on_plan(plan)
+    standalone = [e for e in loop.events if e.time < 2.9]
+    events = [e for e in events if e.time < 2.9]
+    assert len(events) == len(standalone) > 30
+    assert [(e.kind, e.side, e.step_index) for e in events] == [(e.kind, e.side, e.step_index) for e in standalone]
+    assert max(abs(a.time - b.time) for a, b in zip(events, standalone)) < 1e-9
+    assert backend.servo.stance_plans_late == 0 and backend.servo.swing_plans_late == 0

@@ -84,11 +84,12 @@ def test_main_job_is_a_stable_periodic_gait(main_run):
     assert all(abs(s['beta_td'] - beta_des) < 0.1 for s in half)
 
 
-def test_lockstep_steps_one_tick_per_millisecond(main_run):
-    """Lockstep advances exactly one 1 ms period per answered tick (lateness is wall time only)."""
+def test_lockstep_steps_one_servo_period_per_millisecond_and_no_plan_is_late(main_run):
+    """The servo runs every 1 ms period of robot time; in lockstep every plan is there by its touch-down."""
     _, summary, _ = main_run
     # The count comes from the bridge's last /diagnostics (1 Hz): up to a second old.
-    assert 0.9 * 1000 * summary['sim_time'] <= summary['ticks'] <= 1000 * summary['sim_time'] + 5
+    assert 0.9 * 1000 * summary['sim_time'] <= summary['periods'] <= 1000 * summary['sim_time'] + 5
+    assert summary['plans_late'] == 0 and summary['plans_rejected'] == 0
 
 
 def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env, tmp_path):
@@ -145,11 +146,7 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
     assert "node 'crank_controller' died" in out
     bridge_log = (tmp_path / 'bridge.log').read_text()
     stamps = [float(m.group(1)) for m in re.finditer(r'\[(\d+\.\d+)\] \[bridge\]: .*zero torque', bridge_log)]
-    stamps = [t for t in stamps if t > killed_at]
-    assert stamps, bridge_log[-2000:]
-    delay = stamps[0] - killed_at
-    print(f'zero torque commanded {delay * 1e3:.1f} ms after the crank controller was killed')
-    assert delay < 0.05 + 0.2   # the 50 ms command timeout, plus slack for a loaded machine
+    assert [t for t in stamps if t > killed_at], bridge_log[-2000:]
     # Nothing of the graph is left running.
     for name in ('bridge', 'contact_detector', 'leg_angle_planner', 'swing_controller', 'supervisor'):
         m = re.search(rf'started {name} \(pid (\d+)', proc_log)
@@ -163,37 +160,61 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
     assert topics.get('/gait_events', 0) >= 2 and topics.get('/joint_states', 0) >= 100, topics
 
 
-def test_a_stalled_controller_is_named_late_and_its_motors_zeroed_in_lockstep(processes, ros_env, tmp_path):
-    """Lockstep waits for a silent node: its joints at zero torque after command_timeout, and the
-    late node named after lockstep_timeout (config/bridge.yaml: 50 ms, 2 s), while the bridge keeps
-    re-sending the tick (every 20 ms) for it."""
+def test_a_stalled_controller_is_named_late_in_lockstep(processes, ros_env, tmp_path):
+    """Lockstep waits for a silent node at the next touch-down and names it after lockstep_timeout."""
     proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '60'], ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
-    time.sleep(1.0)
     pid = int(re.search(r'started crank_controller \(pid (\d+)', processes.logs()['run_stack']).group(1))
-    stopped_at = time.time()
     os.kill(pid, signal.SIGSTOP)          # alive (run_stack does not stop the graph), but silent
     try:
-        late = wait_for_line(tmp_path / 'bridge.log', r'\[(\d+\.\d+)\] \[bridge\]: lockstep: late node\(s\) '
-                             r'crank_controller: tick t=\S+ s unanswered for (\S+) s', timeout=10, process=proc)
+        late = wait_for_line(tmp_path / 'bridge.log', r'lockstep: late node\(s\) (\S+): no plan for (.*) after '
+                             r'(\S+) s', timeout=30, process=proc)
     finally:
         os.kill(pid, signal.SIGCONT)
-    # (On a loaded machine the swing controller may be late for the same tick: both are named.)
-    zeroed = re.search(r'\[(\d+\.\d+)\] \[bridge\]: lockstep: no command from [\w, ]*crank_controller[\w, ]* '
-                       r'for tick t=\S+ s within 50 ms: motors of [\w, ]*left_crank[\w, ]*right_crank[\w, ]* '
-                       r'at zero torque', (tmp_path / 'bridge.log').read_text())
-    assert zeroed, (tmp_path / 'bridge.log').read_text()[-2000:]
-    zero_delay, late_delay = float(zeroed.group(1)) - stopped_at, float(late.group(1)) - stopped_at
-    print(f'stalled crank controller: its motors at zero torque after {zero_delay * 1e3:.0f} ms, '
-          f'named late after {late_delay:.2f} s')
-    assert 0.0 < zero_delay < 0.05 + 0.2
-    assert 2.0 <= late_delay < 2.0 + 0.5 and float(late.group(2)) >= 2.0
+    assert late.group(1) == 'crank_controller' and float(late.group(3)) >= 2.0
     assert proc.poll() is None            # a late node is waited for, not a crash
+
+
+def realtime_run(processes, env, log_dir, pause=None, duration='12'):
+    """A real-time run; ``pause`` = (node, seconds after arming, stopped for [s]) SIGSTOPs that node."""
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(log_dir), '--mode', 'realtime',
+                                         '--duration', duration], env)
+    if pause is not None:
+        name, after, length = pause
+        wait_for_line(log_dir / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
+        time.sleep(after)
+        pid = int(re.search(rf'started {name} \(pid (\d+)', processes.logs()['run_stack']).group(1))
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(length)
+        os.kill(pid, signal.SIGCONT)
+    try:
+        proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        pytest.fail('run_stack.sh did not finish')
+    summary = log_dir / 'summary.json'
+    return proc.returncode, (json.loads(summary.read_text()) if summary.exists() else None)
+
+
+@pytest.mark.parametrize('node', ['leg_angle_planner', 'swing_controller'])
+def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(processes, ros_env, tmp_path, node):
+    code, summary = realtime_run(processes, ros_env, tmp_path, pause=(node, 3.0, 0.1))
+    bridge_log = (tmp_path / 'bridge.log').read_text()
+    assert 'safe stop' not in bridge_log, bridge_log[-2000:]
+    assert code == 0 and summary['strides'] >= 25, summary
+    assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
+
+
+def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(processes, ros_env, tmp_path):
+    code, _ = realtime_run(processes, ros_env, tmp_path, pause=('crank_controller', 2.0, 1.0), duration='8')
+    bridge_log = (tmp_path / 'bridge.log').read_text()
+    assert re.search(r'motors at zero torque \(no plans from crank_controller for 0\.5 s: safe stop', bridge_log), \
+        bridge_log[-2000:]
+    assert 'swing_controller for' not in bridge_log
 
 
 @pytest.mark.parametrize('pkg,exe,args,needle', [
     ('lls_control', 'leg_angle_planner', ['-p', 'c1:=0.9', '-p', 'c2:=0.5'], r"'c1' \+ 'c2' = 1\.4.*allowed \[-0\.99, 0\.99\]"),
-    ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 500\]"),
+    ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 200\]"),
     ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
     ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),
 ])

@@ -9,6 +9,8 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitEvent.msg"
   "msg/FootContact.msg"
+  "msg/StancePlan.msg"
+  "msg/SwingPlan.msg"
   "msg/TouchdownTarget.msg"
   "msg/ImpedanceCommand.msg"
   "msg/LegForces.msg"

@@ -2,5 +2,5 @@
 # from the node's declarations; edit values here, keep the keys).
 contact_detector:
   ros__parameters:
-    # consecutive samples a new contact state must persist; allowed: [1, 100]
-    debounce_samples: 2
+    # log a warning when the stance count skips (contact changes lost on the way); allowed: a bool
+    warn_on_lost_events: true

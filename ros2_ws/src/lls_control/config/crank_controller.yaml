@@ -2,29 +2,13 @@
 # from the node's declarations; edit values here, keep the keys).
 crank_controller:
   ros__parameters:
-    # consecutive samples a new contact state must persist; allowed: [1, 100]
-    debounce_samples: 2
-    # longest wait for the planner's stance plan [s]; allowed: [0.001, 60]
-    plan_timeout: 1.0
-    # hold the answer to an event's tick until the plan made from that event is there (deterministic lockstep); false: answer at once and apply the plan when it arrives (real time); allowed: a bool
-    hold_for_plan: true
+    # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
+    resend_period: 0.05
     # crank PD stiffness [N m/rad]; allowed: [0.001, 1000]
     kp: 6.0
     # crank PD damping [N m s/rad]; allowed: [0, 100]
     kd: 0.12
-    # crank speed in stance [rad/s]; 0: from the gait table; allowed: [0, 500]
+    # crank speed in stance [rad/s]; 0: from the gait table; allowed: [0, 200]
     omega: 0.0
     # part of the swing used to reset the crank; allowed: [0.01, 1]
     reset_fraction: 0.95
-    # shortest crank reset [s]; allowed: [0.001, 1]
-    min_reset_time: 0.04
-    # crank motion in swing; allowed: one of 'hermite', 'ramp_hold'
-    reset_profile: ramp_hold
-    # predict the swing from the measured stances (else the gait table's period); allowed: a bool
-    adapt_stance_time: true
-    # weight of the newest stance in that prediction; allowed: [0.001, 1]
-    stance_time_weight: 0.5
-    # leg rest length l0 of eq. (1) [m]; allowed: [0.01, 1]
-    l0: 0.14
-    # crank length l_dev of eq. (1) [m]; allowed: [0, 0.5]
-    l_dev: 0.015

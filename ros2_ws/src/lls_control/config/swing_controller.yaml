@@ -2,19 +2,13 @@
 # from the node's declarations; edit values here, keep the keys).
 swing_controller:
   ros__parameters:
-    # consecutive samples a new contact state must persist; allowed: [1, 100]
-    debounce_samples: 2
-    # longest wait for the planner's stance plan [s]; allowed: [0.001, 60]
-    plan_timeout: 1.0
-    # hold the answer to an event's tick until the plan made from that event is there (deterministic lockstep); false: answer at once and apply the plan when it arrives (real time); allowed: a bool
-    hold_for_plan: true
+    # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
+    resend_period: 0.05
     # hip PD stiffness in swing [N m/rad]; allowed: [0.001, 1000]
     kp: 1.6
     # hip PD damping in swing [N m s/rad]; allowed: [0, 100]
     kd: 0.03
-    # leg inertia for the feed-forward [kg m^2]; allowed: [0, 1]
+    # hip inertia feed-forward on the profile's acceleration [kg m^2]; allowed: [0, 1]
     inertia_feedforward: 0.0001
-    # part of the swing used to reach the target; allowed: [0.01, 1]
+    # part of the swing used to reach the touch-down angle; allowed: [0.01, 1]
     recirculation_fraction: 0.7
-    # shortest recirculation [s]; allowed: [0.001, 1]
-    min_recirculation_time: 0.04

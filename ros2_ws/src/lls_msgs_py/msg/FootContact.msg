@@ -1,10 +1,22 @@
-# Raw foot-contact switches, as the bridge (sim or board) reads them, before
-# any debouncing. One sample per control tick.
+# A debounced foot-contact change, as the board's leg servo detected it on its
+# own contact switch (lls_control/leg_servo.py), published by the bridge at
+# once, one message per change (a lift-off and a touch-down in the same
+# sample: the lift-off first).
 
-# header.stamp: time the switches were sampled. header.frame_id: "base_link".
+uint8 LEFT=0
+uint8 RIGHT=1
+
+# header.stamp: board time of the first sample of the new state (the debounce
+# delay does not shift it). header.frame_id: "base_link".
 std_msgs/Header header
 
-# true while the left foot's claws are engaged with the ground.
+# The foot that changed: LEFT or RIGHT.
+uint8 leg
+# The debounced switches after this change: true while that foot's claws are engaged.
 bool left
-# true while the right foot's claws are engaged with the ground.
 bool right
+# Hip joint angle q of the leg that changed, at that sample [rad] (joint
+# "<leg>_hip", lls_control/conventions.py).
+float64 hip_angle
+# Stance index n under way after the change (eqs. 2-4): +1 at every touch-down.
+uint32 step_index

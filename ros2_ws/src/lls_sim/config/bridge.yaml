@@ -6,14 +6,18 @@ bridge:
     backend: mujoco
     # lockstep (deterministic) or realtime (paced to the wall clock); allowed: one of 'lockstep', 'realtime'
     stepping: lockstep
-    # control ticks per second [Hz]; allowed: [50, 5000]
-    control_rate: 1000.0
-    # silence after which a source's joints get zero torque [s of the robot's clock]; allowed: [0.001, 10]
-    command_timeout: 0.05
-    # lockstep wait after which the late node is reported [s]; allowed: [0.01, 600]
+    # node whose /<name>/stance_plan the servo executes; allowed: a str
+    stance_source: crank_controller
+    # node whose /<name>/swing_plan the servo executes; allowed: a str
+    swing_source: swing_controller
+    # real time: a plan source silent this long is a safe stop [s of the robot's clock]; allowed: [0.05, 60]
+    source_timeout: 0.5
+    # lockstep wait for an event's plans after which the late node is reported [s]; allowed: [0.01, 600]
     lockstep_timeout: 2.0
-    # controller nodes whose /<name>/joint_commands the bridge executes; allowed: a list
-    command_sources: [crank_controller, swing_controller]
+    # /joint_states rate for observers [Hz]; allowed: [10, 1000]
+    joint_state_rate: 200.0
+    # how often sources and link are checked and the board's host watchdog is fed [s]; allowed: [0.001, 0.1]
+    supervision_period: 0.02
     # MuJoCo: start on the gait table's gait at this speed [m/s]; allowed: [0.05, 10]
     speed: 1.0
     # MuJoCo: random seed of the simulation; allowed: [0, 2147483647]
@@ -24,13 +28,11 @@ bridge:
     baudrate: 3000000
     # serial: silence after which the link is down, a safe stop [s, counted in board periods]; allowed: [0.005, 10]
     link_timeout: 0.05
-    # publish ground truth every N ticks (sim only); allowed: [1, 1000]
-    ground_truth_decimation: 5
-    # publish /clock every N ticks (sim only; every node with use_sim_time receives it); allowed: [1, 1000]
-    clock_decimation: 10
+    # publish ground truth every N samples (sim only); allowed: [1, 1000]
+    ground_truth_decimation: 1
+    # publish /clock every N samples (sim only; every node with use_sim_time receives it); allowed: [1, 1000]
+    clock_decimation: 2
     # seconds between /diagnostics messages; allowed: [0.05, 60]
     diagnostics_period: 1.0
-    # arm as soon as every command source has been heard; allowed: a bool
+    # arm as soon as every plan source has sent plans for both legs; allowed: a bool
     arm_on_start: false
-    # lockstep: re-publish an unanswered tick after this [s]; allowed: [0.005, 10]
-    resend_period: 0.02

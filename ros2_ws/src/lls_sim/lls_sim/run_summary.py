@@ -32,8 +32,10 @@ class RunSummary:
     stride_frequency: float     # [Hz]
     heading_drift: float        # change of the direction of travel, first to last strides [rad]
     heading_drift_rate: float   # [rad/s]
-    ticks: int                  # control ticks stepped (bridge)
-    ticks_late: int             # ticks whose commands were late (bridge)
+    periods: int                # servo periods stepped (bridge; simulation)
+    periods_late: int           # real time: periods stepped after their deadline (bridge)
+    plans_late: int             # stances or swings that began before their plan came (servo)
+    plans_rejected: int         # plans the servo refused (servo)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -49,12 +51,14 @@ class RunSummary:
             f'stride frequency  {self.stride_frequency:8.3f} Hz',
             f'heading drift     {math.degrees(self.heading_drift):8.2f} deg '
             f'({math.degrees(self.heading_drift_rate):.3f} deg/s)',
-            f'control ticks     {self.ticks:8d}     ({self.ticks_late} late or missed)',
+            f'servo periods     {self.periods:8d}     ({self.periods_late} late in real time)',
+            f'plans             {self.plans_late:8d} late, {self.plans_rejected} refused by the servo',
         ])
 
 
 def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: float,
-              sim_time: float, ticks: int = 0, ticks_late: int = 0,
+              sim_time: float, periods: int = 0, periods_late: int = 0, plans_late: int = 0,
+              plans_rejected: int = 0,
               skip_strides: int = 2) -> RunSummary:
     """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
 
@@ -71,9 +75,9 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         dt = log['t'][i1] - log['t'][i0]
         if dt > 0:
             mean_speed = math.hypot(log['x'][i1] - log['x'][i0], log['y'][i1] - log['y'][i0]) / dt
-        periods = [s.stride_period for s in steady if math.isfinite(s.stride_period)]
-        if periods:
-            stride_frequency = 1.0 / float(np.mean(periods))
+        stride_periods = [s.stride_period for s in steady if math.isfinite(s.stride_period)]
+        if stride_periods:
+            stride_frequency = 1.0 / float(np.mean(stride_periods))
         k = min(4, len(steady) // 2)
         first = _course(log, steady[0].t_td, steady[k - 1].t_lo)
         last = _course(log, steady[-k].t_td, steady[-1].t_lo)
@@ -89,7 +93,8 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         real_time_factor=sim_time / wall_time if wall_time > 0 else float('nan'),
         steps=n_steps, strides=n_steps // 2, commanded_speed=commanded_speed,
         mean_speed=mean_speed, speed_error=err, stride_frequency=stride_frequency,
-        heading_drift=drift, heading_drift_rate=drift_rate, ticks=ticks, ticks_late=ticks_late)
+        heading_drift=drift, heading_drift_rate=drift_rate, periods=periods, periods_late=periods_late,
+        plans_late=plans_late, plans_rejected=plans_rejected)
 
 
 def event_gait(events: Sequence, skip_strides: int = 2) -> tuple:

@@ -2,7 +2,9 @@
 
 - times: builtin_interfaces/Time <-> seconds / integer nanoseconds;
 - legs: the messages' uint8 LEFT/RIGHT <-> the core's 'left'/'right';
-- joint states -> {joint name: (q, qd)}; JointImpedance list -> ImpedanceCommand.
+- joint states -> {joint name: (q, qd)}; JointImpedance list -> ImpedanceCommand;
+- LegEvent <-> GaitEvent / FootContact; PlannedTouchdown <-> TouchdownTarget;
+  StancePlan, SwingPlan <-> their messages.
 """
 from __future__ import annotations
 
@@ -11,8 +13,14 @@ from typing import Dict, Iterable, Tuple
 
 from builtin_interfaces.msg import Time
 
+from lls_control.contact_events import EventKind, LegEvent
+from lls_control.conventions import hip_angle_to_leg_angle
+from lls_control.gait_planner import PlannedTouchdown
 from lls_control.impedance import JointImpedance
-from lls_msgs_py.msg import GaitEvent, ImpedanceCommand
+from lls_control.leg_plans import StancePlan, SwingPlan
+from lls_msgs_py.msg import FootContact, GaitEvent, ImpedanceCommand, TouchdownTarget
+from lls_msgs_py.msg import StancePlan as StancePlanMsg
+from lls_msgs_py.msg import SwingPlan as SwingPlanMsg
 
 SIDE_OF_LEG = {GaitEvent.LEFT: 'left', GaitEvent.RIGHT: 'right'}
 LEG_OF_SIDE = {'left': GaitEvent.LEFT, 'right': GaitEvent.RIGHT}
@@ -52,3 +60,85 @@ def impedance_msg(commands: Iterable[JointImpedance], stamp: Time) -> ImpedanceC
     msg.kp = array('d', [c.kp for c in commands])
     msg.kd = array('d', [c.kd for c in commands])
     return msg
+
+
+# ---------------------------------------------------------------- events and plans
+def leg_event_of(msg: GaitEvent) -> LegEvent:
+    """The core's LegEvent of a GaitEvent message."""
+    kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
+    return LegEvent(kind, SIDE_OF_LEG[msg.leg], ns_of(msg.header.stamp) * 1e-9, float(msg.hip_angle),
+                    int(msg.step_index))
+
+
+def gait_event_msg(ev: LegEvent) -> GaitEvent:
+    """The GaitEvent message of a LegEvent, with beta^TD or beta^LO (lls_control.conventions)."""
+    td = ev.kind == EventKind.TOUCHDOWN
+    msg = GaitEvent(leg=LEG_OF_SIDE[ev.side], event=GaitEvent.TOUCHDOWN if td else GaitEvent.LIFTOFF,
+                    hip_angle=float(ev.hip_angle),
+                    beta=hip_angle_to_leg_angle(ev.hip_angle, ev.side, 'td' if td else 'lo'),
+                    step_index=int(ev.step_index))
+    msg.header.stamp = stamp_of(ev.time)
+    msg.header.frame_id = 'base_link'
+    return msg
+
+
+def foot_contact_msg(ev: LegEvent, contacts) -> FootContact:
+    """The /foot_contact message of one debounced change (``contacts``: both feet after it)."""
+    msg = FootContact(leg=LEG_OF_SIDE[ev.side], left=bool(contacts['left']), right=bool(contacts['right']),
+                      hip_angle=float(ev.hip_angle), step_index=int(ev.step_index))
+    msg.header.stamp = stamp_of(ev.time)
+    msg.header.frame_id = 'base_link'
+    return msg
+
+
+def leg_event_of_contact(msg: FootContact) -> LegEvent:
+    """The LegEvent a /foot_contact change stands for (the leg's new state says which kind)."""
+    side = SIDE_OF_LEG[msg.leg]
+    down = msg.left if side == 'left' else msg.right
+    return LegEvent(EventKind.TOUCHDOWN if down else EventKind.LIFTOFF, side,
+                    ns_of(msg.header.stamp) * 1e-9, float(msg.hip_angle), int(msg.step_index))
+
+
+def planned_touchdown_of(msg: TouchdownTarget) -> PlannedTouchdown:
+    """The core's PlannedTouchdown of a TouchdownTarget message."""
+    return PlannedTouchdown(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.beta_target, msg.hip_target,
+                            msg.beta_des_td, msg.beta_des_lo, msg.omega, msg.crank_phase_td,
+                            msg.stance_duration, msg.c1, msg.c2, msg.c3)
+
+
+def touchdown_target_msg(t: PlannedTouchdown, stamp: Time) -> TouchdownTarget:
+    msg = TouchdownTarget(leg=LEG_OF_SIDE[t.side], beta_target=t.beta, hip_target=t.hip_angle,
+                          beta_des_td=t.beta_des_td, beta_des_lo=t.beta_des_lo, c1=t.c1, c2=t.c2, c3=t.c3,
+                          omega=t.omega, crank_phase_td=t.crank_phase_td, stance_duration=t.stance_duration,
+                          step_index=t.step_index)
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'base_link'
+    return msg
+
+
+def stance_plan_msg(plan: StancePlan, stamp: Time) -> StancePlanMsg:
+    msg = StancePlanMsg(leg=LEG_OF_SIDE[plan.side], step_index=plan.step_index, omega=plan.omega,
+                        crank_phase_td=plan.crank_phase_td, kp=plan.kp, kd=plan.kd,
+                        reset_fraction=plan.reset_fraction)
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'base_link'
+    return msg
+
+
+def stance_plan_of(msg: StancePlanMsg) -> StancePlan:
+    return StancePlan(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.omega, msg.crank_phase_td, msg.kp, msg.kd,
+                      msg.reset_fraction)
+
+
+def swing_plan_msg(plan: SwingPlan, stamp: Time) -> SwingPlanMsg:
+    msg = SwingPlanMsg(leg=LEG_OF_SIDE[plan.side], step_index=plan.step_index, hip_target=plan.hip_target,
+                       kp=plan.kp, kd=plan.kd, inertia_feedforward=plan.inertia_feedforward,
+                       recirculation_fraction=plan.recirculation_fraction)
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'base_link'
+    return msg
+
+
+def swing_plan_of(msg: SwingPlanMsg) -> SwingPlan:
+    return SwingPlan(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.hip_target, msg.kp, msg.kd,
+                     msg.inertia_feedforward, msg.recirculation_fraction)

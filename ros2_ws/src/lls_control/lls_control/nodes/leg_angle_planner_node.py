@@ -4,7 +4,8 @@
 
 Subscribes to ``/gait_events`` (lls_msgs_py/GaitEvent) and ``/cmd_vel``
 (geometry_msgs/Twist, linear.x = commanded forward speed [m/s]). At every
-event it feeds :class:`lls_control.leg_angle_planner.LegAnglePlanner`; each
+event it feeds its pure core, :class:`lls_control.gait_planner.GaitPlanner`
+(the leg-angle law of :mod:`lls_control.leg_angle_planner`); each
 new target goes out on ``/touchdown_targets`` (lls_msgs_py/TouchdownTarget,
 transient-local) with the crank motion of eq. (1) for that stance. The
 commanded speed is latched at each touch-down: beta_des^TD, beta_des^LO,
@@ -22,11 +23,11 @@ from __future__ import annotations
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 
-from lls_control.contact_events import EventKind, LegEvent
+from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
-from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
-from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
-from lls_control.nodes.conversions import LEG_OF_SIDE, SIDE_OF_LEG, ns_of, stamp_of
+from lls_control.leg_angle_law import LegAngleGains
+from lls_control.leg_angle_planner import LoSource, PlannerParams
+from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
@@ -64,78 +65,38 @@ class LegAnglePlannerNode(Node):
         if self.p['beta_min'] >= self.p['beta_max']:
             raise ParameterError(f"parameter 'beta_min' = {self.p['beta_min']:g} must be below "
                                  f"'beta_max' = {self.p['beta_max']:g}")
-        self.table = GaitTable.from_csv(self.p['gait_table']) if self.p['gait_table'] else GaitTable.default()
-        self.commanded = self.p['speed']
-        self.started = False
-        self.gait = self.lookup(self.commanded, parameter='speed')
-        self.gains = LegAngleGains(self.p['c1'], self.p['c2'])
-        self.planner = LegAnglePlanner(
-            self.gait.beta_des_td, self.gait.beta_des_lo,
-            PlannerParams(self.gains, self.p['beta_min'], self.p['beta_max'], self.p['lo_source']))
+        table = GaitTable.from_csv(self.p['gait_table']) if self.p['gait_table'] else GaitTable.default()
+        params = PlannerParams(LegAngleGains(self.p['c1'], self.p['c2']), self.p['beta_min'], self.p['beta_max'],
+                               self.p['lo_source'])
+        lo, hi = table.speed_range
+        if not lo <= self.p['speed'] <= hi:
+            raise ParameterError(f"parameter 'speed' = {self.p['speed']:g} m/s is out of range: "
+                                 f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
+        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self.p['max_speed_change'])
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.create_subscription(Twist, '/cmd_vel', self.on_cmd_vel, 10)
-        for side in ('left', 'right'):
-            self.pub.publish(self.target_msg(self.planner.target(side), stamp_of(0.0)))
+        for target in self.planner.initial():
+            self.pub.publish(touchdown_target_msg(target, stamp_of(0.0)))
+        g = self.planner.gait
         self.get_logger().info(
-            f'speed {self.gait.speed:.3f} m/s: beta_des^TD={self.gait.beta_des_td:.4f} '
-            f'beta_des^LO={self.gait.beta_des_lo:.4f} omega={self.gait.omega:.3f} rad/s, '
-            f'c3={self.c3():.4f}')
-
-    def lookup(self, speed: float, parameter: str = ''):
-        lo, hi = self.table.speed_range
-        if parameter and not lo <= speed <= hi:
-            raise ParameterError(f"parameter '{parameter}' = {speed:g} m/s is out of range: "
-                                 f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
-        return self.table.lookup(min(max(speed, lo), hi))
-
-    def c3(self) -> float:
-        return c3_coefficient(self.gains, self.gait.beta_des_td, self.gait.beta_des_lo)
+            f'speed {g.speed:.3f} m/s: beta_des^TD={g.beta_des_td:.4f} beta_des^LO={g.beta_des_lo:.4f} '
+            f'omega={g.omega:.3f} rad/s, c3={self.planner.c3():.4f}')
 
     def on_cmd_vel(self, msg: Twist) -> None:
         speed = float(msg.linear.x)
-        lo, hi = self.table.speed_range
+        lo, hi = self.planner.table.speed_range
         if not lo <= speed <= hi:
             self.get_logger().warning(f'/cmd_vel linear.x = {speed:.3f} m/s outside the gait table '
                                       f'[{lo:.3f}, {hi:.3f}]: clamped', throttle_duration_sec=2.0)
-        if speed != self.commanded:
+        if speed != self.planner.commanded:
             self.get_logger().info(f'commanded speed {speed:.3f} m/s (from the next touch-down)')
-        self.commanded = speed
-
-    def follow_command(self) -> None:
-        """At a touch-down: move the planned gait towards the command, at most one ramp step."""
-        target = self.lookup(self.commanded).speed
-        step = self.p['max_speed_change']
-        speed = self.gait.speed + min(max(target - self.gait.speed, -step), step)
-        if speed != self.gait.speed:
-            self.gait = self.lookup(speed)
-            self.planner.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)
+        self.planner.command_speed(speed)
 
     def on_event(self, msg: GaitEvent) -> None:
-        side = SIDE_OF_LEG[msg.leg]
-        kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
-        if kind == EventKind.TOUCHDOWN:
-            self.follow_command()
-        if not self.started:
-            # The first stance (step 0) began before the graph did: no touch-down event.
-            self.started = True
-            if kind == EventKind.LIFTOFF:
-                self.planner.start(side, self.gait.beta_des_td, msg.step_index)
-        target = self.planner.on_event(LegEvent(kind, side, ns_of(msg.header.stamp) * 1e-9,
-                                                msg.hip_angle, msg.step_index))
+        target = self.planner.on_event(leg_event_of(msg))
         if target is not None:
-            self.pub.publish(self.target_msg(target, msg.header.stamp))
-
-    def target_msg(self, target, stamp) -> TouchdownTarget:
-        msg = TouchdownTarget(
-            leg=LEG_OF_SIDE[target.side], beta_target=target.beta, hip_target=target.hip_angle,
-            beta_des_td=self.gait.beta_des_td, beta_des_lo=self.gait.beta_des_lo,
-            c1=self.gains.c1, c2=self.gains.c2, c3=self.c3(), omega=self.gait.omega,
-            crank_phase_td=self.gait.phase_td, stance_duration=self.gait.step_period,
-            step_index=target.step_index)
-        msg.header.stamp = stamp
-        msg.header.frame_id = 'base_link'
-        return msg
+            self.pub.publish(touchdown_target_msg(target, msg.header.stamp))
 
 
 def main(args=None) -> int:

@@ -1,51 +1,43 @@
-"""``swing_controller`` node: hip PD recirculation in swing, free hip in stance.
+"""``swing_controller`` node: swing (hip) control, as plans for the board.
 
 ``ros2 run lls_control swing_controller``
 
-For each leg a :class:`lls_control.swing_controller.SwingController`: free
-hip (zero impedance) in stance; in swing a PD on a minimum-jerk reference
-from the lift-off angle to the planner's touch-down hip angle
-(``/touchdown_targets``). Publishes ``/swing_controller/joint_commands``
-(left_hip, right_hip), one per tick.
+For each planned touch-down on ``/touchdown_targets`` it sends the board's
+leg servo the :class:`lls_control.leg_plans.SwingPlan` of the swing before
+it on ``/swing_controller/swing_plan`` (lls_msgs_py/SwingPlan): the hip
+angle to reach (eqs. 2-4, from the leg-angle planner), the hip PD, its
+inertia feed-forward and the recirculation fraction. The board recirculates
+the hip from the leg's lift-off on a minimum-jerk profile and holds it until
+touch-down (lls_control.swing_controller, run by lls_control.leg_servo).
 """
 from __future__ import annotations
 
-from lls_control.nodes.conversions import SIDE_OF_LEG
-from lls_control.nodes.leg_controller_node import COMMON_PARAMETERS, SIDES, LegControllerNode  # noqa: F401 (YAML)
+from lls_control.nodes.conversions import swing_plan_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
-from lls_control.swing_controller import SwingController, SwingGains
+from lls_control.nodes.plan_source_node import COMMON_PARAMETERS, PlanSourceNode  # noqa: F401 (YAML)
+from lls_control.plan_making import SwingPlanGains, swing_plan_for
+from lls_control.swing_controller import SwingGains
+from lls_msgs_py.msg import SwingPlan
 
-# Defaults are the core's (SwingGains), so the node and the standalone runner agree.
 PARAMETERS = (
     ParamSpec('kp', SwingGains.kp, 'hip PD stiffness in swing [N m/rad]', 0.001, 1000.0),
     ParamSpec('kd', SwingGains.kd, 'hip PD damping in swing [N m s/rad]', 0.0, 100.0),
     ParamSpec('inertia_feedforward', SwingGains.inertia_feedforward,
-              'leg inertia for the feed-forward [kg m^2]', 0.0, 1.0),
+              'hip inertia feed-forward on the profile\'s acceleration [kg m^2]', 0.0, 1.0),
     ParamSpec('recirculation_fraction', SwingGains.recirculation_fraction,
-              'part of the swing used to reach the target', 0.01, 1.0),
-    ParamSpec('min_recirculation_time', SwingGains.min_recirculation_time,
-              'shortest recirculation [s]', 0.001, 1.0),
+              'part of the swing used to reach the touch-down angle', 0.01, 1.0),
 )
 
 
-class SwingControllerNode(LegControllerNode):
+class SwingControllerNode(PlanSourceNode):
     def __init__(self):
-        super().__init__('swing_controller', PARAMETERS)
-        self.gains = SwingGains(**{k: self.p[k] for k in (
-            'kp', 'kd', 'inertia_feedforward', 'recirculation_fraction', 'min_recirculation_time')})
+        super().__init__('swing_controller', 'swing_plan', SwingPlan, PARAMETERS)
+        self.gains = SwingPlanGains(self.p['kp'], self.p['kd'], self.p['inertia_feedforward'],
+                                    self.p['recirculation_fraction'])
 
-    def make_legs(self, t, joints, contacts, plans):
-        return {side: SwingController(side, plans[side].hip_target, plans[side].stance_duration,
-                                      self.gains, in_stance=contacts[side], start_time=t,
-                                      hip_angle_now=joints[f'{side}_hip'][0])
-                for side in SIDES}
-
-    def leg_event(self, event, joints) -> None:
-        self.legs[event.side].on_event(event)
-
-    def apply_plan(self, plan, t) -> None:
-        self.legs[SIDE_OF_LEG[plan.leg]].set_target(plan.hip_target, t)
+    def plan_msg(self, target, stamp):
+        return swing_plan_msg(swing_plan_for(target, self.gains), stamp)
 
 
 def main(args=None) -> int:

@@ -1,18 +1,34 @@
 """What the bridge needs from a backend: the MuJoCo robot or the real board.
 
-A backend owns the motors. The bridge sets impedance setpoints on it
-(:meth:`Backend.apply`), reads the robot's own sensors (:meth:`Backend.read`:
-encoders and foot switches, the same on both backends), and, in simulation,
-advances time (:meth:`Backend.advance`) and offers ground truth.
-Motors are driven only between :meth:`Backend.arm` and :meth:`Backend.disarm`;
-a new backend starts disarmed.
+A backend owns the motors and the 1 kHz leg servo (lls_control.leg_servo):
+on the board, the servo runs in the firmware; in the sim, the backend runs
+the same servo class next to the physics. The host never takes part in a
+control period. It only:
+
+* hands plans to the servo (:meth:`Backend.load_plan`: a StancePlan or a
+  SwingPlan, per stance, at stride rate);
+* takes what came since it last asked (:meth:`Backend.poll`): decimated
+  sensor samples for observers, the servo's contact events at once, and the
+  plans the servo refused, each with the backend's time;
+* arms and disarms the motors (a new backend starts disarmed), and keeps
+  the board's host watchdog fed while the host is healthy
+  (:meth:`Backend.keepalive`).
+
+A simulated backend also advances time (:meth:`Backend.begin_period` senses
+the switches and returns the events, :meth:`Backend.end_period` commands the
+joints and steps the physics), so a lockstep host can answer an event's
+plans within that event's own period.
 """
 from __future__ import annotations
 
 import abc
-from typing import Callable, Iterable, Optional
+from dataclasses import dataclass, field
+from typing import Dict, Mapping, Optional, Tuple
 
-from lls_control.impedance import JointImpedance
+import numpy as np
+
+from lls_control.contact_events import LegEvent
+from lls_control.leg_plans import Plan, PlanReject
 
 JOINT_NAMES = ('left_hip', 'left_crank', 'right_hip', 'right_crank')
 FEET = ('left', 'right')
@@ -20,6 +36,43 @@ FEET = ('left', 'right')
 
 class BackendError(RuntimeError):
     """The backend cannot start or has failed (one-line message for the user)."""
+
+
+@dataclass(frozen=True)
+class SensorSample:
+    """One sample of the robot's own sensors, as the servo saw it.
+
+    time [s] (backend clock); position [rad], velocity [rad/s] per joint in
+    JOINT_NAMES order (encoders); effort [N m]: applied joint torque (None if
+    unknown); contacts: the debounced foot switches; step_index: the stance
+    under way (n of eqs. 2-4).
+    """
+
+    time: float
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: Optional[np.ndarray]
+    contacts: Mapping[str, bool]
+    step_index: int = 0
+
+
+@dataclass(frozen=True)
+class PlanRefusal:
+    """A plan the servo would not execute, and why (the leg keeps its last plan)."""
+
+    plan: Plan
+    reason: PlanReject
+
+
+@dataclass(frozen=True)
+class BackendUpdate:
+    """What :meth:`Backend.poll` returns: everything new since the previous poll, oldest first."""
+
+    samples: Tuple[SensorSample, ...] = ()
+    events: Tuple[LegEvent, ...] = ()
+    refusals: Tuple[PlanRefusal, ...] = field(default=())
+    #: Simulation: ground truth (lls_sim.mujoco_model.sensors.GroundTruth) at each sample's time.
+    truths: Tuple = ()
 
 
 class Backend(abc.ABC):
@@ -38,61 +91,58 @@ class Backend(abc.ABC):
         return JOINT_NAMES
 
     @abc.abstractmethod
-    def read(self):
-        """The latest sensor sample (lls_sim.mujoco_model.sensors.SensorReading)."""
+    def load_plan(self, plan: Plan) -> None:
+        """Hand a stance or swing plan to the servo (refusals come back through poll())."""
 
     @abc.abstractmethod
-    def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
-        """Set impedance setpoints of the named joints (others keep theirs).
-
-        ``stamp`` [s, backend time]: the sample the commands were computed from
-        (None: the latest). The board uses it to execute a setpoint that was in
-        flight for a period or two as meant (serial backend), and so does the
-        MuJoCo backend in real time (RobotSim.apply_impedance); in lockstep a
-        command is always applied at its own sample, age 0.
-        """
+    def poll(self) -> BackendUpdate:
+        """Samples, events and refusals since the previous call."""
 
     @abc.abstractmethod
-    def zero_torque(self, joints: Optional[Iterable[str]] = None) -> None:
-        """Command zero torque on the named joints (all if None)."""
+    def latest(self) -> Optional[SensorSample]:
+        """The newest sample (None before the first)."""
 
     @abc.abstractmethod
     def arm(self) -> None:
-        """Allow the motors to be driven."""
+        """Allow the motors to be driven (BackendError with the reason if the board refuses)."""
 
     @abc.abstractmethod
     def disarm(self) -> None:
-        """Zero torque on every motor and refuse setpoints until armed again."""
+        """Zero torque on every motor and drive nothing until armed again."""
 
     @property
     @abc.abstractmethod
     def armed(self) -> bool:
-        """Whether the motors may be driven."""
+        """Whether the motors are driven."""
 
-    def advance(self) -> None:
-        """Simulated backends: step one control period. Hardware: nothing (time is real)."""
+    def keepalive(self) -> None:
+        """The host is healthy: feed the board's host watchdog (serial; nothing in the sim)."""
 
-    def drive_periods(self, on_period: Optional[Callable[[], None]]) -> bool:
-        """Hardware: call ``on_period()`` from the backend's own reader thread each period.
+    @property
+    def link_up(self) -> bool:
+        """Hardware: whether the board is heard. Simulation: always."""
+        return True
 
-        A hardware backend (the serial board) calls it as each period's sample
-        arrives, and after 1.5 periods without one, and returns True: the
-        bridge's real-time tick runs from it. ``None``: stop; no call is
-        running once this returns. Default: False (simulated backends, which
-        the bridge steps itself).
-        """
-        return False
+    @property
+    def fault(self) -> str:
+        """Non-empty when the board disarmed itself (watchdog, reset) or refused to arm."""
+        return ''
+
+    # --- simulated backends only ------------------------------------------------
+    def begin_period(self) -> Tuple[LegEvent, ...]:
+        """Simulation: sense one period's switches; the events it completes (plans may follow)."""
+        raise NotImplementedError(f'{type(self).__name__} is not simulated: its periods run on the board')
+
+    def end_period(self) -> None:
+        """Simulation: command the joints from the servo and step the physics one period."""
+        raise NotImplementedError(f'{type(self).__name__} is not simulated: its periods run on the board')
 
     def ground_truth(self):
         """Simulation ground truth, or None where there is none (hardware)."""
         return None
 
-    def applied_torque(self):
-        """Joint torques [N m] the motors apply (JointState effort), or None if unknown."""
-        return None
-
-    def diagnostics(self) -> dict:
-        """Key/value pairs for /diagnostics."""
+    def health(self) -> Dict[str, str]:
+        """Key/value pairs for /diagnostics (servo counters, link, faults)."""
         return {}
 
     def close(self) -> None:

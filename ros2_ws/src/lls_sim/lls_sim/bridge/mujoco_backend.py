@@ -1,61 +1,114 @@
-"""The MuJoCo distributed-mass robot as a bridge backend.
+"""The MuJoCo distributed-mass robot as a bridge backend, with the board's leg servo beside it.
+
+The sim does what the board does, with the same code: each control period
+the :class:`~lls_control.leg_servo.GaitServo` senses the foot switches and
+the encoders (RobotSim.sensors), switches the legs, and its setpoints go to
+the impedance law that RobotSim evaluates at every physics substep.
 
 The robot starts on the periodic gait of the gait table at the commanded
-speed (a left touch-down), disarmed: while disarmed every joint gets zero
-torque. One :meth:`MujocoBackend.advance` is one control period (several
-physics substeps with the impedance law evaluated in each, in RobotSim).
+speed (a left stance), disarmed: while disarmed every joint gets zero
+torque. The servo starts with step-0 plans from that gait and the configured
+gains (:meth:`ControllerConfig.servo_config`); the host's plans replace them.
+Plans are queued by :meth:`MujocoBackend.load_plan` (any thread) and loaded
+between :meth:`begin_period` (sense) and :meth:`end_period` (command, step):
+in lockstep within the period of the event they answer, in real time in the
+first period after they arrive, as on the board.
 """
 from __future__ import annotations
 
-from typing import Iterable, Optional
+import collections
+from typing import Optional, Tuple
 
+import numpy as np
+
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
-from lls_control.impedance import JointImpedance
-from lls_sim.bridge.backend import Backend
+from lls_control.leg_plans import Plan
+from lls_control.leg_servo import GaitServo
+from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+from lls_sim.mujoco_model.runner import ControllerConfig
 
 
 class MujocoBackend(Backend):
-    """RobotSim behind the Backend interface."""
+    """RobotSim + GaitServo behind the Backend interface."""
 
     simulated = True
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
-                 sim: Optional[RobotSim] = None, control_period: Optional[float] = None):
+                 sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
+                 sample_decimation: int = 5):
         table = gait_table if gait_table is not None else GaitTable.default()
+        lo, hi = table.speed_range
+        if not lo <= speed <= hi:
+            raise ValueError(f'speed {speed:g} m/s is outside the gait table [{lo:.3f}, {hi:.3f}] m/s')
+        if int(sample_decimation) < 1:
+            raise ValueError(f'sample_decimation must be >= 1, got {sample_decimation!r}')
         self.gait = table.lookup(speed)
         self.sim = sim if sim is not None else RobotSim(seed=seed)
-        base = self.sim.design.numerics.control_dt
-        period = base if control_period is None else float(control_period)
-        self.periods_per_tick = int(round(period / base))
-        if self.periods_per_tick < 1 or abs(self.periods_per_tick * base - period) > 1e-9:
-            raise ValueError(f'a control period of {period * 1e3:g} ms is not a whole number of the '
-                             f"model's {base * 1e3:g} ms periods")
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
-        self._armed = False
         self.sim.motors_enabled = False
+        self._armed = False
+        self.sample_decimation = int(sample_decimation)
+        # The board's default plans: what the host's gait controller starts with (step 0).
+        host = GaitController(GaitPlanner(self.gait, controllers.planner), controllers.stance_plan_gains(),
+                              controllers.swing_plan_gains())
+        s0 = self.sim.sensors()
+        self.servo = GaitServo(controllers.servo_config(self.sim.design, self.gait), s0.time, s0.position,
+                               s0.contacts, host.initial_plans())
+        self._inbox: collections.deque = collections.deque()
+        self._samples: collections.deque = collections.deque(maxlen=1000)
+        self._events: collections.deque = collections.deque(maxlen=1000)
+        self._refusals: collections.deque = collections.deque(maxlen=1000)
+        self._truths: collections.deque = collections.deque(maxlen=1000)
+        self._latest: Optional[SensorSample] = None
+        self._periods = 0
+        self._reading = None
+        self._sample(s0)
 
+    # ------------------------------------------------------------------ plans and outputs
     @property
     def time(self) -> float:
         return self.sim.time
 
-    def read(self):
-        return self.sim.sensors()
+    def load_plan(self, plan: Plan) -> None:
+        self._inbox.append(plan)
 
-    def apply(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:
-        if self._armed:
-            self.sim.apply_impedance(commands, stamp)
+    def _load_queued(self, time: float) -> None:
+        while self._inbox:
+            plan = self._inbox.popleft()
+            reason = self.servo.load(plan, time)
+            if reason is not None:
+                self._refusals.append(PlanRefusal(plan, reason))
 
-    def zero_torque(self, joints=None) -> None:
-        names = self.joint_names if joints is None else tuple(joints)
-        self.sim.apply_impedance(JointImpedance.free(n) for n in names)
+    def poll(self) -> BackendUpdate:
+        def drain(q):
+            out = []
+            while q:
+                out.append(q.popleft())
+            return tuple(out)
+        return BackendUpdate(drain(self._samples), drain(self._events), drain(self._refusals),
+                             drain(self._truths))
 
+    def latest(self) -> Optional[SensorSample]:
+        return self._latest
+
+    def _sample(self, reading) -> None:
+        torque = self.sim.applied_torque
+        sample = SensorSample(reading.time, reading.position, reading.velocity,
+                              None if torque is None else np.array(torque),
+                              {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index)
+        self._latest = sample
+        self._samples.append(sample)
+        self._truths.append(self.sim.ground_truth())
+
+    # ------------------------------------------------------------------ motors
     def arm(self) -> None:
         self._armed = True
         self.sim.motors_enabled = True
 
     def disarm(self) -> None:
-        self.zero_torque()
         self._armed = False
         self.sim.motors_enabled = False
 
@@ -63,16 +116,32 @@ class MujocoBackend(Backend):
     def armed(self) -> bool:
         return self._armed
 
-    def advance(self) -> None:
-        self.sim.step(self.periods_per_tick)
+    # ------------------------------------------------------------------ one period
+    def begin_period(self) -> Tuple:
+        """Sense this period's switches and encoders; the servo's events (lift-offs first)."""
+        self._reading = self.sim.sensors()
+        events = self.servo.sense(self._reading.time, self._reading.position, self._reading.contacts)
+        self._events.extend(events)
+        return events
+
+    def end_period(self) -> None:
+        """Load the plans that came, command the joints from the servo, step the physics one period."""
+        if self._reading is None:
+            self.begin_period()
+        t = self._reading.time
+        self._load_queued(t)
+        self.sim.apply_impedance(self.servo.command(t))
+        self.sim.step(1)
+        self._reading = None
+        self._periods += 1
+        if self._periods % self.sample_decimation == 0:
+            self._sample(self.sim.sensors())
 
     def ground_truth(self):
         return self.sim.ground_truth()
 
-    def applied_torque(self):
-        """Joint torques [N m] the motors apply now (JointState effort)."""
-        return self.sim.applied_torque
-
-    def diagnostics(self) -> dict:
-        return {'backend': 'mujoco', 'gait_speed': f'{self.gait.speed:.3f}',
-                'sim_time': f'{self.sim.time:.3f}'}
+    def health(self) -> dict:
+        out = {'backend': 'mujoco', 'gait_speed': f'{self.gait.speed:.3f}', 'sim_time': f'{self.sim.time:.3f}',
+               'step_index': str(self.servo.step_index)}
+        out.update({k: str(v) for k, v in self.servo.health().items()})
+        return out

@@ -206,7 +206,11 @@ class Supervisor(Node):
         log = {k: np.asarray(v) for k, v in self.log.items()}
         robot = (self.now_robot() or 0.0) - self.armed_robot
         summary = summarise(self.events, log, self.commanded, wall, robot,
-                            ticks=int(self.diag.get('ticks', 0)), ticks_late=int(self.diag.get('ticks_late', 0)))
+                            periods=int(self.diag.get('periods', 0)),
+                            periods_late=int(self.diag.get('periods_late', 0)),
+                            plans_late=int(self.diag.get('stance_plans_late', 0))
+                            + int(self.diag.get('swing_plans_late', 0)),
+                            plans_rejected=int(self.diag.get('plans_rejected', 0)))
         print(summary.text(), flush=True)
         if self.p['steps_csv']:
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=self.events)))
