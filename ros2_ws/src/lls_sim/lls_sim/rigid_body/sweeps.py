@@ -1,10 +1,12 @@
 """Parallel sweeps: the gait surface over (beta_des, delta) (Fig. 6) and the COP map (Fig. 4).
 
 Rows of a grid are independent continuation problems, so they are spread
-over the CPU cores with a process pool; progress goes to stderr.
+over the CPU cores with a process pool. Progress goes to stderr: a tqdm bar
+with an ETA on a terminal, one summary line per sweep elsewhere (a log).
 """
 from __future__ import annotations
 
+import io
 import os
 import sys
 import time
@@ -13,6 +15,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+from tqdm import tqdm
 
 from lls_control.leg_angle_law import LegAngleGains
 
@@ -39,27 +42,69 @@ def default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-def _progress(label: str, done: int, total: int, t0: float, stream=sys.stderr) -> None:
-    if stream is not None:
-        stream.write(f"\r{label}: {done}/{total} rows, {time.perf_counter() - t0:.1f} s")
-        if done == total:
-            stream.write("\n")
-        stream.flush()
+def _is_terminal(stream) -> bool:
+    isatty = getattr(stream, "isatty", None)
+    try:
+        return bool(isatty and isatty())
+    except ValueError:   # a closed stream
+        return False
+
+
+def _terminal_size(stream) -> tuple:
+    """(columns, lines) of the terminal; 80x24 where it reports 0 (a pty never sized), where tqdm draws nothing."""
+    try:
+        size = os.get_terminal_size(stream.fileno())
+        return size.columns or 80, size.lines or 24
+    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+        return 80, 24
+
+
+class _Progress:
+    """Rows done of a sweep on ``stream`` (None: silent).
+
+    On a terminal a tqdm bar (rows, elapsed, ETA, rate); on anything else (a
+    log, a pipe) no bar, and one line when the sweep ends (or fails).
+    """
+
+    def __init__(self, label: str, total: int, stream) -> None:
+        self.label, self.total, self.stream = label, total, stream
+        self.t0 = time.perf_counter()
+        self.done = 0
+        self.bar = None
+        if stream is not None and _is_terminal(stream):
+            columns, lines = _terminal_size(stream)
+            self.bar = tqdm(total=total, desc=label, unit="row", file=stream, ncols=columns, nrows=lines)
+
+    def row_done(self) -> None:
+        self.done += 1
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.stream is not None:
+            self.stream.write(f"{self.label}: {self.done}/{self.total} rows in "
+                              f"{time.perf_counter() - self.t0:.1f} s\n")
+            self.stream.flush()
 
 
 def _run_rows(func: Callable, args: list, workers: int, label: str, progress) -> list:
-    t0 = time.perf_counter()
     results = [None] * len(args)
-    if workers <= 1:
-        for i, a in enumerate(args):
-            results[i] = func(*a)
-            _progress(label, i + 1, len(args), t0, progress)
-        return results
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futs = {pool.submit(func, *a): i for i, a in enumerate(args)}
-        for n, fut in enumerate(as_completed(futs), start=1):
-            results[futs[fut]] = fut.result()
-            _progress(label, n, len(args), t0, progress)
+    bar = _Progress(label, len(args), progress)
+    try:
+        if workers <= 1:
+            for i, a in enumerate(args):
+                results[i] = func(*a)
+                bar.row_done()
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futs = {pool.submit(func, *a): i for i, a in enumerate(args)}
+                for fut in as_completed(futs):
+                    results[futs[fut]] = fut.result()
+                    bar.row_done()
+    finally:
+        bar.close()
     return results
 
 
