@@ -8,6 +8,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+#: round steps only (0.1, 0.2, 0.25, 0.5 and their decades) for levels and colour-bar ticks
+NICE_STEPS = [1, 2, 2.5, 5, 10]
+#: the stability boundary drawn on the eigenvalue maps
+BOUNDARY_LABEL = "|eigenvalue| = 1: stable on the darker side"
 
 
 def _save(fig, path) -> Path:
@@ -18,26 +26,44 @@ def _save(fig, path) -> Path:
     return path
 
 
+def nice_levels(hi: float, n: int = 30) -> np.ndarray:
+    """About n filled-contour levels from 0 to at least hi, at a round step (e.g. 0.05)."""
+    return MaxNLocator(nbins=n, steps=NICE_STEPS).tick_values(0.0, hi)
+
+
+def nice_ticks(levels, n: int = 8) -> np.ndarray:
+    """About n round colour-bar ticks (e.g. 0, 0.2, ..., 1.6) inside the levels' range."""
+    ticks = MaxNLocator(nbins=n, steps=NICE_STEPS).tick_values(levels[0], levels[-1])
+    return ticks[(ticks >= levels[0] - 1e-9) & (ticks <= levels[-1] + 1e-9)]
+
+
 def _contour(ax, x, y, z, label, levels=None):
+    """Filled grey map of z with round colour-bar ticks; legend handles of the red |eig| = 1 line and the blanks."""
     zz = np.ma.masked_invalid(z)
     if levels is None:
         hi = float(np.nanmax(z)) if np.isfinite(z).any() else 2.0
-        levels = np.linspace(0.0, max(1.5, min(hi, 3.0)), 31)
+        levels = nice_levels(max(1.5, min(hi, 3.0)))
     cs = ax.contourf(x, y, np.clip(zz, levels[0], levels[-1]), levels=levels, cmap="gray")
+    handles = []
     if np.nanmin(z) < 1.0 < np.nanmax(z):
         ax.contour(x, y, zz, levels=[1.0], colors="red", linewidths=1.5)
-    cb = plt.colorbar(cs, ax=ax)
+        handles.append(Line2D([], [], color="red", lw=1.5, label=BOUNDARY_LABEL))
+    if not np.isfinite(z).all():
+        handles.append(Patch(facecolor="white", edgecolor="0.6", label="no periodic gait found"))
+    cb = plt.colorbar(cs, ax=ax, ticks=nice_ticks(levels))
     cb.set_label(label)
-    return cs
+    return handles
 
 
 def plot_cop_map(cop, path, chosen=(-0.0075, -0.005)) -> Path:
     """Fig. 4: max non-unity |eigenvalue| over fixed COP (d1, d2), cockroach scale, chosen COP marked."""
     fig, ax = plt.subplots(figsize=(6, 5))
-    _contour(ax, cop.d1s * 1e3, cop.d2s * 1e3, cop.max_eig, "max non-unity |eigenvalue|")
+    handles = _contour(ax, cop.d1s * 1e3, cop.d2s * 1e3, cop.max_eig, "max non-unity |eigenvalue|")
     ax.axvline(chosen[0] * 1e3, color="c", lw=1)
     ax.axhline(chosen[1] * 1e3, color="c", lw=1)
-    ax.plot(chosen[0] * 1e3, chosen[1] * 1e3, "c*", ms=12)
+    star, = ax.plot(chosen[0] * 1e3, chosen[1] * 1e3, "c*", ms=12,
+                    label=f"the paper's COP (d1, d2) = ({chosen[0] * 1e3:g}, {chosen[1] * 1e3:g}) mm")
+    ax.legend(handles=handles + [star], loc="upper left", fontsize=8, framealpha=0.9)
     ax.set_xlabel("COP d1 of the left stance [mm] (negative = left of COM)")
     ax.set_ylabel("COP d2 [mm] (negative = behind COM)")
     ax.set_title(f"Fig. 4: conservative LLS, cockroach scale, v={cop.v} m/s, beta={cop.beta} rad")
@@ -47,10 +73,14 @@ def plot_cop_map(cop, path, chosen=(-0.0075, -0.005)) -> Path:
 def plot_surface(surface, max_eig, path, title) -> Path:
     """Fig. 6: max |eigenvalue| over the gait surface (beta_des, delta); red line = 1."""
     fig, ax = plt.subplots(figsize=(6.5, 5))
-    _contour(ax, surface.deltas, surface.betas, max_eig, "max non-trivial |eigenvalue|")
+    handles = _contour(ax, surface.deltas, surface.betas, max_eig, "max non-trivial |eigenvalue|")
     cs = ax.contour(surface.deltas, surface.betas, surface.field("v"), colors="tab:blue", linewidths=0.7,
                     levels=np.arange(0.5, 2.0, 0.1))
     ax.clabel(cs, fmt="v=%.1f", fontsize=7)
+    speed = Line2D([], [], color="tab:blue", lw=0.7, label="speed v of the periodic gait [m/s]")
+    # below the axes: inside, any corner hides part of the map or a speed label
+    ax.legend(handles=handles + [speed], loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2,
+              fontsize=8, frameon=False)
     ax.set_xlabel("heading delta at touch-down [rad]")
     ax.set_ylabel("touch-down angle beta_des [rad]")
     ax.set_title(title, fontsize=9)
