@@ -1,84 +1,152 @@
 #!/usr/bin/env python3
-"""Benchmark of the ROS node graph (prints figures; not a test).
+"""Benchmark of the node graph with the servo on the (simulated) board: prints the figures, asserts nothing.
 
-1. Lockstep real-time factor of the whole graph at a 1 kHz control rate
-   (robot time / wall time, from the supervisor's summary), with the
-   EventsExecutor the nodes use and with rclpy's SingleThreadedExecutor,
-   one process per node, the controllers composed, and the bridge with the
-   controllers in one process (--one-process), at normal priority (the
-   lockstep default) and with the 1 kHz path at SCHED_FIFO 10.
-2. Real-time mode: p50 / p99 latency from a /joint_states sample to the
-   command that answers it (measured in the bridge; late answers count),
-   and the share of 1 kHz ticks whose commands arrived before the next tick.
+All in one run, so the ratios compare like with like on this noisy machine:
 
-Usage (after scripts/setup.sh):  python benchmarks/bench_graph.py [--duration S]
+1. **Physics alone**: RobotSim stepped under constant commands (the floor).
+2. **Standalone closed loop**: the servo and the host's gait controller in
+   one loop (lls_sim.mujoco_model.runner), and its ratio to 1.
+3. **Lockstep graph**, one process per node (and the other layouts): the
+   real-time factor from the supervisor's summary, and its ratio to 2.
+4. **Real time**, one process per node, normal priority: the share of 1 ms
+   physics periods stepped on time, the gait's speed against the lockstep
+   run's, and the CPU of the ROS processes (the bridge with its physics
+   thread shown apart: on the robot that work is the board's).
+
+Usage (after scripts/setup.sh; source scripts/env.sh):
+    python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process]
 """
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from process_cpu import cpu_seconds, thread_cpu_seconds  # noqa: E402
 
 LAYOUTS = {'separate': ([], 'one process per node'), 'composed': (['--composed'], 'controllers composed'),
            'one-process': (['--one-process'], 'bridge + controllers in one process')}
+ROS_NODES = ('bridge', 'contact_detector', 'leg_angle_planner', 'crank_controller', 'swing_controller',
+             'supervisor', 'controllers', 'graph')
 
 
-def run(duration: float, mode: str, executor: str, domain: int, layout: str = 'separate',
-        rt_priority: str = 'auto') -> dict:
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain),
-               LLS_EXECUTOR=executor)
+def physics_and_standalone(duration: float) -> tuple:
+    """(RobotSim alone, standalone closed loop) real-time factors, same robot time each."""
+    from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+
+    gait, _ = gait_for_speed(1.0)
+    n = int(round(duration * 1000))
+    sim = RobotSim()
+    sim.reset(state=InitialState.from_gait(gait))
+    loop = ClosedLoop(RobotSim(), gait)
+    sim.apply_impedance(loop.servo.command(0.0))           # constant commands: the servo's first ones
+    sim.motors_enabled = True
+    t0 = time.perf_counter()
+    sim.step(n)
+    physics = duration / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        loop.tick()
+    standalone = duration / (time.perf_counter() - t0)
+    return physics, standalone
+
+
+def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate') -> dict:
+    """One run_stack.sh run; its summary, plus the CPU of its ROS processes while armed."""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
-               '--log-dir', tmp, '--rt-priority', rt_priority] + LAYOUTS[layout][0]
-        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60 + 60 * duration)
+               '--log-dir', tmp, '--rt-priority', 'off'] + LAYOUTS[layout][0]
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        pids, out = {}, []
+        cpu0 = cpu1 = None
+        t0 = t1 = None
+        sup_log = Path(tmp, 'supervisor.log')
+        os.set_blocking(proc.stdout.fileno(), False)
+        while proc.poll() is None:
+            for line in proc.stdout:
+                out.append(line)
+                m = re.search(r'started (\w+) \(pid (\d+)', line)
+                if m and m.group(1) in ROS_NODES:
+                    pids[m.group(1)] = int(m.group(2))
+            if cpu0 is None and sup_log.exists() and 'bridge armed' in sup_log.read_text():
+                time.sleep(1.0)          # past the start-up
+                cpu0, t0 = _cpu(pids), time.monotonic()
+            elif cpu0 is not None:
+                reading = _cpu(pids)
+                if len(reading['total']) == len(cpu0['total']):
+                    cpu1, t1 = reading, time.monotonic()
+            time.sleep(0.2)
+        out.append(proc.stdout.read() or '')
         summary = Path(tmp, 'summary.json')
         if not summary.exists():
-            return {'error': (proc.stdout + proc.stderr)[-600:]}
+            return {'error': ''.join(out)[-600:]}
         result = json.loads(summary.read_text())
         if proc.returncode != 0:
-            result['ended'] = f'run ended early (exit {proc.returncode}, bridge state {result["bridge"].get("state")})'
+            result['ended'] = f'run ended early (exit {proc.returncode}, bridge {result["bridge"].get("state")})'
+        if cpu0 is not None and cpu1 is not None and t1 > t0:
+            wall = t1 - t0
+            result['cpu'] = {name: (cpu1['total'][name] - cpu0['total'][name]) / wall for name in cpu1['total']}
+            result['physics_cpu'] = (cpu1['physics'] - cpu0['physics']) / wall
         return result
+
+
+def _cpu(pids: dict) -> dict:
+    total, physics = {}, 0.0
+    for name, pid in pids.items():
+        try:
+            total[name] = cpu_seconds(pid)
+            physics += thread_cpu_seconds(pid, 'lls_sim_physics')
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return {'total': total, 'physics': physics}
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=10.0, help='robot time per run [s]')
+    ap.add_argument('--layouts', default='separate,composed,one-process')
     args = ap.parse_args()
-    print(f'node graph benchmark: {os.cpu_count()} cores, {args.duration:g} s of robot time per run')
-
-    fifo = 'SCHED_FIFO 10' if subprocess.run(['chrt', '-f', '10', 'true'], capture_output=True).returncode == 0 \
-        else 'normal priority (no chrt -f here)'
-    # Lockstep runs at normal priority by default (--rt-priority auto); FIFO shown for comparison.
-    variants = [('events', 'separate', 'off'), ('events', 'composed', 'off'), ('events', 'one-process', 'off'),
-                ('events', 'separate', '10'), ('events', 'one-process', '10'), ('single', 'separate', 'off')]
-    for executor, layout, rt in variants:
-        label = f'{executor} executor, {LAYOUTS[layout][1]}, {fifo if rt == "10" else "normal priority"}'
-        s = run(args.duration, 'lockstep', executor, 90, layout, rt)
+    print(f'node graph benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, '
+          f'{args.duration:g} s of robot time per run')
+    physics, standalone = physics_and_standalone(args.duration)
+    print(f'physics alone (RobotSim, constant commands): {physics:.2f}x real time')
+    print(f'standalone closed loop (servo + gait controller): {standalone:.2f}x real time, '
+          f'{standalone / physics:.2f} of physics alone (bar >= 0.7)')
+    lockstep_speed = None
+    for layout in args.layouts.split(','):
+        s = run_stack(args.duration, 'lockstep', 90, layout)
         if 'error' in s:
-            print(f'lockstep, {label}: FAILED: {s["error"]!r}')
+            print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {s["error"]!r}')
             continue
-        b = s['bridge']
-        print(f'lockstep, {label}: real-time factor {s["real_time_factor"]:.2f} '
-              f'({s["sim_time"]:.1f} s robot in {s["wall_time"]:.1f} s wall), tick round trip '
-              f'p50 {b["latency_p50_ms"]} ms p99 {b["latency_p99_ms"]} ms, {s["strides"]} strides')
-
-    for layout, rt in (('separate', '10'), ('composed', '10'), ('one-process', '10'), ('separate', 'off')):
-        label = f'{LAYOUTS[layout][1]}, {fifo if rt == "10" else "normal priority"}'
-        s = run(args.duration, 'realtime', 'events', 91, layout, rt)
-        if 'error' in s:
-            print(f'realtime, {label}: FAILED: {s["error"]!r}')
-            continue
-        b = s['bridge']
-        ticks, late = int(b['ticks']), int(b['ticks_late'])
-        print(f'realtime, {label}: sample->command latency p50 {b["latency_p50_ms"]} ms, '
-              f'p99 {b["latency_p99_ms"]} ms; ticks on time {100.0 * (ticks - late) / max(ticks, 1):.2f}% '
-              f'({late} of {ticks} late); mean speed {s["mean_speed"]:.3f} m/s, {s["strides"]} strides'
-              + (f'; {s["ended"]}' if 'ended' in s else ''))
+        if layout == 'separate':
+            lockstep_speed = s['mean_speed']
+        print(f'lockstep, {LAYOUTS[layout][1]}: {s["real_time_factor"]:.2f}x real time, '
+              f'{s["real_time_factor"] / standalone:.2f} of the standalone loop (bar >= 0.5); '
+              f'{s["strides"]} strides at {s["mean_speed"]:.3f} m/s, {s["plans_late"]} plans late')
+    s = run_stack(args.duration, 'realtime', 91, 'separate')
+    if 'error' in s:
+        print(f'realtime, one process per node: FAILED: {s["error"]!r}')
+        return 0
+    periods, late = s['periods'], s['periods_late']
+    print(f'realtime, one process per node, normal priority: {100.0 * (periods - late) / max(periods, 1):.2f} % '
+          f'of {periods} physics periods on time (bar >= 99.9 %); {s["strides"]} strides at '
+          f'{s["mean_speed"]:.3f} m/s' + (f', {100 * (s["mean_speed"] / lockstep_speed - 1):+.2f} % against '
+                                          'lockstep (bar within 3 %)' if lockstep_speed else '')
+          + f', {s["plans_late"]} plans late' + (f'; {s["ended"]}' if 'ended' in s else ''))
+    if 'cpu' in s:
+        total = sum(s['cpu'].values())
+        each = ', '.join(f'{k} {100 * v:.1f}' for k, v in sorted(s['cpu'].items()))
+        print(f'realtime CPU of the ROS processes: {100 * total:.1f} % of one core ({each}); of it the '
+              f'physics thread (the board\'s work on the robot) {100 * s["physics_cpu"]:.1f} %, the graph '
+              f'without it {100 * (total - s["physics_cpu"]):.1f} % (bar <= 30 %)')
     return 0
 
 

@@ -124,6 +124,15 @@ def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_pa
     for other in runs[2:]:
         n = min(runs[0].count('\n'), other.count('\n'))
         assert n >= 10 and runs[0].splitlines()[:n] == other.splitlines()[:n]
+    # The standalone loop (the same servo and gait controller without ROS) gives the same gait events.
+    from lls_sim.mujoco_model.runner import RunConfig, run
+    standalone = run(RunConfig(speed=1.0, duration=3.0, seed=7, record=False))
+    touchdowns = {e.step_index: (e.side, e.time) for e in standalone.events if e.kind.value == 'touchdown'}
+    graph = read_steps(tmp_path / 'run0' / 'steps.csv')
+    assert len(graph) >= 10
+    for step in graph:
+        side, t_td = touchdowns[int(step['step'])]
+        assert step['side'] == side and abs(step['t_td'] - t_td) < 0.001 + 1e-9, (step, side, t_td)
 
 
 def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, ros_env, tmp_path):

@@ -8,9 +8,19 @@ from now instead of firing in a burst.
 """
 from __future__ import annotations
 
+import ctypes
 import threading
 import time
 from typing import Callable
+
+
+def name_os_thread(name: str) -> None:
+    """Give the calling thread its name in the OS too (top -H, /proc/<pid>/task/*/comm; Linux only)."""
+    try:
+        libc = ctypes.CDLL(None)
+        libc.prctl(15, name.encode()[:15], 0, 0, 0)      # PR_SET_NAME
+    except (OSError, AttributeError):
+        pass
 
 
 class PeriodThread:
@@ -35,6 +45,7 @@ class PeriodThread:
             self._thread.join(timeout=2.0)
 
     def _run(self) -> None:
+        name_os_thread(self._thread.name)
         deadline = time.monotonic()
         while not self._stop.is_set():
             now = time.monotonic()

@@ -149,7 +149,14 @@ class Bridge(Node):
             f"{self.p['stance_source']} and {self.p['swing_source']}: disarmed (call ~/arm)")
 
     def _log(self, level: str, text: str) -> None:
-        getattr(self.get_logger(), {'warning': 'warning'}.get(level, level))(text)
+        # One call site per severity: rclpy refuses a second severity from the same line.
+        logger = self.get_logger()
+        if level == 'error':
+            logger.error(text)
+        elif level == 'warning':
+            logger.warning(text)
+        else:
+            logger.info(text)
 
     # ------------------------------------------------------------------ wiring
     def _make_interfaces(self) -> None:
