@@ -191,9 +191,9 @@ def test_contact_events_go_out_at_once_stamped_with_their_first_sample_and_state
         states += [k for m in out.messages if isinstance(m, p.State)]
     assert states == [0] + list(range(5, 40, 5))   # the arming STATE, then one per 5 periods
     events = [(k, m) for k, m in sent if isinstance(m, p.ContactEvent)]
-    assert len(events) == 1
+    # Sent in the period it was debounced in (2 samples), repeated with the next two STATEs.
+    assert [k for k, _ in events] == [11, 15, 20] and len({m for _, m in events}) == 1
     k, ev = events[0]
-    assert k == 11                                 # debounced after 2 samples: sent in that period
     assert ev.board_time_us == 10_000 and ev.leg == 1 and ev.kind == 0 and ev.step_index == 1
     assert ev.hip_angle == pytest.approx(COUNTS0[2] * RAD[2], rel=1e-12)
     state = [m for _, m in sent if isinstance(m, p.State)][-1]

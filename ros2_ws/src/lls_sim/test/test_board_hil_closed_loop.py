@@ -1,10 +1,14 @@
-"""Hardware in the loop without ROS: the controllers over the serial link against the emulator.
+"""Hardware in the loop without ROS, in real time: the host's gait controller over the serial link (v2).
 
-The emulator (its own process, MuJoCo robot, 1 kHz board loop) runs on a pty;
-the standalone closed loop's controllers run here through SerialBackend
-(lls_sim.board.host_loop). Strides and speed come from the emulator's
+The emulator (its own process: MuJoCo robot, the v2 firmware with the leg
+servo at 1 kHz) runs on a pty at time scale 1.0; the host loop
+(lls_sim.board.host_loop: GaitController, plans at stride rate, heartbeats
+every 20 ms) runs here. The gait no longer depends on the host's timing, so
+this runs at full speed. Strides and speed come from the emulator's
 ground-truth log and are compared with the command and with the MuJoCo
-closed loop run directly (no board, no link).
+closed loop run directly (the same servo, no board, no link). The run
+length is in the board's clock (the emulator pauses its clock when it is
+descheduled on a busy machine), so nothing here asserts a wall-clock time.
 """
 import json
 import math
@@ -25,10 +29,9 @@ from lls_control.gait_table import GaitTable
 
 REPO = Path(__file__).resolve().parents[4]
 EMULATOR = REPO / 'scripts' / 'board_emulator.py'
-#: Board seconds per wall second. Real time passes on a quiet machine (the benchmark runs at 1.0);
-#: half speed keeps the 20 ms board watchdog clear of scheduling stalls on the shared 2-core host.
-TIME_SCALE = 0.5
-DURATION = 46.0            # wall seconds: 23 s of robot time, ~65 strides
+TIME_SCALE = 1.0
+BOARD_SECONDS = 22.5       # of robot time: ~64 strides (>= 60 in 20 s after the first strides)
+WALL_LIMIT = 60.0          # the host stops here whatever the board clock says (a stuck emulator)
 
 
 def direct_speed(seconds):
@@ -65,21 +68,20 @@ def emulator(tmp_path):
             proc.wait()
 
 
-def test_controllers_over_the_pty_run_60_strides_at_the_commanded_speed(emulator):
+def test_host_loop_over_the_pty_in_real_time_runs_60_strides_at_the_commanded_speed(emulator, tmp_path):
     link, truth, proc = emulator
-    # 0.2 s of board silence (0.4 s of wall time) before the link is down, not 50 ms: this VM now and
-    # then stalls every process, the emulator at FIFO 20 included, for 100-350 ms.
     host = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
-                           '--duration', str(DURATION), '--link-timeout', '0.2'],
-                          capture_output=True, text=True, timeout=DURATION + 60)
+                           '--duration', str(WALL_LIMIT), '--board-duration', str(BOARD_SECONDS)],
+                          capture_output=True, text=True, timeout=WALL_LIMIT + 60)
     assert host.returncode == 0, host.stdout + host.stderr
     diag = json.loads(host.stdout.splitlines()[-1])
     proc.send_signal(signal.SIGINT)
     proc.wait(timeout=10)
     strides, speed, robot_time = TruthLog.gait(truth)
-    print(f'\nHIL closed loop at time scale {TIME_SCALE}: {strides} strides in {robot_time:.1f} s at '
-          f'{speed:.3f} m/s (truth log); round trip p50 / p99 {diag["rtt_ms"][0]:.2f} / {diag["rtt_ms"][1]:.2f} ms, '
-          f'{diag["periods_skipped"]} board periods skipped by a late host')
+    print(f'\nHIL host loop at time scale {TIME_SCALE}: {strides} strides in {robot_time:.1f} s of robot time at '
+          f'{speed:.3f} m/s (truth log); {diag["events"]} events, {diag["plans"]} plans, board plans late '
+          f'{diag["board_plans_late"]}, {diag["plans_resent"]} re-sent')
+    assert diag['refusals'] == [] and diag['fault'] == 'none', diag
     assert strides >= 60, f'{strides} strides in {robot_time:.1f} s at {speed:.3f} m/s; host: {diag}'
     assert math.isclose(speed, 1.0, rel_tol=0.10), f'mean speed {speed:.3f} m/s'
     assert math.isclose(speed, direct_speed(robot_time), rel_tol=0.03)

@@ -1,41 +1,52 @@
-"""SerialBackend against the board firmware on a pty (no physics): what the host puts on the wire.
+"""SerialBackend (the thin transport around HostSession) against the v2 board firmware on a pty (no physics).
 
-The board here is the real firmware state machine (BoardFirmware) answering at
-1 kHz with zero encoder counts; the test reads back the IMPEDANCE frames it
-received, to check that every setpoint names the board time of the sample it
-answers (the board executes it as meant for that time: test_board_firmware.py).
+The board is the real firmware state machine answering at 1 kHz in a thread,
+with fixed encoder counts and settable foot switches. The tests check
+behaviour (what arrives, what the board does, which error line), never how
+long anything took: every wait is a poll for a condition with a generous
+limit.
 """
+import fcntl
+import gc
+import os
+import sys
 import threading
 import time
 
 import pytest
+import serial
 
-from lls_control.impedance import JointImpedance
+from lls_control.contact_events import EventKind
+from lls_control.leg_plans import PlanReject, StancePlan
+from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_sim.board.board_firmware import BoardFirmware
 from lls_sim.board.framing import FrameDecoder, encode_frame
-from lls_sim.board.protocol import Impedance, Status
+from lls_sim.board.protocol import Fault
 from lls_sim.board.pty_port import PtyPort
-from lls_sim.bridge.serial_backend import SerialBackend
+from lls_sim.bridge.backend import BackendError
+from lls_sim.bridge.serial_backend import SerialBackend, open_port
+
+SERVO = ServoConfig(step_period=0.16)
+HIP_TD = {'left': 1.04, 'right': -1.04}
 
 
 class StubBoard:
-    """The firmware on a pty at 1 kHz (a thread), keeping every valid IMPEDANCE frame it gets."""
+    """The firmware on a pty at 1 kHz (a thread)."""
 
     def __init__(self):
         self.port = PtyPort()
         self.port.open()
         self.firmware = BoardFirmware()
         self.decoder = FrameDecoder()
-        self.impedance = []
         self.seq = 0
-        self.reset_requested = False
-        self.silent = False                           # True: the board sends no STATE (a stalled board)
+        self.contacts = (True, False)
+        self.lock = threading.Lock()
         self._running = True
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
 
     def _send(self, msg):
-        self.seq += 1
+        self.seq = (self.seq + 1) & 0xFFFF
         self.port.write(encode_frame(msg, self.seq))
 
     def _run(self):
@@ -43,17 +54,12 @@ class StubBoard:
         start = time.monotonic()
         while self._running:
             now = k * 0.001
-            if self.reset_requested:                  # as the emulator's --reset-at: reboot, announce it
-                self.reset_requested = False
-                self._send(self.firmware.boot(now))
-            for packet in self.decoder.feed(self.port.read()):
-                if isinstance(packet.message, Impedance):
-                    self.impedance.append(packet.message)
-                for reply in self.firmware.receive(packet, now):
-                    self._send(reply)
-            state = self.firmware.control(now, (0, 0, 0, 0), (True, False)).state
-            if not self.silent:
-                self._send(state)
+            with self.lock:
+                for packet in self.decoder.feed(self.port.read()):
+                    for reply in self.firmware.receive(packet, now):
+                        self._send(reply)
+                for msg in self.firmware.control(now, (0, 0, 0, 0), self.contacts).messages:
+                    self._send(msg)
             k += 1
             time.sleep(max(0.0, start + k * 0.001 - time.monotonic()))
 
@@ -63,116 +69,139 @@ class StubBoard:
         self.port.close()
 
 
-def wait_for(predicate, timeout=3.0):
+def wait_for(predicate, timeout=5.0, what='condition'):
     deadline = time.monotonic() + timeout
     while not predicate():
-        assert time.monotonic() < deadline, 'timed out'
+        assert time.monotonic() < deadline, f'timed out waiting for {what}'
         time.sleep(0.002)
 
 
+def load_initial(backend):
+    for stance, swing in initial_plans('left', 23.0, 0.0, HIP_TD, SERVO).values():
+        backend.load_plan(stance)
+        backend.load_plan(swing)
+
+
 @pytest.fixture
-def rig():
-    board = StubBoard()
-    backend = SerialBackend(board.port.slave_path)
+def board():
+    b = StubBoard()
+    yield b
+    b.close()
+
+
+@pytest.fixture
+def backend(board):
+    be = SerialBackend(board.port.slave_path, SERVO)
+    yield be
+    be.close()
+
+
+def feed_watchdog(backend, stop):
+    while not stop.is_set():
+        backend.keepalive()
+        time.sleep(0.02)
+
+
+def test_the_constructor_changes_no_process_wide_state(board):
+    switch, frozen = sys.getswitchinterval(), gc.get_freeze_count()
+    be = SerialBackend(board.port.slave_path, SERVO)
     try:
-        wait_for(lambda: backend.link_up)        # the constructor's full GC pass also stalls the board thread
-        backend.arm()
-        assert backend.armed, backend.board_fault
-        yield board, backend
+        assert (sys.getswitchinterval(), gc.get_freeze_count()) == (switch, frozen)
+        assert be.link_up and be.latest() is not None
     finally:
-        backend.close()
-        board.close()
+        be.close()
 
 
-def test_each_command_carries_the_board_time_of_the_sample_it_answers(rig):
-    board, backend = rig
-    sample = backend.read()
-    earlier = sample.time - 0.003                     # a command that answers a sample 3 ms old
-    n0 = len(board.impedance)
-    backend.apply([JointImpedance('left_crank', position=1.0, velocity=23.0, kp=6.0)], stamp=earlier)
-    backend.apply([JointImpedance('right_hip', position=-1.0, kp=1.6)])    # no stamp: the latest sample
-    wait_for(lambda: len(board.impedance) >= n0 + 2)
-    crank, hip = board.impedance[n0:n0 + 2]
-    assert crank.mask == 0b0010 and crank.position[1] == 1.0 and crank.velocity[1] == 23.0
-    assert crank.sample_time_us == pytest.approx(sample.time * 1e6 - 3000, abs=1)
-    assert hip.mask == 0b0100 and hip.sample_time_us >= crank.sample_time_us + 3000 - 1
-
-
-def test_a_period_without_a_command_resends_the_setpoints_with_their_own_sample_times(rig):
-    board, backend = rig
-    t = backend.read().time
-    n_applied = len(board.impedance) + 2
-    backend.apply([JointImpedance('left_crank', position=1.0, velocity=23.0, kp=6.0),
-                   JointImpedance('right_crank', position=2.0, velocity=23.0, kp=6.0)], stamp=t)
-    backend.apply([JointImpedance('left_hip', position=0.5, kp=1.6),
-                   JointImpedance('right_hip', position=-0.5, kp=1.6)], stamp=t - 0.001)
-    wait_for(lambda: len(board.impedance) >= n_applied)
-    backend.advance()                                  # this period's commands went out: nothing re-sent
-    n0 = len(board.impedance)
-    backend.advance()                                  # a period without: re-sent, grouped by sample time
-    wait_for(lambda: len(board.impedance) >= n0 + 2)
-    frames = {m.mask: m for m in board.impedance[n0:n0 + 2]}
-    assert set(frames) == {0b1010, 0b0101}
-    assert frames[0b1010].sample_time_us == pytest.approx(t * 1e6, abs=1)
-    assert frames[0b0101].sample_time_us == pytest.approx(t * 1e6 - 1000, abs=1)
-    assert frames[0b1010].position[1] == 1.0 and frames[0b1010].position[3] == 2.0
-    assert backend.resent >= 1
-
-
-def test_after_a_board_reset_sample_times_are_on_the_new_board_clock(rig):
-    board, backend = rig
-    time.sleep(0.3)
-    before = backend.read().time
-    board.reset_requested = True                           # the board reboots: its clock restarts at 0
-    wait_for(lambda: backend.board_fault != '')            # the host sees the reset (armed: a fault)
-    backend.disarm()                                       # the bridge's safe stop
-    wait_for(lambda: backend.latest.board_time_us < 300_000 and backend.latest.status & Status.CONFIGURED)
+def test_arm_without_plans_raises_the_boards_reason_then_arms_with_them(board, backend):
+    with pytest.raises(BackendError, match='NO_PLAN') as err:
+        backend.arm()
+    assert '\n' not in str(err.value)
+    assert not backend.armed
+    load_initial(backend)
     backend.arm()
-    assert backend.armed, backend.board_fault
-    t = backend.read().time                                # host time: monotonic across the reset
-    n0 = len(board.impedance)
-    backend.apply([JointImpedance('left_hip', position=0.1, kp=1.0)], stamp=t)
-    wait_for(lambda: len(board.impedance) > n0)
-    board_now_us = backend.latest.board_time_us
-    assert t > before and 0 <= board_now_us - board.impedance[n0].sample_time_us < 5000
+    assert backend.armed and board.firmware.armed
+    assert board.firmware.servo is not None
 
 
-def test_drive_periods_runs_the_tick_in_the_reader_at_each_state_and_through_silence(rig):
-    board, backend = rig
-    calls = []
-    lock = threading.Lock()
+def test_plans_events_and_refusals_through_poll(board, backend):
+    load_initial(backend)
+    backend.arm()
+    stop = threading.Event()
+    threading.Thread(target=feed_watchdog, args=(backend, stop), daemon=True).start()
+    try:
+        backend.poll()
+        bad = StancePlan('right', 4, 1e4)
+        backend.load_plan(bad)
+        with board.lock:
+            board.contacts = (True, True)          # the right foot lands on the board
+        events, refusals, samples = [], [], []
 
-    def on_period():
-        with lock:
-            calls.append((threading.current_thread().name, backend.time, time.monotonic()))
+        def collect():
+            u = backend.poll()
+            events.extend(u.events)
+            refusals.extend(u.refusals)
+            samples.extend(u.samples)
+            return events and refusals and len(samples) >= 10
+        wait_for(collect, what='an event, a refusal and samples')
+        assert [(e.kind, e.side, e.step_index) for e in events] == [(EventKind.TOUCHDOWN, 'right', 1)]
+        assert [(r.plan, r.reason) for r in refusals] == [(bad, PlanReject.OMEGA_RANGE)]
+        assert samples[-1].contacts == {'left': True, 'right': True} and samples[-1].step_index == 1
+        assert all(b.time > a.time for a, b in zip(samples, samples[1:]))
+        assert backend.armed
+    finally:
+        stop.set()
 
-    states0 = backend.states
-    assert backend.drive_periods(on_period) is True
-    time.sleep(0.3)
-    with lock:
-        fresh = list(calls)
-        states = backend.states - states0
-    names = {name for name, _, _ in fresh}
-    new_sample = [b[1] > a[1] for a, b in zip(fresh, fresh[1:])]
-    assert names == {'board-reader'}
-    # One tick per STATE (two STATEs in one read make one tick); a silent tick only
-    # where the stub board's thread stalled for 1.5 periods.
-    assert states >= 200 and 0.8 * states <= sum(new_sample) <= states, f'{sum(new_sample)} ticks for {states} STATEs'
 
-    board.silent = True                               # no STATE: the tick still runs, every 1.5 periods
-    time.sleep(0.005)
-    with lock:
-        last_sample, n0, resent0 = backend.time, len(calls), backend.resent
-    time.sleep(0.03)                                  # (less than the 50 ms after which the link is down)
-    board.silent = False
-    with lock:
-        silent = [c for c in calls[n0:] if c[1] == last_sample]
-    gaps = [b[2] - a[2] for a, b in zip(silent, silent[1:])]
-    assert len(silent) >= 8, f'{len(silent)} ticks in 30 ms of silence'
-    assert min(gaps) >= 0.0014 and max(gaps) < 0.012, gaps
-    assert backend.resent - resent0 >= len(silent) - 1   # armed: each silent period re-sends the setpoints
+def test_when_keepalive_stops_the_boards_watchdog_disarms_and_the_backend_says_so(board, backend):
+    load_initial(backend)
+    backend.arm()
+    wait_for(lambda: not board.firmware.armed, what='the board watchdog')
+    assert board.firmware.faults & Fault.WATCHDOG
+    wait_for(lambda: backend.fault != '', what='the backend to see the disarm')
+    assert backend.fault.startswith('the board disarmed itself (faults: WATCHDOG') and not backend.armed
 
-    backend.drive_periods(None)
-    n_stop = len(calls)
-    time.sleep(0.02)
-    assert len(calls) == n_stop, 'a tick after drive_periods(None) returned'
+
+def test_a_device_that_vanishes_mid_run_is_one_fault_line_and_the_link_goes_down(board, backend):
+    load_initial(backend)
+    backend.arm()
+    board._running = False
+    board._thread.join(timeout=1.0)
+    board.port.close()                              # unplugged
+    wait_for(lambda: not backend.link_up, what='link down')
+    assert 'vanished' in backend.fault and '\n' not in backend.fault
+    assert backend.health()['link'] == 'disconnected'
+
+
+def test_a_port_that_does_not_exist_is_one_line():
+    with pytest.raises(BackendError, match='does not exist') as err:
+        SerialBackend('/dev/lls_no_such_port', SERVO)
+    assert '\n' not in str(err.value)
+
+
+def test_a_port_held_by_another_process_is_busy(board):
+    fd = os.open(board.port.slave_path, os.O_RDWR | os.O_NOCTTY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)     # what pyserial's exclusive=True takes
+        with pytest.raises(BackendError, match='is busy: another process has it open'):
+            SerialBackend(board.port.slave_path, SERVO)
+    finally:
+        os.close(fd)
+
+
+def test_permission_denied_names_the_dialout_group(monkeypatch, tmp_path):
+    path = tmp_path / 'ttyUSB9'
+    path.touch()
+
+    def denied(*args, **kwargs):
+        raise serial.SerialException(13, f'could not open port {path}: [Errno 13] Permission denied')
+    monkeypatch.setattr(serial, 'Serial', denied)
+    with pytest.raises(BackendError, match='dialout group'):
+        open_port(str(path), 3_000_000)
+
+
+def test_low_latency_is_asked_for_and_a_pty_that_refuses_it_still_opens(board):
+    port = open_port(board.port.slave_path, 3_000_000)
+    try:
+        assert port.is_open and port.low_latency.startswith('not supported by this port')
+    finally:
+        port.close()

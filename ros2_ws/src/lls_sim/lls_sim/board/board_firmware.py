@@ -53,12 +53,14 @@ from .protocol import (MOTOR_NAMES, NUM_MOTORS, PLAN_KIND_STANCE, PLAN_KIND_SWIN
 @dataclass(frozen=True)
 class FirmwareParams:
     """Board constants: default host watchdog [s], control period [s], default STATE decimation,
-    bench stream timeout [s], identity."""
+    bench stream timeout [s], how often each CONTACT_EVENT is repeated (with the next STATEs: a
+    frame lost on the wire does not lose the event; the host counts it once), identity."""
 
     watchdog: float = 0.2
     control_dt: float = 0.001
     state_decimation: int = 5
     stream_timeout: float = 0.02
+    event_repeats: int = 2
     firmware_version: int = 2
     board_id: int = 0
 
@@ -118,6 +120,7 @@ class BoardFirmware:
         self.plans_repeated = 0
         self.plans_rejected: Counter = Counter()
         self.periods = 0
+        self._repeats: List[list] = []                   # [CONTACT_EVENT, copies left]
         self._status_sent: Optional[int] = None
         self.setpoints.clear()
         self._clear_streams()
@@ -304,14 +307,21 @@ class BoardFirmware:
         torque = np.zeros(NUM_MOTORS)
         if self.armed:
             current, torque = self._law(now, q, qd)
-        messages: List[Message] = [ContactEvent.of(e, self.boot_time) for e in events]
+        fresh = [ContactEvent.of(e, self.boot_time) for e in events]
+        messages: List[Message] = list(fresh)
         status = int(self._status())
         state = None
         if self.periods % self.decimation == 0 or status != self._status_sent:
+            for repeat in self._repeats:
+                messages.append(repeat[0])
+                repeat[1] -= 1
+            self._repeats = [r for r in self._repeats if r[1] > 0]
             state = self._state(now, counts, rate, current, switches, status)
             messages.append(state)
             self._status_sent = status
             self.transient = Fault.NONE
+        if self.params.event_repeats:
+            self._repeats += [[m, self.params.event_repeats] for m in fresh]
         self.periods += 1
         return ControlOutput(torque, current, tuple(events), tuple(messages), state)
 

@@ -1,88 +1,146 @@
-"""The standalone closed loop (lls_sim.mujoco_model.runner.ClosedLoop) driving the board over serial.
+"""The host's gait control over the serial board without ROS: the GaitController at stride rate.
 
-:class:`SerialRobot` gives a :class:`SerialBackend` the small interface
-ClosedLoop expects of RobotSim (sensors, apply_impedance, step, time), so the
-same controllers run in one process against the board or its emulator: a
-hardware-in-the-loop check of the link and the firmware without the ROS
-graph's latency, and the benchmark's light host.
+The 1 kHz loop runs on the board (its leg servo). The host does what the node
+graph does, on the same objects:
+
+    backend.poll() --contact events--> GaitController (GaitPlanner + plan making) --plans--> backend.load_plan()
+    every 20 ms, while healthy: backend.keepalive()  (HEARTBEAT: the board's host watchdog)
+
+:class:`HostLoop` is that exchange as a pure step (the time passed in);
+:func:`run_host_loop` drives it from the wall clock; ``main`` is the
+command-line hardware-in-the-loop check (board or emulator) and the
+benchmark's host.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional
 
-from lls_control.gait_table import GaitTable
-from lls_sim.board.link import LinkParams
+from lls_control.contact_events import LegEvent
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
+from lls_control.gait_table import GaitPoint, GaitTable
+from lls_control.leg_plans import Plan
+from lls_sim.bridge.backend import Backend, PlanRefusal
 from lls_sim.mujoco_model.robot_params import RobotDesign
-from lls_sim.mujoco_model.runner import ClosedLoop
+from lls_sim.mujoco_model.runner import ControllerConfig
 
 
-class SerialRobot:
-    """RobotSim's control interface on top of a SerialBackend (step = wait for the next STATE)."""
+@dataclass(frozen=True)
+class HostLoopParams:
+    """keepalive_period [s]: HEARTBEAT period (the board's watchdog is 10x longer); step_period [s]:
+    how often the loop polls the backend (plans go out at most this late after their event)."""
 
-    def __init__(self, backend, design: RobotDesign = RobotDesign()):
-        self.backend = backend
-        self.design = design
-        self._sample_time = None
+    keepalive_period: float = 0.02
+    step_period: float = 0.002
 
-    def reset(self, seed=None, state=None) -> None:
-        """The board's robot is where it is (the emulator starts on the gait's touch-down)."""
-
-    def sensors(self):
-        reading = self.backend.read()
-        self._sample_time = reading.time
-        return reading
-
-    def apply_impedance(self, commands) -> None:
-        """The commands answer the last sample read (ClosedLoop reads, computes, applies)."""
-        self.backend.apply(list(commands), stamp=self._sample_time)
-
-    def step(self, n: int = 1) -> list:
-        for _ in range(int(n)):
-            self.backend.advance()
-        return []
-
-    @property
-    def time(self) -> float:
-        return self.backend.time
+    def __post_init__(self) -> None:
+        if not (self.keepalive_period > 0 and self.step_period > 0):
+            raise ValueError(f'HostLoopParams: keepalive_period = {self.keepalive_period} s and step_period = '
+                             f'{self.step_period} s must be > 0')
 
 
-def run_closed_loop(backend, speed: float, duration: float) -> ClosedLoop:
-    """Arm the board and run the controllers for ``duration`` wall seconds (or until disarmed)."""
-    loop = ClosedLoop(SerialRobot(backend), GaitTable.default().lookup(speed))
+@dataclass
+class HostLoop:
+    """Events in, plans out, keepalive on time: one :meth:`step` per wake-up."""
+
+    backend: Backend
+    controller: GaitController
+    params: HostLoopParams = field(default_factory=HostLoopParams)
+
+    def __post_init__(self) -> None:
+        self.events: List[LegEvent] = []
+        self.plans: List[Plan] = []
+        self.refusals: List[PlanRefusal] = []
+        self.samples = 0
+        self._next_keepalive = None
+
+    def start(self, now: float) -> None:
+        """Load both legs' step-0 plans and feed the watchdog (then the caller arms)."""
+        for stance, swing in self.controller.initial_plans().values():
+            self._load(stance)
+            self._load(swing)
+        self.backend.keepalive()
+        self._next_keepalive = now + self.params.keepalive_period
+
+    def _load(self, plan: Plan) -> None:
+        self.plans.append(plan)
+        self.backend.load_plan(plan)
+
+    def step(self, now: float) -> None:
+        update = self.backend.poll()
+        self.samples += len(update.samples)
+        self.refusals.extend(update.refusals)
+        for event in update.events:
+            self.events.append(event)
+            for plan in self.controller.on_event(event):
+                self._load(plan)
+        if self._next_keepalive is None or now >= self._next_keepalive:
+            self.backend.keepalive()
+            self._next_keepalive = now + self.params.keepalive_period
+
+
+def gait_controller(gait: GaitPoint, config: ControllerConfig = ControllerConfig()) -> GaitController:
+    """The host's gait controller as the standalone closed loop builds it (runner.ClosedLoop)."""
+    return GaitController(GaitPlanner(gait, config.planner), config.stance_plan_gains(), config.swing_plan_gains())
+
+
+def run_host_loop(backend: Backend, controller: GaitController, duration: float,
+                  params: HostLoopParams = HostLoopParams(), clock: Callable[[], float] = time.monotonic,
+                  sleep: Callable[[float], None] = time.sleep, board_duration: Optional[float] = None) -> HostLoop:
+    """Load the plans, arm, and run for ``duration`` [s of ``clock``] (or ``board_duration`` [s of the
+    board's clock], whichever ends first) or until disarmed or the link is down."""
+    loop = HostLoop(backend, controller, params)
+    start = clock()
+    loop.start(start)
     backend.arm()
-    start = time.monotonic()
-    while time.monotonic() - start < duration and backend.armed and backend.link_up:
-        loop.tick()
+    board_start = backend.time
+    while (clock() - start < duration and backend.armed and backend.link_up
+           and (board_duration is None or backend.time - board_start < board_duration)):
+        loop.step(clock())
+        sleep(params.step_period)
+    loop.step(clock())
     return loop
 
 
 def main(argv=None) -> int:
-    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S] [--link-timeout S]``: run, print the diagnostics as JSON."""
+    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S]``: run, print the result as JSON."""
     import argparse
     import json
 
+    from lls_sim.board.host_session import SessionParams
     from lls_sim.bridge.backend import BackendError
-    from lls_sim.bridge.serial_backend import SerialBackend, SerialParams
+    from lls_sim.bridge.serial_backend import SerialBackend
 
     ap = argparse.ArgumentParser(prog='host_loop', description=main.__doc__)
     ap.add_argument('port')
     ap.add_argument('--speed', type=float, default=1.0)
     ap.add_argument('--duration', type=float, default=20.0, help='wall seconds')
-    ap.add_argument('--link-timeout', type=float, default=LinkParams().silence_timeout,
-                    help='silence until the link is down [s of board time] (the bridge\'s link_timeout)')
+    ap.add_argument('--board-duration', type=float, help='stop after this many seconds of the board\'s clock')
+    ap.add_argument('--watchdog', type=float, default=SessionParams().watchdog,
+                    help='the board\'s host watchdog [s] (CONFIG)')
     args = ap.parse_args(argv)
-    from lls_sim.board.emulator_cli import lock_memory
-    lock_memory()
+    gait = GaitTable.default().lookup(args.speed)
+    config = ControllerConfig()
     try:
-        backend = SerialBackend(args.port, params=SerialParams(link=LinkParams(silence_timeout=args.link_timeout)))
+        backend = SerialBackend(args.port, config.servo_config(RobotDesign(), gait),
+                                params=SessionParams(watchdog=args.watchdog))
     except BackendError as err:
         print(f'host_loop: {err}')
         return 1
     try:
-        loop = run_closed_loop(backend, args.speed, args.duration)
-        result = {'armed': backend.armed, 'link_up': backend.link_up, 'board_fault': backend.board_fault,
-                  'events': len(loop.events), 'rtt_ms': [1e3 * backend.rtt.percentile(q) for q in (50, 99)],
-                  **backend.diagnostics()}
+        try:
+            loop = run_host_loop(backend, gait_controller(gait, config), args.duration,
+                                 board_duration=args.board_duration)
+        except BackendError as err:
+            print(f'host_loop: {err}')
+            return 1
+        result = {'armed': backend.armed, 'board_seconds': backend.time, 'link_up': backend.link_up, 'fault': backend.fault,
+                  'events': len(loop.events), 'plans': len(loop.plans), 'samples': loop.samples,
+                  'refusals': [f'{type(r.plan).__name__} {r.plan.side} {r.plan.step_index}: {r.reason.value}'
+                               for r in loop.refusals],
+                  **backend.health()}
     finally:
         backend.close()
     print(json.dumps(result))
