@@ -17,23 +17,14 @@ Usage (after scripts/setup.sh; source scripts/env.sh):
     python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process]
 """
 import argparse
-import json
 import os
-import re
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from process_cpu import cpu_seconds, thread_cpu_seconds  # noqa: E402
-
-LAYOUTS = {'separate': ([], 'one process per node'), 'composed': (['--composed'], 'controllers composed'),
-           'one-process': (['--one-process'], 'bridge + controllers in one process')}
-ROS_NODES = ('bridge', 'contact_detector', 'leg_angle_planner', 'crank_controller', 'swing_controller',
-             'supervisor', 'controllers', 'graph')
+from stack_run import LAYOUTS, run_stack  # noqa: E402
 
 
 def physics_and_standalone(duration: float) -> tuple:
@@ -56,57 +47,6 @@ def physics_and_standalone(duration: float) -> tuple:
         loop.tick()
     standalone = duration / (time.perf_counter() - t0)
     return physics, standalone
-
-
-def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate') -> dict:
-    """One run_stack.sh run; its summary, plus the CPU of its ROS processes while armed."""
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
-               '--log-dir', tmp, '--rt-priority', 'off'] + LAYOUTS[layout][0]
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        pids, out = {}, []
-        cpu0 = cpu1 = None
-        t0 = t1 = None
-        sup_log = Path(tmp, 'supervisor.log')
-        os.set_blocking(proc.stdout.fileno(), False)
-        while proc.poll() is None:
-            for line in proc.stdout:
-                out.append(line)
-                m = re.search(r'started (\w+) \(pid (\d+)', line)
-                if m and m.group(1) in ROS_NODES:
-                    pids[m.group(1)] = int(m.group(2))
-            if cpu0 is None and sup_log.exists() and 'bridge armed' in sup_log.read_text():
-                time.sleep(1.0)          # past the start-up
-                cpu0, t0 = _cpu(pids), time.monotonic()
-            elif cpu0 is not None:
-                reading = _cpu(pids)
-                if len(reading['total']) == len(cpu0['total']):
-                    cpu1, t1 = reading, time.monotonic()
-            time.sleep(0.2)
-        out.append(proc.stdout.read() or '')
-        summary = Path(tmp, 'summary.json')
-        if not summary.exists():
-            return {'error': ''.join(out)[-600:]}
-        result = json.loads(summary.read_text())
-        if proc.returncode != 0:
-            result['ended'] = f'run ended early (exit {proc.returncode}, bridge {result["bridge"].get("state")})'
-        if cpu0 is not None and cpu1 is not None and t1 > t0:
-            wall = t1 - t0
-            result['cpu'] = {name: (cpu1['total'][name] - cpu0['total'][name]) / wall for name in cpu1['total']}
-            result['physics_cpu'] = (cpu1['physics'] - cpu0['physics']) / wall
-        return result
-
-
-def _cpu(pids: dict) -> dict:
-    total, physics = {}, 0.0
-    for name, pid in pids.items():
-        try:
-            total[name] = cpu_seconds(pid)
-            physics += thread_cpu_seconds(pid, 'lls_sim_physics')
-        except (FileNotFoundError, ProcessLookupError):
-            pass
-    return {'total': total, 'physics': physics}
 
 
 def main() -> int:

@@ -80,8 +80,10 @@ PARAMETERS = (
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
     ParamSpec('baudrate', 3000000, 'serial: baud rate of the board link', 9600, 12000000),
-    ParamSpec('link_timeout', 0.05, 'serial: silence after which the link is down, a safe stop '
+    ParamSpec('link_timeout', 0.1, 'serial: silence after which the link is down, a safe stop '
               '[s, counted in board periods]', 0.005, 10.0),
+    ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
+              '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
     ParamSpec('ground_truth_decimation', 1, 'publish ground truth every N samples (sim only)', 1, 1000),
     ParamSpec('clock_decimation', 2, 'publish /clock every N samples (sim only; every node with '
               'use_sim_time receives it)', 1, 1000),
@@ -103,14 +105,23 @@ def make_backend(p: dict, logger):
         except ValueError as err:  # speed outside the gait table
             raise ParameterError(f"parameter 'speed' = {p['speed']!r}: {err}") from err
     try:
-        from lls_sim.bridge.serial_backend import SerialBackend, SerialParams
+        from lls_sim.bridge.serial_backend import SerialBackend
     except ImportError as err:
         raise BackendError(f'the serial backend is not available: {err}') from err
     if not p['port']:
         raise ParameterError("parameter 'port' is empty: the serial backend needs the board's device")
+    from lls_control.gait_table import GaitTable
+    from lls_sim.board.host_session import SessionParams
     from lls_sim.board.link import LinkParams
-    params = SerialParams(link=LinkParams(silence_timeout=p['link_timeout']))
-    return SerialBackend(p['port'], baudrate=p['baudrate'], logger=logger, params=params)
+    from lls_sim.mujoco_model.robot_params import RobotDesign
+    from lls_sim.mujoco_model.runner import ControllerConfig
+    table = GaitTable.default()
+    gait = table.lookup(min(max(p['speed'], table.speed_range[0]), table.speed_range[1]))
+    servo = ControllerConfig().servo_config(RobotDesign(), gait)     # sent once in CONFIG
+    params = SessionParams(watchdog=p['board_watchdog'], state_decimation=decimation,
+                           link=LinkParams(silence_timeout=p['link_timeout'],
+                                           nominal_period=decimation * CONTROL_PERIOD))
+    return SerialBackend(p['port'], servo, baudrate=p['baudrate'], logger=logger, params=params)
 
 
 class Bridge(Node):
