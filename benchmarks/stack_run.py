@@ -16,8 +16,10 @@ ROS_NODES = ('bridge', 'contact_detector', 'leg_angle_planner', 'crank_controlle
              'supervisor', 'controllers', 'graph')
 
 
-def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate', extra=()) -> dict:
-    """One run_stack.sh run; its summary, plus the CPU of its ROS processes while armed."""
+def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate', extra=(),
+              warm_up: float = 1.0) -> dict:
+    """One run_stack.sh run: its summary, the CPU of its ROS processes while armed (after ``warm_up`` s),
+    their RSS growth [bytes] over that time, and the nodes' logs."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
@@ -35,12 +37,12 @@ def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate',
                 if m and m.group(1) in ROS_NODES:
                     pids[m.group(1)] = int(m.group(2))
             if cpu0 is None and sup_log.exists() and 'bridge armed' in sup_log.read_text():
-                time.sleep(1.0)          # past the start-up
-                cpu0, t0 = _cpu(pids), time.monotonic()
+                time.sleep(warm_up)      # past the start-up
+                cpu0, t0, rss0 = _cpu(pids), time.monotonic(), _rss(pids)
             elif cpu0 is not None:
                 reading = _cpu(pids)
                 if len(reading['total']) == len(cpu0['total']):
-                    cpu1, t1 = reading, time.monotonic()
+                    cpu1, t1, rss1 = reading, time.monotonic(), _rss(pids)
             time.sleep(0.2)
         out.append(proc.stdout.read() or '')
         summary = Path(tmp, 'summary.json')
@@ -53,7 +55,27 @@ def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate',
             wall = t1 - t0
             result['cpu'] = {name: (cpu1['total'][name] - cpu0['total'][name]) / wall for name in cpu1['total']}
             result['physics_cpu'] = (cpu1['physics'] - cpu0['physics']) / wall
+            result['rss_growth'] = {name: rss1[name] - rss0[name] for name in rss1 if name in rss0}
+        result['logs'] = {p.stem: p.read_text(errors='replace') for p in Path(tmp).glob('*.log')}
         return result
+
+
+def rss_bytes(pid: int) -> int:
+    """Resident set size of process ``pid`` [bytes] (VmRSS)."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1]) * 1024
+    return 0
+
+
+def _rss(pids: dict) -> dict:
+    out = {}
+    for name, pid in pids.items():
+        try:
+            out[name] = rss_bytes(pid)
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return out
 
 
 def _cpu(pids: dict) -> dict:
