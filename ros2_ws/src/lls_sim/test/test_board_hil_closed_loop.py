@@ -81,8 +81,60 @@ def test_host_loop_over_the_pty_in_real_time_runs_60_strides_at_the_commanded_sp
     print(f'\nHIL host loop at time scale {TIME_SCALE}: {strides} strides in {robot_time:.1f} s of robot time at '
           f'{speed:.3f} m/s (truth log); {diag["events"]} events, {diag["plans"]} plans, board plans late '
           f'{diag["board_plans_late"]}, {diag["plans_resent"]} re-sent')
-    assert diag['refusals'] == [] and diag['fault'] == 'none', diag
+    assert diag['refusals'] == [] and diag['fault'] == '', diag
     assert strides >= 60, f'{strides} strides in {robot_time:.1f} s at {speed:.3f} m/s; host: {diag}'
     assert math.isclose(speed, 1.0, rel_tol=0.10), f'mean speed {speed:.3f} m/s'
     assert math.isclose(speed, direct_speed(robot_time), rel_tol=0.03)
     assert int(diag['frames_dropped']) + int(diag['bad_frames']) <= 0.001 * int(diag['frames_rx']), diag
+
+
+def start_emulator(tmp_path, *args):
+    link = tmp_path / 'board'
+    proc = subprocess.Popen([sys.executable, str(EMULATOR), '--link', str(link), *args],
+                            stdout=open(tmp_path / 'emulator.log', 'wb'), stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    deadline = time.monotonic() + 30
+    while not link.exists():
+        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / 'emulator.log').read_text()
+        time.sleep(0.05)
+    return link, proc
+
+
+def stop(proc):
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def host_loop(link, board_seconds):
+    out = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link), '--duration', '40',
+                          '--board-duration', str(board_seconds)], capture_output=True, text=True, timeout=120)
+    return out.returncode, out.stdout.splitlines()[-1] if out.stdout else out.stderr
+
+
+@pytest.mark.parametrize('case', ['corrupt', 'reset', 'unplug', 'version'])
+def test_emulator_faults_against_the_host_loop(tmp_path, case):
+    args = {'corrupt': ['--corrupt', '0.01', '--corrupt-rx', '0.01'], 'reset': ['--reset-at', '2'],
+            'unplug': ['--disconnect-at', '2', '--disconnect-for', '1'], 'version': ['--protocol-version', '1']}[case]
+    link, proc = start_emulator(tmp_path, *args)
+    try:
+        rc, line = host_loop(link, 4.0)
+    finally:
+        stop(proc)
+    if case == 'version':
+        assert (rc, line) == (1, f'host_loop: the board on {link} speaks protocol version 1, expected 2')
+        return
+    diag = json.loads(line)
+    if case == 'corrupt':
+        # 1 % of the bytes damaged both ways: frames lost and counted on both ends, the gait goes on.
+        assert rc == 0 and diag['fault'] == '' and diag['armed'] is True, diag
+        assert int(diag['bad_frames']) > 0 and int(diag['board_rx_bad_frames']) > 0
+        assert diag['events'] >= 40 and int(diag['event_repeats']) > 0
+    elif case == 'reset':
+        assert rc == 1 and diag['fault'].startswith('the board reset'), diag
+    else:
+        assert rc == 1 and 'vanished' in diag['fault'], diag

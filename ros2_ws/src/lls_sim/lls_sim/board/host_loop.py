@@ -136,11 +136,10 @@ def main(argv=None) -> int:
         except BackendError as err:
             print(f'host_loop: {err}')
             return 1
-        result = {'armed': backend.armed, 'board_seconds': backend.time, 'link_up': backend.link_up, 'fault': backend.fault,
+        result = {**backend.health(), 'armed': backend.armed, 'board_seconds': backend.time, 'link_up': backend.link_up, 'fault': backend.fault,
                   'events': len(loop.events), 'plans': len(loop.plans), 'samples': loop.samples,
                   'refusals': [f'{type(r.plan).__name__} {r.plan.side} {r.plan.step_index}: {r.reason.value}'
-                               for r in loop.refusals],
-                  **backend.health()}
+                               for r in loop.refusals]}
     finally:
         backend.close()
     print(json.dumps(result))

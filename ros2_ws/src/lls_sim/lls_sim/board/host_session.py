@@ -46,8 +46,9 @@ from .link import DISCONNECTED, LinkParams, LinkSupervisor
 from .protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
                        Message, PlanAck, PlanResult, State, Status, plan_message)
 
-#: Board frames of the v2 default decimation: one STATE per 5 ms, the link down after 100 ms of silence.
-DEFAULT_LINK = LinkParams(silence_timeout=0.1, nominal_period=0.005)
+#: Board frames of the v2 default decimation: one STATE per 5 ms; the link is down after 0.25 s of
+#: silence, longer than the board's 0.2 s host watchdog (a host stalled for 100 ms keeps running).
+DEFAULT_LINK = LinkParams(silence_timeout=0.25, nominal_period=0.005)
 
 
 @dataclass(frozen=True)
