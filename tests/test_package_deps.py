@@ -50,6 +50,7 @@ IMPORT_TO_ROSDEP = {
     'matplotlib': 'python3-matplotlib',
     'numba': 'python3-numba',
     'imageio': 'python3-imageio',
+    'PIL': 'python3-pil',
     'tqdm': 'python3-tqdm',
     'hypothesis': 'python3-hypothesis',
     'pytest': 'python3-pytest',

@@ -4,6 +4,7 @@ Subcommands::
 
     run       the standalone closed loop; writes steps.csv, fig8/9/10 .png, verdict.txt, a video
               e.g.  lls-sim run --speed 1.0 --duration 20 --plot out/ --video out/run.mp4
+                    lls-sim run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
     friction  the caster-friction sweep (figure + CSV)
     mjcf      print the generated MJCF of the design
 """
@@ -32,8 +33,12 @@ def _design(args):
 def cmd_run(args) -> int:
     design, motors = _design(args), load_motors(args.motors)
     push = PushSpec(args.push_time, args.push_impulse) if args.push_impulse else None
+    if args.gif and not 0 <= args.gif_start < args.duration:
+        print(f"lls-sim: error: --gif-start {args.gif_start} s is outside the run (--duration {args.duration} s)",
+              file=sys.stderr)
+        return 2
     config = RunConfig(speed=args.speed, duration=args.duration, seed=args.seed, push=push,
-                       video_fps=args.fps if args.video else 0)
+                       video_fps=args.fps if (args.video or args.gif) else 0)
     result = run(config, design, motors)
     steps = step_metrics(result)
     print(f"gait: {result.gait_source} (v_td = {result.gait.speed:.3f} m/s, beta_des = "
@@ -72,6 +77,13 @@ def cmd_run(args) -> int:
 
         path = render_video(design, motors, result.frames, args.video, fps=args.fps)
         print(f"wrote {path}")
+    if args.gif and result.frames is not None:
+        from .video import render_gif
+
+        path = render_gif(design, motors, result.frames, args.fps, args.gif, start=args.gif_start,
+                          seconds=args.gif_seconds, fps=args.gif_fps, width=args.gif_width,
+                          height=args.gif_width * 3 // 4)
+        print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 1 if result.failed else 0
 
 
@@ -116,6 +128,13 @@ def cmd_mjcf(args) -> int:
     return 0
 
 
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-sim", description="Distributed-mass MuJoCo LLS runner, standalone.")
     p.add_argument("--robot", default=None, help="robot design YAML (default: config/robot.yaml)")
@@ -126,7 +145,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, default=20.0, help="robot time [s]")
     r.add_argument("--plot", default=None, help="output directory for steps.csv, figures, verdict")
     r.add_argument("--video", default=None, help="video file (.mp4 or .gif)")
-    r.add_argument("--fps", type=int, default=30)
+    r.add_argument("--fps", type=int, default=30, help="video frame rate (also the rate frames are stored at)")
+    r.add_argument("--gif", default=None, help="a small looping GIF of part of the run (e.g. for the README)")
+    r.add_argument("--gif-start", type=float, default=6.0, help="robot time the GIF starts at [s]")
+    r.add_argument("--gif-seconds", type=_positive, default=4.0, help="robot time the GIF shows [s]")
+    r.add_argument("--gif-fps", type=_positive, default=10.0, help="GIF frame rate (every k-th stored frame)")
+    r.add_argument("--gif-width", type=lambda t: int(_positive(t)), default=480, help="GIF width [px] (height = 3/4 of it)")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--friction", type=float, default=None, help="caster friction coefficient override")
     r.add_argument("--push-time", type=float, default=8.0, help="time of the lateral push [s]")
