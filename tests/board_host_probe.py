@@ -2,10 +2,10 @@
 
     python tests/board_host_probe.py OUT_DIR
 
-* answers every /joint_states sample on /crank_controller/joint_commands and
-  /swing_controller/joint_commands (the bridge's default command sources)
-  with a soft hold of the sampled position (kp 0.05 N m/rad), so the bridge
-  can be armed and keeps the board fed;
+* sends the bridge's default plan sources' topics the initial plans of the
+  gait at 1.0 m/s (the step-0 StancePlan and SwingPlan of each leg), every
+  50 ms, as crank_controller and swing_controller re-send theirs: the bridge
+  can be armed and hears its sources alive;
 * calls /bridge/arm whenever the file OUT_DIR/arm.request appears (and
   deletes it), appending the answer to OUT_DIR/arm.jsonl;
 * appends every bridge status on /diagnostics, with the wall time it
@@ -18,34 +18,36 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from lls_control.impedance import JointImpedance
-from lls_control.nodes.conversions import impedance_msg
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
+from lls_control.gait_table import GaitTable
+from lls_control.nodes.conversions import stamp_of, stance_plan_msg, swing_plan_msg
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.qos import TICK_QOS
-from lls_msgs_py.msg import ImpedanceCommand
-
-SOURCES = {'crank_controller': ('left_crank', 'right_crank'), 'swing_controller': ('left_hip', 'right_hip')}
+from lls_control.nodes.qos import PLAN_QOS
+from lls_msgs_py.msg import StancePlan, SwingPlan
 
 
 class Probe(Node):
     def __init__(self, out: Path):
         super().__init__('board_host_probe')
         self.out = out
-        self.pubs = {s: self.create_publisher(ImpedanceCommand, f'/{s}/joint_commands', TICK_QOS)
-                     for s in SOURCES}
-        self.create_subscription(JointState, '/joint_states', self.on_joints, TICK_QOS)
+        plans = GaitController(GaitPlanner(GaitTable.default().lookup(1.0))).initial_plans()
+        self.stance = [stance_plan_msg(st, stamp_of(0.0)) for st, _ in plans.values()]
+        self.swing = [swing_plan_msg(sw, stamp_of(0.0)) for _, sw in plans.values()]
+        self.pub_stance = self.create_publisher(StancePlan, '/crank_controller/stance_plan', PLAN_QOS)
+        self.pub_swing = self.create_publisher(SwingPlan, '/swing_controller/swing_plan', PLAN_QOS)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
         self.arm_client = self.create_client(Trigger, '/bridge/arm')
+        self.create_timer(0.05, self.send_plans)
         self.create_timer(0.02, self.check_arm_request)
 
-    def on_joints(self, msg: JointState) -> None:
-        q = dict(zip(msg.name, msg.position))
-        for source, joints in SOURCES.items():
-            cmds = [JointImpedance(j, position=q.get(j, 0.0), kp=0.05) for j in joints]
-            self.pubs[source].publish(impedance_msg(cmds, msg.header.stamp))
+    def send_plans(self) -> None:
+        for msg in self.stance:
+            self.pub_stance.publish(msg)
+        for msg in self.swing:
+            self.pub_swing.publish(msg)
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -70,9 +72,6 @@ class Probe(Node):
 def main() -> int:
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    # The nodes' own spin loop (EventsExecutor, clean SIGINT / SIGTERM): rclpy.spin's
-    # SingleThreadedExecutor cost this stand-in half a core at 1 kHz, on the cores the
-    # emulator and the bridge under test need.
     return run_node(lambda: Probe(out), 'board_host_probe', args=sys.argv[:1])
 
 
