@@ -49,23 +49,10 @@ def direct_speed(seconds):
 
 @pytest.fixture
 def emulator(tmp_path):
-    link, truth = tmp_path / 'board', tmp_path / 'truth.csv'
-    proc = subprocess.Popen([sys.executable, str(EMULATOR), '--link', str(link), '--truth-log', str(truth),
-                             '--time-scale', str(TIME_SCALE)],
-                            stdout=open(tmp_path / 'emulator.log', 'wb'), stderr=subprocess.STDOUT,
-                            start_new_session=True)
-    deadline = time.monotonic() + 30
-    while not link.exists():
-        assert proc.poll() is None and time.monotonic() < deadline, (tmp_path / 'emulator.log').read_text()
-        time.sleep(0.05)
+    truth = tmp_path / 'truth.csv'
+    link, proc = start_emulator(tmp_path, '--truth-log', str(truth), '--time-scale', str(TIME_SCALE))
     yield link, truth, proc
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    stop(proc)
 
 
 def test_host_loop_over_the_pty_in_real_time_runs_60_strides_at_the_commanded_speed(emulator, tmp_path):
