@@ -27,7 +27,7 @@ bridge:
     # serial: baud rate of the board link; allowed: [9600, 12000000]
     baudrate: 3000000
     # serial: silence after which the link is down, a safe stop [s, counted in board periods]; allowed: [0.005, 10]
-    link_timeout: 0.1
+    link_timeout: 0.25
     # serial: the board disarms when the bridge is silent this long [s of board time] (HEARTBEAT every supervision_period); allowed: [0.02, 5]
     board_watchdog: 0.2
     # publish ground truth every N samples (sim only); allowed: [1, 1000]

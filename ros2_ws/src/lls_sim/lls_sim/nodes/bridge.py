@@ -80,7 +80,7 @@ PARAMETERS = (
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
     ParamSpec('baudrate', 3000000, 'serial: baud rate of the board link', 9600, 12000000),
-    ParamSpec('link_timeout', 0.1, 'serial: silence after which the link is down, a safe stop '
+    ParamSpec('link_timeout', 0.25, 'serial: silence after which the link is down, a safe stop '
               '[s, counted in board periods]', 0.005, 10.0),
     ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
               '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
