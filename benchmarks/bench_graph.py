@@ -27,8 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from stack_run import LAYOUTS, run_stack  # noqa: E402
 
 
-def physics_and_standalone(duration: float) -> tuple:
-    """(RobotSim alone, standalone closed loop) real-time factors, same robot time each."""
+def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
+    """(RobotSim alone, standalone closed loop) real-time factors over the same robot time.
+
+    The two are stepped in alternating chunks of ``chunk`` periods, so both see the same load of
+    this shared machine and their ratio is fair.
+    """
     from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
     from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
 
@@ -39,14 +43,17 @@ def physics_and_standalone(duration: float) -> tuple:
     loop = ClosedLoop(RobotSim(), gait)
     sim.apply_impedance(loop.servo.command(0.0))           # constant commands: the servo's first ones
     sim.motors_enabled = True
-    t0 = time.perf_counter()
-    sim.step(n)
-    physics = duration / (time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    for _ in range(n):
-        loop.tick()
-    standalone = duration / (time.perf_counter() - t0)
-    return physics, standalone
+    wall_physics = wall_loop = 0.0
+    for _ in range(n // chunk):
+        t0 = time.perf_counter()
+        sim.step(chunk)
+        t1 = time.perf_counter()
+        for _ in range(chunk):
+            loop.tick()
+        wall_physics += t1 - t0
+        wall_loop += time.perf_counter() - t1
+    robot = (n // chunk) * chunk / 1000.0
+    return robot / wall_physics, robot / wall_loop
 
 
 def main() -> int:

@@ -40,7 +40,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 from lls_control.contact_events import ContactEventDetector, DebounceParams, EventKind, LegEvent
 from lls_control.crank_controller import CrankController, CrankGains
 from lls_control.crank_trajectory import CrankProfile
-from lls_control.impedance import JointImpedance
+from lls_control.impedance import ImpedanceBatch, JointImpedance
 from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan, plan_problem
 from lls_control.swing_controller import SwingController, SwingGains
 
@@ -200,6 +200,22 @@ class GaitServo:
         """The four joints' impedance setpoints at ``time`` (JOINT_NAMES order)."""
         return (self.swing["left"].command(time), self.crank["left"].command(time),
                 self.swing["right"].command(time), self.crank["right"].command(time))
+
+    def command_into(self, time: float, batch: ImpedanceBatch) -> None:
+        """The setpoints of :meth:`command`, written into ``batch`` (JOINT_NAMES order) without building
+        objects: the 1 kHz path of the board and the sim."""
+        pos, vel, eff, kp, kd = [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4
+        for side in SIDES:
+            h, c = _HIP[side], _CRANK[side]
+            swing = self.swing[side]
+            if not swing.in_stance:           # a stance hip is free: all zero
+                q, qd, qdd = swing.reference(time)
+                g = swing.gains
+                pos[h], vel[h], eff[h], kp[h], kd[h] = q, qd, g.inertia_feedforward * qdd, g.kp, g.kd
+            crank = self.crank[side]
+            pos[c], vel[c] = crank.reference(time)
+            kp[c], kd[c] = crank.gains.kp, crank.gains.kd
+        batch.position[:], batch.velocity[:], batch.effort[:], batch.kp[:], batch.kd[:] = pos, vel, eff, kp, kd
 
     def period(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool]) -> ServoOutput:
         """One control period on the board: sense, then command."""

@@ -133,3 +133,16 @@ def test_a_resent_plan_is_a_no_op_and_one_overtaken_by_a_newer_plan_is_step_past
     assert servo.load(StancePlan("left", 1, OMEGA), 0.046) == PlanReject.STEP_PAST
     assert servo.stance_plan["left"].omega == 25.0
     assert servo.health()["rejected_step_past"] == 2
+
+
+def test_the_fast_path_writes_the_same_setpoints_as_the_commands():
+    from lls_control.impedance import ImpedanceBatch
+    from lls_control.leg_servo import JOINT_NAMES
+    servo, q = make_servo()
+    batch = ImpedanceBatch(JOINT_NAMES)
+    for k, contacts in enumerate([{"left": True, "right": False}] * 30 + [{"left": False, "right": True}] * 80):
+        t = k * DT
+        servo.sense(t, q, contacts)
+        servo.command_into(t, batch)
+        for cmd in servo.command(t):
+            assert batch.get(cmd.name) == cmd

@@ -24,6 +24,7 @@ import numpy as np
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
+from lls_control.impedance import ImpedanceBatch
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import GaitServo
 from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
@@ -57,6 +58,7 @@ class MujocoBackend(Backend):
         s0 = self.sim.sensors()
         self.servo = GaitServo(controllers.servo_config(self.sim.design, self.gait), s0.time, s0.position,
                                s0.contacts, host.initial_plans())
+        self._setpoints = ImpedanceBatch(self.joint_names)
         self._inbox: collections.deque = collections.deque()
         self._samples: collections.deque = collections.deque(maxlen=1000)
         self._events: collections.deque = collections.deque(maxlen=1000)
@@ -130,7 +132,8 @@ class MujocoBackend(Backend):
             self.begin_period()
         t = self._reading.time
         self._load_queued(t)
-        self.sim.apply_impedance(self.servo.command(t))
+        self.servo.command_into(t, self._setpoints)
+        self.sim.apply_batch(self._setpoints)
         self.sim.step(1)
         self._reading = None
         self._periods += 1

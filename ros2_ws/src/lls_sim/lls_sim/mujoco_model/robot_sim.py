@@ -249,6 +249,13 @@ class RobotSim:
         for c in commands:
             self.setpoint_time[self.setpoints.index(c.name)] = t
 
+    def apply_batch(self, batch: ImpedanceBatch, stamp: Optional[float] = None) -> None:
+        """Set every joint's setpoint from an ImpedanceBatch in JOINT_NAMES order (the servo's fast path)."""
+        sp = self.setpoints
+        sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
+            batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
+        self.setpoint_time[:] = self.time if stamp is None else float(stamp)
+
     def apply_torques(self, torques: Mapping[str, float]) -> None:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
         self.apply_impedance(JointImpedance(name, effort=float(tau)) for name, tau in torques.items())

@@ -29,6 +29,7 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import PlannerParams
+from lls_control.impedance import ImpedanceBatch
 from lls_control.leg_servo import GaitServo, ServoConfig
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.swing_controller import SwingGains
@@ -147,6 +148,7 @@ class ClosedLoop:
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
                                self.host.initial_plans())
+        self._setpoints = ImpedanceBatch(JOINT_NAMES)
         self.events: list[LegEvent] = []
 
     def tick(self) -> list[LegEvent]:
@@ -160,7 +162,8 @@ class ClosedLoop:
                 self.servo.load(plan, t)
         if events:
             self.events.extend(events)
-        sim.apply_impedance(self.servo.command(t))
+        self.servo.command_into(t, self._setpoints)
+        sim.apply_batch(self._setpoints)
         sim.step(1)
         return list(events)
 

@@ -34,27 +34,35 @@ class JointEncoders:
 
     def __init__(self, gear_ratios: np.ndarray, params: EncoderParams = EncoderParams()):
         self.resolution = 2.0 * math.pi / (params.counts_per_turn * params.quadrature * np.asarray(gear_ratios, float))
+        self._resolution = self.resolution.tolist()
         self._last_counts = None
         self._last_time = None
         self._velocity = np.zeros(len(self.resolution))
 
     def reset(self, q: np.ndarray, time: float) -> None:
-        self._last_counts = np.round(q / self.resolution)
+        self._last_counts = np.rint(q / self.resolution)
+        self._last_counts_list = self._last_counts.tolist()
         self._last_time = time
         self._velocity = np.zeros(len(self.resolution))
 
     def sample(self, q: np.ndarray, time: float):
-        """(angles, rates) at ``time`` from the true joint angles ``q``."""
-        counts = np.round(q / self.resolution)
+        """(angles, rates) at ``time`` from the true joint angles ``q``.
+
+        Plain floats for the four joints (numpy's per-call cost on 4-element arrays was most of the
+        1 kHz loop's sensing); the results are arrays.
+        """
         if self._last_counts is None:
             self.reset(q, time)
-            counts = self._last_counts
+        res = self._resolution
+        counts = [round(qi / r) for qi, r in zip(q.tolist(), res)]
         dt = time - self._last_time
         if dt > 0.0:
-            self._velocity = (counts - self._last_counts) * self.resolution / dt
-            self._last_counts = counts
+            last = self._last_counts_list
+            self._velocity = np.array([(c - c0) * r / dt for c, c0, r in zip(counts, last, res)])
+            self._last_counts_list = counts
+            self._last_counts = np.array(counts, float)
             self._last_time = time
-        return counts * self.resolution, self._velocity.copy()
+        return np.array([c * r for c, r in zip(counts, res)]), self._velocity.copy()
 
 
 @dataclass(frozen=True)
