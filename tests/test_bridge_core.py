@@ -6,7 +6,9 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate
+from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
+from lls_sim.bridge.realtime_pacer import RealtimePacer
 from lls_sim.bridge.mujoco_backend import MujocoBackend
 from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
 from lls_sim.mujoco_model.robot_sim import RobotSim
@@ -16,6 +18,7 @@ class FakeBackend(Backend):
     """A board that only counts: periods, plans, keepalives; its clock is set by the test."""
 
     simulated = True
+    paces_itself = False
 
     def __init__(self):
         self.now = 0.0
@@ -101,17 +104,45 @@ def test_lockstep_waits_at_a_touchdown_for_the_next_stance_plans_then_steps_on()
     assert backend.periods == 15
 
 
-def test_real_time_steps_the_periods_due_and_counts_late_and_skipped_ones():
-    backend = FakeBackend()
-    core = BridgeCore(backend, BridgeParams(lockstep=False, max_catch_up=20))
-    initial(core)
-    core.arm(100.0)
-    assert core.step_realtime(100.0005) == 0
-    assert core.step_realtime(100.0012) == 1 and core.periods_late == 0
-    assert core.step_realtime(100.0043) == 3 and core.periods_late == 2    # woke 2 periods late
-    assert core.step_realtime(100.1) == 20                                  # a stall: catch up 20 at most
-    assert core.periods_skipped == 100 - 4 - 20
-    assert backend.periods == 24
+def test_the_real_time_pacer_steps_the_periods_due_and_counts_late_and_skipped_ones():
+    pacer = RealtimePacer(period=0.001, max_catch_up=20)
+    pacer.restart(100.0)
+    assert pacer.due(100.0005) == 0
+    assert pacer.due(100.0012) == 1 and pacer.late == 0
+    assert pacer.next_wake() == pytest.approx(100.002)
+    assert pacer.due(100.0043) == 3 and pacer.late == 2      # woke 2 periods late
+    assert pacer.due(100.1) == 20                             # a stall: catch up 20 at most
+    assert pacer.skipped == 100 - 4 - 20 and pacer.stepped == 24
+
+
+def test_the_simulated_board_runs_in_real_time_in_its_own_process_and_ends_with_the_bridge():
+    """Plans in, events out across the process boundary; the child's clock follows the wall clock."""
+    import time
+    from lls_sim.bridge.simulated_board import SimulatedBoardBackend
+    backend = SimulatedBoardBackend()
+    try:
+        core = BridgeCore(backend, BridgeParams(lockstep=False))
+        host = GaitController(GaitPlanner(GaitTable.default().lookup(1.0)))
+        for stance, swing in host.initial_plans().values():
+            core.on_plan(stance)
+            core.on_plan(swing)
+        core.arm(time.monotonic())
+        events = []
+        deadline = time.monotonic() + 30.0
+        while backend.time < 1.0 and time.monotonic() < deadline:
+            time.sleep(0.005)
+            for e in backend.poll().events:
+                events.append(e)
+                for plan in host.on_event(e):
+                    core.on_plan(plan)
+        assert backend.time >= 1.0
+        steps = [e.step_index for e in events if e.kind == EventKind.TOUCHDOWN]
+        assert len(steps) >= 5 and steps == list(range(1, len(steps) + 1))
+        health = backend.health()
+        assert int(health['periods']) >= 1000 and health['stance_plans_late'] == '0'
+    finally:
+        backend.close()
+    assert not backend.link_up and backend.fault
 
 
 def test_a_silent_source_in_real_time_is_a_safe_stop_naming_it_and_the_watchdog_stays_fed():

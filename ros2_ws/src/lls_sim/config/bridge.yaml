@@ -30,8 +30,8 @@ bridge:
     link_timeout: 0.25
     # serial: the board disarms when the bridge is silent this long [s of board time] (HEARTBEAT every supervision_period); allowed: [0.02, 5]
     board_watchdog: 0.2
-    # publish ground truth every N samples (sim only); allowed: [1, 1000]
-    ground_truth_decimation: 1
+    # publish ground truth every N samples (sim only; 2: 100 Hz); allowed: [1, 1000]
+    ground_truth_decimation: 2
     # publish /clock every N samples (sim only; every node with use_sim_time receives it); allowed: [1, 1000]
     clock_decimation: 2
     # seconds between /diagnostics messages; allowed: [0.05, 60]

@@ -71,15 +71,18 @@ class BackendUpdate:
     samples: Tuple[SensorSample, ...] = ()
     events: Tuple[LegEvent, ...] = ()
     refusals: Tuple[PlanRefusal, ...] = field(default=())
-    #: Simulation: ground truth (lls_sim.mujoco_model.sensors.GroundTruth) at each sample's time.
+    #: Simulation: ground truth (lls_sim.mujoco_model.sensors.TruthSample) at each sample's time.
     truths: Tuple = ()
 
 
 class Backend(abc.ABC):
     """Common interface of the MuJoCo and serial backends."""
 
-    #: True when the backend's clock is simulated (publish /clock, lockstep possible).
+    #: True when the backend's clock is simulated (publish /clock, ground truth).
     simulated: bool = False
+    #: False when the host steps it (begin_period / end_period: lockstep); True when it runs its
+    #: periods itself, in real time (the board, the simulated board process).
+    paces_itself: bool = True
 
     @property
     @abc.abstractmethod

@@ -21,10 +21,9 @@ physics). :class:`BridgeCore` is the host side of it, with the time passed in:
   them from that very event). A plan thus takes effect in the period of the
   event it answers, whatever the message timing: two runs give the same
   gait. A wait longer than ``lockstep_timeout`` names the late source.
-* **Real time (simulation).** :meth:`step_realtime` steps the periods that
-  are due on the wall clock since arming (at most ``max_catch_up`` at once;
-  beyond, the sim falls behind and the skipped periods are counted) and
-  counts the periods stepped after their deadline.
+* **Real time.** The backend paces itself: the board, or the simulated
+  board in a process of its own (lls_sim.bridge.simulated_board); the core
+  only hands plans over and supervises.
 """
 from __future__ import annotations
 
@@ -45,7 +44,7 @@ class BridgeParams:
     """lockstep: step the sim only as the graph answers (else real time); the plan sources' names;
     source_timeout [s of robot time]: real-time silence of a source that is a safe stop;
     lockstep_timeout [s wall]: a lockstep wait after which the late source is named;
-    control_period [s]; max_catch_up: periods stepped at most per real-time call."""
+    control_period [s]."""
 
     lockstep: bool = True
     stance_source: str = 'crank_controller'
@@ -53,7 +52,6 @@ class BridgeParams:
     source_timeout: float = 0.5
     lockstep_timeout: float = 2.0
     control_period: float = 0.001
-    max_catch_up: int = 20
 
     def __post_init__(self) -> None:
         for name in ('source_timeout', 'lockstep_timeout', 'control_period'):
@@ -73,8 +71,8 @@ class BridgeCore:
 
     def __init__(self, backend: Backend, params: BridgeParams = BridgeParams(),
                  log: Callable[[str, str], None] = lambda level, text: None):
-        if params.lockstep and not backend.simulated:
-            raise BackendError('lockstep needs a simulated backend: the board runs in real time')
+        if params.lockstep and backend.paces_itself:
+            raise BackendError('lockstep needs a backend the host steps: this one runs in real time')
         self.backend = backend
         self.params = params
         self.log = log
@@ -89,10 +87,6 @@ class BridgeCore:
         self.wait_reported = 0.0
         self.waits = 0
         self.periods = 0
-        self.periods_late = 0
-        self.periods_skipped = 0
-        self.rt_start: Optional[float] = None
-        self.rt_due_done = 0
         self.armed_wall: Optional[float] = None
         self.armed_robot = 0.0
 
@@ -133,8 +127,6 @@ class BridgeCore:
         self.armed_robot = self.backend.time
         for s in self.params.sources:
             self.heard_at[s] = self.backend.time     # silence is counted from the arming
-        self.rt_start = now
-        self.rt_due_done = 0
         self.log('info', 'armed: the servo drives the motors on the controllers\' plans')
 
     def disarm(self, reason: str, safe_stop: bool = False) -> None:
@@ -210,33 +202,12 @@ class BridgeCore:
     def late_sources(self) -> list:
         return sorted({source for source, _, _ in self.waiting}) if self.waiting else []
 
-    # ------------------------------------------------------------------ real time
-    def step_realtime(self, now: float) -> int:
-        """Step the periods due on the wall clock since arming; count the late and skipped ones."""
-        if self.state != 'armed' or self.rt_start is None:
-            return 0
-        due = int((now - self.rt_start) / self.params.control_period + 1e-6) - self.rt_due_done
-        if due <= 0:
-            return 0
-        if due > self.params.max_catch_up:
-            self.periods_skipped += due - self.params.max_catch_up
-            self.rt_due_done += due - self.params.max_catch_up
-            due = self.params.max_catch_up
-        self.periods_late += due - 1      # every period but the newest is past its deadline
-        for _ in range(due):
-            self.backend.begin_period()
-            self.backend.end_period()
-        self.rt_due_done += due
-        self.periods += due
-        return due
-
     # ------------------------------------------------------------------ health
     def health(self, now: float) -> Dict[str, str]:
         wall = now - self.armed_wall if self.armed_wall is not None else 0.0
         rtf = (self.backend.time - self.armed_robot) / wall if wall > 0 else 0.0
         out = {'state': self.state, 'stepping': 'lockstep' if self.params.lockstep else 'realtime',
-               'stop_reason': self.stop_reason, 'periods': str(self.periods),
-               'periods_late': str(self.periods_late), 'periods_skipped': str(self.periods_skipped),
+               'stop_reason': self.stop_reason, 'periods': str(self.periods), 'periods_late': '0',
                'real_time_factor': f'{rtf:.3f}', 'time': f'{self.backend.time:.4f}',
                'lockstep_waits': str(self.waits),
                'silent_sources': ','.join(self.silent_sources()),

@@ -36,6 +36,7 @@ class MujocoBackend(Backend):
     """RobotSim + GaitServo behind the Backend interface."""
 
     simulated = True
+    paces_itself = False
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
@@ -103,7 +104,7 @@ class MujocoBackend(Backend):
                               {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index)
         self._latest = sample
         self._samples.append(sample)
-        self._truths.append(self.sim.ground_truth())
+        self._truths.append(self.sim.truth_sample())
 
     # ------------------------------------------------------------------ motors
     def arm(self) -> None:

@@ -33,7 +33,7 @@ from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransitio
 from .mjcf_builder import SIDES, build_model
 from .motors import MotorArray, MotorSet, load_motors
 from .robot_params import RobotDesign
-from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading
+from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading, TruthSample
 
 JOINT_NAMES = ("left_hip", "left_crank", "right_hip", "right_crank")
 
@@ -350,11 +350,10 @@ class RobotSim:
         """
         return self._torque.copy()
 
-    def ground_truth(self) -> GroundTruth:
+    def _leg_force_world(self, forces: dict) -> tuple:
+        """({side: force of the leg on the body [N], world xy}, {side: foot position}): pushes along the leg."""
         d = self.data
-        forces = self._leg_forces()
-        force_world = {}
-        feet = {}
+        force_world, feet = {}, {}
         for side in SIDES:
             hip_xy = d.xpos[self._leg_body[side]][:2]
             foot_xy = d.xpos[self._foot_body[side]][:2].copy()
@@ -364,6 +363,23 @@ class RobotSim:
             pinned = self._pins[side].is_pinned(d)
             # The compressed leg pushes the body away from the foot.
             force_world[side] = (-forces[side] * axis) if pinned else np.zeros(2)
+        return force_world, feet
+
+    def truth_sample(self) -> TruthSample:
+        """What the bridge publishes of the ground truth (TruthSample: plain floats)."""
+        d = self.data
+        forces = self._leg_forces()
+        force_world, _ = self._leg_force_world(forces)
+        q, v = d.qpos, d.qvel
+        return TruthSample(self.time, float(q[self._root[0]]), float(q[self._root[1]]), float(q[self._root[2]]),
+                           float(v[self._root_dof[0]]), float(v[self._root_dof[1]]), float(v[self._root_dof[2]]),
+                           {s: (float(f[0]), float(f[1])) for s, f in force_world.items()},
+                           {s: float(f) for s, f in forces.items()}, self.stance_switch.stance)
+
+    def ground_truth(self) -> GroundTruth:
+        d = self.data
+        forces = self._leg_forces()
+        force_world, feet = self._leg_force_world(forces)
         qd = d.qvel[self._dadr].copy()
         current = self._motor_array.current(self._torque)
         return GroundTruth(

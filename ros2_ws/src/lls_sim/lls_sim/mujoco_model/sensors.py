@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -119,3 +119,24 @@ class GroundTruth:
     def heading(self) -> float:
         """Direction of the COM velocity from the world +x axis, CCW [rad] (paper delta)."""
         return float(math.atan2(self.velocity[1], self.velocity[0]))
+
+
+@dataclass(frozen=True)
+class TruthSample:
+    """The part of the ground truth the bridge publishes, as plain floats (cheap to make and to send).
+
+    time [s]; x, y [m], yaw [rad], vx, vy [m/s], yaw_rate [rad/s] of the body in the world
+    frame; leg_force_world[side] = (fx, fy) [N], the force of that leg on the body (zero in
+    swing); leg_force[side] [N], axial, positive in compression; stance: 'left', 'right' or None.
+    """
+
+    time: float
+    x: float
+    y: float
+    yaw: float
+    vx: float
+    vy: float
+    yaw_rate: float
+    leg_force_world: Mapping[str, tuple]
+    leg_force: Mapping[str, float]
+    stance: Optional[str]

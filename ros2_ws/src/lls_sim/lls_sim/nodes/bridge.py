@@ -33,13 +33,13 @@ On shutdown the motors get zero torque first.
 Stepping (``stepping``, simulation): ``lockstep`` steps the physics and the
 servo as fast as it can and waits only where the graph's answer is needed
 (the plans made from a touch-down, inside that period): deterministic;
-``realtime`` paces the physics to the wall clock in a thread of its own.
+``realtime`` runs the servo and the physics as a board of their own, a
+child process paced to the wall clock (lls_sim.bridge.simulated_board).
 The serial board always runs in real time.
 """
 from __future__ import annotations
 
 import math
-import sys
 import threading
 import time
 
@@ -61,7 +61,6 @@ from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, PLAN_QOS, TICK_QO
 from lls_msgs_py.msg import FootContact, LegForces, StancePlan, SwingPlan
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
-from lls_sim.bridge.period_thread import PeriodThread
 
 PARAMETERS = (
     ParamSpec('backend', 'mujoco', 'what drives the robot', choices=('mujoco', 'serial')),
@@ -84,7 +83,7 @@ PARAMETERS = (
               '[s, counted in board periods]', 0.005, 10.0),
     ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
               '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
-    ParamSpec('ground_truth_decimation', 1, 'publish ground truth every N samples (sim only)', 1, 1000),
+    ParamSpec('ground_truth_decimation', 2, 'publish ground truth every N samples (sim only; 2: 100 Hz)', 1, 1000),
     ParamSpec('clock_decimation', 2, 'publish /clock every N samples (sim only; every node with '
               'use_sim_time receives it)', 1, 1000),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics messages', 0.05, 60.0),
@@ -99,11 +98,17 @@ def make_backend(p: dict, logger):
     """The backend named by the parameters (raises BackendError or ParameterError)."""
     decimation = max(1, int(round(1.0 / (p['joint_state_rate'] * CONTROL_PERIOD))))
     if p['backend'] == 'mujoco':
-        from lls_sim.bridge.mujoco_backend import MujocoBackend
-        try:
+        from lls_control.gait_table import GaitTable
+        lo, hi = GaitTable.default().speed_range
+        if not lo <= p['speed'] <= hi:
+            raise ParameterError(f"parameter 'speed' = {p['speed']!r} is out of range: allowed "
+                                 f"[{lo:.3f}, {hi:.3f}] (the gait table)")
+        if p['stepping'] == 'lockstep':
+            from lls_sim.bridge.mujoco_backend import MujocoBackend
             return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation)
-        except ValueError as err:  # speed outside the gait table
-            raise ParameterError(f"parameter 'speed' = {p['speed']!r}: {err}") from err
+        # Real time: the servo and the physics on a "board" of their own (a child process).
+        from lls_sim.bridge.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
+        return SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD))
     try:
         from lls_sim.bridge.serial_backend import SerialBackend
     except ImportError as err:
@@ -144,14 +149,10 @@ class Bridge(Node):
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
         self._make_interfaces()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.stepper = None
         if self.core.params.lockstep:
             self.create_timer(0.001, self.run_lockstep, clock=steady)
-        else:
+        else:   # the board (or the simulated board) runs its periods itself
             self.create_timer(1.0 / self.p['joint_state_rate'], self.publish_updates, clock=steady)
-            if self.backend.simulated:
-                self.stepper = PeriodThread(CONTROL_PERIOD, self.step_realtime, name='lls_sim_physics')
-                self.stepper.start()
         self.create_timer(self.p['supervision_period'], self.supervise, clock=steady)
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=steady)
         self.publish_updates()
@@ -228,10 +229,6 @@ class Bridge(Node):
                 if stepped == 0 or self.core.waiting is not None:
                     break
 
-    def step_realtime(self, now: float) -> None:
-        with self.lock:
-            self.core.step_realtime(now)
-
     def supervise(self) -> None:
         with self.lock:
             self.core.supervise(time.monotonic())
@@ -264,30 +261,29 @@ class Bridge(Node):
             self.publish_ground_truth(truth, stamp)
 
     def publish_ground_truth(self, truth, stamp: Time) -> None:
+        """/ground_truth/odom and /ground_truth/leg_forces of a TruthSample."""
         odom = Odometry()
         odom.header.stamp = stamp
         odom.header.frame_id = 'odom'
         odom.child_frame_id = 'base_link'
-        odom.pose.pose.position.x = float(truth.position[0])
-        odom.pose.pose.position.y = float(truth.position[1])
+        odom.pose.pose.position.x = truth.x
+        odom.pose.pose.position.y = truth.y
         yaw = yaw_paper_to_ros(truth.yaw)
         odom.pose.pose.orientation.z = math.sin(yaw / 2.0)
         odom.pose.pose.orientation.w = math.cos(yaw / 2.0)
         # Twist in the child frame (base_link), as nav_msgs/Odometry specifies.
         c, s = math.cos(yaw), math.sin(yaw)
-        vx, vy = float(truth.velocity[0]), float(truth.velocity[1])
-        odom.twist.twist.linear.x = c * vx + s * vy
-        odom.twist.twist.linear.y = -s * vx + c * vy
-        odom.twist.twist.angular.z = float(truth.yaw_rate)
+        odom.twist.twist.linear.x = c * truth.vx + s * truth.vy
+        odom.twist.twist.linear.y = -s * truth.vx + c * truth.vy
+        odom.twist.twist.angular.z = truth.yaw_rate
         self.pub_odom.publish(odom)
         lf = LegForces()
         lf.header.stamp = stamp
         lf.header.frame_id = 'odom'
         for side in ('left', 'right'):
-            f = truth.leg_force_world[side]
             vec = getattr(lf, f'{side}_force')
-            vec.x, vec.y = float(f[0]), float(f[1])
-            setattr(lf, f'{side}_axial', float(truth.leg_force[side]))
+            vec.x, vec.y = truth.leg_force_world[side]
+            setattr(lf, f'{side}_axial', truth.leg_force[side])
             setattr(lf, f'{side}_stance', truth.stance == side)
         self.pub_forces.publish(lf)
 
@@ -309,21 +305,13 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ shutdown
     def on_shutdown(self) -> None:
-        if self.stepper is not None:
-            self.stepper.stop()          # no period runs once this returns
         with self.lock:
             self.core.disarm('shutdown')
             self.get_logger().info('shutdown: motors at zero torque')
             self.backend.close()
 
 
-#: GIL switch interval of the bridge's process [s]: the physics thread (real time) waits at most this
-#: long for the executor's thread to hand the GIL over (Python's default, 5 ms, is five periods).
-GIL_SWITCH_INTERVAL = 0.0002
-
-
 def main(args=None) -> int:
-    sys.setswitchinterval(GIL_SWITCH_INTERVAL)
     return run_node(Bridge, 'bridge', args, startup_errors=(BackendError,))
 
 

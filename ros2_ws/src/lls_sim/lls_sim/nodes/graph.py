@@ -15,16 +15,13 @@ docs/node_graph.md for what it buys (benchmarks/bench_graph.py) and what it
 costs (one crash takes all five nodes down; the bridge's zero-torque
 shutdown still runs, and a hardware board's own watchdog disarms it).
 """
-import sys
-
 from lls_control.nodes.controllers_node import CONTROLLER_NODES
 from lls_control.nodes.node_main import run_nodes
 from lls_sim.bridge.backend import BackendError
-from lls_sim.nodes.bridge import GIL_SWITCH_INTERVAL, Bridge
+from lls_sim.nodes.bridge import Bridge
 
 
 def main(args=None) -> int:
-    sys.setswitchinterval(GIL_SWITCH_INTERVAL)
     return run_nodes((Bridge, *CONTROLLER_NODES), 'graph', args, startup_errors=(BackendError,))
 
 
