@@ -10,8 +10,9 @@ All in one run, so the ratios compare like with like on this noisy machine:
    real-time factor from the supervisor's summary, and its ratio to 2.
 4. **Real time**, one process per node, normal priority: the share of 1 ms
    physics periods stepped on time, the gait's speed against the lockstep
-   run's, and the CPU of the ROS processes (the bridge with its physics
-   thread shown apart: on the robot that work is the board's).
+   run's, and the CPU of the ROS processes (the simulated board, the
+   bridge's child process that runs the servo and the physics, shown apart:
+   on the robot that work is the board's).
 
 Usage (after scripts/setup.sh; source scripts/env.sh):
     python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process]
@@ -91,9 +92,9 @@ def main() -> int:
     if 'cpu' in s:
         total = sum(s['cpu'].values())
         each = ', '.join(f'{k} {100 * v:.1f}' for k, v in sorted(s['cpu'].items()))
-        print(f'realtime CPU of the ROS processes: {100 * total:.1f} % of one core ({each}); of it the '
-              f'physics thread (the board\'s work on the robot) {100 * s["physics_cpu"]:.1f} %, the graph '
-              f'without it {100 * (total - s["physics_cpu"]):.1f} % (bar <= 30 %)')
+        print(f'realtime CPU of the ROS processes: {100 * total:.1f} % of one core (bar <= 30 %: {each}); '
+              f'the simulated board (servo + physics, a child process of the bridge: the board\'s '
+              f'processor on the robot) {100 * s["physics_cpu"]:.1f} %')
     return 0
 
 

@@ -8,16 +8,3 @@ def cpu_seconds(pid: int) -> float:
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
-
-def thread_cpu_seconds(pid: int, name: str) -> float:
-    """User + system CPU time of the threads of ``pid`` named ``name`` (their comm) [s]; 0 if none."""
-    total = 0.0
-    for task in Path(f'/proc/{pid}/task').iterdir():
-        try:
-            if (task / 'comm').read_text().strip() != name[:15]:
-                continue
-            fields = (task / 'stat').read_text().rsplit(')', 1)[1].split()
-        except (FileNotFoundError, ProcessLookupError):
-            continue
-        total += (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-    return total

@@ -7,7 +7,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from process_cpu import cpu_seconds, thread_cpu_seconds
+from process_cpu import cpu_seconds
 
 ROOT = Path(__file__).resolve().parent.parent
 LAYOUTS = {'separate': ([], 'one process per node'), 'composed': (['--composed'], 'controllers composed'),
@@ -78,12 +78,25 @@ def _rss(pids: dict) -> dict:
     return out
 
 
+def child_pids(pid: int) -> list:
+    """The child processes of ``pid`` (Linux /proc)."""
+    out = []
+    for task in Path(f'/proc/{pid}/task').iterdir():
+        try:
+            out += [int(c) for c in (task / 'children').read_text().split()]
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return out
+
+
 def _cpu(pids: dict) -> dict:
+    """CPU seconds of each ROS process, and of the simulated boards (the bridges' child processes)."""
     total, physics = {}, 0.0
     for name, pid in pids.items():
         try:
             total[name] = cpu_seconds(pid)
-            physics += thread_cpu_seconds(pid, 'lls_sim_physics')
+            for child in child_pids(pid) if name in ('bridge', 'graph') else ():
+                physics += cpu_seconds(child)
         except (FileNotFoundError, ProcessLookupError):
             pass
     return {'total': total, 'physics': physics}
