@@ -501,3 +501,126 @@ def test_param_get_and_set_on_the_talker(gait_graph):
     put = ros2(gait_graph.env, 'param', 'set', '/gait_talker', 'topic', '/renamed')
     assert put.returncode == 0, put.stderr
     assert put.stdout.strip() == 'Set parameter successful'
+
+
+# ------------------------------------------------------------------ node / topic info
+
+def info_sections(text):
+    """``{title: [entry lines]}`` of ``ros2 node info`` output, and the title order."""
+    sections, order, current = {}, [], None
+    for line in text.splitlines()[1:]:
+        if re.match(r'^  \S.*:$', line):
+            current = line.strip()[:-1]
+            order.append(current)
+            sections[current] = []
+        else:
+            sections[current].append(line)
+    return sections, order
+
+
+def test_node_info_layout(gait_graph):
+    result = ros2(gait_graph.env, 'node', 'info', '/gait_talker')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[0] == '/gait_talker'
+    sections, order = info_sections(result.stdout)
+    assert order == ['Subscribers', 'Publishers', 'Service Servers', 'Service Clients',
+                     'Action Servers', 'Action Clients']
+    # ros2node prints an empty section as one empty line (print(*[], sep='\n')).
+    for empty in ('Service Clients', 'Action Servers', 'Action Clients'):
+        assert sections[empty] == [''], empty
+    assert '    /gait_events: lls_msgs_py/msg/GaitEvent' in sections['Publishers']
+    assert '    /gait_talker/get_parameters: rcl_interfaces/srv/GetParameters' in \
+        sections['Service Servers']
+    # The CLI's own hidden node never shows up, nor its services.
+    assert '_ros2cli' not in result.stdout
+
+
+def test_node_info_of_an_unknown_node(gait_graph):
+    result = ros2(gait_graph.env, 'node', 'info', '/no_such_node')
+    assert result.returncode != 0
+    assert single_error_line(result) == "Unable to find node '/no_such_node'"
+
+
+def test_topic_info_verbose_layout(gait_graph):
+    result = ros2(gait_graph.env, 'topic', 'info', '-v', GAIT_TOPIC)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.split('\n')
+    gid = lines.pop(9)
+    type_hash = lines.pop(7)
+    assert re.fullmatch(r'GID: ([0-9a-f]{2}\.){15}[0-9a-f]{2}', gid), gid
+    assert re.fullmatch(r'Topic type hash: RIHS01_[0-9a-f]{64}', type_hash), type_hash
+    # rclpy's TopicEndpointInfo.__str__ (the talker: depth 10, reliable, volatile).
+    assert lines == [
+        'Type: lls_msgs_py/msg/GaitEvent', '',
+        'Publisher count: 1', '',
+        'Node name: gait_talker',
+        'Node namespace: /',
+        'Topic type: lls_msgs_py/msg/GaitEvent',
+        'Endpoint type: PUBLISHER',
+        'QoS profile:',
+        '  Reliability: RELIABLE',
+        '  History (Depth): UNKNOWN',
+        '  Durability: VOLATILE',
+        '  Lifespan: Infinite',
+        '  Deadline: Infinite',
+        '  Liveliness: AUTOMATIC',
+        '  Liveliness lease duration: Infinite', '',
+        'Subscription count: 0', '', '']
+
+
+def test_hz_accepts_use_sim_time_and_refuses_no_daemon(gait_graph):
+    # ros2topic's hz takes the DirectNode options (-s), not --no-daemon.
+    result = ros2(gait_graph.env, 'topic', 'hz', '--no-daemon', GAIT_TOPIC)
+    assert result.returncode == 2
+    assert 'unrecognized arguments: --no-daemon' in result.stderr
+    helped = ros2(gait_graph.env, 'topic', 'hz', '--help')
+    assert '--use-sim-time' in helped.stdout
+
+
+# ------------------------------------------------------------------ the robot's graph
+
+GRAPH_NODES = {'/bridge', '/contact_detector', '/leg_angle_planner', '/crank_controller',
+               '/swing_controller', '/supervisor'}
+
+
+@pytest.fixture(scope='module')
+def robot_graph(ros_env_factory, tmp_path_factory):
+    """The six-node graph (scripts/run_stack.sh, lockstep) running, the bridge armed."""
+    env = ros_env_factory.acquire()
+    log_dir = tmp_path_factory.mktemp('robot_graph')
+    group = ProcessGroup(log_dir / 'outer')
+    try:
+        run = group.start('run_stack', [REPO_ROOT / 'scripts' / 'run_stack.sh', '--log-dir',
+                                        log_dir, '--duration', '600'], env)
+        wait_for_line(log_dir / 'supervisor.log', r'bridge armed', 120, run)
+        yield SimpleNamespace(env=env, run=run)
+    finally:
+        group.stop_all()
+        ros_env_factory.release(env)
+
+
+def test_node_list_lists_the_whole_graph_ten_times_in_a_row(robot_graph):
+    """Default options, as a user types it: every call lists all six nodes."""
+    listings = []
+    for _ in range(10):
+        result = ros2(robot_graph.env, 'node', 'list')
+        assert result.returncode == 0, result.stderr
+        listings.append(set(result.stdout.splitlines()))
+    assert robot_graph.run.poll() is None, 'the graph stopped during the test'
+    missing = [sorted(GRAPH_NODES - listing) for listing in listings]
+    assert missing == [[]] * 10
+
+
+# ------------------------------------------------------------------ discovery helpers
+
+def test_local_participants_are_counted_from_the_rtps_discovery_ports(ros_imports, tmp_path):
+    from lls_ros2cli import graph
+    domain = 5
+    base = 7400 + 250 * domain   # RTPS: PB + DG * domain; + 10 + 2 * id: metatraffic unicast
+    ports = [base + 10, base + 11, base + 12, base + 13, base + 16,   # ids 0, 1, 3 (+ user ports)
+             base, 7400 + 250 * 6 + 10, 22]                           # multicast, domain 6, ssh
+    table = tmp_path / 'udp'
+    table.write_text('  sl  local_address rem_address   st\n' + ''.join(
+        f'  {k}: 0100007F:{port:04X} 00000000:0000 07\n' for k, port in enumerate(ports)))
+    assert graph.local_participant_ids(domain, proc_files=[str(table)]) == {0, 1, 3}
+    assert graph.local_participant_ids(domain, proc_files=[str(tmp_path / 'missing')]) == set()

@@ -1,26 +1,56 @@
 """The CLI's own ROS node and ROS-graph discovery helpers.
 
 There is no ros2 daemon here, so every command creates a short-lived hidden
-node (``_ros2cli_<pid>``, as ros2cli's DirectNode does) and waits a little
-for DDS discovery before reading the graph.
+node (``_ros2cli_<pid>``, as ros2cli's DirectNode does) and waits for DDS
+discovery to settle before reading the graph (:func:`settle`).
 """
 import os
 import time
 
-DEFAULT_SPIN_TIME = 1.0
+# ros2cli's DirectNode spins 0.5 s by default (--spin-time).
+DEFAULT_SPIN_TIME = 0.5
 POLL_PERIOD = 0.05
 QUIET_PERIOD = 0.3
 # Fast DDS's periodic participant announcement (plus margin): the longest discovery wait.
 ANNOUNCEMENT_PERIOD = 3.2
 HIDDEN_NODE_PREFIX = '_'
+# What rmw_dds_common's graph cache reports for an endpoint whose node is not known yet.
+UNKNOWN_NODE_NAME = '_NODE_NAME_UNKNOWN_'
+# Every rclpy/rclcpp node publishes on these: their publishers' GIDs name the participants.
+PARTICIPANT_TOPICS = ('/rosout', '/parameter_events')
+# RTPS well-known ports (DDSI-RTPS 2.x, section 9.6.1.1): PB + DG * domain + d1 + PG * id
+# is participant ``id``'s metatraffic unicast port; Fast DDS and Cyclone DDS both use them.
+PORT_BASE, DOMAIN_GAIN, PARTICIPANT_GAIN, METATRAFFIC_UNICAST_OFFSET = 7400, 250, 2, 10
+MAX_PARTICIPANTS = 120
+GUID_PREFIX_BYTES = 12
+PROC_NET_UDP = ('/proc/net/udp', '/proc/net/udp6')
 
 
-def add_spin_time_argument(parser):
+def add_spin_time_argument(parser, default=DEFAULT_SPIN_TIME):
     """``--spin-time`` as in ros2cli (the discovery wait when no daemon runs)."""
     parser.add_argument(
-        '--spin-time', type=float, default=DEFAULT_SPIN_TIME,
+        '--spin-time', type=float, default=default,
         help='Spin time in seconds to wait for discovery (default: %(default)s); '
-             'the graph is read once it has been stable for a moment')
+             'the graph is read once every participant on this machine is known '
+             'and the graph has been stable for a moment')
+
+
+def add_direct_node_arguments(parser, spin_default=DEFAULT_SPIN_TIME):
+    """ros2cli's DirectNode options: ``--spin-time`` and ``-s/--use-sim-time``."""
+    add_spin_time_argument(parser, spin_default)
+    parser.add_argument('-s', '--use-sim-time', action='store_true',
+                        help='Enable ROS simulation time')
+
+
+def add_strategy_arguments(parser, spin_default=DEFAULT_SPIN_TIME):
+    """ros2cli's NodeStrategy options: the DirectNode ones and ``--no-daemon``.
+
+    There is no daemon here: ``--no-daemon`` is accepted and changes nothing.
+    """
+    add_direct_node_arguments(parser, spin_default)
+    parser.add_argument('--no-daemon', action='store_true',
+                        help='Do not spawn nor use an already running daemon '
+                             '(accepted; this fallback never uses a daemon)')
 
 
 def cli_node_name():
@@ -29,16 +59,31 @@ def cli_node_name():
 
 
 class CliNode:
-    """``with CliNode() as node:`` rclpy initialised, a hidden node, clean shutdown."""
+    """``with CliNode() as node:`` rclpy initialised, a hidden node, clean shutdown.
 
-    def __init__(self, node_name=None):
+    As ros2cli's DirectNode: no parameter services, and ``use_sim_time``
+    (``-s``) sets the node's ``use_sim_time`` parameter, so its clock
+    follows ``/clock``. The node keeps its ``/rosout`` publisher, by which
+    :func:`discovered_participants` counts this participant too.
+    """
+
+    def __init__(self, node_name=None, use_sim_time=False):
         self.node_name = node_name or cli_node_name()
+        self.use_sim_time = bool(use_sim_time)
         self.node = None
+
+    @classmethod
+    def for_args(cls, args, node_name=None):
+        """The CLI node for a verb's parsed arguments (``-s`` if it has one)."""
+        return cls(node_name, use_sim_time=getattr(args, 'use_sim_time', False))
 
     def __enter__(self):
         import rclpy
+        from rclpy.parameter import Parameter
         rclpy.init()
-        self.node = rclpy.create_node(self.node_name)
+        self.node = rclpy.create_node(
+            self.node_name, start_parameter_services=False,
+            parameter_overrides=[Parameter('use_sim_time', value=self.use_sim_time)])
         return self.node
 
     def __exit__(self, exc_type, exc_value, traceback):
@@ -51,23 +96,94 @@ class CliNode:
 
 
 def graph_snapshot(node):
-    """A comparable picture of the graph: topics with types, and node names."""
+    """A comparable picture of the graph: topics and services with types, and node names."""
     topics = tuple((n, tuple(t)) for n, t in sorted(node.get_topic_names_and_types()))
+    services = tuple((n, tuple(t)) for n, t in sorted(node.get_service_names_and_types()))
     nodes = tuple(sorted(node.get_node_names_and_namespaces()))
-    return topics, nodes
+    return topics, services, nodes
+
+
+def local_participant_ids(domain_id, proc_files=PROC_NET_UDP):
+    """Participant ids of ``domain_id`` that have their discovery port bound on this machine.
+
+    Every DDS participant listens for discovery traffic on the RTPS
+    well-known metatraffic unicast port of its participant id, so the bound
+    UDP ports (``/proc/net/udp``) say how many participants of the domain
+    run here, the CLI's own included. Returns a set of ids (empty when the
+    table cannot be read).
+    """
+    base = PORT_BASE + DOMAIN_GAIN * domain_id + METATRAFFIC_UNICAST_OFFSET
+    ids = set()
+    for path in proc_files:
+        try:
+            with open(path, encoding='ascii') as handle:
+                lines = handle.readlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            fields = line.split()
+            if len(fields) < 2 or ':' not in fields[1]:
+                continue
+            offset = int(fields[1].rsplit(':', 1)[1], 16) - base
+            if 0 <= offset < PARTICIPANT_GAIN * MAX_PARTICIPANTS and offset % PARTICIPANT_GAIN == 0:
+                ids.add(offset // PARTICIPANT_GAIN)
+    return ids
+
+
+def discovered_participants(node):
+    """(GUID prefixes of the participants whose nodes are known, any endpoint of an unknown node).
+
+    An endpoint's GID starts with its participant's GUID prefix; every node
+    publishes ``/rosout`` and ``/parameter_events``.
+    """
+    prefixes, unknown = set(), False
+    for topic in PARTICIPANT_TOPICS:
+        for info in node.get_publishers_info_by_topic(topic):
+            prefixes.add(bytes(info.endpoint_gid[:GUID_PREFIX_BYTES]))
+            unknown = unknown or info.node_name == UNKNOWN_NODE_NAME
+    return prefixes, unknown
+
+
+def _domain_id():
+    try:
+        return int(os.environ.get('ROS_DOMAIN_ID', '0') or 0)
+    except ValueError:
+        return 0
+
+
+def all_local_participants_known(node):
+    """True when every participant of this domain on this machine is discovered, with its nodes.
+
+    None when that cannot be told: discovery off, or no bound port found
+    (another middleware, another network namespace).
+    """
+    if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').upper() == 'OFF':
+        return None
+    expected = local_participant_ids(_domain_id())
+    if not expected:
+        return None
+    prefixes, unknown = discovered_participants(node)
+    return len(prefixes) >= len(expected) and not unknown
 
 
 def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
-    """Wait for discovery: ``spin_time`` s, then until the graph is unchanged for ``quiet`` s.
+    """Wait for discovery, so that a listing shows the whole graph.
 
-    There is no daemon holding a warm graph cache, so this is time-based, as
-    ros2cli's own ``--no-daemon`` mode (which spins 0.5 s). Fast DDS finds an
-    existing participant in 0.05-0.3 s most times, but now and then only at
-    that participant's next periodic announcement (up to ~3 s later): use
-    ``--spin-time 3`` for a listing that must be complete. While no other
-    node at all has been seen, waiting goes on up to ANNOUNCEMENT_PERIOD
-    (an empty graph is more likely a slow discovery than an empty domain).
-    Bounded by ``max(4 * spin_time, 3.2 s)``.
+    There is no daemon holding a warm graph cache, so each command discovers
+    the graph anew. Fast DDS finds the participants within 0.05-2 s (on a
+    loaded machine they come one by one, with pauses of up to half a second
+    between them), now and then only at their next periodic announcement
+    (about 3 s later). So this waits at least ``spin_time`` s, then until
+
+    * every participant of the domain on this machine has been discovered,
+      its nodes named (:func:`all_local_participants_known`: the RTPS
+      discovery ports bound here against the participants seen), and
+    * the graph (nodes, topics, services) has been unchanged for ``quiet`` s.
+
+    Where participants cannot be counted (see above) the first condition is
+    replaced by "some other node is seen, or ANNOUNCEMENT_PERIOD has
+    passed". Bounded by ``max(4 * spin_time, ANNOUNCEMENT_PERIOD)``, so
+    remote participants (``SUBNET`` discovery) are waited for by time alone.
     """
     import rclpy
     start = time.monotonic()
@@ -78,9 +194,11 @@ def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
         now = time.monotonic()
         if now >= deadline:
             return
-        waited_enough = now - start >= spin_time and now - last_change >= quiet
-        if waited_enough and (_sees_other_nodes(node) or now - start >= ANNOUNCEMENT_PERIOD):
-            return
+        if now - start >= spin_time and now - last_change >= quiet:
+            known = all_local_participants_known(node)
+            if known or (known is None and (
+                    _sees_other_nodes(node) or now - start >= ANNOUNCEMENT_PERIOD)):
+                return
         rclpy.spin_once(node, timeout_sec=POLL_PERIOD)
         current = graph_snapshot(node)
         if current != last:

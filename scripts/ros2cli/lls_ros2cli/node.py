@@ -1,5 +1,13 @@
-"""``ros2 node list|info``."""
+"""``ros2 node list|info``, in ros2node's output format."""
+import sys
+
 from lls_ros2cli import graph
+
+# ros2node's own texts (ros2node/api and verb/list.py).
+DUPLICATES_WARNING = ('WARNING: Be aware that there are nodes in the graph that share an exact '
+                      'name, which can have unintended side effects.')
+INFO_NONUNIQUE_WARNING = ('There are {count} nodes in the graph with the exact name '
+                          '"{name}". You are seeing information about only one of them.')
 
 
 def add_arguments(parser):
@@ -7,14 +15,14 @@ def add_arguments(parser):
     sub = parser.add_subparsers(dest='node_verb', metavar='Commands', title='Commands')
     sub.required = True
     listing = sub.add_parser('list', help='Output a list of available nodes')
-    graph.add_spin_time_argument(listing)
+    graph.add_strategy_arguments(listing)
     listing.add_argument('-a', '--all', action='store_true',
                          help='Display all nodes even hidden ones')
     listing.add_argument('-c', '--count-nodes', action='store_true',
                          help='Only display the number of nodes discovered')
     listing.set_defaults(_node_main=list_main)
     info = sub.add_parser('info', help='Output information about a node')
-    graph.add_spin_time_argument(info)
+    graph.add_strategy_arguments(info)
     info.add_argument('node_name', help='Node name to request information')
     info.add_argument('--include-hidden', action='store_true',
                       help='Display hidden topics, services, and actions as well')
@@ -26,16 +34,25 @@ def main(args):
     return args._node_main(args)
 
 
+def node_names_with_duplicates(node, include_hidden):
+    """Every node's full name, sorted, a name as often as nodes carry it."""
+    names = sorted(
+        namespace.rstrip('/') + '/' + name
+        for name, namespace in node.get_node_names_and_namespaces())
+    return [n for n in names if include_hidden or not graph.is_hidden_name(n)]
+
+
 def list_main(args):
     """``ros2 node list [-a] [-c]``: full node names, sorted."""
-    with graph.CliNode() as node:
+    with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
-        names = graph.full_node_names(node, include_hidden=args.all)
+        names = node_names_with_duplicates(node, include_hidden=args.all)
     if args.count_nodes:
         print(len(names))
-    else:
-        for name in names:
-            print(name)
+    elif names:
+        if len(set(names)) < len(names):
+            print(DUPLICATES_WARNING, file=sys.stderr)
+        print(*names, sep='\n')
     return 0
 
 
@@ -46,29 +63,43 @@ def split_node_name(full_name):
     return name, namespace or '/'
 
 
-def info_main(args):
-    """``ros2 node info <node>`` in the real tool's layout."""
+def info_sections(node, name, namespace):
+    """``[(title, [(name, [types])])]`` of ``ros2 node info``, in its order."""
     from rclpy.action import graph as action_graph
-    with graph.CliNode() as node:
+    return [
+        ('Subscribers', node.get_subscriber_names_and_types_by_node(name, namespace)),
+        ('Publishers', node.get_publisher_names_and_types_by_node(name, namespace)),
+        ('Service Servers', node.get_service_names_and_types_by_node(name, namespace)),
+        ('Service Clients', node.get_client_names_and_types_by_node(name, namespace)),
+        ('Action Servers', action_graph.get_action_server_names_and_types_by_node(
+            node, name, namespace)),
+        ('Action Clients', action_graph.get_action_client_names_and_types_by_node(
+            node, name, namespace)),
+    ]
+
+
+def info_main(args):
+    """``ros2 node info <node>`` in the real tool's layout.
+
+    As ros2node: the node's name as given, then each section's title and
+    its entries indented by four spaces (an empty section prints an empty
+    line); a warning on stderr if several nodes share the name. A name
+    without the leading '/' is taken as absolute (ros2node wants the '/').
+    """
+    full = '/' + args.node_name.lstrip('/')
+    with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
-        full = '/' + args.node_name.lstrip('/')
-        if full not in graph.full_node_names(node, include_hidden=True):
-            return f'Unable to find node \'{args.node_name}\''
+        count = node_names_with_duplicates(node, include_hidden=args.include_hidden).count(full)
+        if count == 0:
+            return f"Unable to find node '{args.node_name}'"
+        if count > 1:
+            print(INFO_NONUNIQUE_WARNING.format(count=count, name=full), file=sys.stderr)
         name, namespace = split_node_name(full)
-        sections = (
-            ('Subscribers', node.get_subscriber_names_and_types_by_node(name, namespace)),
-            ('Publishers', node.get_publisher_names_and_types_by_node(name, namespace)),
-            ('Service Servers', node.get_service_names_and_types_by_node(name, namespace)),
-            ('Service Clients', node.get_client_names_and_types_by_node(name, namespace)),
-            ('Action Servers', action_graph.get_action_server_names_and_types_by_node(
-                node, name, namespace)),
-            ('Action Clients', action_graph.get_action_client_names_and_types_by_node(
-                node, name, namespace)),
-        )
-        print(full)
-        for title, entries in sections:
-            print(f'  {title}:')
-            for entry_name, types in sorted(entries):
-                if args.include_hidden or not graph.is_hidden_name(entry_name):
-                    print(f"    {entry_name}: {', '.join(types)}")
+        sections = info_sections(node, name, namespace)
+    print(full)
+    for title, entries in sections:
+        print(f'  {title}:')
+        lines = [f"    {entry}: {', '.join(types)}" for entry, types in sorted(entries)
+                 if args.include_hidden or not graph.is_hidden_name(entry)]
+        print(*lines, sep='\n')
     return 0

@@ -26,7 +26,7 @@ def add_arguments(parser):
 
 
 def _add_list(parser):
-    graph.add_spin_time_argument(parser)
+    graph.add_strategy_arguments(parser)
     parser.add_argument('-t', '--show-types', action='store_true',
                         help='Additionally show the topic type')
     parser.add_argument('-c', '--count-topics', action='store_true',
@@ -37,7 +37,7 @@ def _add_list(parser):
 
 
 def _add_info(parser):
-    graph.add_spin_time_argument(parser)
+    graph.add_strategy_arguments(parser)
     parser.add_argument('topic_name', help="Name of the ROS topic to get info (e.g. '/chatter')")
     parser.add_argument('-v', '--verbose', action='store_true',
                         help='Prints detailed information like the node name, node namespace, '
@@ -47,7 +47,7 @@ def _add_info(parser):
 
 
 def _add_type(parser):
-    graph.add_spin_time_argument(parser)
+    graph.add_strategy_arguments(parser)
     parser.add_argument('topic_name', help="Name of the ROS topic to get type (e.g. '/chatter')")
     parser.add_argument('--include-hidden-topics', action='store_true',
                         help='Consider hidden topics as well')
@@ -61,7 +61,7 @@ def main(args):
 
 def list_main(args):
     """``ros2 topic list [-t] [-c]``."""
-    with graph.CliNode() as node:
+    with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
         topics = graph.topic_names_and_types(node, args.include_hidden_topics)
     if args.count_topics:
@@ -74,7 +74,7 @@ def list_main(args):
 
 def type_main(args):
     """``ros2 topic type <topic>``: one line per type."""
-    with graph.CliNode() as node:
+    with graph.CliNode.for_args(args) as node:
         types = graph.wait_for_topic(node, args.topic_name, TOPIC_WAIT)
     if not types:
         return 1
@@ -83,57 +83,25 @@ def type_main(args):
 
 
 def info_main(args):
-    """``ros2 topic info <topic> [-v]`` in the real tool's format."""
-    with graph.CliNode() as node:
+    """``ros2 topic info <topic> [-v]`` in the real tool's format.
+
+    As ros2topic: ``Type: T`` (the list of types if several), the publisher
+    and subscription counts, and with ``-v`` a blank line after each of
+    these and each endpoint printed as rclpy's ``TopicEndpointInfo`` prints
+    itself, followed by a blank line.
+    """
+    with graph.CliNode.for_args(args) as node:
         expanded = graph.expand_topic(node, args.topic_name)
         types = graph.wait_for_topic(node, expanded, TOPIC_WAIT)
         if not types:
             return f"Unknown topic '{args.topic_name}'"
         publishers = node.get_publishers_info_by_topic(expanded)
         subscriptions = node.get_subscriptions_info_by_topic(expanded)
-        print(f"Type: {', '.join(types)}")
-        print_endpoints('Publisher', publishers, args.verbose)
-        print_endpoints('Subscription', subscriptions, args.verbose)
+    end = '\n\n' if args.verbose else '\n'
+    print(f'Type: {types[0] if len(types) == 1 else types}', end=end)
+    for kind, endpoints in (('Publisher', publishers), ('Subscription', subscriptions)):
+        print(f'{kind} count: {len(endpoints)}', end=end)
+        if args.verbose:
+            for info in endpoints:
+                print(info, end=end)
     return 0
-
-
-def print_endpoints(kind, endpoints, verbose):
-    """The ``Publisher count: N`` section (and, verbose, each endpoint's details)."""
-    if verbose:
-        print()
-    print(f'{kind} count: {len(endpoints)}')
-    if not verbose:
-        return
-    print()
-    for info in endpoints:
-        print(endpoint_text(info))
-
-
-def endpoint_text(info):
-    """One endpoint, formatted like rclpy's TopicEndpointInfo.__str__ used by ros2cli."""
-    profile = info.qos_profile
-    lines = [
-        f'Node name: {info.node_name}',
-        f'Node namespace: {info.node_namespace}',
-        f'Topic type: {info.topic_type}',
-        f'Topic type hash: {getattr(info, "topic_type_hash", "")}',
-        f'Endpoint type: {info.endpoint_type.name}',
-        f'GID: {".".join(format(b, "02x") for b in info.endpoint_gid)}',
-        'QoS profile:',
-        f'  Reliability: {profile.reliability.name}',
-        f'  History (Depth): {profile.history.name} ({profile.depth})',
-        f'  Durability: {profile.durability.name}',
-        f'  Lifespan: {_duration_text(profile.lifespan)}',
-        f'  Deadline: {_duration_text(profile.deadline)}',
-        f'  Liveliness: {profile.liveliness.name}',
-        f'  Liveliness lease duration: {_duration_text(profile.liveliness_lease_duration)}',
-    ]
-    return '\n'.join(lines) + '\n'
-
-
-def _duration_text(duration):
-    nanoseconds = duration.nanoseconds
-    if nanoseconds >= 0x7FFFFFFFFFFFFFFF:
-        return 'Infinite'
-    return f'{nanoseconds} nanoseconds'
-

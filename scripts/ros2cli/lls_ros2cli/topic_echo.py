@@ -3,6 +3,8 @@ from lls_ros2cli import graph, msg_types, qos
 
 DEFAULT_TRUNCATE_LENGTH = 128
 DEFAULT_DISCOVERY_TIMEOUT = 5.0
+# With a type given: how long to wait for the topic's publishers (to match their QoS).
+ECHO_SPIN_TIME = 1.0
 
 
 def non_negative_int(text):
@@ -31,7 +33,7 @@ def positive_float(text):
 
 def add_arguments(parser):
     """Arguments of ``ros2 topic echo`` (the real tool's names and defaults)."""
-    graph.add_spin_time_argument(parser)
+    graph.add_strategy_arguments(parser, spin_default=ECHO_SPIN_TIME)
     parser.add_argument('topic_name',
                         help="Name of the ROS topic to listen to (e.g. '/chatter')")
     parser.add_argument('message_type', nargs='?',
@@ -162,7 +164,7 @@ def main(args):
     from rclpy.executors import ExternalShutdownException
     from rclpy.task import Future
     parse_field_path(args.field)
-    with graph.CliNode() as node:
+    with graph.CliNode.for_args(args) as node:
         message_class = resolve_message_class(node, args)
         topic = graph.expand_topic(node, args.topic_name)
         profile = qos.subscription_profile(node, topic, args)

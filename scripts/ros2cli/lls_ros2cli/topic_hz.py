@@ -10,12 +10,14 @@ from lls_ros2cli import graph, msg_types
 
 DEFAULT_WINDOW_SIZE = 10000
 NS_PER_S = 1e9
+# How long hz waits for its topic before the 'not published yet' warning.
+TOPIC_SPIN_TIME = 1.0
 
 
 def add_arguments(parser):
     """Arguments of ``ros2 topic hz``."""
     from lls_ros2cli.topic_echo import non_negative_int
-    graph.add_spin_time_argument(parser)
+    graph.add_direct_node_arguments(parser, spin_default=TOPIC_SPIN_TIME)
     parser.add_argument('topic_name',
                         help="Name of the ROS topic to listen to (e.g. '/chatter')")
     parser.add_argument(
@@ -89,7 +91,7 @@ def main(args):
     from rclpy.qos import qos_profile_sensor_data
     from lls_ros2cli.topic_echo import make_filter
     keep = make_filter(args.filter_expr)
-    with graph.CliNode() as node:
+    with graph.CliNode.for_args(args) as node:
         types = graph.wait_for_topic_types(node, args.topic_name, timeout=args.spin_time)
         if not types:
             print(f'WARNING: topic [{args.topic_name}] does not appear to be published yet',

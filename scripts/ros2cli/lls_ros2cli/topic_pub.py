@@ -16,7 +16,7 @@ ACK_TIMEOUT = 2.0
 def add_arguments(parser):
     """Arguments of ``ros2 topic pub`` (the real tool's names and defaults)."""
     from lls_ros2cli.topic_echo import non_negative_int, positive_float
-    graph.add_spin_time_argument(parser)
+    graph.add_spin_time_argument(parser, default=1.0)
     parser.add_argument('topic_name',
                         help="Name of the ROS topic to publish to (e.g. '/chatter')")
     parser.add_argument('message_type',
