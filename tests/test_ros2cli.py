@@ -48,6 +48,7 @@ import sys
 import time
 
 import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from lls_msgs_py.msg import GaitEvent
 
@@ -56,7 +57,15 @@ def main():
     rclpy.init(args=sys.argv)
     node = rclpy.create_node('gait_talker')
     topic = node.declare_parameter('topic', '/gait_events').value
-    rate_hz = node.declare_parameter('rate_hz', 20.0).value
+    rate_hz = node.declare_parameter('rate_hz', 20.0, ParameterDescriptor(
+        description='publishing rate [Hz]',
+        floating_point_range=[FloatingPointRange(from_value=1.0, to_value=100.0)])).value
+    node.declare_parameter('frame', 'base_link', ParameterDescriptor(read_only=True))
+    node.declare_parameter('frames', ['odom', 'base_link'])
+    node.declare_parameter('gains', [1.5, 2.0])
+    node.declare_parameter('ids', [3, 4])
+    node.declare_parameter('flags', [True, False])
+    node.declare_parameter('limits.max_speed', 2.5)
     publisher = node.create_publisher(GaitEvent, topic, 10)
     msg = GaitEvent()
     msg.header.stamp.sec = 1234
@@ -503,6 +512,60 @@ def test_param_get_and_set_on_the_talker(gait_graph):
     assert put.stdout.strip() == 'Set parameter successful'
 
 
+def test_param_get_labels_arrays_as_ros2param_does(gait_graph):
+    # ros2param/verb/get.py: print(label, value), value a Python list for arrays.
+    expected = {
+        'frames': "String values are: ['odom', 'base_link']",
+        'gains': 'Double values are: [1.5, 2.0]',
+        'ids': 'Integer values are: [3, 4]',
+        'flags': 'Boolean values are: [True, False]',
+        'frame': 'String value is: base_link',
+    }
+    for name, line in expected.items():
+        got = ros2(gait_graph.env, 'param', 'get', '/gait_talker', name)
+        assert got.returncode == 0, got.stderr
+        assert got.stdout == line + '\n', name
+    hidden = ros2(gait_graph.env, 'param', 'get', '--hide-type', '/gait_talker', 'ids')
+    assert hidden.stdout == '[3, 4]\n'
+
+
+def test_param_get_of_an_unknown_node_fails_with_one_line(gait_graph):
+    result = ros2(gait_graph.env, 'param', 'get', '/no_such_node', 'x')
+    assert result.returncode != 0
+    assert single_error_line(result) == 'Node not found'
+
+
+def test_param_describe(gait_graph):
+    result = ros2(gait_graph.env, 'param', 'describe', '/gait_talker', 'rate_hz', 'frame')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == [
+        'Parameter name: rate_hz',
+        '  Type: double',
+        '  Description: publishing rate [Hz]',
+        '  Constraints:',
+        '    Min value: 1.0',
+        '    Max value: 100.0',
+        'Parameter name: frame',
+        '  Type: string',
+        '  Constraints:',
+        '    Read only: true',
+    ]
+
+
+def test_param_dump_is_the_nodes_parameters_file(gait_graph):
+    result = ros2(gait_graph.env, 'param', 'dump', '/gait_talker')
+    assert result.returncode == 0, result.stderr
+    # yaml.dump of {node: {ros__parameters: {...}}}, keys sorted, '.' names nested, then print().
+    assert result.stdout.startswith('/gait_talker:\n  ros__parameters:\n    flags:\n    - true\n')
+    assert result.stdout.endswith('\n\n')
+    parameters = yaml.safe_load(result.stdout)['/gait_talker']['ros__parameters']
+    assert parameters.pop('topic') in ('/gait_events', '/renamed')   # the set test renames it
+    assert parameters == {
+        'flags': [True, False], 'frame': 'base_link', 'frames': ['odom', 'base_link'],
+        'gains': [1.5, 2.0], 'ids': [3, 4], 'limits': {'max_speed': 2.5}, 'rate_hz': 20.0,
+        'start_type_description_service': True, 'use_sim_time': False}
+
+
 # ------------------------------------------------------------------ node / topic info
 
 def info_sections(text):
@@ -568,6 +631,28 @@ def test_topic_info_verbose_layout(gait_graph):
         'Subscription count: 0', '', '']
 
 
+# ------------------------------------------------------------------ daemon and sim-time flags
+
+@pytest.mark.parametrize('command', [
+    ('node', 'list', *LISTING_SPIN),
+    ('topic', 'list', *LISTING_SPIN),
+    ('service', 'list', *LISTING_SPIN),
+    ('node', 'info', '/gait_talker'),
+    ('topic', 'info', GAIT_TOPIC),
+    ('topic', 'type', GAIT_TOPIC),
+    ('topic', 'echo', '--once', GAIT_TOPIC),
+    ('param', 'get', '/gait_talker', 'rate_hz'),
+])
+def test_no_daemon_and_use_sim_time_are_accepted(gait_graph, command):
+    plain = ros2(gait_graph.env, *command)
+    flagged = ros2(gait_graph.env, *command, '--no-daemon', '-s')
+    assert plain.returncode == 0, plain.stderr
+    assert flagged.returncode == 0, flagged.stderr
+    # With -s the CLI's own node subscribes to /clock (as ros2cli's does): a topic of its own.
+    own_clock = '/clock\n' if command[:2] == ('topic', 'list') else ''
+    assert flagged.stdout.replace(own_clock, '') == plain.stdout
+
+
 def test_hz_accepts_use_sim_time_and_refuses_no_daemon(gait_graph):
     # ros2topic's hz takes the DirectNode options (-s), not --no-daemon.
     result = ros2(gait_graph.env, 'topic', 'hz', '--no-daemon', GAIT_TOPIC)
@@ -575,6 +660,76 @@ def test_hz_accepts_use_sim_time_and_refuses_no_daemon(gait_graph):
     assert 'unrecognized arguments: --no-daemon' in result.stderr
     helped = ros2(gait_graph.env, 'topic', 'hz', '--help')
     assert '--use-sim-time' in helped.stdout
+
+
+# ------------------------------------------------------------------ service
+
+def test_service_list_with_types(gait_graph):
+    result = ros2(gait_graph.env, 'service', 'list', '-t', *LISTING_SPIN)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert '/gait_talker/get_parameters [rcl_interfaces/srv/GetParameters]' in lines
+    assert '/gait_talker/set_parameters [rcl_interfaces/srv/SetParameters]' in lines
+    assert lines == sorted(lines)
+    assert not any('/_' in line for line in lines)
+    plain = ros2(gait_graph.env, 'service', 'list', *LISTING_SPIN).stdout.splitlines()
+    assert '/gait_talker/get_parameters' in plain and '[' not in ''.join(plain)
+    count = ros2(gait_graph.env, 'service', 'list', '-c', *LISTING_SPIN)
+    assert int(count.stdout) >= 7
+
+
+def test_service_type(gait_graph):
+    result = ros2(gait_graph.env, 'service', 'type', '/gait_talker/get_parameters')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == 'rcl_interfaces/srv/GetParameters\n'
+    unknown = ros2(gait_graph.env, 'service', 'type', '/no_such_service')
+    assert unknown.returncode == 1
+    assert unknown.stdout == ''
+
+
+def test_service_call_prints_request_and_response(gait_graph):
+    result = ros2(gait_graph.env, 'service', 'call', '/gait_talker/get_parameters',
+                  'rcl_interfaces/srv/GetParameters', '{names: [rate_hz]}')
+    assert result.returncode == 0, result.stderr
+    lines = [line for line in result.stdout.split('\n')
+             if line != 'waiting for service to become available...']
+    # ros2service: print('requester: making request: %r\n' % request),
+    # then print('response:\n%r\n' % response).
+    assert lines[:3] == [
+        "requester: making request: rcl_interfaces.srv.GetParameters_Request(names=['rate_hz'])",
+        '', 'response:']
+    assert lines[3].startswith('rcl_interfaces.srv.GetParameters_Response(values=['
+                               'rcl_interfaces.msg.ParameterValue(type=3, ')
+    assert 'double_value=20.0' in lines[3]
+    assert lines[4:] == ['', '']
+
+
+BAD_SERVICE_CALLS = [
+    # (type, values, what the one line says: exact, or (fallback-only) a part of it)
+    ('rcl_interfaces/srv/NoSuchService', '{}', 'The passed service type is invalid'),
+    ('nonsense', '{}', 'The passed service type is invalid'),
+    ('lls_msgs_py/msg/GaitEvent', '{}', 'The passed type is not a service'),
+    ('rcl_interfaces/srv/GetParameters', '{names: [rate_hz', ('YAML',)),
+    ('rcl_interfaces/srv/GetParameters', '{nmes: [rate_hz]}', ('nmes',)),
+    ('rcl_interfaces/srv/GetParameters', '{names: 3}', ('names',)),
+    ('std_srvs/srv/Trigger', '{}', ('/gait_talker/get_parameters',
+                                    'rcl_interfaces/srv/GetParameters', 'std_srvs/srv/Trigger')),
+]
+
+
+@pytest.mark.parametrize('service_type,values,says', BAD_SERVICE_CALLS)
+def test_service_call_with_bad_input_fails_with_one_line(gait_graph, service_type, values, says):
+    if isinstance(says, tuple) and not is_fallback(gait_graph.env):
+        pytest.skip('the real ros2service raises a traceback or waits here')
+    result = ros2(gait_graph.env, 'service', 'call', '/gait_talker/get_parameters',
+                  service_type, values, timeout=30)
+    assert result.returncode == 1
+    line = single_error_line(result)
+    if isinstance(says, tuple):
+        assert all(part in line for part in says), line
+    else:
+        assert line == says
+    assert 'requester:' not in result.stdout
 
 
 # ------------------------------------------------------------------ the robot's graph
@@ -609,6 +764,30 @@ def test_node_list_lists_the_whole_graph_ten_times_in_a_row(robot_graph):
     assert robot_graph.run.poll() is None, 'the graph stopped during the test'
     missing = [sorted(GRAPH_NODES - listing) for listing in listings]
     assert missing == [[]] * 10
+
+
+def test_service_call_arms_the_bridge(robot_graph):
+    """docs/hardware.md's re-arm command, on the running graph (already armed: stays armed)."""
+    result = ros2(robot_graph.env, 'service', 'call', '/bridge/arm', 'std_srvs/srv/Trigger')
+    assert result.returncode == 0, result.stderr
+    lines = [line for line in result.stdout.split('\n')
+             if line != 'waiting for service to become available...']
+    assert re.fullmatch(r'requester: making request: std_srvs\.srv\.Trigger_Request\(.*\)',
+                        lines[0]), lines
+    assert lines[1:3] == ['', 'response:']
+    assert re.fullmatch(r"std_srvs\.srv\.Trigger_Response\(success=True, message='.*'\)",
+                        lines[3]), lines
+
+
+def test_node_info_and_service_type_of_the_bridge(robot_graph):
+    info = ros2(robot_graph.env, 'node', 'info', '/bridge')
+    assert info.returncode == 0, info.stderr
+    sections, _ = info_sections(info.stdout)
+    assert '    /bridge/arm: std_srvs/srv/Trigger' in sections['Service Servers']
+    assert '    /bridge/disarm: std_srvs/srv/Trigger' in sections['Service Servers']
+    assert '    /joint_states: sensor_msgs/msg/JointState' in sections['Publishers']
+    kind = ros2(robot_graph.env, 'service', 'type', '/bridge/arm')
+    assert kind.stdout == 'std_srvs/srv/Trigger\n'
 
 
 # ------------------------------------------------------------------ discovery helpers

@@ -17,6 +17,7 @@ VERBS = (
     ('node', 'lls_ros2cli.node', 'Various node related sub-commands'),
     ('param', 'lls_ros2cli.param', 'Various param related sub-commands'),
     ('run', 'lls_ros2cli.run', 'Run a package specific executable'),
+    ('service', 'lls_ros2cli.service', 'Various service related sub-commands'),
     ('topic', 'lls_ros2cli.topic', 'Various topic related sub-commands'),
 )
 
@@ -64,6 +65,11 @@ def run_verb(args):
     except BrokenPipeError:  # e.g. `ros2 topic echo ... | head`
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except Exception as error:  # noqa: BLE001
+        # rclpy's signal handler (SIGINT, SIGTERM) shut the context down under a spin.
+        if type(error).__name__ != 'ExternalShutdownException':
+            raise
+        return int(signal.SIGINT)
     if isinstance(result, str):
         print(result, file=sys.stderr)
         return 1
