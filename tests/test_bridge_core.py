@@ -84,24 +84,27 @@ def test_arming_waits_for_both_legs_plans_from_both_sources_and_names_the_missin
     assert core.backend.armed and core.state == 'armed'
 
 
-def test_lockstep_waits_at_a_touchdown_for_the_next_stance_plans_then_steps_on():
+def test_lockstep_hands_an_events_plans_over_a_fixed_delay_later_and_waits_there_for_them():
     backend = FakeBackend()
     backend.events_at[5] = (LegEvent(EventKind.TOUCHDOWN, 'right', 0.005, -1.0, 1),)
     logs = []
-    core = BridgeCore(backend, BridgeParams(lockstep=True, lockstep_timeout=2.0),
+    core = BridgeCore(backend, BridgeParams(lockstep=True, lockstep_timeout=2.0, plan_delay=20),
                       log=lambda level, text: logs.append((level, text)))
     initial(core)
     core.arm(0.0)
-    assert core.step_lockstep(0.0, max_periods=100) == 5          # stopped inside period 5
-    assert core.waiting == {('crank_controller', 'left', 2), ('swing_controller', 'left', 2)}
+    assert core.step_lockstep(0.0, max_periods=10) == 10          # the event's plans are not due yet
+    stance = StancePlan('left', 2, 20.0)
+    core.on_plan(stance)
+    assert stance not in backend.plans                             # held until its period
+    assert core.step_lockstep(0.0, max_periods=100) == 15         # stopped inside period 25 = 5 + 20
+    assert core.waiting == {('swing_controller', 'left', 2)}
+    assert backend.plans[-1] == stance and backend.periods == 25  # handed over in that period
     assert core.step_lockstep(1.0) == 0                           # still waiting: nothing moves
-    core.on_plan(StancePlan('left', 2, 20.0))
     assert core.step_lockstep(2.5) == 0
     assert any('late node(s) swing_controller' in text for _, text in logs)   # named after 2 s
-    assert 'crank_controller' not in core.late_sources()
     core.on_plan(SwingPlan('left', 2, 1.0))
     assert core.step_lockstep(2.6, max_periods=10) == 10
-    assert backend.periods == 15
+    assert backend.periods == 35
 
 
 def test_the_real_time_pacer_steps_the_periods_due_and_counts_late_and_skipped_ones():

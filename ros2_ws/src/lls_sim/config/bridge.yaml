@@ -14,6 +14,8 @@ bridge:
     source_timeout: 0.5
     # lockstep wait for an event's plans after which the late node is reported [s]; allowed: [0.01, 600]
     lockstep_timeout: 2.0
+    # lockstep: an event's plans reach the servo this long after it, a whole number of 1 ms periods [s of robot time] (the standalone loop uses the same); allowed: [0, 1]
+    plan_delay: 0.01
     # /joint_states rate for observers [Hz]; allowed: [10, 1000]
     joint_state_rate: 200.0
     # how often sources and link are checked and the board's host watchdog is fed [s]; allowed: [0.001, 0.1]
@@ -30,8 +32,8 @@ bridge:
     link_timeout: 0.25
     # serial: the board disarms when the bridge is silent this long [s of board time] (HEARTBEAT every supervision_period); allowed: [0.02, 5]
     board_watchdog: 0.2
-    # publish ground truth every N samples (sim only; 2: 100 Hz); allowed: [1, 1000]
-    ground_truth_decimation: 2
+    # publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here); allowed: [1, 1000]
+    ground_truth_decimation: 4
     # publish /clock every N samples (sim only; every node with use_sim_time receives it); allowed: [1, 1000]
     clock_decimation: 2
     # seconds between /diagnostics messages; allowed: [0.05, 60]

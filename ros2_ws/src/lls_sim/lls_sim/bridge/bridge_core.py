@@ -16,11 +16,14 @@ physics). :class:`BridgeCore` is the host side of it, with the time passed in:
   dead bridge stops the motors within the board's watchdog time.
 * **Lockstep (simulation).** :meth:`step_lockstep` steps the physics and
   the servo period after period and stops only where the graph's answer is
-  needed: after a touch-down of stance n it waits, inside that period, for
-  the other leg's stance and swing plans of stance n+1 (the planner makes
-  them from that very event). A plan thus takes effect in the period of the
-  event it answers, whatever the message timing: two runs give the same
-  gait. A wait longer than ``lockstep_timeout`` names the late source.
+  needed: the other leg's stance and swing plans of stance n+1, which the
+  planner makes from the touch-down of stance n, are handed to the servo
+  ``plan_delay`` periods after that touch-down (lls_control.plan_handover),
+  and the stepping waits there if they have not come yet. A plan thus takes
+  effect a fixed time after the event it answers, whatever the message
+  timing: two runs give the same gait, and the standalone loop (the same
+  hand-over) too. A wait longer than ``lockstep_timeout`` names the late
+  source.
 * **Real time.** The backend paces itself: the board, or the simulated
   board in a process of its own (lls_sim.bridge.simulated_board); the core
   only hands plans over and supervises.
@@ -31,9 +34,8 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Dict, Optional, Set, Tuple
 
-from lls_control.contact_events import EventKind
-from lls_control.conventions import other_side
 from lls_control.leg_plans import Plan, StancePlan
+from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_sim.bridge.backend import Backend, BackendError
 
 SIDES = ('left', 'right')
@@ -44,7 +46,7 @@ class BridgeParams:
     """lockstep: step the sim only as the graph answers (else real time); the plan sources' names;
     source_timeout [s of robot time]: real-time silence of a source that is a safe stop;
     lockstep_timeout [s wall]: a lockstep wait after which the late source is named;
-    control_period [s]."""
+    control_period [s]; plan_delay: lockstep hand-over delay of an event's plans [periods]."""
 
     lockstep: bool = True
     stance_source: str = 'crank_controller'
@@ -52,6 +54,7 @@ class BridgeParams:
     source_timeout: float = 0.5
     lockstep_timeout: float = 2.0
     control_period: float = 0.001
+    plan_delay: int = DEFAULT_DELAY_PERIODS
 
     def __post_init__(self) -> None:
         for name in ('source_timeout', 'lockstep_timeout', 'control_period'):
@@ -82,10 +85,14 @@ class BridgeCore:
         self.plan_legs: Dict[str, Set[str]] = {s: set() for s in params.sources}
         self.plans_received: Dict[str, int] = {s: 0 for s in params.sources}
         self.have: Set[Tuple[str, str, int]] = set()     # (source, side, step) seen
+        self.handover = PlanHandover(params.plan_delay)
+        self.period = 0                         # lockstep: index of the period under way
+        self.period_begun = False
         self.waiting: Optional[Set[Tuple[str, str, int]]] = None
         self.wait_started = 0.0
         self.wait_reported = 0.0
         self.waits = 0
+        self.waited = 0.0                       # wall time spent waiting for plans [s]
         self.periods = 0
         self.armed_wall: Optional[float] = None
         self.armed_robot = 0.0
@@ -104,7 +111,10 @@ class BridgeCore:
         if len(self.have) > 64:
             low = self.backend_step() - 2
             self.have = {k for k in self.have if k[2] >= low}
-        self.backend.load_plan(plan)
+        if self.params.lockstep:
+            plan = self.handover.offer(plan)        # held until its period
+        if plan is not None:
+            self.backend.load_plan(plan)
 
     def backend_step(self) -> int:
         latest = self.backend.latest()
@@ -160,32 +170,33 @@ class BridgeCore:
         self.backend.keepalive()      # the bridge is alive: the board's host watchdog is fed
 
     # ------------------------------------------------------------------ lockstep
-    def _plans_needed(self, events) -> Optional[Set[Tuple[str, str, int]]]:
-        need = set()
-        for e in events:
-            if e.kind == EventKind.TOUCHDOWN:
-                side, step = other_side(e.side), e.step_index + 1
-                need |= {(self.params.stance_source, side, step), (self.params.swing_source, side, step)}
-        need -= self.have
-        return need or None
+    def _source_of_kind(self, kind: str) -> str:
+        return self.params.stance_source if kind == 'stance' else self.params.swing_source
 
     def step_lockstep(self, now: float, max_periods: int = 20) -> int:
-        """Step up to ``max_periods`` periods; stops early to wait for an event's plans. Periods stepped."""
+        """Step up to ``max_periods`` periods; stops early to wait for plans that are due. Periods stepped."""
         stepped = 0
         while stepped < max_periods and self.state == 'armed':
-            if self.waiting is not None:
-                self.waiting -= self.have
-                if self.waiting:
-                    self._report_wait(now)
-                    return stepped
-                self.waiting = None
-            else:
-                need = self._plans_needed(self.backend.begin_period())
-                if need:
-                    self.waiting, self.wait_started, self.wait_reported = need, now, now
+            if not self.period_begun:
+                self.handover.expect(self.period, self.backend.begin_period())
+                self.period_begun = True
+            plans, missing = self.handover.release(self.period)
+            for plan in plans:
+                self.backend.load_plan(plan)
+            if missing:
+                waiting = {(self._source_of_kind(kind), side, step) for kind, side, step in missing}
+                if self.waiting is None:
+                    self.waiting, self.wait_started, self.wait_reported = waiting, now, now
                     self.waits += 1
-                    return stepped
+                self.waiting = waiting
+                self._report_wait(now)
+                return stepped
+            if self.waiting is not None:
+                self.waited += now - self.wait_started
+                self.waiting = None
             self.backend.end_period()
+            self.period_begun = False
+            self.period += 1
             self.periods += 1
             stepped += 1
         return stepped
@@ -209,7 +220,7 @@ class BridgeCore:
         out = {'state': self.state, 'stepping': 'lockstep' if self.params.lockstep else 'realtime',
                'stop_reason': self.stop_reason, 'periods': str(self.periods), 'periods_late': '0',
                'real_time_factor': f'{rtf:.3f}', 'time': f'{self.backend.time:.4f}',
-               'lockstep_waits': str(self.waits),
+               'lockstep_waits': str(self.waits), 'lockstep_waited_s': f'{self.waited:.3f}',
                'silent_sources': ','.join(self.silent_sources()),
                'late_sources': ','.join(self.late_sources())}
         out.update({f'plans_from_{s}': str(n) for s, n in self.plans_received.items()})

@@ -31,6 +31,7 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import PlannerParams
 from lls_control.impedance import ImpedanceBatch
 from lls_control.leg_servo import GaitServo, ServoConfig
+from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.swing_controller import SwingGains
 
@@ -133,13 +134,17 @@ class ClosedLoop:
     """RobotSim + the board's GaitServo + the host's GaitController, at 1 kHz, plans handed over at once.
 
     Each period: the servo senses the switches (events), the host answers
-    each event with its plans, the servo loads them and commands the joints,
-    the physics steps. This is the lockstep bridge's hand-over without ROS.
+    each event with its plans, which the servo loads ``plan_delay`` periods
+    later (lls_control.plan_handover, as the lockstep bridge does), the servo
+    commands the joints, the physics steps. This is the lockstep bridge's
+    hand-over without ROS.
     """
 
     def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
-                 stance: str = "left"):
+                 stance: str = "left", plan_delay: int = DEFAULT_DELAY_PERIODS):
         self.sim = sim
+        self.handover = PlanHandover(plan_delay)
+        self.period = 0
         self.gait = gait
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
@@ -157,9 +162,15 @@ class ClosedLoop:
         s = sim.sensors()
         t = s.time
         events = self.servo.sense(t, s.position, s.contacts)
+        self.handover.expect(self.period, events)
         for e in events:
             for plan in self.host.on_event(e):
-                self.servo.load(plan, t)
+                plan = self.handover.offer(plan)
+                if plan is not None:
+                    self.servo.load(plan, t)
+        for plan in self.handover.release(self.period)[0]:    # all made at once: none missing
+            self.servo.load(plan, t)
+        self.period += 1
         if events:
             self.events.extend(events)
         self.servo.command_into(t, self._setpoints)

@@ -57,10 +57,14 @@ from lls_control.conventions import yaw_paper_to_ros
 from lls_control.nodes.conversions import foot_contact_msg, stance_plan_of, stamp_of, swing_plan_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
+from lls_control.plan_handover import DEFAULT_DELAY_PERIODS
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, PLAN_QOS, TICK_QOS
 from lls_msgs_py.msg import FootContact, LegForces, StancePlan, SwingPlan
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
+
+CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
+LOCKSTEP_BUDGET = 0.02      # wall time one lockstep callback steps for at most [s]
 
 PARAMETERS = (
     ParamSpec('backend', 'mujoco', 'what drives the robot', choices=('mujoco', 'serial')),
@@ -72,6 +76,9 @@ PARAMETERS = (
               '[s of the robot\'s clock]', 0.05, 60.0),
     ParamSpec('lockstep_timeout', 2.0, 'lockstep wait for an event\'s plans after which the late node is '
               'reported [s]', 0.01, 600.0),
+    ParamSpec('plan_delay', DEFAULT_DELAY_PERIODS * CONTROL_PERIOD, 'lockstep: an event\'s plans reach the servo '
+              'this long after it, a whole number of 1 ms periods [s of robot time] (the standalone loop uses '
+              'the same)', 0.0, 1.0),
     ParamSpec('joint_state_rate', 200.0, '/joint_states rate for observers [Hz]', 10.0, 1000.0),
     ParamSpec('supervision_period', 0.02, 'how often sources and link are checked and the board\'s host '
               'watchdog is fed [s]', 0.001, 0.1),
@@ -83,15 +90,13 @@ PARAMETERS = (
               '[s, counted in board periods]', 0.005, 10.0),
     ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
               '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
-    ParamSpec('ground_truth_decimation', 2, 'publish ground truth every N samples (sim only; 2: 100 Hz)', 1, 1000),
+    ParamSpec('ground_truth_decimation', 4, 'publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here)', 1, 1000),
     ParamSpec('clock_decimation', 2, 'publish /clock every N samples (sim only; every node with '
               'use_sim_time receives it)', 1, 1000),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics messages', 0.05, 60.0),
     ParamSpec('arm_on_start', False, 'arm as soon as every plan source has sent plans for both legs'),
 )
 
-CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
-LOCKSTEP_BUDGET = 0.02      # wall time one lockstep callback steps for at most [s]
 
 
 def make_backend(p: dict, logger):
@@ -142,7 +147,8 @@ class Bridge(Node):
         self.core = BridgeCore(self.backend, BridgeParams(
             lockstep=self.p['stepping'] == 'lockstep', stance_source=self.p['stance_source'],
             swing_source=self.p['swing_source'], source_timeout=self.p['source_timeout'],
-            lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD), log=self._log)
+            lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD,
+            plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
         self.lock = threading.RLock()
         self.samples_published = 0
         first = self.backend.latest()
