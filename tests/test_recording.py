@@ -1,6 +1,8 @@
-"""MCAP recording core: schema text and raw-CDR writing, checked with an
+"""MCAP recording: schema text and raw-CDR writing, checked with an
 independent decoder (mcap_ros2's own CDR reader) on real rclpy-serialised
-messages."""
+messages; and a recording of the running graph read back: log times at the
+messages' stamps, the /tf channel derived from the ground truth, rosbag2's
+QoS metadata on every channel."""
 import pytest
 
 from lls_sim.recording.mcap_recorder import McapRecorder
@@ -95,3 +97,224 @@ def test_recording_reads_back_into_the_runner_log(tmp_path):
     assert run.log['fx'][1] == 2.0 and run.log['fy'][1] == -3.0
     (e,) = run.events
     assert (e.side, e.kind.value, e.step_index, e.hip_angle) == ('right', 'touchdown', 4, -1.0)
+
+
+# ------------------------------------------------------------------ log times, /tf, QoS metadata
+
+def read_back(path):
+    """Every message of an MCAP file, decoded by mcap's reader with mcap_ros2's decoder:
+    [(topic, log_time, publish_time, decoded message)] in log-time order, and the channels."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        channels = {c.topic: (c, summary.schemas[c.schema_id]) for c in summary.channels.values()}
+        messages = [(channel.topic, message.log_time, message.publish_time, decoded)
+                    for _, channel, message, decoded in reader.iter_decoded_messages()]
+    return messages, channels
+
+
+def ns(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def test_the_leading_stamp_is_read_from_the_cdr():
+    import struct
+
+    from geometry_msgs.msg import Twist
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    from lls_sim.recording.cdr import has_leading_stamp, leading_stamp_ns
+
+    js = JointState(name=['left_hip'], position=[0.5])
+    js.header.stamp.sec, js.header.stamp.nanosec = 3, 250
+    assert has_leading_stamp(JointState)
+    assert leading_stamp_ns(rclpy_serialization.serialize_message(js)) == 3_000_000_250
+    clock = Clock()
+    clock.clock.sec, clock.clock.nanosec = 12, 999_999_999
+    assert has_leading_stamp(Clock)
+    assert leading_stamp_ns(rclpy_serialization.serialize_message(clock)) == 12_999_999_999
+    assert not has_leading_stamp(Twist)
+    assert leading_stamp_ns(rclpy_serialization.serialize_message(JointState())) is None  # unset
+    # Big-endian CDR (representation 0x0000) and bytes that are not CDR.
+    assert leading_stamp_ns(b'\x00\x00\x00\x00' + struct.pack('>iI', 2, 9)) == 2_000_000_009
+    assert leading_stamp_ns(b'\x00\x07\x00\x00' + bytes(8)) is None
+    assert leading_stamp_ns(b'\x00\x01') is None
+
+
+def test_tf_written_from_odometry_decodes_with_an_independent_reader(tmp_path):
+    from nav_msgs.msg import Odometry
+
+    from lls_sim.recording.tf import TF_TYPE, tf_cdr_from_odometry, tf_message_definition
+
+    odom = Odometry()
+    odom.header.stamp.sec, odom.header.stamp.nanosec = 7, 5
+    odom.header.frame_id, odom.child_frame_id = 'odom', 'base_link'
+    odom.pose.pose.position.x, odom.pose.pose.position.y = 1.5, -2.25
+    odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = 0.6, 0.8
+    path = tmp_path / 'tf.mcap'
+    rec = McapRecorder(str(path))
+    rec.add_topic('/tf', TF_TYPE, definition=tf_message_definition())
+    rec.write('/tf', tf_cdr_from_odometry(odom), 7_000_000_005)
+    rec.close()
+
+    messages, channels = read_back(path)
+    _, schema = channels['/tf']
+    assert (schema.name, schema.encoding) == ('tf2_msgs/msg/TFMessage', 'ros2msg')
+    assert schema.data.decode().startswith('geometry_msgs/TransformStamped[] transforms\n' + SEPARATOR)
+    [(topic, log_time, _, tf)] = messages
+    assert (topic, log_time) == ('/tf', 7_000_000_005)
+    [t] = tf.transforms
+    assert (t.header.frame_id, t.child_frame_id) == ('odom', 'base_link')
+    assert (t.header.stamp.sec, t.header.stamp.nanosec) == (7, 5)
+    tr, rot = t.transform.translation, t.transform.rotation
+    assert (tr.x, tr.y, tr.z) == (1.5, -2.25, 0.0)
+    assert (rot.x, rot.y, rot.z, rot.w) == (0.0, 0.0, 0.6, 0.8)
+
+
+def test_offered_qos_profiles_are_rosbag2s_yaml():
+    import yaml
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    from lls_sim.recording.qos_metadata import offered_qos_profiles_yaml
+
+    profile = QoSProfile(depth=7, reliability=ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                         deadline=Duration(seconds=1, nanoseconds=500_000_000))
+    text = offered_qos_profiles_yaml([profile])
+    # rosbag2_storage::serialize_rclcpp_qos_vector, metadata version 9 (Jazzy).
+    assert text.startswith('- history: keep_last\n  depth: 7\n  reliability: best_effort\n')
+    assert yaml.safe_load(text) == [{
+        'history': 'keep_last', 'depth': 7, 'reliability': 'best_effort',
+        'durability': 'transient_local', 'deadline': {'sec': 1, 'nsec': 500_000_000},
+        'lifespan': {'sec': 0, 'nsec': 0}, 'liveliness': 'system_default',
+        'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
+        'avoid_ros_namespace_conventions': False}]
+    assert offered_qos_profiles_yaml([]) == ''
+
+
+ROSBAG2_QOS_KEYS = ['history', 'depth', 'reliability', 'durability', 'deadline', 'lifespan',
+                    'liveliness', 'liveliness_lease_duration', 'avoid_ros_namespace_conventions']
+JOINT_NAMES = ['left_hip', 'left_crank', 'right_hip', 'right_crank']   # README, /joint_states
+
+
+@pytest.fixture(scope='module')
+def graph_recording(ros_env_factory, tmp_path_factory):
+    """A 3 s lockstep run of the whole graph recorded by the recorder node, read back."""
+    from pathlib import Path
+
+    from ros_processes import ProcessGroup
+    env = ros_env_factory.acquire()
+    log_dir = tmp_path_factory.mktemp('recorded_run')
+    group = ProcessGroup(log_dir / 'outer')
+    path = log_dir / 'run.mcap'
+    run_stack = Path(__file__).resolve().parent.parent / 'scripts' / 'run_stack.sh'
+    try:
+        run = group.start('run_stack', [run_stack, '--log-dir', log_dir, '--duration', '3',
+                                        '--record', path], env)
+        assert run.wait(timeout=300) == 0, (log_dir / 'outer' / 'run_stack.log').read_text()
+    finally:
+        group.stop_all()
+        ros_env_factory.release(env)
+    return read_back(path)
+
+
+def by_topic(messages, topic):
+    return [(log_time, publish_time, msg) for t, log_time, publish_time, msg in messages
+            if t == topic]
+
+
+@pytest.mark.ros
+def test_joint_states_are_logged_at_their_stamps(graph_recording):
+    messages, _ = graph_recording
+    joint_states = by_topic(messages, '/joint_states')
+    assert len(joint_states) >= 100
+    assert [log for log, _, _ in joint_states] == [ns(m.header.stamp) for _, _, m in joint_states]
+    log_times = [log for log, _, _ in joint_states]
+    assert len(set(log_times)) == len(log_times)           # one log time per sample
+    assert all(list(m.name) == JOINT_NAMES and len(m.position) == 4 for _, _, m in joint_states)
+    # Finer than the 100 Hz /clock the recorder used to stamp everything with.
+    clock = by_topic(messages, '/clock')
+    assert [log for log, _, _ in clock] == [ns(m.clock) for _, _, m in clock]
+    span = (log_times[0], log_times[-1])
+    clock_in_span = [log for log, _, _ in clock if span[0] <= log <= span[1]]
+    assert len(log_times) > 1.5 * len(clock_in_span) > 0
+
+
+@pytest.mark.ros
+def test_stamped_topics_are_logged_at_their_stamps(graph_recording):
+    messages, _ = graph_recording
+    for topic in ('/ground_truth/odom', '/ground_truth/leg_forces', '/gait_events', '/foot_contact'):
+        entries = by_topic(messages, topic)
+        assert entries, topic
+        assert all(log == ns(m.header.stamp) > 0 for log, _, m in entries), topic
+    events = by_topic(messages, '/gait_events')
+    assert {m.leg for _, _, m in events} <= {0, 1} and {m.event for _, _, m in events} <= {0, 1}
+
+
+@pytest.mark.ros
+def test_the_recording_has_tf_from_the_ground_truth(graph_recording):
+    messages, channels = graph_recording
+    _, schema = channels['/tf']
+    assert (schema.name, schema.encoding) == ('tf2_msgs/msg/TFMessage', 'ros2msg')
+    odom = {ns(m.header.stamp): m.pose.pose for _, _, m in by_topic(messages, '/ground_truth/odom')}
+    tf = by_topic(messages, '/tf')
+    assert len(tf) == len(odom) > 0
+    for log_time, _, message in tf:
+        [t] = message.transforms
+        assert (t.header.frame_id, t.child_frame_id) == ('odom', 'base_link')
+        assert log_time == ns(t.header.stamp)
+        pose = odom[log_time]
+        assert (t.transform.translation.x, t.transform.translation.y) == (pose.position.x,
+                                                                          pose.position.y)
+        assert (t.transform.rotation.z, t.transform.rotation.w) == (pose.orientation.z,
+                                                                    pose.orientation.w)
+    assert len({round(m.transforms[0].transform.translation.x, 6) for _, _, m in tf}) > 1
+
+
+@pytest.mark.ros
+def test_every_channel_carries_its_offered_qos(graph_recording):
+    import yaml
+    _, channels = graph_recording
+    assert {'/joint_states', '/gait_events', '/tf', '/clock'} <= set(channels)
+    for topic, (channel, _) in channels.items():
+        profiles = yaml.safe_load(channel.metadata['offered_qos_profiles'])
+        assert profiles and all(list(p) == ROSBAG2_QOS_KEYS for p in profiles), topic
+        for p in profiles:
+            assert p['reliability'] in ('reliable', 'best_effort'), topic
+            assert p['durability'] in ('volatile', 'transient_local'), topic
+            assert set(p['deadline']) == {'sec', 'nsec'}, topic
+        if topic != '/tf':
+            assert channel.metadata['topic_type_hash'].startswith('RIHS01_'), topic
+    tf_profiles = yaml.safe_load(channels['/tf'][0].metadata['offered_qos_profiles'])
+    assert [(p['reliability'], p['durability']) for p in tf_profiles] == [('reliable', 'volatile')]
+
+
+def test_missing_folders_of_the_recording_are_made_and_unwritable_paths_named(tmp_path):
+    from lls_sim.recording.mcap_recorder import RecordingError
+    path = tmp_path / 'new' / 'folder' / 'run.mcap'
+    McapRecorder(str(path)).close()
+    assert path.is_file()
+    (tmp_path / 'a_file').write_text('')
+    with pytest.raises(RecordingError) as error:
+        McapRecorder(str(tmp_path / 'a_file' / 'run.mcap'))
+    assert str(error.value) == (f"cannot write the recording '{tmp_path / 'a_file' / 'run.mcap'}'"
+                                ': Not a directory')
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('where,reason', [('a_file/run.mcap', 'Not a directory'),
+                                          ('', 'Is a directory')])
+def test_a_recording_path_that_cannot_be_written_is_one_line(ros_env, tmp_path, where, reason):
+    import subprocess
+    (tmp_path / 'a_file').write_text('')
+    path = tmp_path / where if where else tmp_path
+    result = subprocess.run(['ros2', 'run', 'lls_sim', 'recorder', '--ros-args', '-p',
+                             f'output:={path}'], env=ros_env, capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 1
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert lines == [f"recorder: cannot write the recording '{path}': {reason}"], result.stderr

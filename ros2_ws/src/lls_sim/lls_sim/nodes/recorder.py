@@ -5,19 +5,45 @@
 Discovers topics once a second and subscribes to each new one with
 ``raw=True``, writing the CDR bytes untouched (lls_sim.recording). The file
 opens in Foxglove; ``ros2 run lls_sim plot_recording run.mcap`` plots it.
-Subscriptions match the publishers' reliability (best effort where any
-publisher is best effort), with a deep queue so bursts are not lost.
+
+What makes it read well there:
+
+* **Log time = the message's stamp.** A message whose first field is a
+  ``std_msgs/Header`` (or a ``builtin_interfaces/Time``, as ``/clock``) is
+  logged at its ``header.stamp``, read from the CDR without decoding
+  (:mod:`lls_sim.recording.cdr`): samples keep their own times instead of
+  sharing the last 100 Hz ``/clock``. Messages without a stamp (or a zero
+  one) are logged at the node's clock when received; that reception time
+  is every message's ``publish_time``.
+* **A /tf channel**, odom -> base_link, derived from the odometry
+  (``/ground_truth/odom`` in the simulation, else ``/odom`` on hardware;
+  :mod:`lls_sim.recording.tf`), unless the graph has its own ``/tf``.
+* **rosbag2's channel metadata**: ``offered_qos_profiles`` (the publishers'
+  QoS, YAML) and ``topic_type_hash`` (:mod:`lls_sim.recording.qos_metadata`).
+
+Subscriptions ask for what every publisher offers, as rosbag2 does:
+reliable (transient local) only when all publishers offer it, with a deep
+queue so bursts are not lost. An output file that cannot be written stops
+the node at start with one line (``recorder: cannot write the recording
+'...': Permission denied``) and exit status 1.
 """
 from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec, declare_parameters
-from lls_sim.recording.mcap_recorder import McapRecorder
+from lls_sim.recording.cdr import has_leading_stamp, leading_stamp_ns
+from lls_sim.recording.mcap_recorder import McapRecorder, RecordingError
 from lls_sim.recording.msg_definitions import MessageDefinitionError
+from lls_sim.recording.qos_metadata import (channel_metadata, discovered_profile,
+                                            offered_qos_profiles_yaml)
+from lls_sim.recording.tf import (ODOMETRY_SOURCES, ODOMETRY_TYPE, TF_DURABILITY,
+                                  TF_RELIABILITY, TF_TOPIC, TF_TYPE, tf_cdr_from_odometry,
+                                  tf_message_definition)
 
 PARAMETERS = (
     ParamSpec('output', 'recording.mcap', 'MCAP file to write (overwritten)'),
@@ -35,6 +61,9 @@ class Recorder(Node):
         self.mcap = McapRecorder(self.p['output'])
         self.subs = {}
         self.skipped = set()
+        self.stamped = set()          # topics logged at their header.stamp
+        self.tf_source = None         # the odometry topic /tf is derived from
+        self.odometry_class = None
         # Discovery paces itself on wall time: in lockstep, sim time may stall.
         self.create_timer(self.p['discovery_period'], self.discover,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -42,31 +71,69 @@ class Recorder(Node):
         self.get_logger().info(f"recording every topic to {self.p['output']}")
 
     def qos_for(self, topic: str) -> QoSProfile:
-        infos = self.get_publishers_info_by_topic(topic)
-        best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos)
-        return QoSProfile(depth=self.p['queue_depth'],
-                          reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
-                          else ReliabilityPolicy.RELIABLE)
+        """rosbag2's adapt_request_to_offers: what every publisher of topic can serve."""
+        profiles = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
+        reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+        latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+        return QoSProfile(
+            depth=self.p['queue_depth'],
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
     def discover(self) -> None:
-        for topic, types in self.get_topic_names_and_types():
+        # The graph's own /tf first: if there is one, it is recorded and none is derived.
+        for topic, types in sorted(self.get_topic_names_and_types(),
+                                   key=lambda entry: entry[0] != TF_TOPIC):
             if topic in self.subs or topic in self.skipped or not types:
                 continue
-            if not self.get_publishers_info_by_topic(topic):
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            if topic == TF_TOPIC and self.tf_source is not None:
+                self.get_logger().warning(
+                    f'not recording the graph\'s {TF_TOPIC}: {TF_TOPIC} is derived from '
+                    f'{self.tf_source} in this recording')
+                self.skipped.add(topic)
                 continue
             try:
-                self.mcap.add_topic(topic, types[0])
                 msg_class = _import_message(types[0])
+                self.mcap.add_topic(topic, types[0], metadata=channel_metadata(publishers))
             except (MessageDefinitionError, ImportError, AttributeError) as err:
                 self.get_logger().warning(f'not recording {topic}: {err}')
                 self.skipped.add(topic)
                 continue
+            if has_leading_stamp(msg_class):
+                self.stamped.add(topic)
+            if topic in ODOMETRY_SOURCES and types[0] == ODOMETRY_TYPE:
+                self.consider_tf_source(topic, msg_class)
             self.subs[topic] = self.create_subscription(
                 msg_class, topic, lambda cdr, t=topic: self.on_message(t, cdr),
                 self.qos_for(topic), raw=True)
 
+    def consider_tf_source(self, topic: str, odometry_class) -> None:
+        """Derive /tf from ``topic`` (the preferred odometry source seen so far)."""
+        if TF_TOPIC in self.subs:
+            return        # the graph publishes its own /tf: recorded as it is
+        if self.tf_source is not None and (
+                ODOMETRY_SOURCES.index(self.tf_source) <= ODOMETRY_SOURCES.index(topic)):
+            return
+        if not self.mcap.has_topic(TF_TOPIC):
+            self.mcap.add_topic(TF_TOPIC, TF_TYPE, definition=tf_message_definition(),
+                                metadata={'offered_qos_profiles': offered_qos_profiles_yaml(
+                                    [discovered_profile(TF_RELIABILITY, TF_DURABILITY)]),
+                                          'topic_type_hash': ''})
+        self.tf_source, self.odometry_class = topic, odometry_class
+        self.get_logger().info(f'{TF_TOPIC} (odom -> base_link) derived from {topic}')
+
     def on_message(self, topic: str, cdr: bytes) -> None:
-        self.mcap.write(topic, cdr, self.get_clock().now().nanoseconds)
+        received = self.get_clock().now().nanoseconds
+        stamp = leading_stamp_ns(cdr) if topic in self.stamped else None
+        log_time = received if stamp is None else stamp
+        self.mcap.write(topic, cdr, log_time, publish_time_ns=received)
+        if topic == self.tf_source:
+            odom = deserialize_message(cdr, self.odometry_class)
+            self.mcap.write(TF_TOPIC, tf_cdr_from_odometry(odom), log_time,
+                            publish_time_ns=received)
 
     def on_shutdown(self) -> None:
         self.mcap.close()
@@ -83,7 +150,7 @@ def _import_message(type_name: str):
 
 
 def main(args=None) -> int:
-    return run_node(Recorder, 'recorder', args)
+    return run_node(Recorder, 'recorder', args, startup_errors=(RecordingError,))
 
 
 if __name__ == '__main__':

@@ -7,7 +7,8 @@ a ``ros2msg`` schema (:mod:`.msg_definitions`) so Foxglove and
 """
 from __future__ import annotations
 
-from typing import Dict, Optional
+import os
+from typing import Dict, Mapping, Optional
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
@@ -15,11 +16,28 @@ from mcap.writer import CompressionType, Writer
 from lls_sim.recording.msg_definitions import message_definition
 
 
+class RecordingError(OSError):
+    """The recording file cannot be written (one line: the path and the reason)."""
+
+
+def open_for_writing(path: str):
+    """``open(path, 'wb')`` (its missing folders made first, as rosbag2 does), or a
+    RecordingError naming the path and the reason."""
+    try:
+        parent = os.path.dirname(path)
+        if parent and not os.path.exists(parent):
+            os.makedirs(parent)
+        return open(path, 'wb')
+    except OSError as err:
+        reason = err.strerror or str(err)
+        raise RecordingError(f"cannot write the recording '{path}': {reason}") from None
+
+
 class McapRecorder:
     """An open MCAP file that topics are added to and CDR messages written into."""
 
     def __init__(self, path: str, compression: CompressionType = CompressionType.ZSTD):
-        self._stream = open(path, 'wb')
+        self._stream = open_for_writing(path)
         self._writer = Writer(self._stream, compression=compression)
         self._writer.start(profile='ros2', library='lls_sim recorder')
         self._channels: Dict[str, int] = {}
@@ -30,8 +48,13 @@ class McapRecorder:
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels
 
-    def add_topic(self, topic: str, type_name: str, definition: Optional[str] = None) -> None:
-        """Register topic with its type ('pkg/msg/Type'); definition read from share/ if None."""
+    def add_topic(self, topic: str, type_name: str, definition: Optional[str] = None,
+                  metadata: Optional[Mapping[str, str]] = None) -> None:
+        """Register topic with its type ('pkg/msg/Type'); definition read from share/ if None.
+
+        ``metadata``: the channel's metadata (rosbag2 writes ``offered_qos_profiles``
+        and ``topic_type_hash``, :mod:`.qos_metadata`).
+        """
         if topic in self._channels:
             return
         if type_name not in self._schemas:
@@ -40,7 +63,7 @@ class McapRecorder:
                 name=type_name, encoding=SchemaEncoding.ROS2, data=text.encode())
         self._channels[topic] = self._writer.register_channel(
             topic=topic, message_encoding=MessageEncoding.CDR,
-            schema_id=self._schemas[type_name])
+            schema_id=self._schemas[type_name], metadata=dict(metadata or {}))
         self._sequence[topic] = 0
 
     def write(self, topic: str, cdr: bytes, log_time_ns: int, publish_time_ns: Optional[int] = None) -> None:

@@ -87,11 +87,17 @@ def field_types(msg_text: str, package: str) -> List[str]:
     return found
 
 
-def message_definition(type_name: str, prefixes: Optional[Iterable[Path]] = None) -> str:
-    """The full ros2msg schema text of type_name with every nested type, each once."""
+def message_definition(type_name: str, prefixes: Optional[Iterable[Path]] = None,
+                       root_text: Optional[str] = None) -> str:
+    """The full ros2msg schema text of type_name with every nested type, each once.
+
+    ``root_text``: type_name's own .msg text, for a type whose package is not
+    installed (its nested types are still read from the installed files).
+    """
     prefixes = ament_prefixes() if prefixes is None else list(prefixes)
     root = normalise_type(type_name)
-    main_text = find_msg_file(root, prefixes).read_text(encoding='utf-8')
+    main_text = (find_msg_file(root, prefixes).read_text(encoding='utf-8')
+                 if root_text is None else root_text)
     blocks: List[str] = [main_text.rstrip('\n')]
     seen = {root}
     pending = field_types(main_text, root.split('/')[0])
