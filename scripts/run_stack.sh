@@ -80,6 +80,11 @@ while [ $# -gt 0 ]; do
 done
 
 case "$backend" in mujoco|serial) ;; *) die "--backend must be mujoco or serial, got '$backend'" ;; esac
+if [ -n "$record" ]; then   # before anything starts: a recording that cannot be written is one line
+    record_dir="$(dirname -- "$record")"
+    mkdir -p -- "$record_dir" 2>/dev/null && [ -w "$record_dir" ] && [ ! -d "$record" ] \
+        || die "--record: cannot write the recording '$record' (is '$record_dir' a writable directory?)"
+fi
 case "$mode" in lockstep|realtime) ;; *) die "--mode must be lockstep or realtime, got '$mode'" ;; esac
 if [ "$backend" = serial ]; then
     [ -n "$port" ] || die "--backend serial needs --port DEV (e.g. /dev/ttyUSB0)"
@@ -212,6 +217,10 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
 [ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
+# The supervisor's progress lines (every 5 s of robot time) on the console, one per line.
+( tail -n +1 -F "$log_dir/supervisor.log" 2>/dev/null | grep --line-buffered -o 'progress: .*' ) &
+progress_pid=$!
+disown "$progress_pid"
 
 rc=0
 while :; do
@@ -238,6 +247,7 @@ while :; do
     break
 done
 stop_all
+pkill -P "$progress_pid" 2>/dev/null; kill "$progress_pid" 2>/dev/null
 trap - INT TERM
 if [ -f "$log_dir/supervisor.log" ] && [ $rc -eq 0 ]; then
     sed -n '/^==== summary/,$p' "$log_dir/supervisor.log"

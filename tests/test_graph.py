@@ -51,9 +51,11 @@ def main_run(ros_env_factory, tmp_path_factory):
     group = ProcessGroup(log_dir / 'outer')
     try:
         code, summary = run_graph(group, env, log_dir, '--speed', '1.0', '--duration', '22')
+        console = group.logs()['run_stack']
     finally:
         group.stop_all()
         ros_env_factory.release(env)
+    (log_dir / 'console.txt').write_text(console)
     return code, summary, log_dir
 
 
@@ -64,6 +66,16 @@ def test_main_job_runs_60_strides_at_the_commanded_speed(main_run):
     assert summary['strides'] >= 60
     assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
     assert summary['stepping'] == 'lockstep'
+
+
+def test_main_job_prints_a_progress_line_every_5_s_of_robot_time(main_run):
+    _, summary, log_dir = main_run
+    lines = re.findall(r'^progress: t=(\S+) of 22 s robot time, (\d+) strides, (\S+) m/s, (\S+)x real time$',
+                       (log_dir / 'console.txt').read_text(), re.M)
+    assert [round(float(t)) for t, _, _, _ in lines] == [5, 10, 15, 20]
+    strides = [int(n) for _, n, _, _ in lines]
+    assert strides == sorted(strides) and 12 <= strides[0] <= 16 and strides[-1] <= summary['strides']
+    assert all(abs(float(v) - summary['mean_speed']) < 0.05 for _, _, v, _ in lines[1:])
 
 
 def test_main_job_is_a_stable_periodic_gait(main_run):
@@ -241,6 +253,16 @@ def test_run_stack_rejects_an_unknown_backend(ros_env):
                             text=True, timeout=30)
     assert result.returncode == 2
     assert "--backend must be mujoco or serial, got 'warp'" in result.stderr
+
+
+def test_run_stack_rejects_a_recording_it_cannot_write_before_starting_anything(ros_env, tmp_path):
+    blocker = tmp_path / 'file'
+    blocker.write_text('')
+    result = subprocess.run([RUN_STACK, '--record', str(blocker / 'run.mcap'), '--log-dir', str(tmp_path / 'logs')],
+                            env=ros_env, capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith("run_stack.sh: --record: cannot write the recording")
+    assert 'started' not in result.stdout
 
 
 def test_run_stack_rejects_a_bad_rt_priority(ros_env):

@@ -20,3 +20,5 @@ supervisor:
     stepping: lockstep
     # name of the bridge node; allowed: a str
     bridge: bridge
+    # log a progress line every this much robot time [s]; allowed: [0.1, 3600]
+    progress_period: 5.0

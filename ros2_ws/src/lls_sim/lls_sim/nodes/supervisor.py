@@ -20,6 +20,7 @@ stop on /diagnostics, or when the gait is lost (no touch-down for
 from __future__ import annotations
 
 import json
+import math
 import time
 from types import SimpleNamespace
 
@@ -54,6 +55,7 @@ PARAMETERS = (
     ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
               choices=('lockstep', 'realtime')),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
+    ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
 )
 
 
@@ -86,6 +88,7 @@ class Supervisor(Node):
         self.last_td = None
         self.robot_clock = None           # hardware: (backend time, monotonic arrival, real-time factor)
         self.arm_call = None
+        self.next_progress = None
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
@@ -159,6 +162,22 @@ class Supervisor(Node):
             self.finish(1)
         elif elapsed >= self.p['duration']:
             self.finish(0)
+        elif self.next_progress is not None and elapsed >= self.next_progress:
+            self.next_progress += self.p['progress_period']
+            self.get_logger().info(self.progress_line(elapsed))
+
+    def progress_line(self, elapsed: float) -> str:
+        """'progress: t=10.0 of 20 s robot time, 28 strides, 0.93 m/s, 1.6x real time' (log-friendly)."""
+        strides = sum(1 for e in self.events if e.kind == EventKind.TOUCHDOWN) // 2
+        wall = time.monotonic() - self.armed_wall
+        speed = ''
+        t, x, y = self.log['t'], self.log['x'], self.log['y']
+        if len(t) >= 2:
+            i = next((k for k in range(len(t) - 1, -1, -1) if t[k] <= t[-1] - self.p['progress_period']), 0)
+            if t[-1] > t[i]:
+                speed = f', {math.hypot(x[-1] - x[i], y[-1] - y[i]) / (t[-1] - t[i]):.3f} m/s'
+        return (f"progress: t={elapsed:.1f} of {self.p['duration']:g} s robot time, {strides} strides{speed}, "
+                f'{elapsed / wall if wall > 0 else 0.0:.2f}x real time')
 
     def try_arm(self) -> None:
         if time.monotonic() - self.started > self.p['arm_timeout']:
@@ -193,6 +212,7 @@ class Supervisor(Node):
             return
         self.armed_wall = time.monotonic()
         self.armed_robot = self.now_robot() or 0.0
+        self.next_progress = self.p['progress_period']
         self.publish_speed()
         self.get_logger().info(f"bridge armed; running {self.p['duration']:g} s at {self.commanded:.3f} m/s")
 
