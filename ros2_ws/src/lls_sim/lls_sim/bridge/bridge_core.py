@@ -84,7 +84,6 @@ class BridgeCore:
         self.heard_at: Dict[str, Optional[float]] = {s: None for s in params.sources}   # robot time
         self.plan_legs: Dict[str, Set[str]] = {s: set() for s in params.sources}
         self.plans_received: Dict[str, int] = {s: 0 for s in params.sources}
-        self.have: Set[Tuple[str, str, int]] = set()     # (source, side, step) seen
         self.handover = PlanHandover(params.plan_delay)
         self.period = 0                         # lockstep: index of the period under way
         self.period_begun = False
@@ -107,18 +106,10 @@ class BridgeCore:
         self.heard_at[source] = self.backend.time
         self.plans_received[source] += 1
         self.plan_legs[source].add(plan.side)
-        self.have.add((source, plan.side, plan.step_index))
-        if len(self.have) > 64:
-            low = self.backend_step() - 2
-            self.have = {k for k in self.have if k[2] >= low}
         if self.params.lockstep:
             plan = self.handover.offer(plan)        # held until its period
         if plan is not None:
             self.backend.load_plan(plan)
-
-    def backend_step(self) -> int:
-        latest = self.backend.latest()
-        return latest.step_index if latest is not None else 0
 
     def missing_sources(self) -> list:
         """Sources that have not sent plans for both legs yet."""
