@@ -40,7 +40,6 @@ The serial board always runs in real time.
 from __future__ import annotations
 
 import math
-import threading
 import time
 
 from builtin_interfaces.msg import Time
@@ -149,7 +148,6 @@ class Bridge(Node):
             swing_source=self.p['swing_source'], source_timeout=self.p['source_timeout'],
             lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD,
             plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
-        self.lock = threading.RLock()
         self.samples_published = 0
         first = self.backend.latest()
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
@@ -195,17 +193,16 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ plans and arming
     def on_plan(self, plan) -> None:
-        with self.lock:
-            self.core.on_plan(plan)
-            ready = (self.p['arm_on_start'] and self.core.state == 'disarmed' and self.core.periods == 0
-                     and not self.core.missing_sources())
+        self.core.on_plan(plan)
+        ready = (self.p['arm_on_start'] and self.core.state == 'disarmed' and self.core.periods == 0
+                 and not self.core.missing_sources())
         if ready:
             self.arm()
         if self.core.params.lockstep and self.core.waiting is not None:
             self.run_lockstep()      # the plans the stepping waits for may be complete now
 
     def arm(self) -> str:
-        """Arm (lock not held while the board confirms); '' or why not."""
+        """Arm; '' or why not (the board's reason)."""
         try:
             self.core.arm(time.monotonic())
         except BackendError as err:
@@ -213,14 +210,12 @@ class Bridge(Node):
         return ''
 
     def on_arm(self, _req, resp):
-        with self.lock:
-            error = self.arm()
+        error = self.arm()
         resp.success, resp.message = not error, error or 'armed'
         return resp
 
     def on_disarm(self, _req, resp):
-        with self.lock:
-            self.core.disarm('disarm requested')
+        self.core.disarm('disarm requested')
         resp.success, resp.message = True, 'disarmed: zero torque'
         return resp
 
@@ -228,16 +223,14 @@ class Bridge(Node):
     def run_lockstep(self) -> None:
         """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
         start = time.monotonic()
-        with self.lock:
-            while time.monotonic() - start < LOCKSTEP_BUDGET:
-                stepped = self.core.step_lockstep(time.monotonic())
-                self.publish_updates()
-                if stepped == 0 or self.core.waiting is not None:
-                    break
+        while time.monotonic() - start < LOCKSTEP_BUDGET:
+            stepped = self.core.step_lockstep(time.monotonic())
+            self.publish_updates()
+            if stepped == 0 or self.core.waiting is not None:
+                break
 
     def supervise(self) -> None:
-        with self.lock:
-            self.core.supervise(time.monotonic())
+        self.core.supervise(time.monotonic())
 
     # ------------------------------------------------------------------ publishing
     def publish_updates(self) -> None:
@@ -294,9 +287,8 @@ class Bridge(Node):
         self.pub_forces.publish(lf)
 
     def publish_diagnostics(self) -> None:
-        with self.lock:
-            values = self.core.health(time.monotonic())
-            state = self.core.state
+        values = self.core.health(time.monotonic())
+        state = self.core.state
         level, message = DiagnosticStatus.OK, state
         if state == 'safe_stop':
             level, message = DiagnosticStatus.ERROR, f'safe stop: {values.get("stop_reason", "")}'
@@ -311,10 +303,9 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ shutdown
     def on_shutdown(self) -> None:
-        with self.lock:
-            self.core.disarm('shutdown')
-            self.get_logger().info('shutdown: motors at zero torque')
-            self.backend.close()
+        self.core.disarm('shutdown')
+        self.get_logger().info('shutdown: motors at zero torque')
+        self.backend.close()
 
 
 def main(args=None) -> int:
