@@ -101,10 +101,12 @@ def test_the_patterns_catch_machine_paths_and_spare_others():
     patterns = forbidden_patterns()
     root = str(REPO_ROOT)
     home_user = SEP.join(('', 'home', 'alice', 'x.py'))
-    bad = [f'cd {root}', f'cd {root}{SEP}ros2_ws', f'see `{REPO_ROOT.parent}{SEP}shared{SEP}docs{SEP}a.md`',
+    bad = [f'cd {root}', f'cd {root}{SEP}ros2_ws',
            f'PATH="{SEP}root{SEP}.local{SEP}bin"', f'open({home_user!r})',
            f'file://{SEP}{SEP.join(("work", "x"))}',
            f'log in {SEP}tmp{SEP}bash_jobs.0{SEP}j1{SEP}stdout']
+    if str(REPO_ROOT.parent) not in GENERIC_FOLDERS | {SEP}:   # a clone in the temporary folder: not forbidden
+        bad.append(f'see `{REPO_ROOT.parent}{SEP}shared{SEP}docs{SEP}a.md`')
     good = ['cd ros2_ws/src/lls_sim', f'lock folder {SEP}tmp{SEP}lls_ros_domain_ids',
             f'{SEP}opt{SEP}ros{SEP}jazzy{SEP}setup.bash', 'docs/work/notes.md',
             f'{SEP}dev{SEP}ttyUSB0', 'the homework/ folder']
