@@ -222,10 +222,20 @@ class Supervisor(Node):
         self.pub_cmd.publish(msg)
 
     def finish(self, code: int) -> None:
+        """Summary, steps.csv and summary.json of the run, cut at ``duration`` of robot time.
+
+        The check runs every 50 ms of wall time, a varying amount of robot time past the
+        duration; what came after it is left out, so two lockstep runs report the same steps.
+        """
         wall = time.monotonic() - self.armed_wall
-        log = {k: np.asarray(v) for k, v in self.log.items()}
         robot = (self.now_robot() or 0.0) - self.armed_robot
-        summary = summarise(self.events, log, self.commanded, wall, robot,
+        if code == 0:
+            robot = min(robot, self.p['duration'])
+        end = self.armed_robot + robot
+        keep = np.asarray(self.log['t']) <= end + 1e-9
+        log = {k: np.asarray(v)[keep] for k, v in self.log.items()}
+        events = [e for e in self.events if e.time <= end + 1e-9]
+        summary = summarise(events, log, self.commanded, wall, robot,
                             periods=int(self.diag.get('periods', 0)),
                             periods_late=int(self.diag.get('periods_late', 0)),
                             plans_late=int(self.diag.get('stance_plans_late', 0))
@@ -233,7 +243,7 @@ class Supervisor(Node):
                             plans_rejected=int(self.diag.get('plans_rejected', 0)))
         print(summary.text(), flush=True)
         if self.p['steps_csv']:
-            write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=self.events)))
+            write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
         if self.p['summary_json']:
             with open(self.p['summary_json'], 'w') as fh:
                 json.dump({**summary.as_dict(), 'stepping': self.p['stepping'],
