@@ -20,6 +20,8 @@ bridge:
     joint_state_rate: 200.0
     # how often sources and link are checked and the board's host watchdog is fed [s]; allowed: [0.001, 0.1]
     supervision_period: 0.02
+    # MuJoCo real time: SCHED_FIFO priority of the simulated board's process where allowed, as the board emulator (0: normal scheduling); allowed: [0, 99]
+    board_priority: 20
     # MuJoCo: start on the gait table's gait at this speed [m/s]; allowed: [0.05, 10]
     speed: 1.0
     # MuJoCo: random seed of the simulation; allowed: [0, 2147483647]

@@ -6,10 +6,13 @@ child process (``multiprocessing``, spawned) runs the same
 :class:`~lls_sim.bridge.mujoco_backend.MujocoBackend` (GaitServo beside the
 physics), paced to the wall clock by a :class:`RealtimePacer`, and talks to
 the bridge over a pipe: plans, arm and disarm in; samples, contact events,
-refusals, ground truth and its counters out, every 5 ms and at each event.
+refusals, ground truth and its counters out, every 10 ms and at each event.
 Measured before this, with the physics in a thread of the bridge's process:
 it shared the GIL with the ROS executor and stepped 57 % of the periods on
-time in the graph (99 % with no ROS beside it); docs/node_graph.md.
+time in the graph (99 % with no ROS beside it); docs/node_graph.md. Like the
+board emulator it runs at SCHED_FIFO where the user may (``priority``): at
+normal scheduling beside the six ROS processes of the graph on 2 cores it
+stepped 97 % of its periods on time.
 
 The child ends when the bridge says stop, or when the bridge is gone (its
 end of the pipe closes: a killed bridge takes its board with it, as the
@@ -18,6 +21,7 @@ board's watchdog would stop the motors).
 from __future__ import annotations
 
 import ctypes
+import gc
 import multiprocessing
 import select
 import time
@@ -36,13 +40,16 @@ START_TIMEOUT = 60.0
 @dataclass(frozen=True)
 class SimulatedBoardParams:
     """speed [m/s] and seed of the MuJoCo backend; sample_decimation: a sample every N periods;
-    period [s]; report_period [s]: how often the child sends what came."""
+    period [s]; report_period [s]: how often the child sends what came; priority: see below."""
 
     speed: float = 1.0
     seed: int = 0
     sample_decimation: int = 5
     period: float = 0.001
-    report_period: float = 0.005
+    report_period: float = 0.01
+    #: SCHED_FIFO priority where allowed (0: normal scheduling): the board has a processor of its own,
+    #: as the board emulator of the hardware-in-the-loop rig, at the same priority.
+    priority: int = 20
 
 
 def serve(conn, params: SimulatedBoardParams) -> None:
@@ -50,14 +57,18 @@ def serve(conn, params: SimulatedBoardParams) -> None:
     from lls_sim.bridge.mujoco_backend import MujocoBackend
     from lls_sim.bridge.realtime_pacer import RealtimePacer
 
+    from lls_sim.board.emulator_cli import set_priority
+
     name_os_thread('lls_sim_physics')
+    scheduling = set_priority(params.priority)
     try:
         backend = MujocoBackend(params.speed, params.seed, sample_decimation=params.sample_decimation)
     except Exception as err:          # noqa: BLE001 (reported to the parent, which raises it)
         conn.send(('error', f'{type(err).__name__}: {err}'))
         return
     pacer = RealtimePacer(params.period)
-    conn.send(('update', _wire(backend.poll()), _counters(backend, pacer)))
+    gc.freeze()                       # the model and the servo: never scanned by a collection again
+    conn.send(('update', _wire(backend.poll()), dict(_counters(backend, pacer), board_scheduling=scheduling)))
     last_report = time.monotonic()
     while True:
         try:
@@ -148,6 +159,7 @@ class SimulatedBoardBackend(Backend):
         self._counters: dict = {}
         self._pending = []
         self._time = 0.0
+        self.scheduling = ''
         if not self._conn.poll(START_TIMEOUT):
             self.close()
             raise BackendError(f'the simulated board did not start within {START_TIMEOUT:g} s')
@@ -168,6 +180,7 @@ class SimulatedBoardBackend(Backend):
                     self._latest = update.samples[-1]
                     self._time = self._latest.time
                 self._counters = counters
+                self.scheduling = counters.get('board_scheduling', getattr(self, 'scheduling', ''))
         except (EOFError, OSError):
             pass
 
@@ -176,6 +189,10 @@ class SimulatedBoardBackend(Backend):
             self._conn.send(msg)
         except (BrokenPipeError, OSError):
             pass                       # the child is gone: link_up says so
+
+    @property
+    def pid(self) -> int:
+        return self._proc.pid
 
     @property
     def time(self) -> float:

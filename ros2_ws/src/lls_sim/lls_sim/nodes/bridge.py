@@ -81,6 +81,8 @@ PARAMETERS = (
     ParamSpec('joint_state_rate', 200.0, '/joint_states rate for observers [Hz]', 10.0, 1000.0),
     ParamSpec('supervision_period', 0.02, 'how often sources and link are checked and the board\'s host '
               'watchdog is fed [s]', 0.001, 0.1),
+    ParamSpec('board_priority', 20, 'MuJoCo real time: SCHED_FIFO priority of the simulated board\'s process '
+              'where allowed, as the board emulator (0: normal scheduling)', 0, 99),
     ParamSpec('speed', 1.0, 'MuJoCo: start on the gait table\'s gait at this speed [m/s]', 0.05, 10.0),
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
@@ -112,7 +114,10 @@ def make_backend(p: dict, logger):
             return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation)
         # Real time: the servo and the physics on a "board" of their own (a child process).
         from lls_sim.bridge.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
-        return SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD))
+        board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
+                                                           priority=p['board_priority']))
+        logger.info(f'simulated board (servo + physics) in process {board.pid}: {board.scheduling}')
+        return board
     try:
         from lls_sim.bridge.serial_backend import SerialBackend
     except ImportError as err:

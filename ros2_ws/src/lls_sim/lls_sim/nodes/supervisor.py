@@ -201,7 +201,11 @@ class Supervisor(Node):
             return False
         if self.diag.get('backend') == 'mujoco' and self.sub_odom.get_publisher_count() < 1:
             return False
-        return self.count_subscribers('/gait_events') >= 2   # the planner's and ours
+        # The event -> plan chain is matched end to end (else the first stances run on old plans):
+        # the detector on /foot_contact, the planner and ourselves on /gait_events, both
+        # controllers on /touchdown_targets.
+        return (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
+                and self.count_subscribers('/touchdown_targets') >= 2)
 
     def on_arm_reply(self, future) -> None:
         self.arm_call = None
