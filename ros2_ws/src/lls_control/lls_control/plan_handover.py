@@ -63,6 +63,8 @@ class PlanHandover:
     def release(self, period: int) -> Tuple[List[Plan], List[Key]]:
         """(plans to hand over in ``period``, keys due by then that have not arrived)."""
         plans, missing = [], []
+        if not self.due:
+            return plans, missing
         for key, due in sorted(self.due.items(), key=lambda kv: kv[1]):
             if due > period:
                 continue

@@ -24,7 +24,6 @@ import numpy as np
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
-from lls_control.impedance import ImpedanceBatch
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import GaitServo
 from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
@@ -59,7 +58,6 @@ class MujocoBackend(Backend):
         s0 = self.sim.sensors()
         self.servo = GaitServo(controllers.servo_config(self.sim.design, self.gait), s0.time, s0.position,
                                s0.contacts, host.initial_plans())
-        self._setpoints = ImpedanceBatch(self.joint_names)
         self._inbox: collections.deque = collections.deque()
         self._samples: collections.deque = collections.deque(maxlen=1000)
         self._events: collections.deque = collections.deque(maxlen=1000)
@@ -122,8 +120,8 @@ class MujocoBackend(Backend):
     # ------------------------------------------------------------------ one period
     def begin_period(self) -> Tuple:
         """Sense this period's switches and encoders; the servo's events (lift-offs first)."""
-        self._reading = self.sim.sensors()
-        events = self.servo.sense(self._reading.time, self._reading.position, self._reading.contacts)
+        self._reading = self.sim.servo_inputs()
+        events = self.servo.sense(*self._reading)
         self._events.extend(events)
         return events
 
@@ -131,10 +129,10 @@ class MujocoBackend(Backend):
         """Load the plans that came, command the joints from the servo, step the physics one period."""
         if self._reading is None:
             self.begin_period()
-        t = self._reading.time
+        t = self._reading[0]
         self._load_queued(t)
-        self.servo.command_into(t, self._setpoints)
-        self.sim.apply_batch(self._setpoints)
+        self.servo.command_into(t, self.sim.setpoints)     # written in place
+        self.sim.apply_batch(self.sim.setpoints)
         self.sim.step(1)
         self._reading = None
         self._periods += 1

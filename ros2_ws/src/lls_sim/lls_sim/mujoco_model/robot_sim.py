@@ -105,6 +105,7 @@ class RobotSim:
         self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
+        self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
         self.stance_switch = StanceSwitch(self._pins, stance_switch)
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
         self.transitions: list[StanceTransition] = []
@@ -250,10 +251,15 @@ class RobotSim:
             self.setpoint_time[self.setpoints.index(c.name)] = t
 
     def apply_batch(self, batch: ImpedanceBatch, stamp: Optional[float] = None) -> None:
-        """Set every joint's setpoint from an ImpedanceBatch in JOINT_NAMES order (the servo's fast path)."""
+        """Set every joint's setpoint from an ImpedanceBatch in JOINT_NAMES order (the servo's fast path).
+
+        ``batch`` may be :attr:`setpoints` itself, written in place (GaitServo.command_into): then
+        only the setpoints' sample time is set.
+        """
         sp = self.setpoints
-        sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
-            batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
+        if batch is not sp:
+            sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
+                batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
         self.setpoint_time[:] = self.time if stamp is None else float(stamp)
 
     def apply_torques(self, torques: Mapping[str, float]) -> None:
@@ -337,10 +343,20 @@ class RobotSim:
     def sensors(self) -> SensorReading:
         """Encoders (quantised angles, differenced rates) and contact switches at the current time."""
         if self._sensor_cache is None:
-            pos, vel = self.encoders.sample(self.data.qpos[self._qadr].copy(), self.time)
-            contacts = {side: pin.is_pinned(self.data) for side, pin in self._pins.items()}
-            self._sensor_cache = SensorReading(self.time, JOINT_NAMES, pos, vel, contacts)
+            d, now = self.data, self.time
+            pos, vel = self.encoders.sample(d.qpos[self._qadr], now)       # fancy indexing copies
+            eq = d.eq_active
+            contacts = {side: bool(eq[i]) for side, i in self._pin_eq}    # FootPin.is_pinned, inlined
+            self._sensor_cache = SensorReading(now, JOINT_NAMES, pos, vel, contacts)
         return self._sensor_cache
+
+    def servo_inputs(self) -> tuple:
+        """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}): what the leg
+        servo reads each period; cheaper than :meth:`sensors` (no rates, no SensorReading)."""
+        d = self.data
+        eq = d.eq_active
+        return (self.time, self.encoders.angles(d.qpos[self._qadr]),
+                {side: bool(eq[i]) for side, i in self._pin_eq})
 
     @property
     def applied_torque(self) -> np.ndarray:

@@ -29,7 +29,6 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import PlannerParams
-from lls_control.impedance import ImpedanceBatch
 from lls_control.leg_servo import GaitServo, ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
@@ -153,15 +152,13 @@ class ClosedLoop:
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
                                self.host.initial_plans())
-        self._setpoints = ImpedanceBatch(JOINT_NAMES)
         self.events: list[LegEvent] = []
 
     def tick(self) -> list[LegEvent]:
         """One 1 ms control period."""
         sim = self.sim
-        s = sim.sensors()
-        t = s.time
-        events = self.servo.sense(t, s.position, s.contacts)
+        t, angles, contacts = sim.servo_inputs()
+        events = self.servo.sense(t, angles, contacts)
         self.handover.expect(self.period, events)
         for e in events:
             for plan in self.host.on_event(e):
@@ -173,8 +170,8 @@ class ClosedLoop:
         self.period += 1
         if events:
             self.events.extend(events)
-        self.servo.command_into(t, self._setpoints)
-        sim.apply_batch(self._setpoints)
+        self.servo.command_into(t, sim.setpoints)     # written in place
+        sim.apply_batch(sim.setpoints)
         sim.step(1)
         return list(events)
 

@@ -45,6 +45,10 @@ class JointEncoders:
         self._last_time = time
         self._velocity = np.zeros(len(self.resolution))
 
+    def angles(self, q) -> list:
+        """The quantised angles of the true joint angles ``q`` (what the encoders read), rates untouched."""
+        return [round(qi / r) * r for qi, r in zip(q.tolist(), self._resolution)]
+
     def sample(self, q: np.ndarray, time: float):
         """(angles, rates) at ``time`` from the true joint angles ``q``.
 
