@@ -20,5 +20,7 @@ supervisor:
     stepping: lockstep
     # name of the bridge node; allowed: a str
     bridge: bridge
+    # extra robot time allowed for the first touch-down to reach us [s]; allowed: [0, 600]
+    start_grace: 5.0
     # log a progress line every this much robot time [s]; allowed: [0.1, 3600]
     progress_period: 5.0

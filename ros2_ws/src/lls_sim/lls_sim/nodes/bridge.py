@@ -208,6 +208,8 @@ class Bridge(Node):
 
     def arm(self) -> str:
         """Arm; '' or why not (the board's reason)."""
+        if self.pub_fc.get_subscription_count() < 1:
+            return 'not ready: nothing subscribes to /foot_contact yet (contact_detector): no event would be answered'
         try:
             self.core.arm(time.monotonic())
         except BackendError as err:

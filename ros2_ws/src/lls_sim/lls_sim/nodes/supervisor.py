@@ -55,6 +55,8 @@ PARAMETERS = (
     ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
               choices=('lockstep', 'realtime')),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
+    ParamSpec('start_grace', 5.0, 'extra robot time allowed for the first touch-down to reach us [s]',
+              0.0, 600.0),
     ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
 )
 
@@ -156,7 +158,9 @@ class Supervisor(Node):
             self.publish_speed()
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
-        last = self.last_td if self.last_td is not None else self.armed_robot
+        # Before the first touch-down reaches us, the graph may still be matching its last DDS
+        # endpoints (the robot runs on its servo's plans meanwhile): a longer grace then.
+        last = self.last_td if self.last_td is not None else self.armed_robot + self.p['start_grace']
         if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
