@@ -36,8 +36,8 @@ bridge:
     board_watchdog: 0.2
     # publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here); allowed: [1, 1000]
     ground_truth_decimation: 4
-    # publish /clock every N samples (sim only; every node with use_sim_time receives it); allowed: [1, 1000]
-    clock_decimation: 2
+    # publish /clock every N samples (sim only; 5: 40 Hz; every node with use_sim_time receives it); allowed: [1, 1000]
+    clock_decimation: 5
     # seconds between /diagnostics messages; allowed: [0.05, 60]
     diagnostics_period: 1.0
     # arm as soon as every plan source has sent plans for both legs; allowed: a bool

@@ -63,7 +63,7 @@ from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
-LOCKSTEP_BUDGET = 0.02      # wall time one lockstep callback steps for at most [s]
+LOCKSTEP_BUDGET = 0.05      # wall time one lockstep callback steps for at most [s] (then the executor runs)
 
 PARAMETERS = (
     ParamSpec('backend', 'mujoco', 'what drives the robot', choices=('mujoco', 'serial')),
@@ -92,7 +92,7 @@ PARAMETERS = (
     ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
               '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
     ParamSpec('ground_truth_decimation', 4, 'publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here)', 1, 1000),
-    ParamSpec('clock_decimation', 2, 'publish /clock every N samples (sim only; every node with '
+    ParamSpec('clock_decimation', 5, 'publish /clock every N samples (sim only; 5: 40 Hz; every node with '
               'use_sim_time receives it)', 1, 1000),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics messages', 0.05, 60.0),
     ParamSpec('arm_on_start', False, 'arm as soon as every plan source has sent plans for both legs'),
