@@ -3,7 +3,7 @@
 crank_controller:
   ros__parameters:
     # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
-    resend_period: 0.05
+    resend_period: 0.1
     # crank PD stiffness [N m/rad]; allowed: [0.001, 1000]
     kp: 6.0
     # crank PD damping [N m s/rad]; allowed: [0, 100]

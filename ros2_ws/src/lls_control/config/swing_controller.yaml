@@ -3,7 +3,7 @@
 swing_controller:
   ros__parameters:
     # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
-    resend_period: 0.05
+    resend_period: 0.1
     # hip PD stiffness in swing [N m/rad]; allowed: [0.001, 1000]
     kp: 1.6
     # hip PD damping in swing [N m s/rad]; allowed: [0, 100]

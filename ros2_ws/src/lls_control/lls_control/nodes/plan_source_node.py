@@ -9,7 +9,7 @@ of stance n+1 thus leaves at the touch-down of stance n, a whole stance
 before it is needed; the board never waits for it (a late plan is replaced
 by the last one and counted there).
 
-The latest plan of each leg is re-sent every ``resend_period`` (steady
+The latest plan of each leg is re-sent every ``resend_period`` (0.1 s, steady
 clock): a lost message is repaired, a bridge that starts late gets the plans,
 and the bridge hears that the node is alive (it safe-stops the robot when a
 source is silent for its ``source_timeout``). A re-sent plan is the same
@@ -28,7 +28,7 @@ from lls_control.nodes.qos import PLAN_QOS
 from lls_msgs_py.msg import TouchdownTarget
 
 COMMON_PARAMETERS = (
-    ParamSpec('resend_period', 0.05, 're-send the latest plan of each leg after this [s]', 0.005, 10.0),
+    ParamSpec('resend_period', 0.1, 're-send the latest plan of each leg after this [s]', 0.005, 10.0),
 )
 
 

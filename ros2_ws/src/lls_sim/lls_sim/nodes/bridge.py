@@ -12,7 +12,8 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
 - publishes ``/joint_states`` (sensor_msgs/JointState: left_hip, left_crank,
   right_hip, right_crank; position [rad], velocity [rad/s] from the
   encoders, effort [N m] the applied torque) at ``joint_state_rate``
-  (default 200 Hz), for observers: nothing of the gait depends on it;
+  (default 200 Hz), for observers, while somebody subscribes: nothing of the
+  gait depends on it;
 - publishes ``/foot_contact`` (lls_msgs_py/FootContact) at each debounced
   contact change, stamped with the board time of its first sample;
 - in simulation: ``/clock`` every ``clock_decimation`` samples and
@@ -253,12 +254,14 @@ class Bridge(Node):
             self.publish_sample(sample, truth)
 
     def publish_sample(self, sample, truth) -> None:
+        """One sample for observers: built and sent only where somebody subscribes."""
         stamp = stamp_of(sample.time)
-        js = JointState(name=list(self.backend.joint_names), position=sample.position.tolist(),
-                        velocity=sample.velocity.tolist(),
-                        effort=sample.effort.tolist() if sample.effort is not None else [])
-        js.header.stamp = stamp
-        self.pub_js.publish(js)
+        if self.pub_js.get_subscription_count() > 0:
+            js = JointState(name=list(self.backend.joint_names), position=sample.position.tolist(),
+                            velocity=sample.velocity.tolist(),
+                            effort=sample.effort.tolist() if sample.effort is not None else [])
+            js.header.stamp = stamp
+            self.pub_js.publish(js)
         n = self.samples_published
         self.samples_published += 1
         if self.pub_clock is not None and n % self.p['clock_decimation'] == 0:
@@ -283,6 +286,8 @@ class Bridge(Node):
         odom.twist.twist.linear.y = -s * truth.vx + c * truth.vy
         odom.twist.twist.angular.z = truth.yaw_rate
         self.pub_odom.publish(odom)
+        if self.pub_forces.get_subscription_count() == 0:
+            return
         lf = LegForces()
         lf.header.stamp = stamp
         lf.header.frame_id = 'odom'
