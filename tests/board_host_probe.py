@@ -6,6 +6,7 @@
   gait at 1.0 m/s (the step-0 StancePlan and SwingPlan of each leg), every
   50 ms, as crank_controller and swing_controller re-send theirs: the bridge
   can be armed and hears its sources alive;
+* subscribes to /foot_contact, as the contact detector does;
 * calls /bridge/arm whenever the file OUT_DIR/arm.request appears (and
   deletes it), appending the answer to OUT_DIR/arm.jsonl;
 * appends every bridge status on /diagnostics, with the wall time it
@@ -25,8 +26,8 @@ from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.nodes.conversions import stamp_of, stance_plan_msg, swing_plan_msg
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.qos import PLAN_QOS
-from lls_msgs_py.msg import StancePlan, SwingPlan
+from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
+from lls_msgs_py.msg import FootContact, StancePlan, SwingPlan
 
 
 class Probe(Node):
@@ -39,6 +40,8 @@ class Probe(Node):
         self.pub_stance = self.create_publisher(StancePlan, '/crank_controller/stance_plan', PLAN_QOS)
         self.pub_swing = self.create_publisher(SwingPlan, '/swing_controller/swing_plan', PLAN_QOS)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
+        # It stands in for the contact detector too: the bridge arms only once /foot_contact is heard.
+        self.create_subscription(FootContact, '/foot_contact', lambda _msg: None, EVENT_QOS)
         self.arm_client = self.create_client(Trigger, '/bridge/arm')
         self.create_timer(0.05, self.send_plans)
         self.create_timer(0.02, self.check_arm_request)
