@@ -216,6 +216,7 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
           -p "stepping:=$mode")
 [ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
+[ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
 # The supervisor's progress lines (every 5 s of robot time) on the console, one per line.
 ( tail -n +1 -F "$log_dir/supervisor.log" 2>/dev/null | grep --line-buffered -o 'progress: .*' ) &

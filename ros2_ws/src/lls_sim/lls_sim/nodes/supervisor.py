@@ -55,6 +55,8 @@ PARAMETERS = (
     ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
               choices=('lockstep', 'realtime')),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
+    ParamSpec('wait_for_recorder', False, 'arm only once a recorder takes /joint_states and the ground '
+              'truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed)'),
     ParamSpec('start_grace', 5.0, 'extra robot time allowed for the first touch-down to reach us [s]',
               0.0, 600.0),
     ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
@@ -208,8 +210,14 @@ class Supervisor(Node):
         # The event -> plan chain is matched end to end (else the first stances run on old plans):
         # the detector on /foot_contact, the planner and ourselves on /gait_events, both
         # controllers on /touchdown_targets.
-        return (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
-                and self.count_subscribers('/touchdown_targets') >= 2)
+        chain = (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
+                 and self.count_subscribers('/touchdown_targets') >= 2)
+        if chain and self.p['wait_for_recorder']:
+            sim = self.diag.get('backend') == 'mujoco'
+            return (self.count_subscribers('/joint_states') >= 1 and self.count_subscribers('/diagnostics') >= 2
+                    and (not sim or (self.count_subscribers('/ground_truth/odom') >= 2
+                                     and self.count_subscribers('/clock') >= 1)))
+        return chain
 
     def on_arm_reply(self, future) -> None:
         self.arm_call = None
