@@ -252,3 +252,12 @@ def test_a_lost_port_while_armed_is_a_fault_and_the_link_is_disconnected():
     assert 'vanished' in rig.session.fault and '\n' not in rig.session.fault
     assert rig.session.health(rig.t)['link'] == 'disconnected'
     assert not rig.session.driving(rig.t)
+
+
+def test_a_lost_port_is_link_down_at_once_though_the_reader_stopped_listening_before_it():
+    """The reader stops looking when the port is gone: that is no stall, the link is down."""
+    rig = armed_rig()
+    assert rig.session.link_up(rig.t)
+    rig.session.on_port_lost(rig.t)
+    later = rig.t + 2 * SessionParams().listen_grace      # the reader has not listened since
+    assert not rig.session.link_up(later)

@@ -384,7 +384,11 @@ class HostSession:
 
     def link_up(self, now: float) -> bool:
         """Valid frames within the silence limit, as far as the reader was listening (the last verdict
-        while it has not looked for ``listen_grace``: its process was stalled, frames may wait unread)."""
+        while it has not looked for ``listen_grace``: its process was stalled, frames may wait unread).
+        A closed port is down at once: the reader stops listening when the port is gone."""
+        if not self.link.port_open:
+            self._link_verdict = False
+            return False
         if self._listened_at is not None and now - self._listened_at > self.params.listen_grace:
             return self._link_verdict
         self._link_verdict = self.link.is_up(now)
