@@ -803,3 +803,29 @@ def test_local_participants_are_counted_from_the_rtps_discovery_ports(ros_import
         f'  {k}: 0100007F:{port:04X} 00000000:0000 07\n' for k, port in enumerate(ports)))
     assert graph.local_participant_ids(domain, proc_files=[str(table)]) == {0, 1, 3}
     assert graph.local_participant_ids(domain, proc_files=[str(tmp_path / 'missing')]) == set()
+
+
+def test_settle_waits_for_a_participant_bound_here_past_the_announcement_period(ros_imports):
+    """A loaded machine: the last participant comes after over 3 s. While one whose discovery port is
+    bound here is unknown, the wait goes on (to DISCOVERY_LIMIT); then it stops as soon as all are known."""
+    from lls_ros2cli import graph
+    past = graph.ANNOUNCEMENT_PERIOD + 1.0
+    assert past < graph.DISCOVERY_LIMIT
+    assert not graph.settle_done(past, 5.0, lambda: False, lambda: True)
+    assert graph.settle_done(past, 5.0, lambda: True, lambda: True)
+    assert graph.settle_done(graph.DISCOVERY_LIMIT, 5.0, lambda: False, lambda: True)
+
+
+def test_settle_stops_once_all_are_known_and_the_graph_is_quiet_or_at_its_time_limit(ros_imports):
+    from lls_ros2cli import graph
+    spin, quiet = graph.DEFAULT_SPIN_TIME, graph.QUIET_PERIOD
+    known, others = (lambda: True), (lambda: True)
+    assert not graph.settle_done(spin / 2, 5.0, known, others)                 # the spin time first
+    assert not graph.settle_done(spin, quiet / 2, known, others)               # the graph still changing
+    assert graph.settle_done(spin, quiet, known, others)
+    limit = max(4 * spin, graph.ANNOUNCEMENT_PERIOD)
+    assert graph.settle_done(limit, 0.0, known, others)                        # changing, but all known
+    # participants that cannot be counted: another node seen, or the announcement period passed
+    assert graph.settle_done(spin, quiet, lambda: None, others)
+    assert not graph.settle_done(spin, quiet, lambda: None, lambda: False)
+    assert graph.settle_done(graph.ANNOUNCEMENT_PERIOD, quiet, lambda: None, lambda: False)

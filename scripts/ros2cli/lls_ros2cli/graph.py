@@ -13,6 +13,8 @@ POLL_PERIOD = 0.05
 QUIET_PERIOD = 0.3
 # Fast DDS's periodic participant announcement (plus margin): the longest discovery wait.
 ANNOUNCEMENT_PERIOD = 3.2
+# The longest wait for a participant whose discovery port is bound on this machine.
+DISCOVERY_LIMIT = 10.0
 HIDDEN_NODE_PREFIX = '_'
 # What rmw_dds_common's graph cache reports for an endpoint whose node is not known yet.
 UNKNOWN_NODE_NAME = '_NODE_NAME_UNKNOWN_'
@@ -170,39 +172,59 @@ def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
     """Wait for discovery, so that a listing shows the whole graph.
 
     There is no daemon holding a warm graph cache, so each command discovers
-    the graph anew. Fast DDS finds the participants within 0.05-2 s (on a
-    loaded machine they come one by one, with pauses of up to half a second
-    between them), now and then only at their next periodic announcement
-    (about 3 s later). So this waits at least ``spin_time`` s, then until
-
-    * every participant of the domain on this machine has been discovered,
-      its nodes named (:func:`all_local_participants_known`: the RTPS
-      discovery ports bound here against the participants seen), and
-    * the graph (nodes, topics, services) has been unchanged for ``quiet`` s.
-
-    Where participants cannot be counted (see above) the first condition is
-    replaced by "some other node is seen, or ANNOUNCEMENT_PERIOD has
-    passed". Bounded by ``max(4 * spin_time, ANNOUNCEMENT_PERIOD)``, so
-    remote participants (``SUBNET`` discovery) are waited for by time alone.
+    the graph anew. Fast DDS finds the participants within 0.05-2 s; on a
+    loaded machine (the lockstep graph keeps both cores busy) they come one
+    by one and the last one can take over 3 s, now and then only at its next
+    periodic announcement. :func:`settle_done` says when to stop waiting.
     """
     import rclpy
     start = time.monotonic()
-    deadline = start + max(4 * spin_time, ANNOUNCEMENT_PERIOD)
     last = graph_snapshot(node)
     last_change = start
     while True:
         now = time.monotonic()
-        if now >= deadline:
+        if settle_done(now - start, now - last_change, lambda: all_local_participants_known(node),
+                       lambda: _sees_other_nodes(node), spin_time, quiet):
             return
-        if now - start >= spin_time and now - last_change >= quiet:
-            known = all_local_participants_known(node)
-            if known or (known is None and (
-                    _sees_other_nodes(node) or now - start >= ANNOUNCEMENT_PERIOD)):
-                return
         rclpy.spin_once(node, timeout_sec=POLL_PERIOD)
         current = graph_snapshot(node)
         if current != last:
             last, last_change = current, time.monotonic()
+
+
+def settle_done(elapsed, unchanged_for, participants_known, sees_other_nodes,
+                spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):
+    """True when :func:`settle` may stop waiting, ``elapsed`` s after it began.
+
+    It waits at least ``spin_time`` s, then until
+
+    * every participant of the domain on this machine has been discovered,
+      its nodes named (``participants_known()``: the RTPS discovery ports
+      bound here against the participants seen, see
+      :func:`all_local_participants_known`), and
+    * the graph (nodes, topics, services) has been unchanged for ``quiet`` s
+      (``unchanged_for``).
+
+    Where participants cannot be counted (``participants_known()`` is None)
+    the first condition is "some other node is seen (``sees_other_nodes()``),
+    or ANNOUNCEMENT_PERIOD has passed". Past ``max(4 * spin_time,
+    ANNOUNCEMENT_PERIOD)`` it stops unless a participant bound here is still
+    unknown; that one is waited for up to DISCOVERY_LIMIT s. Remote
+    participants (``SUBNET`` discovery) are therefore waited for by time alone.
+    """
+    if elapsed >= DISCOVERY_LIMIT:
+        return True
+    limit = max(4 * spin_time, ANNOUNCEMENT_PERIOD)
+    if elapsed < spin_time:
+        return False
+    if unchanged_for < quiet and elapsed < limit:
+        return False
+    known = participants_known()
+    if known:
+        return True
+    if known is None:
+        return sees_other_nodes() or elapsed >= ANNOUNCEMENT_PERIOD
+    return False
 
 
 def _sees_other_nodes(node):
