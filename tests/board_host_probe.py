@@ -24,7 +24,7 @@ from std_srvs.srv import Trigger
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
-from lls_control.nodes.conversions import stamp_of, stance_plan_msg, swing_plan_msg
+from lls_control.nodes.conversions import plan_to_msg, stamp_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
 from lls_msgs_py.msg import FootContact, StancePlan, SwingPlan
@@ -35,8 +35,8 @@ class Probe(Node):
         super().__init__('board_host_probe')
         self.out = out
         plans = GaitController(GaitPlanner(GaitTable.default().lookup(1.0))).initial_plans()
-        self.stance = [stance_plan_msg(st, stamp_of(0.0)) for st, _ in plans.values()]
-        self.swing = [swing_plan_msg(sw, stamp_of(0.0)) for _, sw in plans.values()]
+        self.stance = [plan_to_msg(st, stamp_of(0.0)) for st, _ in plans.values()]
+        self.swing = [plan_to_msg(sw, stamp_of(0.0)) for _, sw in plans.values()]
         self.pub_stance = self.create_publisher(StancePlan, '/crank_controller/stance_plan', PLAN_QOS)
         self.pub_swing = self.create_publisher(SwingPlan, '/swing_controller/swing_plan', PLAN_QOS)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)

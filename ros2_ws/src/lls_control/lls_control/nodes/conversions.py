@@ -4,10 +4,11 @@
 - legs: the messages' uint8 LEFT/RIGHT <-> the core's 'left'/'right';
 - joint states -> {joint name: (q, qd)}; JointImpedance list -> ImpedanceCommand;
 - LegEvent <-> GaitEvent / FootContact; PlannedTouchdown <-> TouchdownTarget;
-  StancePlan, SwingPlan <-> their messages.
+  StancePlan, SwingPlan <-> their messages (one pair of functions: the fields match by name).
 """
 from __future__ import annotations
 
+import dataclasses
 from array import array
 from typing import Dict, Iterable, Tuple
 
@@ -17,7 +18,7 @@ from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle
 from lls_control.gait_planner import PlannedTouchdown
 from lls_control.impedance import JointImpedance
-from lls_control.leg_plans import StancePlan, SwingPlan
+from lls_control.leg_plans import Plan, StancePlan, SwingPlan
 from lls_msgs_py.msg import FootContact, GaitEvent, ImpedanceCommand, TouchdownTarget
 from lls_msgs_py.msg import StancePlan as StancePlanMsg
 from lls_msgs_py.msg import SwingPlan as SwingPlanMsg
@@ -116,29 +117,21 @@ def touchdown_target_msg(t: PlannedTouchdown, stamp: Time) -> TouchdownTarget:
     return msg
 
 
-def stance_plan_msg(plan: StancePlan, stamp: Time) -> StancePlanMsg:
-    msg = StancePlanMsg(leg=LEG_OF_SIDE[plan.side], step_index=plan.step_index, omega=plan.omega,
-                        crank_phase_td=plan.crank_phase_td, kp=plan.kp, kd=plan.kd,
-                        reset_fraction=plan.reset_fraction)
+PLAN_MSG_TYPES = {StancePlan: StancePlanMsg, SwingPlan: SwingPlanMsg}
+PLAN_OF_MSG_TYPE = {msg_type: plan_type for plan_type, msg_type in PLAN_MSG_TYPES.items()}
+
+
+def plan_to_msg(plan: Plan, stamp: Time):
+    """The StancePlan or SwingPlan message of a plan: its fields by name, the side as ``leg``."""
+    fields = {f.name: getattr(plan, f.name) for f in dataclasses.fields(plan) if f.name != 'side'}
+    msg = PLAN_MSG_TYPES[type(plan)](leg=LEG_OF_SIDE[plan.side], **fields)
     msg.header.stamp = stamp
     msg.header.frame_id = 'base_link'
     return msg
 
 
-def stance_plan_of(msg: StancePlanMsg) -> StancePlan:
-    return StancePlan(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.omega, msg.crank_phase_td, msg.kp, msg.kd,
-                      msg.reset_fraction)
-
-
-def swing_plan_msg(plan: SwingPlan, stamp: Time) -> SwingPlanMsg:
-    msg = SwingPlanMsg(leg=LEG_OF_SIDE[plan.side], step_index=plan.step_index, hip_target=plan.hip_target,
-                       kp=plan.kp, kd=plan.kd, inertia_feedforward=plan.inertia_feedforward,
-                       recirculation_fraction=plan.recirculation_fraction)
-    msg.header.stamp = stamp
-    msg.header.frame_id = 'base_link'
-    return msg
-
-
-def swing_plan_of(msg: SwingPlanMsg) -> SwingPlan:
-    return SwingPlan(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.hip_target, msg.kp, msg.kd,
-                     msg.inertia_feedforward, msg.recirculation_fraction)
+def msg_to_plan(msg) -> Plan:
+    """The StancePlan or SwingPlan of its message (the inverse of :func:`plan_to_msg`)."""
+    plan_type = PLAN_OF_MSG_TYPE[type(msg)]
+    fields = {f.name: getattr(msg, f.name) for f in dataclasses.fields(plan_type) if f.name != 'side'}
+    return plan_type(side=SIDE_OF_LEG[msg.leg], **fields)

@@ -13,7 +13,7 @@ swing after (lls_control.crank_controller, run by lls_control.leg_servo).
 from __future__ import annotations
 
 from lls_control.crank_controller import CrankGains
-from lls_control.nodes.conversions import stance_plan_msg
+from lls_control.nodes.conversions import plan_to_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
 from lls_control.nodes.plan_source_node import COMMON_PARAMETERS, PlanSourceNode  # noqa: F401 (YAML)
@@ -36,7 +36,7 @@ class CrankControllerNode(PlanSourceNode):
         self.gains = StancePlanGains(self.p['kp'], self.p['kd'], self.p['reset_fraction'], self.p['omega'])
 
     def plan_msg(self, target, stamp):
-        return stance_plan_msg(stance_plan_for(target, self.gains), stamp)
+        return plan_to_msg(stance_plan_for(target, self.gains), stamp)
 
 
 def main(args=None) -> int:

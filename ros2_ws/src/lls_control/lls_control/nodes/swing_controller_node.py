@@ -12,7 +12,7 @@ touch-down (lls_control.swing_controller, run by lls_control.leg_servo).
 """
 from __future__ import annotations
 
-from lls_control.nodes.conversions import swing_plan_msg
+from lls_control.nodes.conversions import plan_to_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
 from lls_control.nodes.plan_source_node import COMMON_PARAMETERS, PlanSourceNode  # noqa: F401 (YAML)
@@ -37,7 +37,7 @@ class SwingControllerNode(PlanSourceNode):
                                     self.p['recirculation_fraction'])
 
     def plan_msg(self, target, stamp):
-        return swing_plan_msg(swing_plan_for(target, self.gains), stamp)
+        return plan_to_msg(swing_plan_for(target, self.gains), stamp)
 
 
 def main(args=None) -> int:

@@ -54,7 +54,7 @@ from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind
 from lls_control.conventions import yaw_paper_to_ros
-from lls_control.nodes.conversions import foot_contact_msg, stance_plan_of, stamp_of, swing_plan_of
+from lls_control.nodes.conversions import foot_contact_msg, msg_to_plan, stamp_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS
@@ -191,9 +191,9 @@ class Bridge(Node):
             self.pub_odom = self.create_publisher(Odometry, '/ground_truth/odom', GROUND_TRUTH_QOS)
             self.pub_forces = self.create_publisher(LegForces, '/ground_truth/leg_forces', GROUND_TRUTH_QOS)
         self.create_subscription(StancePlan, f"/{self.p['stance_source']}/stance_plan",
-                                 lambda m: self.on_plan(stance_plan_of(m)), PLAN_QOS)
+                                 lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
         self.create_subscription(SwingPlan, f"/{self.p['swing_source']}/swing_plan",
-                                 lambda m: self.on_plan(swing_plan_of(m)), PLAN_QOS)
+                                 lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
         self.create_service(Trigger, '~/arm', self.on_arm)
         self.create_service(Trigger, '~/disarm', self.on_disarm)
 
