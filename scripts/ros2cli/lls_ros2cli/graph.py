@@ -246,6 +246,15 @@ def topic_names_and_types(node, include_hidden=False):
     return [(name, types) for name, types in pairs if not is_hidden_name(name)]
 
 
+def print_names_and_types(pairs, count=False, show_types=False):
+    """``ros2 topic list`` / ``ros2 service list`` output: the count, or a line per name (with its types)."""
+    if count:
+        print(len(pairs))
+        return
+    for name, types in pairs:
+        print(f"{name} [{', '.join(types)}]" if show_types else name)
+
+
 def full_node_names(node, include_hidden=False):
     """``/namespace/name`` of every node in the graph, sorted."""
     names = sorted(

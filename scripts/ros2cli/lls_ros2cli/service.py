@@ -88,11 +88,7 @@ def list_main(args):
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
         services = service_names_and_types(node, args.include_hidden_services)
-    if args.count_services:
-        print(len(services))
-        return 0
-    for name, types in services:
-        print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+    graph.print_names_and_types(services, args.count_services, args.show_types)
     return 0
 
 

@@ -64,11 +64,7 @@ def list_main(args):
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
         topics = graph.topic_names_and_types(node, args.include_hidden_topics)
-    if args.count_topics:
-        print(len(topics))
-        return 0
-    for name, types in topics:
-        print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+    graph.print_names_and_types(topics, args.count_topics, args.show_types)
     return 0
 
 
