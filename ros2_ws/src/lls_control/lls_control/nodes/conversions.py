@@ -2,24 +2,20 @@
 
 - times: builtin_interfaces/Time <-> seconds / integer nanoseconds;
 - legs: the messages' uint8 LEFT/RIGHT <-> the core's 'left'/'right';
-- joint states -> {joint name: (q, qd)}; JointImpedance list -> ImpedanceCommand;
 - LegEvent <-> GaitEvent / FootContact; PlannedTouchdown <-> TouchdownTarget;
   StancePlan, SwingPlan <-> their messages (one pair of functions: the fields match by name).
 """
 from __future__ import annotations
 
 import dataclasses
-from array import array
-from typing import Dict, Iterable, Tuple
 
 from builtin_interfaces.msg import Time
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle
 from lls_control.gait_planner import PlannedTouchdown
-from lls_control.impedance import JointImpedance
 from lls_control.leg_plans import Plan, StancePlan, SwingPlan
-from lls_msgs_py.msg import FootContact, GaitEvent, ImpedanceCommand, TouchdownTarget
+from lls_msgs_py.msg import FootContact, GaitEvent, TouchdownTarget
 from lls_msgs_py.msg import StancePlan as StancePlanMsg
 from lls_msgs_py.msg import SwingPlan as SwingPlanMsg
 
@@ -33,34 +29,9 @@ def stamp_of(t: float) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def stamp_of_ns(ns: int) -> Time:
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
 def ns_of(stamp: Time) -> int:
     """Integer nanoseconds of a builtin_interfaces/Time."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def joint_map(js) -> Dict[str, Tuple[float, float]]:
-    """{name: (position, velocity)} of a sensor_msgs/JointState."""
-    vel = list(js.velocity) if len(js.velocity) == len(js.name) else [0.0] * len(js.name)
-    return {n: (float(p), float(v)) for n, p, v in zip(js.name, js.position, vel)}
-
-
-def impedance_msg(commands: Iterable[JointImpedance], stamp: Time) -> ImpedanceCommand:
-    """An ImpedanceCommand answering the sample stamped ``stamp``."""
-    commands = list(commands)
-    msg = ImpedanceCommand()
-    msg.header.stamp = stamp
-    msg.name = [c.name for c in commands]
-    # Whole float64[] fields as array('d'): one assignment each (1 kHz path).
-    msg.position = array('d', [c.position for c in commands])
-    msg.velocity = array('d', [c.velocity for c in commands])
-    msg.effort = array('d', [c.effort for c in commands])
-    msg.kp = array('d', [c.kp for c in commands])
-    msg.kd = array('d', [c.kd for c in commands])
-    return msg
 
 
 # ---------------------------------------------------------------- events and plans

@@ -215,12 +215,6 @@ class Config:
         return cls(v[0], motors, servo, v[1])
 
 
-def sent_servo_config(servo: ServoConfig) -> ServoConfig:
-    """What the board holds after a CONFIG carrying ``servo``: the fields sent, defaults for the rest."""
-    unit = (MotorConfig(1, 1.0, 1.0, 1.0),) * NUM_MOTORS
-    return Config.from_payload(Config(0, unit, servo).payload()).servo
-
-
 SIDE_CODES = {'left': 0, 'right': 1}
 SIDE_NAMES = {0: 'left', 1: 'right'}
 

@@ -6,9 +6,9 @@ The same five nodes as ``bridge``, ``contact_detector``, ``leg_angle_planner``,
 ``crank_controller`` and ``swing_controller`` (same names, topics, services
 and parameters; node-specific overrides as ``-p bridge:stepping:=realtime``),
 spun by one executor in one process, as a ROS 2 component container would.
-All of them share the process's DDS participant, so the 1 kHz exchange
-(/foot_contact and /joint_states out, the two ImpedanceCommand answers back)
-is delivered inside the process instead of through shared memory to four
+All of them share the process's DDS participant, so the plan exchange
+(/foot_contact out, the targets and the stance and swing plans back) is
+delivered inside the process instead of through shared memory to four
 other processes; every topic is still on DDS for ``ros2 topic echo``, the
 supervisor and the recorder. ``run_stack.sh --one-process`` uses it; see
 docs/node_graph.md for what it buys (benchmarks/bench_graph.py) and what it
