@@ -147,25 +147,38 @@ class WireFaults:
 class TruthLog:
     """Ground truth of the emulated robot as CSV (the HIL test's speed reference).
 
-    Rows are kept in memory and written when the emulator stops (a file
-    write in the 1 ms loop could stall it on a busy disk).
+    Rows are formatted as they come and written a block at a time (one
+    ``write`` per ``block`` rows, about a second: a copy into the page cache,
+    not a write per 1 ms period), so a long soak keeps its memory flat.
     """
 
     COLUMNS = ('board_time', 'sim_time', 'x', 'y', 'yaw', 'vx', 'vy', 'armed', 'stance')
 
-    def __init__(self, path: Optional[str], period: float):
+    def __init__(self, path: Optional[str], period: float, block: int = 200):
         self.path = path
         self.period = period
+        self.block = block
         self.next_t = 0.0
-        self.rows: List[tuple] = []
+        self._pending: List[str] = []
+        self._file = None
+        if path is not None:
+            self._file = open(path, 'w', newline='')
+            self._file.write(','.join(self.COLUMNS) + '\n')
 
     def maybe_write(self, board_time: float, sim: RobotSim, armed: bool) -> None:
-        if self.path is None or board_time + 1e-9 < self.next_t:
+        if self._file is None or board_time + 1e-9 < self.next_t:
             return
         self.next_t = board_time + self.period
         g = sim.ground_truth()
-        self.rows.append((board_time, g.time, g.position[0], g.position[1], g.yaw, g.velocity[0],
-                          g.velocity[1], int(armed), g.stance or ''))
+        self._pending.append(f'{board_time:.4f},{g.time:.4f},{g.position[0]:.5f},{g.position[1]:.5f},'
+                             f'{g.yaw:.5f},{g.velocity[0]:.5f},{g.velocity[1]:.5f},{int(armed)},'
+                             f'{g.stance or ""}\n')
+        if len(self._pending) >= self.block:
+            self._flush()
+
+    def _flush(self) -> None:
+        self._file.write(''.join(self._pending))
+        self._pending.clear()
 
     @staticmethod
     def gait(path) -> tuple:
@@ -186,14 +199,11 @@ class TruthLog:
         return len(changes) // 2, float(np.hypot(*(xy[i1] - xy[i0])) / (t[i1] - t[i0])), robot_time
 
     def close(self) -> None:
-        if self.path is None:
+        if self._file is None:
             return
-        with open(self.path, 'w', newline='') as fh:
-            out = csv.writer(fh)
-            out.writerow(self.COLUMNS)
-            for r in self.rows:
-                out.writerow([f'{r[0]:.4f}', f'{r[1]:.4f}'] + [f'{v:.5f}' for v in r[2:7]] + [r[7], r[8]])
-        self.path = None
+        self._flush()
+        self._file.close()
+        self._file = None
 
 
 class BoardEmulator:
