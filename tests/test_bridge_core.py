@@ -84,7 +84,7 @@ def test_arming_waits_for_both_legs_plans_from_both_sources_and_names_the_missin
     assert core.backend.armed and core.state == 'armed'
 
 
-def test_lockstep_hands_an_events_plans_over_a_fixed_delay_later_and_waits_there_for_them():
+def test_lockstep_stops_after_an_event_hands_its_plans_over_a_fixed_delay_later_and_waits_there():
     backend = FakeBackend()
     backend.events_at[5] = (LegEvent(EventKind.TOUCHDOWN, 'right', 0.005, -1.0, 1),)
     logs = []
@@ -92,7 +92,9 @@ def test_lockstep_hands_an_events_plans_over_a_fixed_delay_later_and_waits_there
                       log=lambda level, text: logs.append((level, text)))
     initial(core)
     core.arm(0.0)
-    assert core.step_lockstep(0.0, max_periods=10) == 10          # the event's plans are not due yet
+    assert core.step_lockstep(0.0, max_periods=10) == 6           # stops after the event's period 5:
+    assert backend.periods == 6 and core.waiting is None           # the caller publishes it at once
+    assert core.step_lockstep(0.0, max_periods=4) == 4             # the event's plans are not due yet
     stance = StancePlan('left', 2, 20.0)
     core.on_plan(stance)
     assert stance not in backend.plans                             # held until its period

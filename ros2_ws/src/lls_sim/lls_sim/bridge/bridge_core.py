@@ -165,11 +165,18 @@ class BridgeCore:
         return self.params.stance_source if kind == 'stance' else self.params.swing_source
 
     def step_lockstep(self, now: float, max_periods: int = 20) -> int:
-        """Step up to ``max_periods`` periods; stops early to wait for plans that are due. Periods stepped."""
+        """Step up to ``max_periods`` periods; periods stepped.
+
+        Stops early to wait for plans that are due, and after a period with events, so that the
+        caller publishes them at once: the graph makes their plans while the next periods, up to
+        the hand-over, are stepped.
+        """
         stepped = 0
-        while stepped < max_periods and self.state == 'armed':
+        events = ()
+        while stepped < max_periods and self.state == 'armed' and not events:
             if not self.period_begun:
-                self.handover.expect(self.period, self.backend.begin_period())
+                events = self.backend.begin_period()
+                self.handover.expect(self.period, events)
                 self.period_begun = True
             plans, missing = self.handover.release(self.period)
             for plan in plans:
