@@ -17,17 +17,19 @@
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>)
 #   --composed  the four lls_control nodes in one process (`controllers`):
-#               fewer context switches per tick, a faster lockstep
+#               the same nodes, topics and gait; fewer processes
 #   --one-process  the bridge and the four lls_control nodes in one process
-#               (`ros2 run lls_sim graph`): the 1 kHz exchange stays inside
-#               the process; the fastest lockstep and the only real-time
-#               configuration that holds 1 kHz on a 2-core machine
-#   --rt-priority  SCHED_FIFO priority N (1-99) for the nodes on the 1 kHz
-#               path (bridge and the lls_control nodes; not the supervisor or
-#               recorder), as on a robot's real-time computer. auto (default):
-#               in real time 10 if this user may (chrt -f), else off with a
-#               note; in lockstep off (a lockstep graph is CPU-bound, at FIFO
-#               it would eat the kernel's real-time budget of other tasks).
+#               (`ros2 run lls_sim graph`): the plan exchange stays inside
+#               the process; one crash takes all five down
+#   --rt-priority  SCHED_FIFO priority N (1-99) for the bridge and the
+#               lls_control nodes (not the supervisor or recorder), as on a
+#               robot's real-time computer: an event's plans reach the board
+#               sooner under load. The gait does not need it (the 1 kHz servo
+#               is on the board, or in the simulated board's own process).
+#               auto (default): in real time 10 if this user may (chrt -f),
+#               else off with a note; in lockstep off (a lockstep graph is
+#               CPU-bound, at FIFO it would eat the kernel's real-time budget
+#               of other tasks).
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
