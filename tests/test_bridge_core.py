@@ -208,3 +208,20 @@ def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
     assert [(e.kind, e.side, e.step_index) for e in events] == [(e.kind, e.side, e.step_index) for e in standalone]
     assert max(abs(a.time - b.time) for a, b in zip(events, standalone)) < 1e-9
     assert backend.servo.stance_plans_late == 0 and backend.servo.swing_plans_late == 0
+
+
+def test_the_sim_backend_takes_the_ground_truth_with_every_nth_sample_only():
+    """truth_decimation 4: the first sample and every 4th after it carry the truth, the others None
+    (the physics' truth sample is the costliest part of a sample; the bridge publishes what comes)."""
+    backend = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)
+    for _ in range(60):                   # 60 periods: 12 more samples after the initial one
+        backend.begin_period()
+        backend.end_period()
+    update = backend.poll()
+    assert len(update.samples) == len(update.truths) == 13
+    assert [t is not None for t in update.truths] == [k % 4 == 0 for k in range(13)]
+    for sample, truth in zip(update.samples, update.truths):
+        if truth is not None:
+            assert truth.time == sample.time
+    with pytest.raises(ValueError, match='truth_decimation'):
+        MujocoBackend(1.0, truth_decimation=0)

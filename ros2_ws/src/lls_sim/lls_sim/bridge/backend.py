@@ -71,7 +71,8 @@ class BackendUpdate:
     samples: Tuple[SensorSample, ...] = ()
     events: Tuple[LegEvent, ...] = ()
     refusals: Tuple[PlanRefusal, ...] = field(default=())
-    #: Simulation: ground truth (lls_sim.mujoco_model.sensors.TruthSample) at each sample's time.
+    #: Simulation: ground truth (lls_sim.mujoco_model.sensors.TruthSample) at each sample's time, None
+    #: for the samples between (the backend's truth_decimation).
     truths: Tuple = ()
 
 

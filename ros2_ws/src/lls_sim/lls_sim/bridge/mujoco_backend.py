@@ -39,19 +39,22 @@ class MujocoBackend(Backend):
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
-                 sample_decimation: int = 5):
+                 sample_decimation: int = 5, truth_decimation: int = 1):
         table = gait_table if gait_table is not None else GaitTable.default()
         lo, hi = table.speed_range
         if not lo <= speed <= hi:
             raise ValueError(f'speed {speed:g} m/s is outside the gait table [{lo:.3f}, {hi:.3f}] m/s')
-        if int(sample_decimation) < 1:
-            raise ValueError(f'sample_decimation must be >= 1, got {sample_decimation!r}')
+        for name, value in (('sample_decimation', sample_decimation), ('truth_decimation', truth_decimation)):
+            if int(value) < 1:
+                raise ValueError(f'{name} must be >= 1, got {value!r}')
         self.gait = table.lookup(speed)
         self.sim = sim if sim is not None else RobotSim(seed=seed)
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
         self.sim.motors_enabled = False
         self._armed = False
         self.sample_decimation = int(sample_decimation)
+        self.truth_decimation = int(truth_decimation)     # ground truth with every N-th sample (else None)
+        self._samples_taken = 0
         # The board's default plans: what the host's gait controller starts with (step 0).
         host = GaitController(GaitPlanner(self.gait, controllers.planner), controllers.stance_plan_gains(),
                               controllers.swing_plan_gains())
@@ -102,7 +105,9 @@ class MujocoBackend(Backend):
                               {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index)
         self._latest = sample
         self._samples.append(sample)
-        self._truths.append(self.sim.truth_sample())
+        due = self._samples_taken % self.truth_decimation == 0
+        self._truths.append(self.sim.truth_sample() if due else None)
+        self._samples_taken += 1
 
     # ------------------------------------------------------------------ motors
     def arm(self) -> None:

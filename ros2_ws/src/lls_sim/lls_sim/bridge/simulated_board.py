@@ -40,7 +40,8 @@ START_TIMEOUT = 60.0
 @dataclass(frozen=True)
 class SimulatedBoardParams:
     """speed [m/s] and seed of the MuJoCo backend; sample_decimation: a sample every N periods;
-    period [s]; report_period [s]: how often the child sends what came; priority: see below."""
+    period [s]; report_period [s]: how often the child sends what came; priority: see below;
+    truth_decimation: the ground truth with every N-th sample."""
 
     speed: float = 1.0
     seed: int = 0
@@ -50,6 +51,7 @@ class SimulatedBoardParams:
     #: SCHED_FIFO priority where allowed (0: normal scheduling): the board has a processor of its own,
     #: as the board emulator of the hardware-in-the-loop rig, at the same priority.
     priority: int = 20
+    truth_decimation: int = 1
 
 
 def serve(conn, params: SimulatedBoardParams) -> None:
@@ -62,7 +64,8 @@ def serve(conn, params: SimulatedBoardParams) -> None:
     name_os_thread('lls_sim_physics')
     scheduling = set_priority(params.priority)
     try:
-        backend = MujocoBackend(params.speed, params.seed, sample_decimation=params.sample_decimation)
+        backend = MujocoBackend(params.speed, params.seed, sample_decimation=params.sample_decimation,
+                                truth_decimation=params.truth_decimation)
     except Exception as err:          # noqa: BLE001 (reported to the parent, which raises it)
         conn.send(('error', f'{type(err).__name__}: {err}'))
         return

@@ -112,11 +112,13 @@ def make_backend(p: dict, logger):
                                  f"[{lo:.3f}, {hi:.3f}] (the gait table)")
         if p['stepping'] == 'lockstep':
             from lls_sim.bridge.mujoco_backend import MujocoBackend
-            return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation)
+            return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
+                                 truth_decimation=p['ground_truth_decimation'])
         # Real time: the servo and the physics on a "board" of their own (a child process).
         from lls_sim.bridge.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
         board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
-                                                           priority=p['board_priority']))
+                                                           priority=p['board_priority'],
+                                                           truth_decimation=p['ground_truth_decimation']))
         logger.info(f'simulated board (servo + physics) in process {board.pid}: {board.scheduling}')
         return board
     try:
@@ -266,7 +268,7 @@ class Bridge(Node):
         self.samples_published += 1
         if self.pub_clock is not None and n % self.p['clock_decimation'] == 0:
             self.pub_clock.publish(ClockMsg(clock=stamp))
-        if truth is not None and self.pub_odom is not None and n % self.p['ground_truth_decimation'] == 0:
+        if truth is not None and self.pub_odom is not None:     # the backend took it every N-th sample
             self.publish_ground_truth(truth, stamp)
 
     def publish_ground_truth(self, truth, stamp: Time) -> None:
