@@ -25,6 +25,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from process_cpu import machine_cpu_times, steal_share  # noqa: E402
 from stack_run import LAYOUTS, run_stack  # noqa: E402
 
 
@@ -79,7 +80,9 @@ def main() -> int:
         print(f'lockstep, {LAYOUTS[layout][1]}: {s["real_time_factor"]:.2f}x real time, '
               f'{s["real_time_factor"] / standalone:.2f} of the standalone loop (bar >= 0.5); '
               f'{s["strides"]} strides at {s["mean_speed"]:.3f} m/s, {s["plans_late"]} plans late')
+    before = machine_cpu_times()
     s = run_stack(args.duration, 'realtime', 91, 'separate')
+    stolen = steal_share(before, machine_cpu_times())
     if 'error' in s:
         print(f'realtime, one process per node: FAILED: {s["error"]!r}')
         return 0
@@ -88,7 +91,8 @@ def main() -> int:
           f'of {periods} physics periods on time (bar >= 99.9 %); {s["strides"]} strides at '
           f'{s["mean_speed"]:.3f} m/s' + (f', {100 * (s["mean_speed"] / lockstep_speed - 1):+.2f} % against '
                                           'lockstep (bar within 3 %)' if lockstep_speed else '')
-          + f', {s["plans_late"]} plans late' + (f'; {s["ended"]}' if 'ended' in s else ''))
+          + f', {s["plans_late"]} plans late' + (f'; {s["ended"]}' if 'ended' in s else '')
+          + f'; the VM\'s steal time meanwhile {100 * stolen:.1f} % of its CPU time')
     if 'cpu' in s:
         total = sum(s['cpu'].values())
         each = ', '.join(f'{k} {100 * v:.1f}' for k, v in sorted(s['cpu'].items()))

@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from process_cpu import machine_cpu_times, steal_share  # noqa: E402
 from stack_run import ROOT, run_stack  # noqa: E402
 
 
@@ -42,15 +43,17 @@ def hil_run(duration: float, domain: int, min_strides: int, reference: float) ->
     from lls_sim.board.emulator import TruthLog
     with tempfile.TemporaryDirectory() as tmp:
         emulator, link, truth = start_emulator(tmp, duration)
+        before = machine_cpu_times()
         try:
             s = run_stack(duration, 'realtime', domain, 'separate', ['--backend', 'serial', '--port', link])
         finally:
             emulator.terminate()
             emulator.wait(timeout=30)
+        stolen = steal_share(before, machine_cpu_times())
         strides, speed, robot_time = TruthLog.gait(truth) if os.path.exists(truth) else (0, math.nan, 0.0)
     ok = (strides >= min_strides and math.isfinite(speed) and abs(speed / reference - 1) <= 0.03
           and 'error' not in s and 'ended' not in s)
-    return {'ok': ok, 'strides': strides, 'speed': speed, 'robot_time': robot_time, 'summary': s}
+    return {'ok': ok, 'strides': strides, 'speed': speed, 'robot_time': robot_time, 'summary': s, 'steal': stolen}
 
 
 def main() -> int:
@@ -78,7 +81,8 @@ def main() -> int:
         plans_late = s.get('plans_late', '?')
         print(f'run {k + 1}: {"pass" if r["ok"] else "FAIL"}: {r["strides"]} strides in {r["robot_time"]:.1f} s '
               f'at {r["speed"]:.3f} m/s ({100 * (r["speed"] / reference - 1):+.2f} % against lockstep), '
-              f'{plans_late} plans late, ROS processes {100 * cpu:.1f} % of a core'
+              f'{plans_late} plans late, ROS processes {100 * cpu:.1f} % of a core, '
+              f'VM steal {100 * r["steal"]:.1f} %'
               + (f'; {s["ended"]}' if 'ended' in s else '') + (f'; {s["error"][-300:]!r}' if 'error' in s else ''))
     print(f'passed {passed} of {args.runs} (bar: 10 of 10); CPU of the ROS processes '
           f'{100 * min(cpus):.1f}-{100 * max(cpus):.1f} % of one core (bar <= 30 %)' if cpus else
