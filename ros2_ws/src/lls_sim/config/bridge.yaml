@@ -18,6 +18,8 @@ bridge:
     plan_delay: 0.01
     # /joint_states rate for observers [Hz]; allowed: [10, 1000]
     joint_state_rate: 200.0
+    # real time: how often what came from the board is published [s] (each sample keeps its own stamp; a contact change waits at most this long); allowed: [0.001, 0.05]
+    publish_period: 0.01
     # how often sources and link are checked and the board's host watchdog is fed [s]; allowed: [0.001, 0.1]
     supervision_period: 0.02
     # MuJoCo real time: SCHED_FIFO priority of the simulated board's process where allowed, as the board emulator (0: normal scheduling); allowed: [0, 99]
@@ -36,8 +38,8 @@ bridge:
     board_watchdog: 0.2
     # publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here); allowed: [1, 1000]
     ground_truth_decimation: 4
-    # publish /clock every N samples (sim only; 5: 40 Hz; every node with use_sim_time receives it); allowed: [1, 1000]
-    clock_decimation: 5
+    # publish /clock every N samples (sim only; 10: 20 Hz; every node with use_sim_time receives it, and all their timers run on the steady clock); allowed: [1, 1000]
+    clock_decimation: 10
     # seconds between /diagnostics messages; allowed: [0.05, 60]
     diagnostics_period: 1.0
     # arm as soon as every plan source has sent plans for both legs; allowed: a bool

@@ -80,6 +80,8 @@ PARAMETERS = (
               'this long after it, a whole number of 1 ms periods [s of robot time] (the standalone loop uses '
               'the same)', 0.0, 1.0),
     ParamSpec('joint_state_rate', 200.0, '/joint_states rate for observers [Hz]', 10.0, 1000.0),
+    ParamSpec('publish_period', 0.01, 'real time: how often what came from the board is published [s] '
+              '(each sample keeps its own stamp; a contact change waits at most this long)', 0.001, 0.05),
     ParamSpec('supervision_period', 0.02, 'how often sources and link are checked and the board\'s host '
               'watchdog is fed [s]', 0.001, 0.1),
     ParamSpec('board_priority', 20, 'MuJoCo real time: SCHED_FIFO priority of the simulated board\'s process '
@@ -93,8 +95,8 @@ PARAMETERS = (
     ParamSpec('board_watchdog', 0.2, 'serial: the board disarms when the bridge is silent this long '
               '[s of board time] (HEARTBEAT every supervision_period)', 0.02, 5.0),
     ParamSpec('ground_truth_decimation', 4, 'publish ground truth every N samples (sim only; 4: 50 Hz; a reliable publish costs ~0.8 ms here)', 1, 1000),
-    ParamSpec('clock_decimation', 5, 'publish /clock every N samples (sim only; 5: 40 Hz; every node with '
-              'use_sim_time receives it)', 1, 1000),
+    ParamSpec('clock_decimation', 10, 'publish /clock every N samples (sim only; 10: 20 Hz; every node with '
+              'use_sim_time receives it, and all their timers run on the steady clock)', 1, 1000),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics messages', 0.05, 60.0),
     ParamSpec('arm_on_start', False, 'arm as soon as every plan source has sent plans for both legs'),
 )
@@ -164,7 +166,7 @@ class Bridge(Node):
         if self.core.params.lockstep:
             self.create_timer(0.001, self.run_lockstep, clock=steady)
         else:   # the board (or the simulated board) runs its periods itself
-            self.create_timer(1.0 / self.p['joint_state_rate'], self.publish_updates, clock=steady)
+            self.create_timer(self.p['publish_period'], self.publish_updates, clock=steady)
         self.create_timer(self.p['supervision_period'], self.supervise, clock=steady)
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=steady)
         self.publish_updates()
