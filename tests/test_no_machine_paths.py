@@ -108,7 +108,7 @@ def test_the_patterns_catch_machine_paths_and_spare_others():
     if str(REPO_ROOT.parent) not in GENERIC_FOLDERS | {SEP}:   # a clone in the temporary folder: not forbidden
         bad.append(f'see `{REPO_ROOT.parent}{SEP}shared{SEP}docs{SEP}a.md`')
     good = ['cd ros2_ws/src/lls_sim', f'lock folder {SEP}tmp{SEP}lls_ros_domain_ids',
-            'ros2_ws/install/setup.bash', 'docs/work/notes.md',
+            'ros2_ws/install/setup.bash', SEP.join(('docs', 'work', 'notes.md')),   # relative, a 'work' folder
             f'{SEP}dev{SEP}ttyUSB0', 'the homework/ folder']
     for line in bad:
         assert offending_lines(line, patterns), line
