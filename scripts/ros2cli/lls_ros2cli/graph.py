@@ -209,12 +209,12 @@ def settle_done(elapsed, unchanged_for, participants_known, sees_other_nodes,
     the first condition is "some other node is seen (``sees_other_nodes()``),
     or ANNOUNCEMENT_PERIOD has passed". Past ``max(4 * spin_time,
     ANNOUNCEMENT_PERIOD)`` it stops unless a participant bound here is still
-    unknown; that one is waited for up to DISCOVERY_LIMIT s. Remote
+    unknown; that one is waited for up to DISCOVERY_LIMIT s (or that limit, if longer). Remote
     participants (``SUBNET`` discovery) are therefore waited for by time alone.
     """
-    if elapsed >= DISCOVERY_LIMIT:
-        return True
     limit = max(4 * spin_time, ANNOUNCEMENT_PERIOD)
+    if elapsed >= max(limit, DISCOVERY_LIMIT):
+        return True
     if elapsed < spin_time:
         return False
     if unchanged_for < quiet and elapsed < limit:
