@@ -9,7 +9,6 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-
 def machine_cpu_times() -> tuple:
     """(steal, total) CPU time of the whole machine so far [clock ticks], from /proc/stat's cpu line.
 

@@ -155,7 +155,6 @@ class TruthLog:
     COLUMNS = ('board_time', 'sim_time', 'x', 'y', 'yaw', 'vx', 'vy', 'armed', 'stance')
 
     def __init__(self, path: Optional[str], period: float, block: int = 200):
-        self.path = path
         self.period = period
         self.block = block
         self.next_t = 0.0
