@@ -87,12 +87,16 @@ class ContactEventDetector:
     def update(self, time: float, contacts: Mapping[str, bool], hip_angles: Mapping[str, float]) -> list[LegEvent]:
         """Feed one sample; returns the events it completes (lift-offs first)."""
         changes = []
-        for side in SIDES:
-            accepted = self._legs[side].update(bool(contacts[side]), time, float(hip_angles[side]),
-                                               self.params.samples)
+        for side, leg in self._legs.items():
+            raw = bool(contacts[side])
+            if raw == leg.state and leg.count == 0:      # no change under way (almost every sample)
+                continue
+            accepted = leg.update(raw, time, float(hip_angles[side]), self.params.samples)
             if accepted is not None:
-                kind = EventKind.TOUCHDOWN if self._legs[side].state else EventKind.LIFTOFF
+                kind = EventKind.TOUCHDOWN if leg.state else EventKind.LIFTOFF
                 changes.append((accepted[0], kind != EventKind.LIFTOFF, side, kind, accepted[1]))
+        if not changes:
+            return []
         changes.sort(key=lambda c: (c[0], c[1]))
         events = []
         for t, _, side, kind, angle in changes:

@@ -152,9 +152,9 @@ class CrankController:
         """(angle, rate) the crank should have at ``time``."""
         if self.in_stance:
             # eq. (1): the crank turns at omega from its touch-down angle (unwrapped).
-            t = time - self._t_td
-            advance = crank_angle(t, self.profile) - crank_angle(0.0, self.profile)
-            return self._alpha_td + advance, self.profile.omega
+            # crank_angle(t) - crank_angle(0) = omega t.
+            omega = self.profile.omega
+            return self._alpha_td + omega * (time - self._t_td), omega
         t = time - self._t_lo
         if self.gains.reset_profile == "ramp_hold":
             speed = (self._alpha_target - self._alpha_lo) / self._reset_time

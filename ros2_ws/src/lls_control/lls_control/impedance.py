@@ -15,6 +15,7 @@ function works on one :class:`JointImpedance` with scalar ``q, qd`` and on an
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -93,17 +94,23 @@ class ImpedanceBatch:
 
     ``update`` overwrites the entries of the joints named in the commands and
     leaves the others at their last setpoint, like the board does.
+
+    The five arrays (:data:`FIELDS`) are rows of one block of memory,
+    :attr:`buffer` (a flat ``array('d')``): entry ``buffer[k * size + i]`` is
+    field k of joint i. A 1 kHz writer (``GaitServo.command_into``) sets the
+    20 floats there one by one, which costs a tenth of assigning numpy slices;
+    the numpy rows see the new values at once.
     """
+
+    FIELDS = ("position", "velocity", "effort", "kp", "kd")
 
     def __init__(self, joint_names: Sequence[str]):
         self.names = tuple(joint_names)
         self._index = {n: i for i, n in enumerate(self.names)}
-        n = len(self.names)
-        self.position = np.zeros(n)
-        self.velocity = np.zeros(n)
-        self.effort = np.zeros(n)
-        self.kp = np.zeros(n)
-        self.kd = np.zeros(n)
+        self.size = len(self.names)
+        self.buffer = array("d", bytes(8 * len(self.FIELDS) * self.size))
+        self.values = np.frombuffer(self.buffer).reshape(len(self.FIELDS), self.size)
+        self.position, self.velocity, self.effort, self.kp, self.kd = self.values
 
     def index(self, name: str) -> int:
         try:
@@ -112,13 +119,11 @@ class ImpedanceBatch:
             raise ValueError(f"unknown joint {name!r}; known joints {list(self.names)}") from None
 
     def update(self, commands: Sequence[JointImpedance]) -> None:
+        buf, n = self.buffer, self.size
         for c in commands:
             i = self.index(c.name)
-            self.position[i] = c.position
-            self.velocity[i] = c.velocity
-            self.effort[i] = c.effort
-            self.kp[i] = c.kp
-            self.kd[i] = c.kd
+            buf[i], buf[n + i], buf[2 * n + i], buf[3 * n + i], buf[4 * n + i] = (
+                c.position, c.velocity, c.effort, c.kp, c.kd)
 
     def get(self, name: str) -> JointImpedance:
         i = self.index(name)
@@ -127,5 +132,4 @@ class ImpedanceBatch:
 
     def clear(self) -> None:
         """All joints free."""
-        for arr in (self.position, self.velocity, self.effort, self.kp, self.kd):
-            arr[:] = 0.0
+        self.values[:] = 0.0

@@ -118,6 +118,8 @@ class GaitServo:
             self.swing[side] = SwingController(
                 side, swing.hip_target, config.step_period, self._swing_gains(swing),
                 in_stance=bool(contacts[side]), start_time=time, hip_angle_now=positions[_HIP[side]])
+        #: (hip channel, crank channel, hip controller, crank controller) per leg: the 1 kHz path's lookups.
+        self._channels = tuple((_HIP[s], _CRANK[s], self.swing[s], self.crank[s]) for s in SIDES)
         self.stance_plans_late = 0
         self.swing_plans_late = 0
         self.plans_loaded = 0
@@ -186,6 +188,8 @@ class GaitServo:
     def sense(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool]) -> Tuple[LegEvent, ...]:
         """Feed one sample of the switches; switch the legs at the events it completes (lift-offs first)."""
         events = self.detector.update(time, contacts, {"left": positions[0], "right": positions[2]})
+        if not events:
+            return ()
         for e in events:
             self.crank[e.side].on_event(e, positions[_CRANK[e.side]])
             self.swing[e.side].on_event(e)
@@ -203,19 +207,25 @@ class GaitServo:
 
     def command_into(self, time: float, batch: ImpedanceBatch) -> None:
         """The setpoints of :meth:`command`, written into ``batch`` (JOINT_NAMES order) without building
-        objects: the 1 kHz path of the board and the sim."""
-        pos, vel, eff, kp, kd = [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4
-        for side in SIDES:
-            h, c = _HIP[side], _CRANK[side]
-            swing = self.swing[side]
-            if not swing.in_stance:           # a stance hip is free: all zero
-                q, qd, qdd = swing.reference(time)
+        objects: the 1 kHz path of the board and the sim.
+
+        The floats go straight into the batch's flat :attr:`ImpedanceBatch.buffer` (field-major:
+        position, velocity, effort, kp, kd rows of four joints).
+        """
+        if batch.names != JOINT_NAMES:
+            raise ValueError(f"command_into needs a batch of {JOINT_NAMES}, got {batch.names}")
+        out = batch.buffer
+        for h, c, swing, crank in self._channels:
+            if swing.in_stance:               # a stance hip is free: all zero
+                out[h] = out[4 + h] = out[8 + h] = out[12 + h] = out[16 + h] = 0.0
+            else:
                 g = swing.gains
-                pos[h], vel[h], eff[h], kp[h], kd[h] = q, qd, g.inertia_feedforward * qdd, g.kp, g.kd
-            crank = self.crank[side]
-            pos[c], vel[c] = crank.reference(time)
-            kp[c], kd[c] = crank.gains.kp, crank.gains.kd
-        batch.position[:], batch.velocity[:], batch.effort[:], batch.kp[:], batch.kd[:] = pos, vel, eff, kp, kd
+                q, qd, qdd = swing.reference(time)
+                out[h], out[4 + h], out[8 + h], out[12 + h], out[16 + h] = (
+                    q, qd, g.inertia_feedforward * qdd, g.kp, g.kd)
+            g = crank.gains
+            q, qd = crank.reference(time)
+            out[c], out[4 + c], out[8 + c], out[12 + c], out[16 + c] = q, qd, 0.0, g.kp, g.kd
 
     def period(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool]) -> ServoOutput:
         """One control period on the board: sense, then command."""

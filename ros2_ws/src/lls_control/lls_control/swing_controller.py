@@ -62,9 +62,10 @@ def minimum_jerk(q0: float, q1: float, duration: float, t: float) -> tuple[float
         return q0, 0.0, 0.0
     s = t / duration
     d = q1 - q0
-    pos = q0 + d * (10 * s**3 - 15 * s**4 + 6 * s**5)
-    vel = d * (30 * s**2 - 60 * s**3 + 30 * s**4) / duration
-    acc = d * (60 * s - 180 * s**2 + 120 * s**3) / duration**2
+    # 10 s^3 - 15 s^4 + 6 s^5 and its derivatives, in Horner form.
+    pos = q0 + d * s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+    vel = d * s * s * (30.0 + s * (-60.0 + 30.0 * s)) / duration
+    acc = d * s * (60.0 + s * (-180.0 + 120.0 * s)) / (duration * duration)
     return pos, vel, acc
 
 

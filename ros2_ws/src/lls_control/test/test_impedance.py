@@ -60,3 +60,15 @@ def test_age_moves_the_desired_position_along_the_desired_velocity():
     assert impedance_torque(cmd, q, qd, age=0.0) == impedance_torque(cmd, q, qd)
     # The same as executing the fresh setpoint at the state shifted back by qd_des age.
     assert impedance_torque(cmd, q, qd, age=0.003) == pytest.approx(impedance_torque(cmd, q - 20.0 * 0.003, qd))
+
+
+def test_the_flat_buffer_is_the_arrays_field_major():
+    batch = ImpedanceBatch(("a", "b", "c"))
+    batch.buffer[2 * 3 + 1] = 0.25            # field 2 (effort) of joint 1 ("b")
+    batch.buffer[4 * 3 + 2] = 0.5             # field 4 (kd) of joint 2 ("c")
+    assert batch.get("b") == JointImpedance("b", effort=0.25)
+    assert batch.get("c") == JointImpedance("c", kd=0.5)
+    batch.kp[0] = 3.0                         # and the other way round
+    assert batch.buffer[3 * 3 + 0] == 3.0
+    batch.clear()
+    assert list(batch.buffer) == [0.0] * 15

@@ -146,3 +146,10 @@ def test_the_fast_path_writes_the_same_setpoints_as_the_commands():
         servo.command_into(t, batch)
         for cmd in servo.command(t):
             assert batch.get(cmd.name) == cmd
+
+
+def test_the_fast_path_refuses_a_batch_of_other_joints():
+    from lls_control.impedance import ImpedanceBatch
+    servo, _ = make_servo()
+    with pytest.raises(ValueError, match="left_hip"):
+        servo.command_into(0.0, ImpedanceBatch(("left_hip", "right_hip")))

@@ -9,7 +9,7 @@ The 1 kHz loop is the board's (paper V-D: the boards "implement the feedback
 control laws" at "a 1 kHz update rate"): a :class:`lls_control.leg_servo.GaitServo`
 built from the CONFIG and the plans the host loaded, at the first ARM. Each
 period: encoder counts -> joint angles q [rad] and rates qd [rad/s], raw
-switches -> ``GaitServo.period`` -> four impedance setpoints ->
+switches -> ``GaitServo.sense`` and ``command_into`` -> four impedance setpoints ->
 ``impedance_torque`` -> winding currents, clipped to the limits. The host only
 sends plans (STANCE_PLAN, SWING_PLAN: one per stance and leg, at stride rate),
 each validated by ``lls_control.leg_plans.plan_problem`` (through
@@ -300,9 +300,8 @@ class BoardFirmware:
             self.pending.clear()
         events: Tuple[LegEvent, ...] = ()
         if self.servo is not None:
-            out = self.servo.period(now, q, switches)
-            events = out.events
-            self.setpoints.update(out.commands)
+            events = self.servo.sense(now, q, switches)
+            self.servo.command_into(now, self.setpoints)
         current = np.zeros(NUM_MOTORS)
         torque = np.zeros(NUM_MOTORS)
         if self.armed:

@@ -137,7 +137,7 @@ class MujocoBackend(Backend):
         t = self._reading[0]
         self._load_queued(t)
         self.servo.command_into(t, self.sim.setpoints)     # written in place
-        self.sim.apply_batch(self.sim.setpoints)
+        self.sim.apply_batch(self.sim.setpoints, t)
         self.sim.step(1)
         self._reading = None
         self._periods += 1

@@ -126,6 +126,7 @@ class RobotSim:
     def _index_model(self) -> None:
         m = self.model
         self._qadr = np.array([m.jnt_qposadr[self._jid(n)] for n in JOINT_NAMES])
+        self._qadr_list = self._qadr.tolist()
         self._dadr = np.array([m.jnt_dofadr[self._jid(n)] for n in JOINT_NAMES])
         self._root = [m.jnt_qposadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
         self._root_dof = [m.jnt_dofadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
@@ -354,8 +355,8 @@ class RobotSim:
         """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}): what the leg
         servo reads each period; cheaper than :meth:`sensors` (no rates, no SensorReading)."""
         d = self.data
-        eq = d.eq_active
-        return (self.time, self.encoders.angles(d.qpos[self._qadr]),
+        qpos, eq = d.qpos.tolist(), d.eq_active.tolist()     # plain floats: cheaper than numpy indexing
+        return (float(d.time), self.encoders.angles([qpos[i] for i in self._qadr_list]),
                 {side: bool(eq[i]) for side, i in self._pin_eq})
 
     @property

@@ -159,19 +159,20 @@ class ClosedLoop:
         sim = self.sim
         t, angles, contacts = sim.servo_inputs()
         events = self.servo.sense(t, angles, contacts)
-        self.handover.expect(self.period, events)
-        for e in events:
-            for plan in self.host.on_event(e):
-                plan = self.handover.offer(plan)
-                if plan is not None:
-                    self.servo.load(plan, t)
-        for plan in self.handover.release(self.period)[0]:    # all made at once: none missing
-            self.servo.load(plan, t)
-        self.period += 1
         if events:
+            self.handover.expect(self.period, events)
+            for e in events:
+                for plan in self.host.on_event(e):
+                    plan = self.handover.offer(plan)
+                    if plan is not None:
+                        self.servo.load(plan, t)
             self.events.extend(events)
+        if self.handover.due:
+            for plan in self.handover.release(self.period)[0]:    # all made at once: none missing
+                self.servo.load(plan, t)
+        self.period += 1
         self.servo.command_into(t, sim.setpoints)     # written in place
-        sim.apply_batch(sim.setpoints)
+        sim.apply_batch(sim.setpoints, t)
         sim.step(1)
         return list(events)
 

@@ -46,8 +46,8 @@ class JointEncoders:
         self._velocity = np.zeros(len(self.resolution))
 
     def angles(self, q) -> list:
-        """The quantised angles of the true joint angles ``q`` (what the encoders read), rates untouched."""
-        return [round(qi / r) * r for qi, r in zip(q.tolist(), self._resolution)]
+        """The quantised angles of the true joint angles ``q`` (floats; what the encoders read), rates untouched."""
+        return [round(qi / r) * r for qi, r in zip(q, self._resolution)]
 
     def sample(self, q: np.ndarray, time: float):
         """(angles, rates) at ``time`` from the true joint angles ``q``.
