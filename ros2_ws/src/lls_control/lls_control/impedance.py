@@ -75,7 +75,12 @@ def impedance_affine(cmd, age=0.0):
     at the reference it meant, not at one that is late by as much. Age 0 (the
     default; lockstep, the standalone loop) is the law as written.
     """
-    return cmd.kp * (cmd.position + cmd.velocity * age) + cmd.kd * cmd.velocity + cmd.effort, -cmd.kp, -cmd.kd
+    return affine_terms(cmd.position, cmd.velocity, cmd.effort, cmd.kp, cmd.kd, age)
+
+
+def affine_terms(position, velocity, effort, kp, kd, age=0.0):
+    """:func:`impedance_affine` on the five setpoint values (floats or arrays): the one formula."""
+    return kp * (position + velocity * age) + kd * velocity + effort, -kp, -kd
 
 
 def impedance_torque(cmd, q, qd, age=0.0):

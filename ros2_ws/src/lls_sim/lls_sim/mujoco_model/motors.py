@@ -95,10 +95,14 @@ class DriveLimits:
 
 
 def drive_current_limits(joint_speed, ratio, torque_constant, resistance, voltage, current_limit):
-    """(i_min, i_max) [A]: (+-V - k_e N w) / R, clipped to +-I_max.  Works on arrays (one entry per joint)."""
+    """(i_min, i_max) [A]: (+-V - k_e N w) / R, clipped to +-I_max.
+
+    Works on floats (the sim's per-period path: plain arithmetic) and on arrays (one entry per joint).
+    """
+    lower, upper = (max, min) if isinstance(joint_speed, (int, float)) else (np.maximum, np.minimum)
     back_emf = torque_constant * ratio * joint_speed
-    i_max = np.minimum(current_limit, (voltage - back_emf) / resistance)
-    i_min = np.maximum(-current_limit, (-voltage - back_emf) / resistance)
+    i_max = upper(current_limit, (voltage - back_emf) / resistance)
+    i_min = lower(-current_limit, (-voltage - back_emf) / resistance)
     return i_min, i_max
 
 
@@ -113,12 +117,21 @@ class MotorArray:
         self._v = np.array([m.drive.voltage for m in self.motors])
         self._i = np.array([m.drive.current for m in self.motors])
         self._gain = np.array([m.torque_gain for m in self.motors])
+        self._per_joint = tuple(zip(*(a.tolist() for a in (self._ratio, self._kt, self._r, self._v, self._i,
+                                                           self._gain))))
 
     def torque_limits(self, joint_speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lo, hi) joint torque [N m] the drives can give at ``joint_speed`` (lo <= hi)."""
         i_min, i_max = drive_current_limits(joint_speed, self._ratio, self._kt, self._r, self._v, self._i)
         lo = self._gain * i_min
         return lo, np.maximum(lo, self._gain * i_max, out=i_max)
+
+    def joint_torque_limits(self, i: int, joint_speed: float) -> tuple[float, float]:
+        """(lo, hi) [N m] of joint ``i`` alone at ``joint_speed`` [rad/s], in plain floats (the 1 kHz path)."""
+        ratio, kt, r, v, current, gain = self._per_joint[i]
+        i_min, i_max = drive_current_limits(joint_speed, ratio, kt, r, v, current)
+        lo = gain * i_min
+        return lo, max(lo, gain * i_max)
 
     def saturate(self, joint_torque: np.ndarray, joint_speed: np.ndarray) -> np.ndarray:
         lo, hi = self.torque_limits(joint_speed)

@@ -3,7 +3,7 @@
 One call of :meth:`RobotSim.step` advances one 1 ms control period made of
 several physics substeps.  At the start of the period the latest impedance
 setpoints go to MuJoCo's affine actuators in the form of
-:func:`lls_control.impedance.impedance_affine`, so the law
+:func:`lls_control.impedance.impedance_affine` (its :func:`~lls_control.impedance.affine_terms`), so the law
 tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff is evaluated on the state of
 every substep (as the motor board would, at its loop rate), clamped to each
 motor's speed-dependent drive envelope (:mod:`.motors`, evaluated at the
@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from lls_control.conventions import CRANK_ANGLE_AT_TD, leg_angle_to_hip_angle
-from lls_control.impedance import ImpedanceBatch, JointImpedance, impedance_affine
+from lls_control.impedance import ImpedanceBatch, JointImpedance, affine_terms
 
 from .crank_slider import CrankSlider
 from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransition
@@ -97,7 +97,7 @@ class RobotSim:
         self._substeps = int(round(self.design.numerics.control_dt / self.design.numerics.physics_dt))
         self._index_model()
         self.setpoints = ImpedanceBatch(JOINT_NAMES)
-        self.setpoint_time = np.zeros(len(JOINT_NAMES))   # time of the sample each setpoint answers [s]
+        self.setpoint_time = [0.0] * len(JOINT_NAMES)   # time of the sample each setpoint answers [s]
         if not max_setpoint_age >= 0.0:
             raise ValueError(f"RobotSim max_setpoint_age must be >= 0 s, got {max_setpoint_age!r}")
         self.max_setpoint_age = float(max_setpoint_age)
@@ -128,6 +128,7 @@ class RobotSim:
         self._qadr = np.array([m.jnt_qposadr[self._jid(n)] for n in JOINT_NAMES])
         self._qadr_list = self._qadr.tolist()
         self._dadr = np.array([m.jnt_dofadr[self._jid(n)] for n in JOINT_NAMES])
+        self._dadr_list = self._dadr.tolist()
         self._root = [m.jnt_qposadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
         self._root_dof = [m.jnt_dofadr[self._jid(n)] for n in ("root_x", "root_y", "root_yaw")]
         self._leg_q = {}
@@ -140,8 +141,10 @@ class RobotSim:
             raise ValueError(f"actuators {actuators} must be the joints {JOINT_NAMES} in that order")
         # Views into MuJoCo's buffers, made once (each attribute access builds a new view).
         self._actuator_views = (self.data.ctrl, m.actuator_biasprm, m.actuator_forcerange)
-        self._qvel = self.data.qvel
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._actuator_force = self.data.actuator_force
         self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        self._torso_force = self.data.xfrc_applied[self._torso]       # a view of the torso's row
         self._foot_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in SIDES}
         self._leg_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{s}_leg") for s in SIDES}
         self._piston = {s: self._leg_q[s]["piston"] for s in SIDES}
@@ -184,7 +187,7 @@ class RobotSim:
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         self.setpoints.clear()
-        self.setpoint_time[:] = 0.0
+        self.setpoint_time[:] = [0.0] * len(JOINT_NAMES)
         self.transitions = []
         self._push_until = -1.0
         self._torque[:] = 0.0
@@ -261,7 +264,7 @@ class RobotSim:
         if batch is not sp:
             sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
                 batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
-        self.setpoint_time[:] = self.time if stamp is None else float(stamp)
+        self.setpoint_time[:] = [self.time if stamp is None else float(stamp)] * len(JOINT_NAMES)
 
     def apply_torques(self, torques: Mapping[str, float]) -> None:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
@@ -286,22 +289,36 @@ class RobotSim:
                 if event is not None:
                     self._set_stance_damper(event.planted)
                     events.append(event)
-        self._torque[:] = d.actuator_force
+        self._torque[:] = self._actuator_force
         self.transitions.extend(events)
         self._sensor_cache = None
         return events
 
     def _actuate(self) -> None:
-        """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period."""
+        """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period.
+
+        Plain floats over the four joints: numpy's per-call cost on 4-element arrays was most of
+        a period's Python (60-90 us of 160 here, against 10 us now).
+        """
         ctrl, bias, limits = self._actuator_views
-        if self.motors_enabled:
-            age = self.time - self.setpoint_time
-            age[age < self._on_time_age] = 0.0          # on time (lockstep): the law as written
-            np.minimum(age, self.max_setpoint_age, out=age)
-            ctrl[:], bias[:, 1], bias[:, 2] = impedance_affine(self.setpoints, age)
-            limits[:, 0], limits[:, 1] = self._motor_array.torque_limits(self._qvel[self._dadr])
-        else:
+        if not self.motors_enabled:
             ctrl[:] = bias[:, 1] = bias[:, 2] = limits[:, 0] = limits[:, 1] = 0.0
+            return
+        now, sp, n = self.data.time, self.setpoints.buffer, self.setpoints.size
+        qvel, drives = self._qvel.tolist(), self._motor_array
+        on_time, max_age = self._on_time_age, self.max_setpoint_age
+        offset, slope_q, slope_qd, lo, hi = [], [], [], [], []
+        for i, (stamp, dof) in enumerate(zip(self.setpoint_time, self._dadr_list)):
+            age = now - stamp
+            age = 0.0 if age < on_time else min(age, max_age)     # on time (lockstep): the law as written
+            terms = affine_terms(sp[i], sp[n + i], sp[2 * n + i], sp[3 * n + i], sp[4 * n + i], age)
+            offset.append(terms[0])
+            slope_q.append(terms[1])
+            slope_qd.append(terms[2])
+            low, high = drives.joint_torque_limits(i, qvel[dof])
+            lo.append(low)
+            hi.append(high)
+        ctrl[:], bias[:, 1], bias[:, 2], limits[:, 0], limits[:, 1] = offset, slope_q, slope_qd, lo, hi
 
     def _set_stance_damper(self, stance: str) -> None:
         """With damper_on = 'total' the hip-to-foot damper acts on the stance leg only."""
@@ -312,7 +329,8 @@ class RobotSim:
     def _apply_body_forces(self) -> None:
         """Caster friction (regularised Coulomb, force and yaw torque) and any external push."""
         d = self.data
-        vx, vy, wz = d.qvel[self._root_dof[0]], d.qvel[self._root_dof[1]], d.qvel[self._root_dof[2]]
+        qvel = self._qvel
+        vx, vy, wz = float(qvel[self._root_dof[0]]), float(qvel[self._root_dof[1]]), float(qvel[self._root_dof[2]])
         speed = math.hypot(vx, vy)
         scale = self._caster_force / max(speed, self._caster_v_reg)
         fx, fy = -scale * vx, -scale * vy
@@ -320,13 +338,13 @@ class RobotSim:
         if d.time < self._push_until:
             fx += self._push_force[0]
             fy += self._push_force[1]
-        xf = d.xfrc_applied[self._torso]
+        xf = self._torso_force
         xf[0], xf[1], xf[5] = fx, fy, tz
 
     def _spring_forces(self) -> dict:
         """Compressive spring force of each leg [N]; lift-off is at its zero (rigid-body convention)."""
-        qpos, k = self.data.qpos, self._k
-        return {side: -k * qpos[qa] for side, (qa, _) in self._piston.items()}
+        qpos, k = self._qpos, self._k
+        return {side: -k * float(qpos[qa]) for side, (qa, _) in self._piston.items()}
 
     def _leg_forces(self) -> dict:
         """Compressive leg force, spring + damper [N]."""
