@@ -355,7 +355,7 @@ class RobotSim:
                 damper = -m.tendon_damping[self._tendon[side]] * d.ten_velocity[self._tendon[side]]
             else:
                 damper = -self._c * d.qvel[da]
-            out[side] = -self._k * d.qpos[qa] + damper
+            out[side] = float(-self._k * d.qpos[qa] + damper)
         return out
 
     # --- outputs --------------------------------------------------------------------------
@@ -386,18 +386,20 @@ class RobotSim:
         return self._torque.copy()
 
     def _leg_force_world(self, forces: dict) -> tuple:
-        """({side: force of the leg on the body [N], world xy}, {side: foot position}): pushes along the leg."""
-        d = self.data
+        """({side: (Fx, Fy) of the leg on the body [N], world}, {side: foot (x, y) [m]}): pushes along the leg.
+
+        Plain floats (the bridge takes it with every ground-truth sample)."""
+        xpos, eq = self.data.xpos, self.data.eq_active
         force_world, feet = {}, {}
-        for side in SIDES:
-            hip_xy = d.xpos[self._leg_body[side]][:2]
-            foot_xy = d.xpos[self._foot_body[side]][:2].copy()
-            feet[side] = foot_xy
-            axis = foot_xy - hip_xy
-            axis = axis / max(np.linalg.norm(axis), 1e-12)
-            pinned = self._pins[side].is_pinned(d)
-            # The compressed leg pushes the body away from the foot.
-            force_world[side] = (-forces[side] * axis) if pinned else np.zeros(2)
+        for side, eq_id in self._pin_eq:
+            hx, hy = xpos[self._leg_body[side], :2].tolist()
+            fx, fy = xpos[self._foot_body[side], :2].tolist()
+            feet[side] = (fx, fy)
+            if eq[eq_id]:             # pinned: the compressed leg pushes the body away from the foot
+                scale = -forces[side] / max(math.hypot(fx - hx, fy - hy), 1e-12)
+                force_world[side] = (scale * (fx - hx), scale * (fy - hy))
+            else:
+                force_world[side] = (0.0, 0.0)
         return force_world, feet
 
     def truth_sample(self) -> TruthSample:
@@ -408,8 +410,7 @@ class RobotSim:
         q, v = d.qpos, d.qvel
         return TruthSample(self.time, float(q[self._root[0]]), float(q[self._root[1]]), float(q[self._root[2]]),
                            float(v[self._root_dof[0]]), float(v[self._root_dof[1]]), float(v[self._root_dof[2]]),
-                           {s: (float(f[0]), float(f[1])) for s, f in force_world.items()},
-                           {s: float(f) for s, f in forces.items()}, self.stance_switch.stance)
+                           force_world, forces, self.stance_switch.stance)
 
     def ground_truth(self) -> GroundTruth:
         d = self.data
@@ -424,8 +425,8 @@ class RobotSim:
             velocity=np.array([d.qvel[self._root_dof[0]], d.qvel[self._root_dof[1]]]),
             yaw_rate=float(d.qvel[self._root_dof[2]]),
             leg_force={s: float(f) for s, f in forces.items()},
-            leg_force_world=force_world,
-            foot_position=feet,
+            leg_force_world={side: np.array(f) for side, f in force_world.items()},
+            foot_position={side: np.array(xy) for side, xy in feet.items()},
             stance=self.stance_switch.stance,
             joint_names=JOINT_NAMES,
             joint_position=d.qpos[self._qadr].copy(),

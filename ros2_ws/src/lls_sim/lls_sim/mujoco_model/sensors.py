@@ -37,23 +37,22 @@ class JointEncoders:
         self._resolution = self.resolution.tolist()
         self._last_counts = None
         self._last_time = None
-        self._velocity = np.zeros(len(self.resolution))
+        self._velocity = [0.0] * len(self._resolution)
 
     def reset(self, q: np.ndarray, time: float) -> None:
-        self._last_counts = np.rint(q / self.resolution)
-        self._last_counts_list = self._last_counts.tolist()
+        self._last_counts = [round(qi / r) for qi, r in zip(np.asarray(q, float).tolist(), self._resolution)]
         self._last_time = time
-        self._velocity = np.zeros(len(self.resolution))
+        self._velocity = [0.0] * len(self._resolution)
 
     def angles(self, q) -> list:
         """The quantised angles of the true joint angles ``q`` (floats; what the encoders read), rates untouched."""
         return [round(qi / r) * r for qi, r in zip(q, self._resolution)]
 
     def sample(self, q: np.ndarray, time: float):
-        """(angles, rates) at ``time`` from the true joint angles ``q``.
+        """(angles, rates) at ``time`` from the true joint angles ``q``, as arrays.
 
-        Plain floats for the four joints (numpy's per-call cost on 4-element arrays was most of the
-        1 kHz loop's sensing); the results are arrays.
+        Plain floats for the four joints inside (numpy's per-call cost on 4-element arrays was most of
+        the 1 kHz loop's sensing).
         """
         if self._last_counts is None:
             self.reset(q, time)
@@ -61,12 +60,10 @@ class JointEncoders:
         counts = [round(qi / r) for qi, r in zip(q.tolist(), res)]
         dt = time - self._last_time
         if dt > 0.0:
-            last = self._last_counts_list
-            self._velocity = np.array([(c - c0) * r / dt for c, c0, r in zip(counts, last, res)])
-            self._last_counts_list = counts
-            self._last_counts = np.array(counts, float)
+            self._velocity = [(c - c0) * r / dt for c, c0, r in zip(counts, self._last_counts, res)]
+            self._last_counts = counts
             self._last_time = time
-        return np.array([c * r for c, r in zip(counts, res)]), self._velocity.copy()
+        return np.array([c * r for c, r in zip(counts, res)]), np.array(self._velocity)
 
 
 @dataclass(frozen=True)

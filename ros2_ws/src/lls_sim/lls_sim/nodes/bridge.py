@@ -190,6 +190,9 @@ class Bridge(Node):
         self.pub_fc = self.create_publisher(FootContact, '/foot_contact', EVENT_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.pub_clock = self.pub_odom = self.pub_forces = None
+        self._odom = Odometry()
+        self._odom.header.frame_id = 'odom'
+        self._odom.child_frame_id = 'base_link'
         if self.backend.simulated:
             self.pub_clock = self.create_publisher(ClockMsg, '/clock', TICK_QOS)
             self.pub_odom = self.create_publisher(Odometry, '/ground_truth/odom', GROUND_TRUTH_QOS)
@@ -274,11 +277,13 @@ class Bridge(Node):
             self.publish_ground_truth(truth, stamp)
 
     def publish_ground_truth(self, truth, stamp: Time) -> None:
-        """/ground_truth/odom and /ground_truth/leg_forces of a TruthSample."""
-        odom = Odometry()
+        """/ground_truth/odom and /ground_truth/leg_forces of a TruthSample.
+
+        One Odometry is built once and refilled (publish serialises it at once): building the
+        message, with its two covariance arrays, cost as much as publishing it.
+        """
+        odom = self._odom
         odom.header.stamp = stamp
-        odom.header.frame_id = 'odom'
-        odom.child_frame_id = 'base_link'
         odom.pose.pose.position.x = truth.x
         odom.pose.pose.position.y = truth.y
         yaw = yaw_paper_to_ros(truth.yaw)
