@@ -12,7 +12,8 @@ All in one run, so the ratios compare like with like on this noisy machine:
    physics periods stepped on time, the gait's speed against the lockstep
    run's, and the CPU of the ROS processes (the simulated board, the
    bridge's child process that runs the servo and the physics, shown apart:
-   on the robot that work is the board's).
+   on the robot that work is the board's), and the machine's floor for the
+   periods measured meanwhile (wakeup_floor.py: the same pacer with no work).
 
 Usage (after scripts/setup.sh; source scripts/env.sh):
     python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process]
@@ -27,6 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_cpu import machine_cpu_times, steal_share  # noqa: E402
 from stack_run import LAYOUTS, run_stack  # noqa: E402
+from wakeup_floor import floor_result, on_time_share, start_floor_probe  # noqa: E402
 
 
 def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
@@ -81,8 +83,10 @@ def main() -> int:
               f'{s["real_time_factor"] / standalone:.2f} of the standalone loop (bar >= 0.5); '
               f'{s["strides"]} strides at {s["mean_speed"]:.3f} m/s, {s["plans_late"]} plans late')
     before = machine_cpu_times()
-    s = run_stack(args.duration, 'realtime', 91, 'separate')
+    probe = []
+    s = run_stack(args.duration, 'realtime', 91, 'separate', on_armed=lambda: probe.append(start_floor_probe()))
     stolen = steal_share(before, machine_cpu_times())
+    floor = floor_result(probe[0]) if probe else None
     if 'error' in s:
         print(f'realtime, one process per node: FAILED: {s["error"]!r}')
         return 0
@@ -93,6 +97,9 @@ def main() -> int:
                                           'lockstep (bar within 3 %)' if lockstep_speed else '')
           + f', {s["plans_late"]} plans late' + (f'; {s["ended"]}' if 'ended' in s else '')
           + f'; the VM\'s steal time meanwhile {100 * stolen:.1f} % of its CPU time')
+    if floor is not None:
+        print(f'the machine\'s floor meanwhile (benchmarks/wakeup_floor.py: the same pacer with no work, '
+              f'{floor["scheduling"]}): {100 * on_time_share(floor):.2f} % of {floor["periods"]} periods on time')
     if 'cpu' in s:
         total = sum(s['cpu'].values())
         each = ', '.join(f'{k} {100 * v:.1f}' for k, v in sorted(s['cpu'].items()))

@@ -17,9 +17,10 @@ ROS_NODES = ('bridge', 'contact_detector', 'leg_angle_planner', 'crank_controlle
 
 
 def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate', extra=(),
-              warm_up: float = 1.0) -> dict:
+              warm_up: float = 1.0, on_armed=None) -> dict:
     """One run_stack.sh run: its summary, the CPU of its ROS processes while armed (after ``warm_up`` s),
-    their RSS growth [bytes] over that time, and the nodes' logs."""
+    their RSS growth [bytes] over that time, and the nodes' logs. ``on_armed()``, if given, is called
+    when that measurement starts."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
@@ -39,6 +40,8 @@ def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate',
             if cpu0 is None and sup_log.exists() and 'bridge armed' in sup_log.read_text():
                 time.sleep(warm_up)      # past the start-up
                 cpu0, t0, rss0 = _cpu(pids), time.monotonic(), _rss(pids)
+                if on_armed is not None:
+                    on_armed()
             elif cpu0 is not None:
                 reading = _cpu(pids)
                 if len(reading['total']) == len(cpu0['total']):

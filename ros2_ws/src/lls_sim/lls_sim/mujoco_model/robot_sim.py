@@ -298,7 +298,7 @@ class RobotSim:
         """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period.
 
         Plain floats over the four joints: numpy's per-call cost on 4-element arrays was most of
-        a period's Python (60-90 us of 160 here, against 10 us now).
+        a period's Python (60-90 us of 160 here, about 25 us now).
         """
         ctrl, bias, limits = self._actuator_views
         if not self.motors_enabled:
