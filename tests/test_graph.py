@@ -99,8 +99,11 @@ def test_main_job_is_a_stable_periodic_gait(main_run):
 def test_lockstep_steps_one_servo_period_per_millisecond_and_no_plan_is_late(main_run):
     """The servo runs every 1 ms period of robot time; in lockstep every plan is there by its touch-down."""
     _, summary, _ = main_run
-    # The count comes from the bridge's last /diagnostics (1 Hz): up to a second old.
-    assert 0.9 * 1000 * summary['sim_time'] <= summary['periods'] <= 1000 * summary['sim_time'] + 5
+    # The count and the physics time both come from the bridge's last /diagnostics (1 Hz of wall
+    # time: in lockstep at 5x real time, up to 5 s of robot time before the summary's end).
+    bridge_time = float(summary['bridge']['time'])
+    assert 0.0 < bridge_time <= summary['sim_time'] + 0.01
+    assert abs(summary['periods'] - 1000 * bridge_time) <= 1
     assert summary['plans_late'] == 0 and summary['plans_rejected'] == 0
 
 
