@@ -257,7 +257,7 @@ def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_o
     logs = tmp_path / 'stack'
     stack = processes.start('run_stack', [RUN_STACK, '--backend', 'serial', '--port', link,
                                           '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs,
-                                          ], ros_env)
+                                          '--rt-priority', 'off'], ros_env)
     rc = stack.wait(timeout=HIL_ROBOT_TIME + 120)
     processes.stop(emulator)
     strides, speed, _ = TruthLog.gait(truth)
