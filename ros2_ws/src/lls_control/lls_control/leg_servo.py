@@ -214,18 +214,18 @@ class GaitServo:
         """
         if batch.names != JOINT_NAMES:
             raise ValueError(f"command_into needs a batch of {JOINT_NAMES}, got {batch.names}")
-        out = batch.buffer
+        out, n = batch.buffer, batch.size
         for h, c, swing, crank in self._channels:
             if swing.in_stance:               # a stance hip is free: all zero
-                out[h] = out[4 + h] = out[8 + h] = out[12 + h] = out[16 + h] = 0.0
+                out[h] = out[n + h] = out[2 * n + h] = out[3 * n + h] = out[4 * n + h] = 0.0
             else:
                 g = swing.gains
                 q, qd, qdd = swing.reference(time)
-                out[h], out[4 + h], out[8 + h], out[12 + h], out[16 + h] = (
+                out[h], out[n + h], out[2 * n + h], out[3 * n + h], out[4 * n + h] = (
                     q, qd, g.inertia_feedforward * qdd, g.kp, g.kd)
             g = crank.gains
             q, qd = crank.reference(time)
-            out[c], out[4 + c], out[8 + c], out[12 + c], out[16 + c] = q, qd, 0.0, g.kp, g.kd
+            out[c], out[n + c], out[2 * n + c], out[3 * n + c], out[4 * n + c] = q, qd, 0.0, g.kp, g.kd
 
     def period(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool]) -> ServoOutput:
         """One control period on the board: sense, then command."""
