@@ -375,11 +375,10 @@ def test_echo_primitive_field(gait_graph):
 
 def test_echo_of_a_topic_that_does_not_exist_fails_with_one_line(gait_graph):
     extra = ['--discovery-timeout', '1'] if is_fallback(gait_graph.env) else []
-    start = time.monotonic()
-    result = ros2(gait_graph.env, 'topic', 'echo', *extra, '/no_such_topic')
+    # It must give up by itself: one that waits on raises TimeoutExpired after 20 s.
+    result = ros2(gait_graph.env, 'topic', 'echo', *extra, '/no_such_topic', timeout=20)
     assert result.returncode != 0
     assert '/no_such_topic' in single_error_line(result) or not is_fallback(gait_graph.env)
-    assert time.monotonic() - start < 20
 
 
 # ------------------------------------------------------------------ hz
