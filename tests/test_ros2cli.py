@@ -828,3 +828,26 @@ def test_settle_stops_once_all_are_known_and_the_graph_is_quiet_or_at_its_time_l
     assert graph.settle_done(spin, quiet, lambda: None, others)
     assert not graph.settle_done(spin, quiet, lambda: None, lambda: False)
     assert graph.settle_done(graph.ANNOUNCEMENT_PERIOD, quiet, lambda: None, lambda: False)
+
+
+class _GraphOfThreeNodes:
+    """A graph as rclpy reports it while one node's endpoints are still being discovered."""
+
+    SERVICES = {
+        ('whole', '/'): ['/whole/' + s for s in (
+            'describe_parameters', 'get_parameter_types', 'get_parameters', 'list_parameters',
+            'set_parameters', 'set_parameters_atomically', 'arm')],
+        ('half', '/robot'): ['/robot/half/get_parameters', '/robot/half/list_parameters'],
+        ('_ros2cli_1', '/'): [],       # the CLI node: no parameter services at all
+    }
+
+    def get_node_names_and_namespaces(self):
+        return list(self.SERVICES)
+
+    def get_service_names_and_types_by_node(self, name, namespace):
+        return [(service, ['some/srv/Type']) for service in self.SERVICES[(name, namespace)]]
+
+
+def test_a_node_seen_with_only_some_of_its_parameter_services_is_partly_discovered(ros_imports):
+    from lls_ros2cli import graph
+    assert graph.partly_discovered_nodes(_GraphOfThreeNodes()) == ['/robot/half']

@@ -20,6 +20,11 @@ HIDDEN_NODE_PREFIX = '_'
 UNKNOWN_NODE_NAME = '_NODE_NAME_UNKNOWN_'
 # Every rclpy/rclcpp node publishes on these: their publishers' GIDs name the participants.
 PARTICIPANT_TOPICS = ('/rosout', '/parameter_events')
+# The parameter services of an rclpy/rclcpp node (rclpy/parameter_service.py): a node
+# that has one of them has all of them, so a node seen with only some of them is one
+# whose endpoints are still being discovered.
+PARAMETER_SERVICES = ('describe_parameters', 'get_parameter_types', 'get_parameters',
+                      'list_parameters', 'set_parameters', 'set_parameters_atomically')
 # RTPS well-known ports (DDSI-RTPS 2.x, section 9.6.1.1): PB + DG * domain + d1 + PG * id
 # is participant ``id``'s metatraffic unicast port; Fast DDS and Cyclone DDS both use them.
 PORT_BASE, DOMAIN_GAIN, PARTICIPANT_GAIN, METATRAFFIC_UNICAST_OFFSET = 7400, 250, 2, 10
@@ -156,6 +161,9 @@ def _domain_id():
 def all_local_participants_known(node):
     """True when every participant of this domain on this machine is discovered, with its nodes.
 
+    Its nodes must be seen whole, too: no node with only some of its
+    parameter services (:func:`partly_discovered_nodes`).
+
     None when that cannot be told: discovery off, or no bound port found
     (another middleware, another network namespace).
     """
@@ -165,7 +173,30 @@ def all_local_participants_known(node):
     if not expected:
         return None
     prefixes, unknown = discovered_participants(node)
-    return len(prefixes) >= len(expected) and not unknown
+    return len(prefixes) >= len(expected) and not unknown and not partly_discovered_nodes(node)
+
+
+def partly_discovered_nodes(node):
+    """Full names of the nodes seen with some, not all, of their parameter services.
+
+    A participant's nodes are named (``ros_discovery_info``) before all of
+    their endpoints are discovered; on a loaded machine the rest can come
+    over a second later. A node's parameter services come together or not
+    at all, so a node seen with only some of them is still being discovered.
+    """
+    from rclpy._rclpy_pybind11 import NodeNameNonExistentError
+    partial = []
+    for name, namespace in node.get_node_names_and_namespaces():
+        full = namespace.rstrip('/') + '/' + name
+        try:
+            services = {service for service, _ in
+                        node.get_service_names_and_types_by_node(name, namespace)}
+        except NodeNameNonExistentError:   # it left the graph meanwhile
+            continue
+        present = sum(f'{full}/{suffix}' in services for suffix in PARAMETER_SERVICES)
+        if 0 < present < len(PARAMETER_SERVICES):
+            partial.append(full)
+    return partial
 
 
 def settle(node, spin_time=DEFAULT_SPIN_TIME, quiet=QUIET_PERIOD):

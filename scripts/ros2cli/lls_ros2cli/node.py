@@ -6,6 +6,9 @@ from lls_ros2cli import graph
 # ros2node's own texts (ros2node/api and verb/list.py).
 DUPLICATES_WARNING = ('WARNING: Be aware that there are nodes in the graph that share an exact '
                       'name, which can have unintended side effects.')
+# ``node info`` lists one node's endpoints, which a loaded machine can discover over a
+# second or more: the graph must be unchanged this long before they are read.
+INFO_QUIET_PERIOD = 1.0
 INFO_NONUNIQUE_WARNING = ('There are {count} nodes in the graph with the exact name '
                           '"{name}". You are seeing information about only one of them.')
 
@@ -88,7 +91,7 @@ def info_main(args):
     """
     full = '/' + args.node_name.lstrip('/')
     with graph.CliNode.for_args(args) as node:
-        graph.settle(node, args.spin_time)
+        graph.settle(node, args.spin_time, quiet=INFO_QUIET_PERIOD)
         count = node_names_with_duplicates(node, include_hidden=args.include_hidden).count(full)
         if count == 0:
             return f"Unable to find node '{args.node_name}'"
