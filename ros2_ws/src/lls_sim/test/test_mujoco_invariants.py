@@ -161,13 +161,19 @@ def test_left_and_right_strides_mirror_each_other():
 
 
 def test_encoders_within_half_a_count_and_contacts_are_the_pins():
+    """Both readings: sensors() (observers) and servo_inputs() (the servo's 1 kHz path)."""
     sim = RobotSim(RobotDesign())
     loop = ClosedLoop(sim, FIG7_GAIT)
     for _ in range(400):
         loop.tick()
         s, g = sim.sensors(), sim.ground_truth()
+        swing = "left" if g.stance == "right" else "right"
         assert np.all(np.abs(s.position - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
-        assert s.contacts[g.stance] and not s.contacts["left" if g.stance == "right" else "right"]
+        assert s.contacts[g.stance] and not s.contacts[swing]
+        t, angles, contacts = sim.servo_inputs()
+        assert t == g.time
+        assert np.all(np.abs(np.array(angles) - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
+        assert contacts == {g.stance: True, swing: False}
 
 
 def test_hip_joint_angle_is_the_conventions_leg_angle_of_the_ground_truth_geometry():

@@ -19,6 +19,7 @@ foot contacts ``left``, ``right``.  World frame REP-103.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Optional, Sequence
 
@@ -142,6 +143,8 @@ class RobotSim:
         # Views into MuJoCo's buffers, made once (each attribute access builds a new view).
         self._actuator_views = (self.data.ctrl, m.actuator_biasprm, m.actuator_forcerange)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._eq_active = self.data.eq_active
+        self._joint_angles = operator.itemgetter(*self._qadr_list)   # JOINT_NAMES' entries of a qpos list
         self._actuator_force = self.data.actuator_force
         self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self._torso_force = self.data.xfrc_applied[self._torso]       # a view of the torso's row
@@ -372,9 +375,8 @@ class RobotSim:
     def servo_inputs(self) -> tuple:
         """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}): what the leg
         servo reads each period; cheaper than :meth:`sensors` (no rates, no SensorReading)."""
-        d = self.data
-        qpos, eq = d.qpos.tolist(), d.eq_active.tolist()     # plain floats: cheaper than numpy indexing
-        return (float(d.time), self.encoders.angles([qpos[i] for i in self._qadr_list]),
+        eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
+        return (self.data.time, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
                 {side: bool(eq[i]) for side, i in self._pin_eq})
 
     @property
