@@ -7,7 +7,10 @@ All in one run, so the ratios compare like with like on this noisy machine:
 2. **Standalone closed loop**: the servo and the host's gait controller in
    one loop (lls_sim.mujoco_model.runner), and its ratio to 1.
 3. **Lockstep graph**, one process per node (and the other layouts): the
-   real-time factor from the supervisor's summary, and its ratio to 2.
+   real-time factor from the supervisor's summary, and its ratio to 2,
+   measured again just before and just after each layout's run (the
+   machine's speed drifts by up to 2x within a minute here; the mean of the
+   two brackets the graph's run).
 4. **Real time**, one process per node, normal priority: the share of 1 ms
    physics periods stepped on time, the gait's speed against the lockstep
    run's, and the CPU of the ROS processes (the simulated board, the
@@ -29,6 +32,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_cpu import machine_cpu_times, steal_share  # noqa: E402
 from stack_run import LAYOUTS, run_stack  # noqa: E402
 from wakeup_floor import floor_result, on_time_share, start_floor_probe  # noqa: E402
+
+
+SETTLE = 2.0    # wait after a graph run before measuring the standalone loop again [s]
 
 
 def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
@@ -72,15 +78,21 @@ def main() -> int:
     print(f'standalone closed loop (servo + gait controller): {standalone:.2f}x real time, '
           f'{standalone / physics:.2f} of physics alone (bar >= 0.7)')
     lockstep_speed = None
-    for layout in args.layouts.split(','):
+    layouts = args.layouts.split(',')
+    for layout in layouts:
+        loop_before = standalone if layout == layouts[0] else physics_and_standalone(args.duration)[1]
         s = run_stack(args.duration, 'lockstep', 90, layout)
+        time.sleep(SETTLE)                      # the graph's processes are gone, their exits done
+        loop_after = physics_and_standalone(args.duration)[1]
         if 'error' in s:
             print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {s["error"]!r}')
             continue
         if layout == 'separate':
             lockstep_speed = s['mean_speed']
+        reference = 0.5 * (loop_before + loop_after)
         print(f'lockstep, {LAYOUTS[layout][1]}: {s["real_time_factor"]:.2f}x real time, '
-              f'{s["real_time_factor"] / standalone:.2f} of the standalone loop (bar >= 0.5); '
+              f'{s["real_time_factor"] / reference:.2f} of the standalone loop (bar >= 0.5; the loop ran '
+              f'{loop_before:.2f}x just before, {loop_after:.2f}x just after); '
               f'{s["strides"]} strides at {s["mean_speed"]:.3f} m/s, {s["plans_late"]} plans late')
     before = machine_cpu_times()
     probe = []
