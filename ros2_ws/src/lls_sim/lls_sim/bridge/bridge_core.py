@@ -178,7 +178,7 @@ class BridgeCore:
                 events = self.backend.begin_period()
                 self.handover.expect(self.period, events)
                 self.period_begun = True
-            plans, missing = self.handover.release(self.period)
+            plans, missing = self.handover.release(self.period) if self.handover.due else ((), ())
             for plan in plans:
                 self.backend.load_plan(plan)
             if missing:

@@ -19,8 +19,6 @@ from __future__ import annotations
 import collections
 from typing import Optional, Tuple
 
-import numpy as np
-
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
@@ -99,9 +97,8 @@ class MujocoBackend(Backend):
         return self._latest
 
     def _sample(self, reading) -> None:
-        torque = self.sim.applied_torque
         sample = SensorSample(reading.time, reading.position, reading.velocity,
-                              None if torque is None else np.array(torque),
+                              self.sim.applied_torque,      # a copy already
                               {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index)
         self._latest = sample
         self._samples.append(sample)
@@ -135,7 +132,8 @@ class MujocoBackend(Backend):
         if self._reading is None:
             self.begin_period()
         t = self._reading[0]
-        self._load_queued(t)
+        if self._inbox:
+            self._load_queued(t)
         self.servo.command_into(t, self.sim.setpoints)     # written in place
         self.sim.apply_batch(self.sim.setpoints, t)
         self.sim.step(1)
