@@ -1,18 +1,21 @@
 """The QoS profiles of the graph, chosen once.
 
-- ``TICK_QOS`` for the 1 kHz control loop (/joint_states, /foot_contact,
-  /<controller>/joint_commands): best effort, keep last 2. Reliable delivery
-  doubles the round trip here (measured: median 760 us vs 330 us for a
-  JointState ping-pong between two rclpy processes); a lost sample is
-  superseded by the next tick in real time, and in lockstep the bridge
-  re-sends an unanswered tick after ``resend_period``.
-- ``PLAN_QOS`` for /touchdown_targets: reliable and transient-local, so a
-  controller that starts late still gets the planner's initial plans.
-- ``EVENT_QOS`` for /gait_events: reliable and transient-local with the last
-  100 events, so a planner or supervisor whose subscription matches late
-  still gets the first events (a missed touch-down would change the plans).
+- ``TICK_QOS`` for the streams that only observers read (/joint_states,
+  /clock): best effort, keep last 2. A lost sample is superseded by the
+  next one, and reliable delivery doubles the cost of a message here
+  (measured: median 760 us vs 330 us for a JointState ping-pong between two
+  rclpy processes). Nothing of the gait rides on them: the 1 kHz loop is on
+  the board.
+- ``PLAN_QOS`` for /touchdown_targets and the controllers' stance and swing
+  plans: reliable and transient-local, so a node that starts late still
+  gets the initial plans.
+- ``EVENT_QOS`` for /foot_contact and /gait_events: reliable and
+  transient-local with the last 100 events, so a planner or supervisor
+  whose subscription matches late still gets the first events (a missed
+  touch-down would change the plans).
 - ``GROUND_TRUTH_QOS`` for /ground_truth/odom and /ground_truth/leg_forces
-  (sim only, 200 Hz): reliable with 10 s of history on both ends. Their
+  (sim only, 50 Hz by default): reliable with 2000 messages of history on
+  both ends (40 s at 50 Hz). Their
   consumers (supervisor, recorder) run at normal priority beside a 1 kHz
   path at SCHED_FIFO and can be starved for a while; with a short reliable
   history the writer overwrote what they had not acknowledged yet, the
