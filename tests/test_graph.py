@@ -133,12 +133,10 @@ def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_pa
         assert code == 0
         runs.append((log_dir / 'steps.csv').read_text())
     assert runs[0].count('\n') >= 10
-    assert runs[0] == runs[1]
-    # The composed run may end a few ms later (robot time is checked at 20 Hz):
-    # every step both runs completed is the same.
-    for other in runs[2:]:
-        n = min(runs[0].count('\n'), other.count('\n'))
-        assert n >= 10 and runs[0].splitlines()[:n] == other.splitlines()[:n]
+    # Every layout: the same steps, to the last digit (the supervisor counts the run from the
+    # robot time the bridge's arm reply gives, and cuts it at the duration).
+    for other in runs[1:]:
+        assert other == runs[0]
     # The standalone loop (the same servo and gait controller without ROS) gives the same gait events.
     from lls_sim.mujoco_model.runner import RunConfig, run
     standalone = run(RunConfig(speed=1.0, duration=3.0, seed=7, record=False))

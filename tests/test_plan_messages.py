@@ -29,3 +29,13 @@ def test_a_swing_plan_message_carries_every_field_and_comes_back_equal(conversio
     assert (msg.leg, msg.step_index, msg.hip_target, msg.kp, msg.kd, msg.inertia_feedforward,
             msg.recirculation_fraction) == (SwingPlanMsg.LEFT, 7, 1.04, 1.5, 0.02, 2e-4, 0.6)
     assert conversions.msg_to_plan(msg) == plan
+
+
+def test_the_arm_reply_carries_the_robot_time_the_bridge_armed_at(conversions):
+    """The supervisor counts the run from this time, whatever the ground truth says when the reply comes."""
+    assert conversions.armed_reply(2.5) == 'armed at t=2.500000 s'
+    assert conversions.armed_time('armed at t=2.500000 s') == 2.5
+    assert conversions.armed_time(conversions.armed_reply(1234.000123)) == pytest.approx(1234.000123, abs=1e-9)
+    # a refusal, or another bridge's plain reply: no time (the supervisor then reads its own clock)
+    assert conversions.armed_time('not ready: nothing subscribes to /foot_contact yet') is None
+    assert conversions.armed_time('armed') is None

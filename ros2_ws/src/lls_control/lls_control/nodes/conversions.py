@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 from builtin_interfaces.msg import Time
 
@@ -21,6 +22,22 @@ from lls_msgs_py.msg import SwingPlan as SwingPlanMsg
 
 SIDE_OF_LEG = {GaitEvent.LEFT: 'left', GaitEvent.RIGHT: 'right'}
 LEG_OF_SIDE = {'left': GaitEvent.LEFT, 'right': GaitEvent.RIGHT}
+
+
+#: The bridge's ``~/arm`` reply (std_srvs/Trigger message) once armed: the robot time it armed at.
+ARMED_REPLY = 'armed at t={:.6f} s'
+_ARMED_AT = re.compile(r'^armed at t=([-+0-9.eE]+) s$')
+
+
+def armed_reply(t: float) -> str:
+    """The ``~/arm`` reply message of a bridge armed at robot time ``t`` [s]."""
+    return ARMED_REPLY.format(t)
+
+
+def armed_time(message: str):
+    """The robot time [s] an ``~/arm`` reply says the bridge armed at; None if it does not say."""
+    match = _ARMED_AT.match(message)
+    return float(match.group(1)) if match else None
 
 
 def stamp_of(t: float) -> Time:

@@ -54,7 +54,7 @@ from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind
 from lls_control.conventions import yaw_paper_to_ros
-from lls_control.nodes.conversions import foot_contact_msg, msg_to_plan, stamp_of
+from lls_control.nodes.conversions import armed_reply, foot_contact_msg, msg_to_plan, stamp_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS
@@ -227,7 +227,7 @@ class Bridge(Node):
 
     def on_arm(self, _req, resp):
         error = self.arm()
-        resp.success, resp.message = not error, error or 'armed'
+        resp.success, resp.message = not error, error or armed_reply(self.core.armed_robot)
         return resp
 
     def on_disarm(self, _req, resp):

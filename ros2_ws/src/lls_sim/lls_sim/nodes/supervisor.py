@@ -34,7 +34,7 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.nodes.conversions import SIDE_OF_LEG, ns_of
+from lls_control.nodes.conversions import SIDE_OF_LEG, armed_time, ns_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
@@ -227,7 +227,10 @@ class Supervisor(Node):
                                    throttle_duration_sec=2.0)
             return
         self.armed_wall = time.monotonic()
-        self.armed_robot = self.now_robot() or 0.0
+        # The robot time the bridge armed at, from its reply: the run's steps are counted from it
+        # (what the ground truth says by the time the reply is read depends on the load).
+        at = armed_time(reply.message)
+        self.armed_robot = at if at is not None else (self.now_robot() or 0.0)
         self.next_progress = self.p['progress_period']
         self.publish_speed()
         self.get_logger().info(f"bridge armed; running {self.p['duration']:g} s at {self.commanded:.3f} m/s")
