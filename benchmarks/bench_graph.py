@@ -8,9 +8,10 @@ All in one run, so the ratios compare like with like on this noisy machine:
    one loop (lls_sim.mujoco_model.runner), and its ratio to 1.
 3. **Lockstep graph**, one process per node (and the other layouts): the
    real-time factor from the supervisor's summary, and its ratio to 2,
-   measured again just before and just after each layout's run (the
-   machine's speed drifts by up to 2x within a minute here; the mean of the
-   two brackets the graph's run).
+   measured again just before and just after each run (the machine's speed
+   swings by up to 2x within a minute here; the mean of the two brackets the
+   graph's run). Each layout runs ``--repeats`` times (3): the median ratio
+   and each run's are printed.
 4. **Real time**, one process per node, normal priority: the share of 1 ms
    physics periods stepped on time, the gait's speed against the lockstep
    run's, and the CPU of the ROS processes (the simulated board, the
@@ -19,10 +20,11 @@ All in one run, so the ratios compare like with like on this noisy machine:
    periods measured meanwhile (wakeup_floor.py: the same pacer with no work).
 
 Usage (after scripts/setup.sh; source scripts/env.sh):
-    python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process]
+    python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process] [--repeats N]
 """
 import argparse
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -35,6 +37,20 @@ from wakeup_floor import floor_result, on_time_share, start_floor_probe  # noqa:
 
 
 SETTLE = 2.0    # wait after a graph run before measuring the standalone loop again [s]
+
+
+def lockstep_run(duration: float, layout: str, loop_before: float) -> tuple:
+    """One lockstep run of ``layout``, then the standalone loop again: (summary, ratio, loop after).
+
+    The ratio is the graph's real-time factor against the mean of the standalone loop's just
+    before (``loop_before``) and just after it; None if the run failed.
+    """
+    s = run_stack(duration, 'lockstep', 90, layout)
+    time.sleep(SETTLE)                          # the graph's processes are gone, their exits done
+    loop_after = physics_and_standalone(duration)[1]
+    if 'error' in s:
+        return s, None, loop_after
+    return s, s['real_time_factor'] / (0.5 * (loop_before + loop_after)), loop_after
 
 
 def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
@@ -70,6 +86,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=10.0, help='robot time per run [s]')
     ap.add_argument('--layouts', default='separate,composed,one-process')
+    ap.add_argument('--repeats', type=int, default=3,
+                    help='lockstep runs per layout, each between two runs of the standalone loop')
     args = ap.parse_args()
     print(f'node graph benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, '
           f'{args.duration:g} s of robot time per run')
@@ -78,22 +96,26 @@ def main() -> int:
     print(f'standalone closed loop (servo + gait controller): {standalone:.2f}x real time, '
           f'{standalone / physics:.2f} of physics alone (bar >= 0.7)')
     lockstep_speed = None
-    layouts = args.layouts.split(',')
-    for layout in layouts:
-        loop_before = standalone if layout == layouts[0] else physics_and_standalone(args.duration)[1]
-        s = run_stack(args.duration, 'lockstep', 90, layout)
-        time.sleep(SETTLE)                      # the graph's processes are gone, their exits done
-        loop_after = physics_and_standalone(args.duration)[1]
-        if 'error' in s:
-            print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {s["error"]!r}')
+    loop_speed = standalone                     # the standalone loop's latest figure
+    for layout in args.layouts.split(','):
+        runs = []
+        for _ in range(args.repeats):
+            s, ratio, loop_after = lockstep_run(args.duration, layout, loop_speed)
+            runs.append((s, ratio, loop_speed, loop_after))
+            loop_speed = loop_after
+        failed = [s for s, ratio, _, _ in runs if ratio is None]
+        if failed:
+            print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {failed[0]["error"]!r}')
             continue
+        s = runs[0][0]
         if layout == 'separate':
             lockstep_speed = s['mean_speed']
-        reference = 0.5 * (loop_before + loop_after)
-        print(f'lockstep, {LAYOUTS[layout][1]}: {s["real_time_factor"]:.2f}x real time, '
-              f'{s["real_time_factor"] / reference:.2f} of the standalone loop (bar >= 0.5; the loop ran '
-              f'{loop_before:.2f}x just before, {loop_after:.2f}x just after); '
-              f'{s["strides"]} strides at {s["mean_speed"]:.3f} m/s, {s["plans_late"]} plans late')
+        each = ', '.join(f'{ratio:.2f} ({r["real_time_factor"]:.2f}x; the loop {before:.2f}x before, '
+                         f'{after:.2f}x after)' for r, ratio, before, after in runs)
+        gaits = sorted({(r['strides'], round(r['mean_speed'], 3), r['plans_late']) for r, _, _, _ in runs})
+        print(f'lockstep, {LAYOUTS[layout][1]}: {statistics.median(ratio for _, ratio, _, _ in runs):.2f} '
+              f'of the standalone loop, median of {len(runs)} (bar >= 0.5): {each}; '
+              + '; '.join(f'{n} strides at {v:.3f} m/s, {late} plans late' for n, v, late in gaits))
     before = machine_cpu_times()
     probe = []
     s = run_stack(args.duration, 'realtime', 91, 'separate', on_armed=lambda: probe.append(start_floor_probe()))
