@@ -56,6 +56,19 @@ class RunSummary:
         ])
 
 
+def cut_at_duration(robot_time: float, wall_time: float, duration: float) -> tuple:
+    """(robot time, wall time) of a run ended ``robot_time`` s after arming, cut at ``duration``.
+
+    The supervisor checks the robot's clock every 50 ms of wall time, so a run goes on past its
+    duration for a while; the wall time of the duration alone is taken at the real-time factor
+    measured over the whole run (clipping only the robot time would understate that factor by
+    up to 50 ms of wall time: 5 % of a 1 s lockstep run).
+    """
+    if robot_time <= duration or robot_time <= 0.0:
+        return robot_time, wall_time
+    return duration, wall_time * duration / robot_time
+
+
 def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: float,
               sim_time: float, periods: int = 0, periods_late: int = 0, plans_late: int = 0,
               plans_rejected: int = 0,

@@ -41,7 +41,7 @@ from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_para
 from lls_msgs_py.msg import GaitEvent
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
 from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
-from lls_sim.run_summary import summarise
+from lls_sim.run_summary import cut_at_duration, summarise
 
 PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
@@ -244,12 +244,13 @@ class Supervisor(Node):
         """Summary, steps.csv and summary.json of the run, cut at ``duration`` of robot time.
 
         The check runs every 50 ms of wall time, a varying amount of robot time past the
-        duration; what came after it is left out, so two lockstep runs report the same steps.
+        duration; what came after it is left out, so two lockstep runs report the same steps, and
+        the wall time is that of the duration at the run's real-time factor (cut_at_duration).
         """
         wall = time.monotonic() - self.armed_wall
         robot = (self.now_robot() or 0.0) - self.armed_robot
         if code == 0:
-            robot = min(robot, self.p['duration'])
+            robot, wall = cut_at_duration(robot, wall, self.p['duration'])
         end = self.armed_robot + robot
         keep = np.asarray(self.log['t']) <= end + 1e-9
         log = {k: np.asarray(v)[keep] for k, v in self.log.items()}
