@@ -159,7 +159,6 @@ class Bridge(Node):
             lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD,
             plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
         self.samples_published = 0
-        self.observed = []          # (sample, ground truth or None) not yet published
         first = self.backend.latest()
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
         self._make_interfaces()
@@ -237,28 +236,19 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ stepping
     def run_lockstep(self) -> None:
-        """Step until the graph's answer is needed or the wall budget is spent; publish what came.
-
-        A period's contact events go out at once: the plans the stepping will wait for are made
-        from them. The observers' streams (/joint_states, /clock, ground truth) go out when the
-        stepping stops, mostly to wait for those plans: their cost (about a tenth of a lockstep
-        period here) is then spent while the graph answers, not before the next period.
-        """
+        """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
         start = time.monotonic()
         while time.monotonic() - start < LOCKSTEP_BUDGET:
             stepped = self.core.step_lockstep(time.monotonic())
-            self.publish_updates(observers=False)
+            self.publish_updates()
             if stepped == 0 or self.core.waiting is not None:
                 break
-        self.publish_observed()
 
     def supervise(self) -> None:
         self.core.supervise(time.monotonic())
 
     # ------------------------------------------------------------------ publishing
-    def publish_updates(self, observers: bool = True) -> None:
-        """What came from the backend: contact events and refusals now; the samples (with their
-        ground truth) now too, or with the next :meth:`publish_observed` if not ``observers``."""
+    def publish_updates(self) -> None:
         update = self.backend.poll()
         for event in update.events:       # both feet's debounced state, followed event by event
             self.contacts[event.side] = event.kind == EventKind.TOUCHDOWN
@@ -267,14 +257,7 @@ class Bridge(Node):
             self.get_logger().error(f'the servo refused {refusal.plan}: {refusal.reason.value}; '
                                     'the leg keeps its last plan', throttle_duration_sec=1.0)
         truths = update.truths or (None,) * len(update.samples)
-        self.observed.extend(zip(update.samples, truths))
-        if observers:
-            self.publish_observed()
-
-    def publish_observed(self) -> None:
-        """The samples held for observers, oldest first."""
-        pending, self.observed = self.observed, []
-        for sample, truth in pending:
+        for sample, truth in zip(update.samples, truths):
             self.publish_sample(sample, truth)
 
     def publish_sample(self, sample, truth) -> None:
