@@ -243,6 +243,24 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
     assert np.all(motors_off.applied_torque == 0.0)
 
 
+def test_the_applied_torque_is_the_last_substeps_actuator_force_and_zero_after_a_reset():
+    sim = RobotSim(RobotDesign())
+    loop = ClosedLoop(sim, FIG7_GAIT)
+    for _ in range(50):
+        loop.tick()
+    force = sim.data.actuator_force.copy()        # MuJoCo's, after the period's last substep
+    assert np.any(force != 0.0)
+    assert np.array_equal(sim.applied_torque, force)
+    assert np.array_equal(sim.ground_truth().joint_torque, force)
+    sim.applied_torque[:] = 99.0                  # a copy: the caller cannot change the sim's
+    assert np.array_equal(sim.applied_torque, force)
+    loop.tick()
+    assert np.array_equal(sim.applied_torque, sim.data.actuator_force)
+    assert not np.array_equal(sim.applied_torque, force)
+    sim.reset()
+    assert np.all(sim.applied_torque == 0.0)
+
+
 def test_a_late_setpoint_is_executed_advanced_along_its_velocity_by_its_age():
     """Real time: a setpoint whose sample is 2 ms old acts as q_des + qd_des 2 ms; on time, as written.
 

@@ -113,6 +113,7 @@ class RobotSim:
         self._push_force = np.zeros(2)
         self._push_until = -1.0
         self._torque = np.zeros(len(JOINT_NAMES))
+        self._torque_stale = False      # True after a step: _torque is read from actuator_force when asked
         self._rng = np.random.default_rng(seed)
         self._sensor_cache: Optional[SensorReading] = None
         self.reset(seed)
@@ -194,6 +195,7 @@ class RobotSim:
         self.transitions = []
         self._push_until = -1.0
         self._torque[:] = 0.0
+        self._torque_stale = False
         qa = self._root
         d.qpos[qa[2]] = state.yaw
         for side in SIDES:
@@ -292,7 +294,7 @@ class RobotSim:
                 if event is not None:
                     self._set_stance_damper(event.planted)
                     events.append(event)
-        self._torque[:] = self._actuator_force
+        self._torque_stale = True       # the last substep's actuator_force, copied when asked for
         self.transitions.extend(events)
         self._sensor_cache = None
         return events
@@ -385,7 +387,14 @@ class RobotSim:
 
         The actuators are in JOINT_NAMES order (mjcf_builder), so this is MuJoCo's actuator_force.
         """
-        return self._torque.copy()
+        return self._last_torque().copy()
+
+    def _last_torque(self) -> np.ndarray:
+        """The last substep's joint torques (MuJoCo's actuator_force, copied at the first ask after a step)."""
+        if self._torque_stale:
+            self._torque[:] = self._actuator_force
+            self._torque_stale = False
+        return self._torque
 
     def _leg_force_world(self, forces: dict) -> tuple:
         """({side: (Fx, Fy) of the leg on the body [N], world}, {side: foot (x, y) [m]}): pushes along the leg.
@@ -419,7 +428,7 @@ class RobotSim:
         forces = self._leg_forces()
         force_world, feet = self._leg_force_world(forces)
         qd = d.qvel[self._dadr].copy()
-        current = self._motor_array.current(self._torque)
+        current = self._motor_array.current(self._last_torque())
         return GroundTruth(
             time=self.time,
             position=np.array([d.qpos[self._root[0]], d.qpos[self._root[1]]]),
@@ -433,7 +442,7 @@ class RobotSim:
             joint_names=JOINT_NAMES,
             joint_position=d.qpos[self._qadr].copy(),
             joint_speed=qd,
-            joint_torque=self._torque.copy(),
+            joint_torque=self._last_torque().copy(),
             motor_current=current,
         )
 
