@@ -187,7 +187,7 @@ def partly_discovered_nodes(node):
     from rclpy._rclpy_pybind11 import NodeNameNonExistentError
     partial = []
     for name, namespace in node.get_node_names_and_namespaces():
-        full = namespace.rstrip('/') + '/' + name
+        full = full_node_name(name, namespace)
         try:
             services = {service for service, _ in
                         node.get_service_names_and_types_by_node(name, namespace)}
@@ -286,11 +286,15 @@ def print_names_and_types(pairs, count=False, show_types=False):
         print(f"{name} [{', '.join(types)}]" if show_types else name)
 
 
+def full_node_name(name, namespace):
+    """``/namespace/name`` of a node (``/name`` in the root namespace)."""
+    return namespace.rstrip('/') + '/' + name
+
+
 def full_node_names(node, include_hidden=False):
-    """``/namespace/name`` of every node in the graph, sorted."""
-    names = sorted(
-        (namespace.rstrip('/') + '/' + name)
-        for name, namespace in node.get_node_names_and_namespaces())
+    """``/namespace/name`` of every node in the graph, sorted, a name as often as nodes carry it."""
+    names = sorted(full_node_name(name, namespace)
+                   for name, namespace in node.get_node_names_and_namespaces())
     if include_hidden:
         return names
     return [name for name in names if not is_hidden_name(name)]

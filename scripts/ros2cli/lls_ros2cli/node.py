@@ -37,19 +37,11 @@ def main(args):
     return args._node_main(args)
 
 
-def node_names_with_duplicates(node, include_hidden):
-    """Every node's full name, sorted, a name as often as nodes carry it."""
-    names = sorted(
-        namespace.rstrip('/') + '/' + name
-        for name, namespace in node.get_node_names_and_namespaces())
-    return [n for n in names if include_hidden or not graph.is_hidden_name(n)]
-
-
 def list_main(args):
     """``ros2 node list [-a] [-c]``: full node names, sorted."""
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
-        names = node_names_with_duplicates(node, include_hidden=args.all)
+        names = graph.full_node_names(node, include_hidden=args.all)
     if args.count_nodes:
         print(len(names))
     elif names:
@@ -92,7 +84,7 @@ def info_main(args):
     full = '/' + args.node_name.lstrip('/')
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time, quiet=INFO_QUIET_PERIOD)
-        count = node_names_with_duplicates(node, include_hidden=args.include_hidden).count(full)
+        count = graph.full_node_names(node, include_hidden=args.include_hidden).count(full)
         if count == 0:
             return f"Unable to find node '{args.node_name}'"
         if count > 1:

@@ -83,9 +83,7 @@ def absolute_node_name(node_name):
 
 def node_names(node, include_hidden):
     """The full names of the nodes in the graph."""
-    names = {namespace.rstrip('/') + '/' + name
-             for name, namespace in node.get_node_names_and_namespaces()}
-    return sorted(n for n in names if include_hidden or not graph.is_hidden_name(n))
+    return sorted(set(graph.full_node_names(node, include_hidden)))
 
 
 def wait_for_node(node, full_name, args):
