@@ -27,6 +27,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -39,18 +40,27 @@ from wakeup_floor import floor_result, on_time_share, start_floor_probe  # noqa:
 SETTLE = 2.0    # wait after a graph run before measuring the standalone loop again [s]
 
 
-def lockstep_run(duration: float, layout: str, loop_before: float) -> tuple:
-    """One lockstep run of ``layout``, then the standalone loop again: (summary, ratio, loop after).
+@dataclass
+class LockstepRun:
+    """One lockstep run between two runs of the standalone loop (real-time factors, x)."""
 
-    The ratio is the graph's real-time factor against the mean of the standalone loop's just
-    before (``loop_before``) and just after it; None if the run failed.
-    """
+    summary: dict
+    loop_before: float
+    loop_after: float
+
+    @property
+    def ratio(self):
+        """The graph's real-time factor against the mean of the loop's around it; None if it failed."""
+        if 'error' in self.summary:
+            return None
+        return self.summary['real_time_factor'] / (0.5 * (self.loop_before + self.loop_after))
+
+
+def lockstep_run(duration: float, layout: str, loop_before: float) -> LockstepRun:
+    """One lockstep run of ``layout``, then the standalone loop again."""
     s = run_stack(duration, 'lockstep', 90, layout)
     time.sleep(SETTLE)                          # the graph's processes are gone, their exits done
-    loop_after = physics_and_standalone(duration)[1]
-    if 'error' in s:
-        return s, None, loop_after
-    return s, s['real_time_factor'] / (0.5 * (loop_before + loop_after)), loop_after
+    return LockstepRun(s, loop_before, physics_and_standalone(duration)[1])
 
 
 def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
@@ -100,20 +110,19 @@ def main() -> int:
     for layout in args.layouts.split(','):
         runs = []
         for _ in range(args.repeats):
-            s, ratio, loop_after = lockstep_run(args.duration, layout, loop_speed)
-            runs.append((s, ratio, loop_speed, loop_after))
-            loop_speed = loop_after
-        failed = [s for s, ratio, _, _ in runs if ratio is None]
+            runs.append(lockstep_run(args.duration, layout, loop_speed))
+            loop_speed = runs[-1].loop_after
+        failed = [r.summary for r in runs if r.ratio is None]
         if failed:
             print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {failed[0]["error"]!r}')
             continue
-        s = runs[0][0]
         if layout == 'separate':
-            lockstep_speed = s['mean_speed']
-        each = ', '.join(f'{ratio:.2f} ({r["real_time_factor"]:.2f}x; the loop {before:.2f}x before, '
-                         f'{after:.2f}x after)' for r, ratio, before, after in runs)
-        gaits = sorted({(r['strides'], round(r['mean_speed'], 3), r['plans_late']) for r, _, _, _ in runs})
-        print(f'lockstep, {LAYOUTS[layout][1]}: {statistics.median(ratio for _, ratio, _, _ in runs):.2f} '
+            lockstep_speed = runs[0].summary['mean_speed']
+        each = ', '.join(f'{r.ratio:.2f} ({r.summary["real_time_factor"]:.2f}x; the loop {r.loop_before:.2f}x '
+                         f'before, {r.loop_after:.2f}x after)' for r in runs)
+        gaits = sorted({(r.summary['strides'], round(r.summary['mean_speed'], 3), r.summary['plans_late'])
+                        for r in runs})
+        print(f'lockstep, {LAYOUTS[layout][1]}: {statistics.median(r.ratio for r in runs):.2f} '
               f'of the standalone loop, median of {len(runs)} (bar >= 0.5): {each}; '
               + '; '.join(f'{n} strides at {v:.3f} m/s, {late} plans late' for n, v, late in gaits))
     before = machine_cpu_times()
