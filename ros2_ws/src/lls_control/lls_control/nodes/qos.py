@@ -15,12 +15,11 @@
   touch-down would change the plans).
 - ``GROUND_TRUTH_QOS`` for /ground_truth/odom and /ground_truth/leg_forces
   (sim only, 50 Hz by default): reliable with 2000 messages of history on
-  both ends (40 s at 50 Hz). Their
-  consumers (supervisor, recorder) run at normal priority beside a 1 kHz
-  path at SCHED_FIFO and can be starved for a while; with a short reliable
-  history the writer overwrote what they had not acknowledged yet, the
-  supervisor's speed and heading per step then depended on the load (the
-  lockstep determinism test caught it).
+  both ends (40 s at 50 Hz). Their consumers (supervisor, recorder) run at
+  normal priority beside a 1 kHz path at SCHED_FIFO and can be starved for
+  a while; with a short reliable history the writer overwrote what they had
+  not acknowledged yet, the supervisor's speed and heading per step then
+  depended on the load (the lockstep determinism test caught it).
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
