@@ -72,9 +72,14 @@ def test_main_job_prints_a_progress_line_every_5_s_of_robot_time(main_run):
     _, summary, log_dir = main_run
     lines = re.findall(r'^progress: t=(\S+) of 22 s robot time, (\d+) strides, (\S+) m/s, (\S+)x real time$',
                        (log_dir / 'console.txt').read_text(), re.M)
-    assert [round(float(t)) for t, _, _, _ in lines] == [5, 10, 15, 20]
+    times = [float(t) for t, _, _, _ in lines]
+    # One line in each 5 s of robot time, at or after its mark: the supervisor looks every 50 ms
+    # of wall time, which is 0.3-1 s of robot time at the lockstep graph's 6-20x.
+    assert [int(t // 5) for t in times] == [1, 2, 3, 4], times
     strides = [int(n) for _, n, _, _ in lines]
-    assert strides == sorted(strides) and 12 <= strides[0] <= 16 and strides[-1] <= summary['strides']
+    assert strides == sorted(strides) and strides[-1] <= summary['strides']
+    # the strides by then: the stride frequency times the robot time, within 2
+    assert all(abs(n - summary['stride_frequency'] * t) <= 2 for t, n in zip(times, strides)), (times, strides)
     assert all(abs(float(v) - summary['mean_speed']) < 0.05 for _, _, v, _ in lines[1:])
 
 
