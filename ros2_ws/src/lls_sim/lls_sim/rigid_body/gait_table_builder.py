@@ -1,8 +1,11 @@
 """Build the speed -> gait table (lls_control/data/gait_table.csv) from the rigid-body model.
 
 The table is the family of periodic gaits at the fixed touch-down heading
-delta = 0.16 rad (the paper's Fig. 7 gait) with beta_des^TD swept over the
-paper's range [1.0, 1.14] rad by continuation.  Along it the speed falls
+delta = 0.16 rad (the paper's Fig. 7 gait) with beta_des^TD swept by
+continuation over [0.87, 1.17] rad (:data:`TABLE_BETA_RANGE`): the paper's
+range [1.0, 1.14] rad covers 0.58-1.20 m/s, and the speed loop needs gaits
+beyond both ends of the robot's 0.6-1.4 m/s (it runs slower than the rigid
+model's gait, lls_control.speed_regulator).  Along it the speed falls
 monotonically as beta_des rises, so speed -> gait is a function; the Fig. 7
 gait (beta_des = 1.04, 1.025 m/s) is on it.  max_eig is the largest
 non-trivial |eigenvalue| with the paper's gains and omega held (see
@@ -23,6 +26,8 @@ from .stability import nontrivial_eigenvalues, stance_jacobian, step_jacobian
 from .sweeps import check_grid
 
 TABLE_DELTA = 0.16
+#: beta_des^TD of the table's fastest and slowest gaits [rad]: 1.75 and 0.42 m/s.
+TABLE_BETA_RANGE = (0.87, 1.17)
 
 
 def gait_family_over_beta(rm: ReturnMap, betas: Sequence[float], delta: float = TABLE_DELTA) -> list[PeriodicGait]:
