@@ -24,6 +24,8 @@ import numpy as np
 
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 
+from .gait_table_builder import TABLE_BETA_RANGE
+
 
 def _emit(args, data: dict, text: str) -> None:
     if args.json:
@@ -107,7 +109,7 @@ def _surface(args):
     from .sweeps import compute_gait_surface
 
     return compute_gait_surface(np.linspace(1.0, 1.14, args.n), np.linspace(0.05, 0.4, args.n),
-                                workers=args.workers, progress=_progress(args))
+                                workers=args.workers, progress=_progress(args), scheduler=args.scheduler)
 
 
 def _fraction(me) -> float:
@@ -156,7 +158,8 @@ def cmd_cop(args) -> int:
 
     d1s = np.linspace(-0.015, 0.015, args.n)
     d2s = np.linspace(-0.015, 0.015, args.n)
-    cop = compute_cop_map(d1s, d2s, v=args.v, beta=args.beta, workers=args.workers, progress=_progress(args))
+    cop = compute_cop_map(d1s, d2s, v=args.v, beta=args.beta, workers=args.workers, progress=_progress(args),
+                          scheduler=args.scheduler)
     i, j = np.unravel_index(np.nanargmin(cop.max_eig), cop.max_eig.shape)
     chosen = _cop_at(args.v, args.beta, -0.0075, -0.005)
     out = []
@@ -221,7 +224,7 @@ def cmd_table(args) -> int:
     from .gait_table_builder import TABLE_DELTA, build_gait_points
     from .return_map import ReturnMap
 
-    pts, _ = build_gait_points(ReturnMap(), np.linspace(1.0, 1.14, args.n))
+    pts, _ = build_gait_points(ReturnMap(), np.linspace(args.beta_min, args.beta_max, args.n))
     path = Path(args.csv) if args.csv else default_table_path()
     write_gait_csv(path, pts)
     lines = [f"gait table at delta = {TABLE_DELTA} rad, {len(pts)} gaits, written to {path}",
@@ -284,6 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--out", default=None, help="directory for PNG figures")
     common.add_argument("--quiet", action="store_true", help="no progress on stderr")
     common.add_argument("--workers", type=int, default=None, help="processes for sweeps (default: min(2, CPUs))")
+    common.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="run the sweep's rows on this Dask distributed scheduler instead of local processes")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("scale", parents=[common], help="Table I by dynamic scaling")
@@ -314,7 +319,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("table", parents=[common], help="write the speed -> gait CSV")
     s.add_argument("--csv", default=None, help="output path (default: lls_control/data/gait_table.csv)")
-    s.add_argument("--n", type=_grid_size, default=29)
+    s.add_argument("--n", type=_grid_size, default=61)
+    s.add_argument("--beta-min", type=float, default=TABLE_BETA_RANGE[0],
+                   help="smallest beta_des^TD [rad] (the fastest gait)")
+    s.add_argument("--beta-max", type=float, default=TABLE_BETA_RANGE[1],
+                   help="largest beta_des^TD [rad] (the slowest gait)")
     s.set_defaults(func=cmd_table)
 
     s = sub.add_parser("gains", parents=[common], help="search (c1, c2) for the most stable surface")
