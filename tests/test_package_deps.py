@@ -65,6 +65,11 @@ IMPORT_TO_ROSDEP = {
 NO_ROSDEP_KEY = {
     'crc': 'pip package crc (pinned in requirements-python.txt): no rosdep key in rosdistro',
 }
+#: Optional features of run-time code: imported only when the user asks for them (and then with a
+#: clear error if missing), installed by requirements-python.txt, and no rosdep key to declare.
+OPTIONAL_RUNTIME_IMPORTS = {
+    'distributed': 'Dask distributed, for sweeps on a cluster (--scheduler): no rosdep key in rosdistro',
+}
 
 PYTHON_EXEC_TAGS = ('exec_depends',)          # <depend> counts as exec too
 PYTHON_TEST_TAGS = ('test_depends', 'exec_depends')
@@ -155,6 +160,8 @@ def python_package_problems(name, package_dir, package, ros_packages):
         for top in sorted(imported_top_names(path)):
             where = '/'.join(parts)
             if top in sys.stdlib_module_names or top in own or top in siblings:
+                continue
+            if top in OPTIONAL_RUNTIME_IMPORTS:
                 continue
             if top in NO_ROSDEP_KEY:
                 if kind != 'test':

@@ -1,23 +1,22 @@
 """Parallel sweeps: the gait surface over (beta_des, delta) (Fig. 6) and the COP map (Fig. 4).
 
 Rows of a grid are independent continuation problems, so they are spread
-over the CPU cores with a process pool. Progress goes to stderr: a tqdm bar
-with an ETA on a terminal, one summary line per sweep elsewhere (a log).
+over the CPU cores with a process pool, or over a Dask cluster given its
+scheduler's address (lls_sim.sweep.executor). Progress goes to stderr: a
+tqdm bar with an ETA on a terminal, one summary line per sweep elsewhere (a
+log).
 """
 from __future__ import annotations
 
-import io
-import os
 import sys
-import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
-from tqdm import tqdm
 
 from lls_control.leg_angle_law import LegAngleGains
+
+from ..sweep.executor import run_tasks
 
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions, cockroach_conservative
 from .periodic_gait import NoPeriodicGait, PeriodicGait, continue_over_delta, find_conservative_gait
@@ -38,74 +37,10 @@ def check_grid(name: str, values: Sequence[float]) -> np.ndarray:
     return arr
 
 
-def default_workers() -> int:
-    return max(1, min(2, os.cpu_count() or 1))
-
-
-def _is_terminal(stream) -> bool:
-    isatty = getattr(stream, "isatty", None)
-    try:
-        return bool(isatty and isatty())
-    except ValueError:   # a closed stream
-        return False
-
-
-def _terminal_size(stream) -> tuple:
-    """(columns, lines) of the terminal; 80x24 where it reports 0 (a pty never sized), where tqdm draws nothing."""
-    try:
-        size = os.get_terminal_size(stream.fileno())
-        return size.columns or 80, size.lines or 24
-    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
-        return 80, 24
-
-
-class _Progress:
-    """Rows done of a sweep on ``stream`` (None: silent).
-
-    On a terminal a tqdm bar (rows, elapsed, ETA, rate); on anything else (a
-    log, a pipe) no bar, and one line when the sweep ends (or fails).
-    """
-
-    def __init__(self, label: str, total: int, stream) -> None:
-        self.label, self.total, self.stream = label, total, stream
-        self.t0 = time.perf_counter()
-        self.done = 0
-        self.bar = None
-        if stream is not None and _is_terminal(stream):
-            columns, lines = _terminal_size(stream)
-            self.bar = tqdm(total=total, desc=label, unit="row", file=stream, ncols=columns, nrows=lines)
-
-    def row_done(self) -> None:
-        self.done += 1
-        if self.bar is not None:
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.stream is not None:
-            self.stream.write(f"{self.label}: {self.done}/{self.total} rows in "
-                              f"{time.perf_counter() - self.t0:.1f} s\n")
-            self.stream.flush()
-
-
-def _run_rows(func: Callable, args: list, workers: int, label: str, progress) -> list:
-    results = [None] * len(args)
-    bar = _Progress(label, len(args), progress)
-    try:
-        if workers <= 1:
-            for i, a in enumerate(args):
-                results[i] = func(*a)
-                bar.row_done()
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futs = {pool.submit(func, *a): i for i, a in enumerate(args)}
-                for fut in as_completed(futs):
-                    results[futs[fut]] = fut.result()
-                    bar.row_done()
-    finally:
-        bar.close()
-    return results
+def _run_rows(func: Callable, args: list, workers: Optional[int], label: str, progress,
+              scheduler: Optional[str] = None) -> list:
+    """The rows of a sweep, on the local pool or a Dask scheduler (lls_sim.sweep.executor)."""
+    return run_tasks(func, args, workers, label, progress, scheduler, unit="row")
 
 
 # ---------------------------------------------------------------- gait surface (Fig. 6)
@@ -196,12 +131,13 @@ def compute_gait_surface(
     step: Optional[float] = None,
     workers: Optional[int] = None,
     progress=sys.stderr,
+    scheduler: Optional[str] = None,
 ) -> GaitSurface:
     """Periodic gaits over the grid (continuation along delta from delta ~ 0.16 in each beta row)."""
     b = check_grid("betas", betas)
     d = check_grid("deltas", deltas)
     rows = _run_rows(_surface_row, [(params, conventions, float(x), d, step) for x in b],
-                     workers if workers is not None else default_workers(), "gait surface", progress)
+                     workers, "gait surface", progress, scheduler)
     return GaitSurface(b, d, np.stack([r[0] for r in rows]), np.stack([r[1] for r in rows]))
 
 
@@ -290,10 +226,11 @@ def compute_cop_map(
     step: Optional[float] = None,
     workers: Optional[int] = None,
     progress=sys.stderr,
+    scheduler: Optional[str] = None,
 ) -> CopMap:
     """Fig. 4: conservative LLS at cockroach scale (Table I), fixed COP at each grid point."""
     a = check_grid("d1s", d1s)
     b = check_grid("d2s", d2s)
     rows = _run_rows(_cop_row, [(float(d2), a, v, beta, step) for d2 in b],
-                     workers if workers is not None else default_workers(), "COP map", progress)
+                     workers, "COP map", progress, scheduler)
     return CopMap(a, b, np.stack(rows), v, beta)
