@@ -164,16 +164,29 @@ def test_encoders_within_half_a_count_and_contacts_are_the_pins():
     """Both readings: sensors() (observers) and servo_inputs() (the servo's 1 kHz path)."""
     sim = RobotSim(RobotDesign())
     loop = ClosedLoop(sim, FIG7_GAIT)
+    errors = []
     for _ in range(400):
         loop.tick()
         s, g = sim.sensors(), sim.ground_truth()
         swing = "left" if g.stance == "right" else "right"
         assert np.all(np.abs(s.position - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
         assert s.contacts[g.stance] and not s.contacts[swing]
-        t, angles, contacts = sim.servo_inputs()
+        t, angles, contacts, yaw_rate = sim.servo_inputs()
         assert t == g.time
         assert np.all(np.abs(np.array(angles) - g.joint_position) <= 0.5 * sim.encoders.resolution + 1e-12)
         assert contacts == {g.stance: True, swing: False}
+        assert yaw_rate == s.yaw_rate                   # one gyro sample per period, whoever reads it
+        errors.append(yaw_rate - g.yaw_rate)
+    # The gyro: the true rate plus its bias and white noise of std noise_density / sqrt(dt).
+    p = sim.design.gyro
+    sigma = p.noise_density / math.sqrt(sim.design.numerics.control_dt)
+    assert abs(np.mean(errors) - p.bias) < 4 * sigma / math.sqrt(len(errors))
+    assert 0.8 * sigma < np.std(errors) < 1.2 * sigma
+
+
+def test_a_robot_without_gyro_reads_no_yaw_rate():
+    sim = RobotSim(RobotDesign().replace(gyro={"enabled": False}))
+    assert sim.servo_inputs()[3] is None and sim.sensors().yaw_rate is None
 
 
 def test_hip_joint_angle_is_the_conventions_leg_angle_of_the_ground_truth_geometry():

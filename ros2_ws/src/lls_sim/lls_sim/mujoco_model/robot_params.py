@@ -25,6 +25,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from .sensors import GyroParams
+
 
 def _require(ok: bool, name: str, value: Any, allowed: str) -> None:
     if not ok:
@@ -197,6 +199,7 @@ class RobotDesign:
     hips: HipParams = field(default_factory=HipParams)
     casters: CasterParams = field(default_factory=CasterParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
+    gyro: GyroParams = field(default_factory=GyroParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -207,6 +210,7 @@ class RobotDesign:
         self.hips.validate(self.body)
         self.casters.validate()
         self.numerics.validate()
+        self.gyro.validate()
 
     @property
     def total_mass(self) -> float:
@@ -228,6 +232,13 @@ class RobotDesign:
             current = getattr(self, section)
             changes[section] = dataclasses.replace(current, **dict(values))
         return dataclasses.replace(self, **changes)
+
+    def leg_geometry(self):
+        """The leg kinematics the host's odometry uses (lls_control.leg_odometry.LegGeometry)."""
+        from lls_control.leg_odometry import LegGeometry
+
+        return LegGeometry(self.leg.rest_length, self.leg.crank_length, self.leg.rod_length,
+                           self.hips.fore_aft, self.hips.lateral)
 
     # --- the rigid-body model reads the same values -----------------------------------
     def to_lls_params(self):
@@ -260,7 +271,7 @@ class RobotDesign:
         if unknown:
             raise ValueError(f"unknown robot design section(s) {sorted(unknown)}; allowed {sorted(sections)}")
         classes = {"body": BodyParams, "leg": LegParams, "hips": HipParams,
-                   "casters": CasterParams, "numerics": NumericsParams}
+                   "casters": CasterParams, "numerics": NumericsParams, "gyro": GyroParams}
         kwargs = {}
         for name, values in data.items():
             klass = classes[name]

@@ -34,7 +34,7 @@ from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransitio
 from .mjcf_builder import SIDES, build_model
 from .motors import MotorArray, MotorSet, load_motors
 from .robot_params import RobotDesign
-from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading, TruthSample
+from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading, TruthSample, YawRateGyro
 
 JOINT_NAMES = ("left_hip", "left_crank", "right_hip", "right_crank")
 
@@ -109,6 +109,8 @@ class RobotSim:
         self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
         self.stance_switch = StanceSwitch(self._pins, stance_switch)
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
+        self.gyro = (YawRateGyro(self.design.gyro, self.design.numerics.control_dt, seed)
+                     if self.design.gyro.enabled else None)
         self.transitions: list[StanceTransition] = []
         self._push_force = np.zeros(2)
         self._push_until = -1.0
@@ -116,6 +118,8 @@ class RobotSim:
         self._torque_stale = False      # True after a step: _torque is read from actuator_force when asked
         self._rng = np.random.default_rng(seed)
         self._sensor_cache: Optional[SensorReading] = None
+        self._gyro_time = math.nan
+        self._gyro_value = 0.0
         self.reset(seed)
 
     # --- model bookkeeping ------------------------------------------------------------
@@ -187,6 +191,8 @@ class RobotSim:
         """
         if seed is not None:
             self._rng = np.random.default_rng(seed)
+            if self.gyro is not None:
+                self.gyro.reseed(seed)
         state = state if state is not None else InitialState()
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
@@ -215,6 +221,7 @@ class RobotSim:
         mujoco.mj_forward(m, d)
         self.encoders.reset(d.qpos[self._qadr], 0.0)
         self._sensor_cache = None
+        self._gyro_time = math.nan
 
     def _set_leg_configuration(self, side: str, hip: float, crank: float) -> None:
         d, q = self.data, self._leg_q[side]
@@ -371,15 +378,25 @@ class RobotSim:
             pos, vel = self.encoders.sample(d.qpos[self._qadr], now)       # fancy indexing copies
             eq = d.eq_active
             contacts = {side: bool(eq[i]) for side, i in self._pin_eq}    # FootPin.is_pinned, inlined
-            self._sensor_cache = SensorReading(now, JOINT_NAMES, pos, vel, contacts)
+            self._sensor_cache = SensorReading(now, JOINT_NAMES, pos, vel, contacts, self._gyro_reading())
         return self._sensor_cache
 
     def servo_inputs(self) -> tuple:
-        """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}): what the leg
-        servo reads each period; cheaper than :meth:`sensors` (no rates, no SensorReading)."""
+        """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}, gyro yaw rate
+        [rad/s] or None): what the leg servo reads each period (GaitServo.sense's arguments); cheaper
+        than :meth:`sensors` (no rates, no SensorReading)."""
         eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
         return (self.data.time, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
-                {side: bool(eq[i]) for side, i in self._pin_eq})
+                {side: bool(eq[i]) for side, i in self._pin_eq}, self._gyro_reading())
+
+    def _gyro_reading(self) -> Optional[float]:
+        """The gyro's sample of this period (one noise draw per period, whoever asks first), or None."""
+        if self.gyro is None:
+            return None
+        if self._gyro_time != self.data.time:
+            self._gyro_time = self.data.time
+            self._gyro_value = self.gyro.read(float(self.data.qvel[self._root_dof[2]]))
+        return self._gyro_value
 
     @property
     def applied_torque(self) -> np.ndarray:

@@ -2,14 +2,16 @@
 
 On the robot: a quadrature encoder on each motor shaft (so hip and crank
 angles at the gearhead output, quantised to 1 / (4 * CPT * N) of a turn, and
-their rates by differencing at the control rate, as a board does) and a
-contact switch per foot (closed while the claws hold the ground).  Ground
+their rates by differencing at the control rate, as a board does), a
+contact switch per foot (closed while the claws hold the ground) and,
+optionally, a yaw-rate gyro on the body (:class:`YawRateGyro`).  Ground
 truth (body pose and velocity, leg forces, foot anchors, applied torques) is
 for analysis only; controllers must read :class:`SensorReading`.
 """
 from __future__ import annotations
 
 import math
+import random
 from dataclasses import dataclass
 from typing import Mapping, Optional
 
@@ -67,11 +69,51 @@ class JointEncoders:
 
 
 @dataclass(frozen=True)
+class GyroParams:
+    """A MEMS yaw-rate gyro on the body, after the board's at-rest bias calibration.
+
+    ``noise_density`` [rad/s/sqrt(Hz)] white rate noise (2.4e-4 = 0.014 deg/s/sqrt(Hz), a
+    BMI088-class part); ``bias`` [rad/s] the residual rate bias (5e-4 rad/s = 0.03 deg/s: 0.6 deg
+    of heading drift in 20 s). ``enabled`` false: the robot has encoders and switches only.
+    """
+
+    enabled: bool = True
+    noise_density: float = 2.4e-4
+    bias: float = 5.0e-4
+
+    def validate(self) -> None:
+        if not isinstance(self.enabled, bool):
+            raise ValueError(f"gyro.enabled = {self.enabled!r} is invalid: must be true or false")
+        if not (math.isfinite(self.noise_density) and self.noise_density >= 0.0):
+            raise ValueError(f"gyro.noise_density = {self.noise_density!r} is invalid: must be a finite number >= 0")
+        if not (math.isfinite(self.bias) and abs(self.bias) <= 0.1):
+            raise ValueError(f"gyro.bias = {self.bias!r} is invalid: must be in [-0.1, 0.1] rad/s")
+
+
+class YawRateGyro:
+    """The gyro's reading of a true yaw rate: rate + bias + white noise of std noise_density / sqrt(dt)."""
+
+    def __init__(self, params: GyroParams, sample_period: float, seed: int = 0):
+        self.params = params
+        self._sigma = params.noise_density / math.sqrt(sample_period)
+        self._rng = random.Random(seed)
+
+    def reseed(self, seed: int) -> None:
+        self._rng = random.Random(seed)
+
+    def read(self, true_rate: float) -> float:
+        """One sample [rad/s]."""
+        noise = self._rng.gauss(0.0, self._sigma) if self._sigma > 0.0 else 0.0
+        return float(true_rate) + self.params.bias + noise
+
+
+@dataclass(frozen=True)
 class SensorReading:
     """One sample of the robot's own sensors at ``time`` [s].
 
     ``position`` [rad] and ``velocity`` [rad/s] are in the order of
-    ``joint_names``; ``contacts`` maps 'left'/'right' to the switch state.
+    ``joint_names``; ``contacts`` maps 'left'/'right' to the switch state;
+    ``yaw_rate`` [rad/s] the gyro's reading (None on a robot without one).
     """
 
     time: float
@@ -79,6 +121,7 @@ class SensorReading:
     position: np.ndarray
     velocity: np.ndarray
     contacts: Mapping[str, bool]
+    yaw_rate: Optional[float] = None
 
     def joint(self, name: str) -> tuple[float, float]:
         i = self.joint_names.index(name)
