@@ -38,7 +38,8 @@ def sample_messages(msgs):
     gait = msgs.GaitEvent(leg=msgs.GaitEvent.RIGHT, event=msgs.GaitEvent.LIFTOFF,
                           hip_angle=-0.1 - 0.2, beta=1e-300, step_index=4294967295)
     stamp(gait.header, -2147483648, 999999999, 'base_link')
-    contact = msgs.FootContact(leg=1, left=True, right=True, hip_angle=-1.25, step_index=7)
+    contact = msgs.FootContact(leg=1, left=True, right=True, hip_angle=-1.25, step_index=7, crank_angle=-3.0,
+                               yaw=0.5)
     stamp(contact.header, 17, 5, 'base_link')
     target = msgs.TouchdownTarget(leg=msgs.TouchdownTarget.LEFT, step_index=255)
     for index, name in enumerate(('beta_target', 'hip_target', 'beta_des_td',
@@ -64,7 +65,8 @@ def test_round_trip_keeps_every_field(yaml_io, msgs):
 
 
 def test_small_message_yaml_is_the_hand_written_text(yaml_io, msgs):
-    contact = msgs.FootContact(leg=1, left=True, right=True, hip_angle=-1.25, step_index=7)
+    contact = msgs.FootContact(leg=1, left=True, right=True, hip_angle=-1.25, step_index=7, crank_angle=4.5,
+                               yaw=float('nan'))
     stamp(contact.header, 3, 500, 'base_link')
     assert yaml_io.message_to_yaml(contact) == (
         'header:\n'
@@ -76,7 +78,9 @@ def test_small_message_yaml_is_the_hand_written_text(yaml_io, msgs):
         'left: true\n'
         'right: true\n'
         'hip_angle: -1.25\n'
-        'step_index: 7\n')
+        'step_index: 7\n'
+        'crank_angle: 4.5\n'
+        'yaw: .nan\n')          # as PyYAML and ros2cli write a NaN (a board without gyro)
 
 
 def test_arrays_are_block_lists_and_empty_ones_are_brackets(yaml_io, msgs):

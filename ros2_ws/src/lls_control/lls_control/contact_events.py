@@ -4,7 +4,8 @@
 accepted after ``samples`` consecutive samples agree) and reports
 :class:`LegEvent` s stamped with the time and the hip angle of the *first*
 sample of the new state, so the debounce delay does not bias the leg angles
-the leg-angle law uses.  Steps are numbered: every touch-down starts stance
+the leg-angle law uses; the crank angle and the gyro's yaw of that sample go
+with them (the leg odometry's inputs, lls_control.leg_odometry).  Steps are numbered: every touch-down starts stance
 ``step_index + 1``; a lift-off carries the index of the stance it ends.
 Within one sample, lift-offs are reported before touch-downs (in the LLS the
 next leg touches down the instant the last one lifts off).
@@ -27,9 +28,10 @@ class EventKind(str, Enum):
 class LegEvent:
     """A debounced contact change of one foot.
 
-    ``time`` [s] and ``hip_angle`` [rad] (joint angle q, lls_control.conventions)
-    at the first sample of the new state; ``step_index`` the stance started
-    (touch-down) or ended (lift-off).
+    ``time`` [s], ``hip_angle`` and ``crank_angle`` [rad] (joint angles q of that
+    leg, lls_control.conventions) and ``yaw`` [rad] (the board's integral of its
+    yaw-rate gyro) at the first sample of the new state, None where not measured;
+    ``step_index`` the stance started (touch-down) or ended (lift-off).
     """
 
     kind: EventKind
@@ -37,6 +39,8 @@ class LegEvent:
     time: float
     hip_angle: float
     step_index: int
+    crank_angle: Optional[float] = None
+    yaw: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -54,21 +58,21 @@ class _Debouncer:
     def __init__(self, state: bool):
         self.state = state
         self.count = 0
-        self.first_time = 0.0
-        self.first_angle = 0.0
+        self.first = (0.0, 0.0, None, None)
 
-    def update(self, raw: bool, time: float, angle: float, needed: int) -> Optional[tuple[float, float]]:
+    def update(self, raw: bool, sample: tuple, needed: int) -> Optional[tuple]:
+        """The (time, hip, crank, yaw) of the new state's first sample once it is accepted, else None."""
         if raw == self.state:
             self.count = 0
             return None
         if self.count == 0:
-            self.first_time, self.first_angle = time, angle
+            self.first = sample
         self.count += 1
         if self.count < needed:
             return None
         self.state = raw
         self.count = 0
-        return self.first_time, self.first_angle
+        return self.first
 
 
 class ContactEventDetector:
@@ -84,23 +88,33 @@ class ContactEventDetector:
         """The debounced state of a foot."""
         return self._legs[side].state
 
-    def update(self, time: float, contacts: Mapping[str, bool], hip_angles: Mapping[str, float]) -> list[LegEvent]:
-        """Feed one sample; returns the events it completes (lift-offs first)."""
+    def idle(self, contacts: Mapping[str, bool]) -> bool:
+        """True if this sample of the switches can complete no event (no change, none under way)."""
+        return all(bool(contacts[side]) == leg.state and leg.count == 0 for side, leg in self._legs.items())
+
+    def update(self, time: float, contacts: Mapping[str, bool], hip_angles: Mapping[str, float],
+               crank_angles: Optional[Mapping[str, float]] = None, yaw: Optional[float] = None) -> list[LegEvent]:
+        """Feed one sample; returns the events it completes (lift-offs first).
+
+        ``crank_angles`` (per side) and ``yaw`` (the gyro's integral) of this sample, if given, are
+        carried by the events whose first sample it is.
+        """
         changes = []
         for side, leg in self._legs.items():
             raw = bool(contacts[side])
             if raw == leg.state and leg.count == 0:      # no change under way (almost every sample)
                 continue
-            accepted = leg.update(raw, time, float(hip_angles[side]), self.params.samples)
+            crank = None if crank_angles is None else float(crank_angles[side])
+            accepted = leg.update(raw, (time, float(hip_angles[side]), crank, yaw), self.params.samples)
             if accepted is not None:
                 kind = EventKind.TOUCHDOWN if leg.state else EventKind.LIFTOFF
-                changes.append((accepted[0], kind != EventKind.LIFTOFF, side, kind, accepted[1]))
+                changes.append((accepted[0], kind != EventKind.LIFTOFF, side, kind, accepted))
         if not changes:
             return []
         changes.sort(key=lambda c: (c[0], c[1]))
         events = []
-        for t, _, side, kind, angle in changes:
+        for t, _, side, kind, (_, hip, crank, yaw_first) in changes:
             if kind == EventKind.TOUCHDOWN:
                 self.step_index += 1
-            events.append(LegEvent(kind, side, t, angle, self.step_index))
+            events.append(LegEvent(kind, side, t, hip, self.step_index, crank, yaw_first))
         return events

@@ -43,6 +43,7 @@ from lls_control.crank_trajectory import CrankProfile
 from lls_control.impedance import ImpedanceBatch, JointImpedance
 from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan, plan_problem
 from lls_control.swing_controller import SwingController, SwingGains
+from lls_control.yaw_integrator import YawIntegrator
 
 SIDES = ("left", "right")
 #: Joint order of positions in and setpoints out (the board's motor channels).
@@ -120,6 +121,8 @@ class GaitServo:
                 in_stance=bool(contacts[side]), start_time=time, hip_angle_now=positions[_HIP[side]])
         #: (hip channel, crank channel, hip controller, crank controller) per leg: the 1 kHz path's lookups.
         self._channels = tuple((_HIP[s], _CRANK[s], self.swing[s], self.crank[s]) for s in SIDES)
+        #: The heading from the gyro (made at its first sample; None on a board without one).
+        self.gyro: Optional[YawIntegrator] = None
         self.stance_plans_late = 0
         self.swing_plans_late = 0
         self.plans_loaded = 0
@@ -185,9 +188,21 @@ class GaitServo:
         return plan.step_index == step or (plan.step_index == 0 and step <= 1)
 
     # ---------------------------------------------------------------- 1 kHz
-    def sense(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool]) -> Tuple[LegEvent, ...]:
-        """Feed one sample of the switches; switch the legs at the events it completes (lift-offs first)."""
-        events = self.detector.update(time, contacts, {"left": positions[0], "right": positions[2]})
+    def sense(self, time: float, positions: Sequence[float], contacts: Mapping[str, bool],
+              yaw_rate: Optional[float] = None) -> Tuple[LegEvent, ...]:
+        """Feed one sample of the switches; switch the legs at the events it completes (lift-offs first).
+
+        ``yaw_rate`` [rad/s]: the gyro's sample, if the board has one; its integral goes with the events.
+        """
+        yaw = None
+        if yaw_rate is not None:
+            if self.gyro is None:
+                self.gyro = YawIntegrator()
+            yaw = self.gyro.update(time, yaw_rate)
+        if self.detector.idle(contacts):
+            return ()
+        events = self.detector.update(time, contacts, {"left": positions[0], "right": positions[2]},
+                                      {"left": positions[1], "right": positions[3]}, yaw)
         if not events:
             return ()
         for e in events:

@@ -20,3 +20,9 @@ bool right
 float64 hip_angle
 # Stance index n under way after the change (eqs. 2-4): +1 at every touch-down.
 uint32 step_index
+# Crank joint angle of that leg at that sample [rad] (joint "<leg>_crank"); with the
+# hip angle it gives the unloaded leg's foot position (lls_control/leg_odometry.py).
+float64 crank_angle
+# The board's integral of its yaw-rate gyro at that sample [rad] (CCW about +z, zero
+# at arming); NaN on a board without a gyro.
+float64 yaw

@@ -25,3 +25,8 @@ float64 hip_angle
 float64 beta
 # Stance index n of eqs. (2)-(4): increments at every touch-down, starts at 0.
 uint32 step_index
+# Crank joint angle of that leg at the event [rad] (joint "<leg>_crank"); NaN if not measured.
+float64 crank_angle
+# The board's gyro-integrated yaw at the event [rad] (CCW about +z, zero at arming);
+# NaN on a robot without a gyro.
+float64 yaw

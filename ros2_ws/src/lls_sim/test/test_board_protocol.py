@@ -1,4 +1,5 @@
 """Round trips and byte layouts of the board protocol's messages (docs/serial_protocol.md)."""
+import math
 import struct
 import sys
 from pathlib import Path
@@ -17,7 +18,7 @@ from board_strategies import messages  # noqa: E402
 # Payload sizes as tabulated in docs/serial_protocol.md, section 3.
 DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 126,
              p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STANCE_PLAN: 45, p.MsgType.SWING_PLAN: 45,
-             p.MsgType.STATE: 76, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 22, p.MsgType.PLAN_ACK: 9}
+             p.MsgType.STATE: 76, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 38, p.MsgType.PLAN_ACK: 9}
 
 
 @settings(max_examples=300, deadline=None)
@@ -79,8 +80,8 @@ def test_parse_body_names_causes():
     assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(4)).cause == 'version'     # a version-1 peer
     assert p.parse_body(bytes([1, 0x02, 0, 0]) + bytes(4), expected_version=1).cause == ''
     assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(4), expected_version=1).version == 2
-    assert p.parse_body(bytes([2, 0x7F, 0, 0])).cause == 'type'
-    assert p.parse_body(bytes([2, 0x02, 0, 0]) + bytes(3)).cause == 'length'
+    assert p.parse_body(bytes([p.PROTOCOL_VERSION, 0x7F, 0, 0])).cause == 'type'
+    assert p.parse_body(bytes([p.PROTOCOL_VERSION, 0x02, 0, 0]) + bytes(3)).cause == 'length'
 
 
 def test_plan_layouts_by_offset_carry_the_hosts_float64_values_exactly():
@@ -103,12 +104,19 @@ def test_an_unknown_leg_byte_decodes_to_a_plan_the_validator_refuses():
 
 
 def test_contact_event_layout_and_its_leg_event():
-    event = LegEvent(EventKind.LIFTOFF, 'right', 12.345678, -0.75, 41)
+    event = LegEvent(EventKind.LIFTOFF, 'right', 12.345678, -0.75, 41, 4.5, 0.125)
     msg = p.ContactEvent.of(event, boot_time=2.0)
     payload = msg.payload()
-    assert struct.unpack_from('<QBBdI', payload, 0) == (10_345_678, 1, 1, -0.75, 41)
-    assert msg.leg_event(10.345678) == LegEvent(EventKind.LIFTOFF, 'right', 10.345678, -0.75, 41)
-    assert p.ContactEvent(0, 5, 0, 0.0, 0).leg_event(0.0) is None
+    assert struct.unpack_from('<QBBdddI', payload, 0) == (10_345_678, 1, 1, -0.75, 4.5, 0.125, 41)
+    assert msg.leg_event(10.345678) == LegEvent(EventKind.LIFTOFF, 'right', 10.345678, -0.75, 41, 4.5, 0.125)
+    assert p.ContactEvent(0, 5, 0, 0.0, 0.0, 0.0, 0).leg_event(0.0) is None
+
+
+def test_a_board_without_gyro_sends_nan_for_the_yaw_and_the_host_reads_none():
+    event = LegEvent(EventKind.TOUCHDOWN, 'left', 3.0, 1.0, 7, 1.57, None)
+    msg = p.ContactEvent.of(event, boot_time=0.0)
+    assert math.isnan(struct.unpack_from('<QBBdddI', msg.payload(), 0)[5])
+    assert p.ContactEvent.from_payload(msg.payload()).leg_event(3.0) == event
 
 
 def test_plan_ack_results_name_every_reject_reason():

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 from builtin_interfaces.msg import Time
@@ -52,11 +53,22 @@ def ns_of(stamp: Time) -> int:
 
 
 # ---------------------------------------------------------------- events and plans
+def nan_for_none(value) -> float:
+    """A message's float64 of an optional reading: NaN stands for 'not measured'."""
+    return math.nan if value is None else float(value)
+
+
+def none_for_nan(value: float):
+    """The optional reading of a message's float64 (NaN: None)."""
+    value = float(value)
+    return None if math.isnan(value) else value
+
+
 def leg_event_of(msg: GaitEvent) -> LegEvent:
     """The core's LegEvent of a GaitEvent message."""
     kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
     return LegEvent(kind, SIDE_OF_LEG[msg.leg], ns_of(msg.header.stamp) * 1e-9, float(msg.hip_angle),
-                    int(msg.step_index))
+                    int(msg.step_index), none_for_nan(msg.crank_angle), none_for_nan(msg.yaw))
 
 
 def gait_event_msg(ev: LegEvent) -> GaitEvent:
@@ -65,7 +77,8 @@ def gait_event_msg(ev: LegEvent) -> GaitEvent:
     msg = GaitEvent(leg=LEG_OF_SIDE[ev.side], event=GaitEvent.TOUCHDOWN if td else GaitEvent.LIFTOFF,
                     hip_angle=float(ev.hip_angle),
                     beta=hip_angle_to_leg_angle(ev.hip_angle, ev.side, 'td' if td else 'lo'),
-                    step_index=int(ev.step_index))
+                    step_index=int(ev.step_index), crank_angle=nan_for_none(ev.crank_angle),
+                    yaw=nan_for_none(ev.yaw))
     msg.header.stamp = stamp_of(ev.time)
     msg.header.frame_id = 'base_link'
     return msg
@@ -74,7 +87,8 @@ def gait_event_msg(ev: LegEvent) -> GaitEvent:
 def foot_contact_msg(ev: LegEvent, contacts) -> FootContact:
     """The /foot_contact message of one debounced change (``contacts``: both feet after it)."""
     msg = FootContact(leg=LEG_OF_SIDE[ev.side], left=bool(contacts['left']), right=bool(contacts['right']),
-                      hip_angle=float(ev.hip_angle), step_index=int(ev.step_index))
+                      hip_angle=float(ev.hip_angle), step_index=int(ev.step_index),
+                      crank_angle=nan_for_none(ev.crank_angle), yaw=nan_for_none(ev.yaw))
     msg.header.stamp = stamp_of(ev.time)
     msg.header.frame_id = 'base_link'
     return msg
@@ -85,7 +99,8 @@ def leg_event_of_contact(msg: FootContact) -> LegEvent:
     side = SIDE_OF_LEG[msg.leg]
     down = msg.left if side == 'left' else msg.right
     return LegEvent(EventKind.TOUCHDOWN if down else EventKind.LIFTOFF, side,
-                    ns_of(msg.header.stamp) * 1e-9, float(msg.hip_angle), int(msg.step_index))
+                    ns_of(msg.header.stamp) * 1e-9, float(msg.hip_angle), int(msg.step_index),
+                    none_for_nan(msg.crank_angle), none_for_nan(msg.yaw))
 
 
 def planned_touchdown_of(msg: TouchdownTarget) -> PlannedTouchdown:

@@ -61,7 +61,7 @@ class FirmwareParams:
     state_decimation: int = 5
     stream_timeout: float = 0.02
     event_repeats: int = 2
-    firmware_version: int = 2
+    firmware_version: int = 3
     board_id: int = 0
 
     def __post_init__(self) -> None:
@@ -285,8 +285,12 @@ class BoardFirmware:
         self.current_mode[i] = current
 
     # ------------------------------------------------------------ 1 kHz loop
-    def control(self, now: float, counts: Sequence[int], contacts: Sequence[bool]) -> ControlOutput:
-        """One period: watchdog, encoders, servo, impedance law, current limit, the frames to send."""
+    def control(self, now: float, counts: Sequence[int], contacts: Sequence[bool],
+                yaw_rate: Optional[float] = None) -> ControlOutput:
+        """One period: watchdog, encoders, servo, impedance law, current limit, the frames to send.
+
+        ``yaw_rate`` [rad/s]: the gyro's sample on a board that has one (its integral goes with the events).
+        """
         counts = np.asarray(counts, dtype=np.int64)
         rate = self._rates(counts)
         q = counts * self._rad_per_count
@@ -300,7 +304,7 @@ class BoardFirmware:
             self.pending.clear()
         events: Tuple[LegEvent, ...] = ()
         if self.servo is not None:
-            events = self.servo.sense(now, q, switches)
+            events = self.servo.sense(now, q, switches, yaw_rate)
             self.servo.command_into(now, self.setpoints)
         current = np.zeros(NUM_MOTORS)
         torque = np.zeros(NUM_MOTORS)

@@ -305,7 +305,8 @@ class BoardEmulator:
         self.receive(now)
         reading = self._frozen if self._frozen is not None else self.sim.sensors()
         counts = np.rint(reading.position / self.resolution).astype(np.int64)
-        out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']))
+        out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']),
+                                    reading.yaw_rate)
         if self.firmware.armed != self._was_armed:
             self.log_arming(now, int(self.firmware.faults))
         if self.firmware.armed:

@@ -16,6 +16,7 @@ and its verdict on each plan (:class:`PlanAck`).
 """
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass, field
 from enum import IntEnum, IntFlag
@@ -27,7 +28,7 @@ from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
 from lls_control.swing_controller import SwingGains
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 NUM_MOTORS = 4
 #: Motor channel order on the link (one board per leg: channels 0-1 left, 2-3 right).
 MOTOR_NAMES = ('left_hip', 'left_crank', 'right_hip', 'right_crank')
@@ -395,21 +396,24 @@ class ContactEvent:
     """Board -> host, at once: a debounced contact change (the servo's LegEvent).
 
     board_time_us: board time [us since boot] of the event's first sample (LegEvent.time);
-    leg 0 left / 1 right; kind 0 touch-down / 1 lift-off; hip_angle [rad] at that sample
-    (float64); step_index: the stance started (touch-down) or ended (lift-off).
+    leg 0 left / 1 right; kind 0 touch-down / 1 lift-off; hip_angle, crank_angle [rad] of that
+    leg and yaw [rad] (the gyro's integral, NaN without a gyro) at that sample (float64);
+    step_index: the stance started (touch-down) or ended (lift-off).
     """
 
     TYPE: ClassVar[MsgType] = MsgType.CONTACT_EVENT
-    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<QBBdI')
+    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<QBBdddI')
     board_time_us: int
     leg: int
     kind: int
     hip_angle: float
+    crank_angle: float
+    yaw: float
     step_index: int
 
     def payload(self) -> bytes:
         return self.LAYOUT.pack(self.board_time_us, self.leg & 0xFF, self.kind & 0xFF, self.hip_angle,
-                                self.step_index & 0xFFFFFFFF)
+                                self.crank_angle, self.yaw, self.step_index & 0xFFFFFFFF)
 
     @classmethod
     def from_payload(cls, data: bytes) -> 'ContactEvent':
@@ -418,13 +422,17 @@ class ContactEvent:
     @classmethod
     def of(cls, event: LegEvent, boot_time: float) -> 'ContactEvent':
         return cls(int(round((event.time - boot_time) * 1e6)), side_code(event.side),
-                   EVENT_KIND_CODES[EventKind(event.kind)], float(event.hip_angle), int(event.step_index))
+                   EVENT_KIND_CODES[EventKind(event.kind)], float(event.hip_angle),
+                   math.nan if event.crank_angle is None else float(event.crank_angle),
+                   math.nan if event.yaw is None else float(event.yaw), int(event.step_index))
 
     def leg_event(self, time: float) -> Optional[LegEvent]:
         """The LegEvent at host time ``time`` [s]; None for a leg or kind byte that names none."""
         if self.leg not in SIDE_NAMES or self.kind not in EVENT_KINDS:
             return None
-        return LegEvent(EVENT_KINDS[self.kind], SIDE_NAMES[self.leg], time, self.hip_angle, self.step_index)
+        return LegEvent(EVENT_KINDS[self.kind], SIDE_NAMES[self.leg], time, self.hip_angle, self.step_index,
+                        None if math.isnan(self.crank_angle) else self.crank_angle,
+                        None if math.isnan(self.yaw) else self.yaw)
 
 
 class PlanResult(IntEnum):
