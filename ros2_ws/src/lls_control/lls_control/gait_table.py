@@ -110,6 +110,14 @@ class GaitTable:
         row[0] = s
         return GaitPoint(*row)
 
+    def theta_at_beta(self, beta_td: float) -> float:
+        """The touch-down yaw theta [rad] of the table's gait with beta_des^TD = ``beta_td`` (interpolated,
+        held beyond the table): the periodic gait's body swing, for the leg odometry without a gyro."""
+        betas = self._values[:, COLUMNS.index("beta_des_td")]
+        thetas = self._values[:, COLUMNS.index("theta")]
+        order = np.argsort(betas)
+        return float(np.interp(float(beta_td), betas[order], thetas[order]))
+
     def to_csv(self, path) -> None:
         """Write the table (the format :meth:`from_csv` reads)."""
         write_gait_csv(path, self._points)
