@@ -10,7 +10,8 @@ from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.realtime_pacer import RealtimePacer
 from lls_sim.bridge.mujoco_backend import MujocoBackend
-from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+from lls_sim.board.host_loop import gait_controller
+from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_sim.mujoco_model.robot_sim import RobotSim
 
 
@@ -184,13 +185,12 @@ def test_a_lost_link_is_a_safe_stop():
 
 def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
     """The bridge core over the MuJoCo backend, plans from GaitController: the standalone loop's events."""
-    gait, _ = gait_for_speed(1.0)
-    loop = ClosedLoop(RobotSim(seed=0), gait)
+    backend = MujocoBackend(1.0, seed=0)
+    loop = ClosedLoop(RobotSim(seed=0), backend.gait)          # the same gait, the same controllers
     while loop.sim.time < 3.0:
         loop.tick()
-    backend = MujocoBackend(1.0, seed=0)
     core = BridgeCore(backend, BridgeParams(lockstep=True))
-    host = GaitController(GaitPlanner(backend.gait))
+    host = gait_controller(backend.gait)
     for stance, swing in host.initial_plans().values():
         core.on_plan(stance)
         core.on_plan(swing)

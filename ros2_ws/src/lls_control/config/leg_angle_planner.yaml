@@ -2,18 +2,48 @@
 # from the node's declarations; edit values here, keep the keys).
 leg_angle_planner:
   ros__parameters:
-    # gain c1 of eq. (2) on the last touch-down angle; allowed: [-1, 1]
+    # (c1, c2) scheduled by speed (c1_slow ... schedule_fast_speed); false: the fixed c1, c2; allowed: a bool
+    gain_schedule: true
+    # fixed gain c1 of eq. (2) on the last touch-down angle (the paper's), used when gain_schedule is false; allowed: [-1, 1]
     c1: 0.18
-    # gain c2 of eq. (2) on the last lift-off angle; allowed: [-1, 1]
+    # fixed gain c2 of eq. (2) on the last lift-off angle (the paper's); allowed: [-1, 1]
     c2: -0.02
-    # commanded forward speed until /cmd_vel says otherwise [m/s]; allowed: [0, 10]
+    # scheduled c1 up to schedule_slow_speed; allowed: [-1, 1]
+    c1_slow: 0.6
+    # scheduled c2 up to schedule_slow_speed; allowed: [-1, 1]
+    c2_slow: 0.3
+    # scheduled c1 from schedule_fast_speed; allowed: [-1, 1]
+    c1_fast: 0.5
+    # scheduled c2 from schedule_fast_speed; allowed: [-1, 1]
+    c2_fast: 0.1
+    # robot speed up to which the slow gains hold [m/s]; allowed: [0.01, 10]
+    schedule_slow_speed: 0.8
+    # robot speed from which the fast gains hold [m/s]; allowed: [0.01, 10]
+    schedule_fast_speed: 1.0
+    # commanded forward speed until /cmd_vel says otherwise [m/s], in [speed_min, speed_max]; allowed: [0, 10]
     speed: 1.0
+    # slowest speed command: /cmd_vel below is clamped [m/s]; allowed: [0.01, 10]
+    speed_min: 0.6
+    # fastest speed command: /cmd_vel above is clamped [m/s]; allowed: [0.01, 10]
+    speed_max: 1.4
+    # stride-level speed loop gain per stance on the odometry's speed; 0: open loop (the gait table alone); allowed: [0, 1]
+    speed_loop_gain: 0.05
+    # leg rest length l0 of eq. (1), for the odometry [m]; allowed: [0.01, 1]
+    rest_length: 0.14
+    # crank length l_dev of eq. (1) [m]; allowed: [0.001, 0.1]
+    crank_length: 0.015
+    # connecting rod of the crank-slider [m]; allowed: [0.002, 0.5]
+    rod_length: 0.05
+    # hips ahead of the body origin, x [m] (REP-103); allowed: [-0.5, 0.5]
+    hip_fore_aft: -0.04
+    # hips beside the body origin, |y| [m] (REP-103); allowed: [0, 0.5]
+    hip_lateral: 0.06
     # gait table CSV (speed -> gait); empty: the packaged one; allowed: a str
     gait_table: ''
     # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
     lo_source: previous_stance
     # largest change of the planned speed per stance [m/s]: a /cmd_vel step is followed as a ramp; allowed: [0.0001, 10]
-    max_speed_change: 0.01
+    max_speed_change: 0.015
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

@@ -7,20 +7,38 @@ eq. 4) and returns the :class:`PlannedTouchdown` it produced: the next
 touch-down angle of one leg, with the crank motion of eq. (1) (omega and its
 phase) from the gait table at the speed latched at that touch-down.
 
-Speed: the commanded speed is followed at touch-downs, as a ramp of at most
+Speed: the commanded speed (clamped to the speed loop's range) is followed
+at touch-downs, as a ramp of the gait-table speed of at most
 ``max_speed_change`` per stance (an abrupt change of omega and beta_des
-makes the robot stumble). Without a gait table (a fixed gait) the speed
-command is ignored.
+makes the robot stumble). The table speed is the command times the ratio
+the stride-level speed loop learns from the planner's own leg odometry
+(lls_control.speed_regulator, lls_control.leg_odometry), fed by the same
+contact events: the loop is causal and every layout of the graph plans the
+same stances. Without a gait table (a fixed gait) the speed command is
+ignored.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_law import c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
+from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
+from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
+
+
+#: The largest change of the gait-table speed per stance [m/s]: a 0.3 m/s step in 20 stances (10
+#: strides); faster, the MuJoCo robot stalled accelerating from 0.6-0.7 m/s (docs/speed_range.md).
+DEFAULT_MAX_SPEED_CHANGE = 0.015
+
+
+#: Slowing down, the gait moves at this fraction of max_speed_change per stance (0.01 m/s): at
+#: 0.02 m/s per stance the MuJoCo robot lost its lateral bounce (the heading at touch-down fell to
+#: zero) and stalled below 0.9 m/s; at 0.01 it did not (docs/speed_range.md).
+DECELERATION_FRACTION = 2.0 / 3.0
 
 
 @dataclass(frozen=True)
@@ -47,44 +65,82 @@ class PlannedTouchdown:
     c3: float
 
 
+def initial_gait(table: GaitTable, speed: float, speed_loop: SpeedLoopParams = SpeedLoopParams()) -> GaitPoint:
+    """The table's gait a robot commanded ``speed`` starts on: at ``speed`` times the loop's feed-forward
+    ratio there (ValueError outside the table). The sim's start state and every host's first plans."""
+    lo, hi = table.speed_range
+    start = speed * speed_loop.feedforward_ratio(speed)
+    if not lo <= start <= hi:
+        raise ValueError(f"speed {speed:g} m/s needs the gait table's {start:.3f} m/s, outside "
+                         f"[{lo:.3f}, {hi:.3f}] m/s")
+    return table.lookup(start)
+
+
 class GaitPlanner:
     """Gait table + leg-angle law: one PlannedTouchdown per touch-down, for the other leg."""
 
     def __init__(self, gait: GaitPoint, params: PlannerParams = PlannerParams(),
-                 table: Optional[GaitTable] = None, max_speed_change: float = 0.01):
+                 table: Optional[GaitTable] = None, max_speed_change: float = DEFAULT_MAX_SPEED_CHANGE,
+                 speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
+                 commanded: Optional[float] = None):
         if not max_speed_change > 0.0:
             raise ValueError(f"max_speed_change must be > 0 m/s, got {max_speed_change!r}")
         self.table = table
         self.gait = gait
-        self.commanded = gait.speed
         self.max_speed_change = float(max_speed_change)
         self.params = params
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
+        self.odometry = LegOdometry(geometry, turn_model(MUJOCO_STANCE_TURN))
+        self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
+        self._schedule_gains()
+        for step in (0, 1):                       # the initial plans serve stances 0 and 1
+            self.regulator.planned(step, gait.speed)
         self.started = False
 
     @classmethod
     def at_speed(cls, table: GaitTable, speed: float, params: PlannerParams = PlannerParams(),
-                 max_speed_change: float = 0.01) -> "GaitPlanner":
-        """Start on the table's gait at ``speed`` (ValueError outside the table)."""
-        lo, hi = table.speed_range
-        if not lo <= speed <= hi:
-            raise ValueError(f"speed {speed:g} m/s is outside the gait table [{lo:.3f}, {hi:.3f}] m/s")
-        return cls(table.lookup(speed), params, table, max_speed_change)
+                 max_speed_change: float = DEFAULT_MAX_SPEED_CHANGE,
+                 speed_loop: SpeedLoopParams = SpeedLoopParams(),
+                 geometry: LegGeometry = LegGeometry()) -> "GaitPlanner":
+        """Commanded ``speed``, started on the table's gait at ``speed`` times the loop's feed-forward
+        ratio there (ValueError outside the table)."""
+        return cls(initial_gait(table, speed, speed_loop), params, table, max_speed_change, speed_loop, geometry,
+                   commanded=speed)
 
-    def command_speed(self, speed: float) -> None:
-        """New commanded forward speed [m/s] (clamped to the table), followed from the next touch-down."""
-        self.commanded = float(speed)
+    @property
+    def commanded(self) -> float:
+        """The speed command in force [m/s] (after clamping)."""
+        return self.regulator.commanded
+
+    def command_speed(self, speed: float) -> CommandOutcome:
+        """New commanded forward speed [m/s], followed from the next touch-down.
+
+        Clamped to the speed loop's range (CLAMPED), or REJECTED if not finite (the last one is kept).
+        """
+        return self.regulator.command(speed)
 
     def _follow_command(self) -> None:
         if self.table is None:
             return
+        if self.regulator.lagging(self.gait.speed):
+            return
         lo, hi = self.table.speed_range
-        target = self.table.lookup(min(max(self.commanded, lo), hi)).speed
-        step = self.max_speed_change
-        speed = self.gait.speed + min(max(target - self.gait.speed, -step), step)
+        target = min(max(self.regulator.table_speed(), lo), hi)
+        up, down = self.max_speed_change, self.max_speed_change * DECELERATION_FRACTION
+        speed = self.gait.speed + min(max(target - self.gait.speed, -down), up)
         if speed != self.gait.speed:
             self.gait = self.table.lookup(speed)
             self.law.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)
+
+    def _schedule_gains(self) -> None:
+        """With a gain schedule: (c1, c2) for the robot speed the gait in force is for."""
+        schedule = self.params.schedule
+        if schedule is None:
+            return
+        gains = schedule.at(self.regulator.expected_speed(self.gait.speed))
+        if gains != self.params.gains:
+            self.params = replace(self.params, gains=gains)
+            self.law.params = self.params
 
     def c3(self) -> float:
         return c3_coefficient(self.params.gains, self.gait.beta_des_td, self.gait.beta_des_lo)
@@ -99,14 +155,28 @@ class GaitPlanner:
         """The step-0 plans of both legs (the initial gait)."""
         return tuple(self._planned(self.law.target(side)) for side in ("left", "right"))
 
+    def _estimate(self, event: LegEvent) -> Optional[StanceOdometry]:
+        """The leg odometry's step (events without a crank angle carry no odometry)."""
+        if event.crank_angle is None:
+            return None
+        stance = self.odometry.on_event(event)
+        if event.kind == EventKind.LIFTOFF:
+            self.regulator.on_stance(event.step_index, None if stance is None else stance.speed)
+        return stance
+
     def on_event(self, event: LegEvent) -> Optional[PlannedTouchdown]:
         """Feed one contact event; the plan it produced, if any."""
+        self._estimate(event)
         if event.kind == EventKind.TOUCHDOWN:
             self._follow_command()
+            self._schedule_gains()
         if not self.started:
             # The first stance (step 0) began before the host did: no touch-down event for it.
             self.started = True
             if event.kind == EventKind.LIFTOFF:
                 self.law.start(event.side, self.gait.beta_des_td, event.step_index)
         target = self.law.on_event(event)
-        return None if target is None else self._planned(target)
+        if target is None:
+            return None
+        self.regulator.planned(target.step_index, self.gait.speed)
+        return self._planned(target)

@@ -45,10 +45,44 @@ class LoSource(str, Enum):
 
 
 @dataclass(frozen=True)
+class GainSchedule:
+    """(c1, c2) of eq. (2) by the robot speed the gait is for: ``slow`` up to ``slow_speed``, ``fast``
+    from ``fast_speed`` [m/s], linear between.
+
+    The defaults were measured on the MuJoCo robot (docs/speed_range.md): (0.6, 0.3) holds the slow
+    gaits (0.6 m/s ran 60 s; (0.7, 0.2) and the paper's (0.18, -0.02) did not), (0.5, 0.1)
+    recovers a lateral push at 1.0 m/s within 10 strides ((0.6, 0.3) took over 20), and neither
+    the paper's gains (stable there only from 1.1 m/s with the speed loop) nor one pair did both.
+    """
+
+    slow: LegAngleGains = LegAngleGains(0.6, 0.3)
+    fast: LegAngleGains = LegAngleGains(0.5, 0.1)
+    slow_speed: float = 0.8
+    fast_speed: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.slow_speed) and math.isfinite(self.fast_speed)
+                and 0.0 < self.slow_speed < self.fast_speed):
+            raise ValueError(f"GainSchedule needs 0 < slow_speed < fast_speed, got {self.slow_speed!r}, "
+                             f"{self.fast_speed!r} m/s")
+
+    def at(self, speed: float) -> LegAngleGains:
+        """The gains at robot speed ``speed`` [m/s]."""
+        w = min(max((float(speed) - self.slow_speed) / (self.fast_speed - self.slow_speed), 0.0), 1.0)
+        a, b = self.slow, self.fast
+        return LegAngleGains(a.c1 + w * (b.c1 - a.c1), a.c2 + w * (b.c2 - a.c2))
+
+
+@dataclass(frozen=True)
 class PlannerParams:
-    """Gains of eq. (2) and the reachable range of touch-down angles [rad] (targets are clipped)."""
+    """Gains of eq. (2) and the reachable range of touch-down angles [rad] (targets are clipped).
+
+    ``gains`` are used as they are when ``schedule`` is None (e.g. the paper's (0.18, -0.02), the
+    default); with a :class:`GainSchedule` the gait planner sets them from it at every touch-down.
+    """
 
     gains: LegAngleGains = field(default_factory=LegAngleGains)
+    schedule: Optional[GainSchedule] = None
     beta_min: float = 0.6
     beta_max: float = 1.45
     lo_source: LoSource = LoSource.PREVIOUS_STANCE

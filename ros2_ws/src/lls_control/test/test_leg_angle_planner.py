@@ -37,7 +37,7 @@ def test_periodic_gait_is_a_fixed_point(source):
 
 
 def test_previous_stance_uses_the_new_touchdown_and_the_lift_off_just_measured():
-    p = LegAnglePlanner(B_TD, B_LO)
+    p = LegAnglePlanner(B_TD, B_LO, PlannerParams(gains=LegAngleGains(0.18, -0.02)))
     p.start("left", 1.10)
     new = None
     for e in transition(0.16, "left", 0.90, "right", 1.00, 1):
@@ -50,7 +50,7 @@ def test_previous_stance_uses_the_new_touchdown_and_the_lift_off_just_measured()
 
 
 def test_same_leg_uses_its_own_stance():
-    p = LegAnglePlanner(B_TD, B_LO, PlannerParams(lo_source=LoSource.SAME_LEG))
+    p = LegAnglePlanner(B_TD, B_LO, PlannerParams(gains=LegAngleGains(0.18, -0.02), lo_source=LoSource.SAME_LEG))
     p.start("left", 1.10)
     new = None
     for e in transition(0.16, "left", 0.90, "right", 1.00, 1):

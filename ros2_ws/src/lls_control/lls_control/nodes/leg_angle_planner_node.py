@@ -15,6 +15,13 @@ ramp of at most ``max_speed_change`` per stance (an abrupt change of omega
 and beta_des makes the robot stumble). At start one plan per leg (step 0) is
 published from the gait at ``speed``.
 
+Speed loop (lls_control.speed_regulator): the gait-table speed is the
+command times a ratio learnt per stance from the planner's own leg odometry
+(lls_control.leg_odometry, on the same events' hip and crank angles and the
+board's gyro yaw). A command outside [speed_min, speed_max] is clamped, with
+one warning per episode that names the range; a NaN or infinite one is
+rejected, counted and logged, and the last speed kept.
+
 Which beta^LO feeds which touch-down: see lls_control.leg_angle_planner
 (parameter ``lo_source``).
 """
@@ -25,8 +32,11 @@ from rclpy.node import Node
 
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
+from lls_control.gait_planner import DEFAULT_MAX_SPEED_CHANGE
 from lls_control.leg_angle_law import LegAngleGains
-from lls_control.leg_angle_planner import LoSource, PlannerParams
+from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
+from lls_control.leg_odometry import LegGeometry
+from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams
 from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
@@ -34,13 +44,40 @@ from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_para
 from lls_msgs_py.msg import GaitEvent, TouchdownTarget
 
 PARAMETERS = (
-    ParamSpec('c1', LegAngleGains.c1, 'gain c1 of eq. (2) on the last touch-down angle', -1.0, 1.0),
-    ParamSpec('c2', LegAngleGains.c2, 'gain c2 of eq. (2) on the last lift-off angle', -1.0, 1.0),
-    ParamSpec('speed', 1.0, 'commanded forward speed until /cmd_vel says otherwise [m/s]', 0.0, 10.0),
+    ParamSpec('gain_schedule', True, '(c1, c2) scheduled by speed (c1_slow ... schedule_fast_speed); '
+              'false: the fixed c1, c2'),
+    ParamSpec('c1', LegAngleGains.c1, 'fixed gain c1 of eq. (2) on the last touch-down angle (the paper\'s), '
+              'used when gain_schedule is false', -1.0, 1.0),
+    ParamSpec('c2', LegAngleGains.c2, 'fixed gain c2 of eq. (2) on the last lift-off angle (the paper\'s)',
+              -1.0, 1.0),
+    ParamSpec('c1_slow', GainSchedule.slow.c1, 'scheduled c1 up to schedule_slow_speed', -1.0, 1.0),
+    ParamSpec('c2_slow', GainSchedule.slow.c2, 'scheduled c2 up to schedule_slow_speed', -1.0, 1.0),
+    ParamSpec('c1_fast', GainSchedule.fast.c1, 'scheduled c1 from schedule_fast_speed', -1.0, 1.0),
+    ParamSpec('c2_fast', GainSchedule.fast.c2, 'scheduled c2 from schedule_fast_speed', -1.0, 1.0),
+    ParamSpec('schedule_slow_speed', GainSchedule.slow_speed, 'robot speed up to which the slow gains '
+              'hold [m/s]', 0.01, 10.0),
+    ParamSpec('schedule_fast_speed', GainSchedule.fast_speed, 'robot speed from which the fast gains '
+              'hold [m/s]', 0.01, 10.0),
+    ParamSpec('speed', 1.0, 'commanded forward speed until /cmd_vel says otherwise [m/s], '
+              'in [speed_min, speed_max]', 0.0, 10.0),
+    ParamSpec('speed_min', SpeedLoopParams.low, 'slowest speed command: /cmd_vel below is clamped [m/s]',
+              0.01, 10.0),
+    ParamSpec('speed_max', SpeedLoopParams.high, 'fastest speed command: /cmd_vel above is clamped [m/s]',
+              0.01, 10.0),
+    ParamSpec('speed_loop_gain', SpeedLoopParams.ki, 'stride-level speed loop gain per stance on the '
+              'odometry\'s speed; 0: open loop (the gait table alone)', 0.0, 1.0),
+    ParamSpec('rest_length', LegGeometry.rest_length, 'leg rest length l0 of eq. (1), for the odometry [m]',
+              0.01, 1.0),
+    ParamSpec('crank_length', LegGeometry.crank_length, 'crank length l_dev of eq. (1) [m]', 0.001, 0.1),
+    ParamSpec('rod_length', LegGeometry.rod_length, 'connecting rod of the crank-slider [m]', 0.002, 0.5),
+    ParamSpec('hip_fore_aft', LegGeometry.hip_fore_aft, 'hips ahead of the body origin, x [m] (REP-103)',
+              -0.5, 0.5),
+    ParamSpec('hip_lateral', LegGeometry.hip_lateral, 'hips beside the body origin, |y| [m] (REP-103)',
+              0.0, 0.5),
     ParamSpec('gait_table', '', 'gait table CSV (speed -> gait); empty: the packaged one'),
     ParamSpec('lo_source', PlannerParams.lo_source.value, 'which stance\'s beta^LO feeds the next touch-down',
               choices=tuple(s.value for s in LoSource)),
-    ParamSpec('max_speed_change', 0.01, 'largest change of the planned speed per stance [m/s]: '
+    ParamSpec('max_speed_change', DEFAULT_MAX_SPEED_CHANGE, 'largest change of the planned speed per stance [m/s]: '
               'a /cmd_vel step is followed as a ramp', 0.0001, 10.0),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
@@ -58,21 +95,21 @@ class LegAnglePlannerNode(Node):
         super().__init__('leg_angle_planner')
         self.p = declare_parameters(self, PARAMETERS)
         lo, hi = C1_PLUS_C2_RANGE
-        if not lo <= self.p['c1'] + self.p['c2'] <= hi:
-            raise ParameterError(
-                f"parameters 'c1' + 'c2' = {self.p['c1'] + self.p['c2']:g} is out of range: "
-                f"allowed [{lo:g}, {hi:g}] (where c3 of eq. (4) is defined and positive)")
+        for c1, c2 in (('c1', 'c2'), ('c1_slow', 'c2_slow'), ('c1_fast', 'c2_fast')):
+            if not lo <= self.p[c1] + self.p[c2] <= hi:
+                raise ParameterError(
+                    f"parameters '{c1}' + '{c2}' = {self.p[c1] + self.p[c2]:g} is out of range: "
+                    f"allowed [{lo:g}, {hi:g}] (where c3 of eq. (4) is defined and positive)")
         if self.p['beta_min'] >= self.p['beta_max']:
             raise ParameterError(f"parameter 'beta_min' = {self.p['beta_min']:g} must be below "
                                  f"'beta_max' = {self.p['beta_max']:g}")
         table = GaitTable.from_csv(self.p['gait_table']) if self.p['gait_table'] else GaitTable.default()
-        params = PlannerParams(LegAngleGains(self.p['c1'], self.p['c2']), self.p['beta_min'], self.p['beta_max'],
-                               self.p['lo_source'])
-        lo, hi = table.speed_range
-        if not lo <= self.p['speed'] <= hi:
-            raise ParameterError(f"parameter 'speed' = {self.p['speed']:g} m/s is out of range: "
-                                 f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
-        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self.p['max_speed_change'])
+        params = PlannerParams(LegAngleGains(self.p['c1'], self.p['c2']), self._schedule(), self.p['beta_min'],
+                               self.p['beta_max'], self.p['lo_source'])
+        loop = self._speed_loop(table)
+        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self.p['max_speed_change'], loop,
+                                            self._geometry())
+        self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.create_subscription(Twist, '/cmd_vel', self.on_cmd_vel, 10)
@@ -83,15 +120,52 @@ class LegAnglePlannerNode(Node):
             f'speed {g.speed:.3f} m/s: beta_des^TD={g.beta_des_td:.4f} beta_des^LO={g.beta_des_lo:.4f} '
             f'omega={g.omega:.3f} rad/s, c3={self.planner.c3():.4f}')
 
+    def _schedule(self):
+        if not self.p['gain_schedule']:
+            return None
+        try:
+            return GainSchedule(LegAngleGains(self.p['c1_slow'], self.p['c2_slow']),
+                                LegAngleGains(self.p['c1_fast'], self.p['c2_fast']),
+                                self.p['schedule_slow_speed'], self.p['schedule_fast_speed'])
+        except ValueError as exc:
+            raise ParameterError(f'parameters schedule_slow_speed, schedule_fast_speed: {exc}') from None
+
+    def _speed_loop(self, table: GaitTable) -> SpeedLoopParams:
+        p = self.p
+        if not p['speed_min'] < p['speed_max']:
+            raise ParameterError(f"parameter 'speed_min' = {p['speed_min']:g} must be below "
+                                 f"'speed_max' = {p['speed_max']:g} m/s")
+        if not p['speed_min'] <= p['speed'] <= p['speed_max']:
+            raise ParameterError(f"parameter 'speed' = {p['speed']:g} m/s is out of range: allowed "
+                                 f"[{p['speed_min']:g}, {p['speed_max']:g}] (speed_min, speed_max)")
+        lo, hi = table.speed_range
+        if not lo <= p['speed'] <= hi:
+            raise ParameterError(f"parameter 'speed' = {p['speed']:g} m/s is out of range: "
+                                 f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
+        return SpeedLoopParams(p['speed_min'], p['speed_max'], p['speed_loop_gain'])
+
+    def _geometry(self) -> LegGeometry:
+        try:
+            return LegGeometry(*(self.p[k] for k in ('rest_length', 'crank_length', 'rod_length',
+                                                      'hip_fore_aft', 'hip_lateral')))
+        except ValueError as exc:
+            raise ParameterError(f'parameters rest_length, crank_length, rod_length: {exc}') from None
+
     def on_cmd_vel(self, msg: Twist) -> None:
         speed = float(msg.linear.x)
-        lo, hi = self.planner.table.speed_range
-        if not lo <= speed <= hi:
-            self.get_logger().warning(f'/cmd_vel linear.x = {speed:.3f} m/s outside the gait table '
-                                      f'[{lo:.3f}, {hi:.3f}]: clamped', throttle_duration_sec=2.0)
-        if speed != self.planner.commanded:
-            self.get_logger().info(f'commanded speed {speed:.3f} m/s (from the next touch-down)')
-        self.planner.command_speed(speed)
+        before = self.planner.commanded
+        outcome = self.planner.command_speed(speed)
+        loop = self.planner.regulator.params
+        if outcome == CommandOutcome.REJECTED:
+            self.get_logger().warning(f'/cmd_vel linear.x = {speed} rejected ({self.planner.regulator.rejected} '
+                                      f'so far): keeping {before:.3f} m/s')
+            return
+        if outcome == CommandOutcome.CLAMPED and not self.clamping:
+            self.get_logger().warning(f'/cmd_vel linear.x = {speed:.3f} m/s is outside the speed range '
+                                      f'[{loop.low:g}, {loop.high:g}] m/s: clamped to {self.planner.commanded:g}')
+        self.clamping = outcome == CommandOutcome.CLAMPED
+        if self.planner.commanded != before:
+            self.get_logger().info(f'commanded speed {self.planner.commanded:.3f} m/s (from the next touch-down)')
 
     def on_event(self, msg: GaitEvent) -> None:
         target = self.planner.on_event(leg_event_of(msg))

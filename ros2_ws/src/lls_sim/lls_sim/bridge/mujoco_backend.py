@@ -20,7 +20,7 @@ import collections
 from typing import Optional, Tuple
 
 from lls_control.gait_controller import GaitController
-from lls_control.gait_planner import GaitPlanner
+from lls_control.gait_planner import GaitPlanner, initial_gait
 from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import GaitServo
@@ -39,13 +39,10 @@ class MujocoBackend(Backend):
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
                  sample_decimation: int = 5, truth_decimation: int = 1):
         table = gait_table if gait_table is not None else GaitTable.default()
-        lo, hi = table.speed_range
-        if not lo <= speed <= hi:
-            raise ValueError(f'speed {speed:g} m/s is outside the gait table [{lo:.3f}, {hi:.3f}] m/s')
         for name, value in (('sample_decimation', sample_decimation), ('truth_decimation', truth_decimation)):
             if int(value) < 1:
                 raise ValueError(f'{name} must be >= 1, got {value!r}')
-        self.gait = table.lookup(speed)
+        self.gait = initial_gait(table, speed, controllers.speed_loop)     # ValueError outside the table
         self.sim = sim if sim is not None else RobotSim(seed=seed)
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
         self.sim.motors_enabled = False

@@ -28,7 +28,8 @@ from lls_control.crank_controller import CrankGains
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
-from lls_control.leg_angle_planner import PlannerParams
+from lls_control.leg_angle_planner import GainSchedule, PlannerParams
+from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.leg_servo import GaitServo, ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
@@ -50,7 +51,7 @@ FIG7_GAIT = GaitPoint(speed=1.0254638425869753, beta_des_td=1.04, beta_des_lo=0.
 
 
 def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
-    """(gait, source): the gait table's gait at ``speed``, else FIG7_GAIT with a warning."""
+    """(gait, source): the gait table's gait at table speed ``speed``, else FIG7_GAIT with a warning."""
     try:
         table = GaitTable.default()
     except (FileNotFoundError, OSError, ValueError) as exc:
@@ -68,10 +69,13 @@ def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
 class ControllerConfig:
     """Parameters of the four controller classes (each validated by its own dataclass)."""
 
-    planner: PlannerParams = field(default_factory=PlannerParams)
+    #: The robot's gains: scheduled by speed (lls_control.leg_angle_planner.GainSchedule); the paper's
+    #: fixed (0.18, -0.02) is PlannerParams() (``lls_sim_run speeds --gains paper``).
+    planner: PlannerParams = field(default_factory=lambda: PlannerParams(schedule=GainSchedule()))
     crank: CrankGains = field(default_factory=CrankGains)
     swing: SwingGains = field(default_factory=SwingGains)
     debounce: DebounceParams = field(default_factory=DebounceParams)
+    speed_loop: SpeedLoopParams = field(default_factory=SpeedLoopParams)
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
@@ -140,15 +144,17 @@ class ClosedLoop:
     """
 
     def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
-                 stance: str = "left", plan_delay: int = DEFAULT_DELAY_PERIODS):
+                 stance: str = "left", plan_delay: int = DEFAULT_DELAY_PERIODS,
+                 table: Optional[GaitTable] = None, commanded: Optional[float] = None):
         self.sim = sim
         self.handover = PlanHandover(plan_delay)
         self.period = 0
         self.gait = gait
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
-        self.host = GaitController(GaitPlanner(gait, config.planner), config.stance_plan_gains(),
-                                   config.swing_plan_gains())
+        planner = GaitPlanner(gait, config.planner, table, speed_loop=config.speed_loop,
+                              geometry=sim.design.leg_geometry(), commanded=commanded)
+        self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
                                self.host.initial_plans())
@@ -157,8 +163,8 @@ class ClosedLoop:
     def tick(self) -> list[LegEvent]:
         """One 1 ms control period."""
         sim = self.sim
-        t, angles, contacts = sim.servo_inputs()
-        events = self.servo.sense(t, angles, contacts)
+        t, angles, contacts, yaw_rate = sim.servo_inputs()
+        events = self.servo.sense(t, angles, contacts, yaw_rate)
         if events:
             self.handover.expect(self.period, events)
             for e in events:
@@ -196,6 +202,8 @@ class RunConfig:
     seed: int = 0
     record: bool = True
     push: Optional[PushSpec] = None
+    #: Speed commands during the run: ((time [s], speed [m/s]), ...), sent to the planner at those times.
+    speed_steps: tuple = ()
     #: Store qpos snapshots for a video at this rate [frames/s] (0: none).
     video_fps: int = 0
 
@@ -211,6 +219,8 @@ class RunResult:
     failure: str
     wall_time: float
     frames: Optional[np.ndarray] = None
+    #: The speed loop's table speed / command at the end (its feed-forward times what it learnt).
+    speed_ratio: float = float("nan")
 
     @property
     def steps(self) -> list:
@@ -243,9 +253,10 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
 
     source = "given"
     if gait is None:
-        gait, source = gait_for_speed(config.speed)
+        gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed))
+    table = GaitTable.default() if source == "gait-table" else None
     sim = RobotSim(design, motors, seed=config.seed)
-    loop = ClosedLoop(sim, gait, controllers)
+    loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed)
     n = int(round(config.duration / sim.design.numerics.control_dt))
     rec = Recorder(n) if config.record else None
     failure = ""
@@ -254,7 +265,10 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
     frames = []
     frame_every = int(round(1.0 / (config.video_fps * sim.design.numerics.control_dt))) if config.video_fps else 0
     start = _time.perf_counter()
+    steps = sorted(config.speed_steps)
     for k in range(n):
+        while steps and sim.time >= steps[0][0]:
+            loop.host.planner.command_speed(steps.pop(0)[1])
         if config.push is not None and not pushed and sim.time >= config.push.time:
             yaw = sim.data.qpos[2]
             f = config.push.impulse / config.push.duration
@@ -272,4 +286,4 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
                 break
     wall = _time.perf_counter() - start
     return RunResult(config, gait, source, loop.events, rec.arrays() if rec else {}, bool(failure), failure, wall,
-                     np.array(frames) if frames else None)
+                     np.array(frames) if frames else None, loop.host.planner.regulator.scale)

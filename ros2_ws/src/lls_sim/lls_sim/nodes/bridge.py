@@ -107,11 +107,11 @@ def make_backend(p: dict, logger):
     """The backend named by the parameters (raises BackendError or ParameterError)."""
     decimation = max(1, int(round(1.0 / (p['joint_state_rate'] * CONTROL_PERIOD))))
     if p['backend'] == 'mujoco':
-        from lls_control.gait_table import GaitTable
-        lo, hi = GaitTable.default().speed_range
+        from lls_control.speed_regulator import SpeedLoopParams
+        lo, hi = SpeedLoopParams.low, SpeedLoopParams.high
         if not lo <= p['speed'] <= hi:
             raise ParameterError(f"parameter 'speed' = {p['speed']!r} is out of range: allowed "
-                                 f"[{lo:.3f}, {hi:.3f}] (the gait table)")
+                                 f"[{lo:g}, {hi:g}] (the speed range)")
         if p['stepping'] == 'lockstep':
             from lls_sim.bridge.mujoco_backend import MujocoBackend
             return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
@@ -129,13 +129,15 @@ def make_backend(p: dict, logger):
         raise BackendError(f'the serial backend is not available: {err}') from err
     if not p['port']:
         raise ParameterError("parameter 'port' is empty: the serial backend needs the board's device")
+    from lls_control.gait_planner import initial_gait
     from lls_control.gait_table import GaitTable
+    from lls_control.speed_regulator import SpeedLoopParams
     from lls_sim.board.host_session import SessionParams
     from lls_sim.board.link import LinkParams
     from lls_sim.mujoco_model.robot_params import RobotDesign
     from lls_sim.mujoco_model.runner import ControllerConfig
-    table = GaitTable.default()
-    gait = table.lookup(min(max(p['speed'], table.speed_range[0]), table.speed_range[1]))
+    loop = SpeedLoopParams()
+    gait = initial_gait(GaitTable.default(), min(max(p['speed'], loop.low), loop.high), loop)
     servo = ControllerConfig().servo_config(RobotDesign(), gait)     # sent once in CONFIG
     params = SessionParams(watchdog=p['board_watchdog'], state_decimation=decimation,
                            link=LinkParams(silence_timeout=p['link_timeout'],
