@@ -211,6 +211,8 @@ else
     start_node crank_controller lls_control crank_controller
     start_node swing_controller lls_control swing_controller
 fi
+# /odom from the leg encoders, switches and gyro (the planner runs its own copy for its speed loop).
+start_node leg_odometry lls_control leg_odometry
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi

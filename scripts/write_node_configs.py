@@ -22,6 +22,7 @@ NODES = {
         'leg_angle_planner': 'lls_control.nodes.leg_angle_planner_node',
         'crank_controller': 'lls_control.nodes.crank_controller_node',
         'swing_controller': 'lls_control.nodes.swing_controller_node',
+        'leg_odometry': 'lls_control.nodes.leg_odometry_node',
     },
     'lls_sim': {
         'bridge': 'lls_sim.nodes.bridge',

@@ -64,7 +64,10 @@ def test_main_job_runs_60_strides_at_the_commanded_speed(main_run):
     assert code == 0, (log_dir / 'supervisor.log').read_text()[-2000:]
     assert summary['sim_time'] >= 20.0
     assert summary['strides'] >= 60
-    assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
+    # The speed loop closed on the leg odometry: within 2 % of the command (0.928 m/s without it).
+    assert abs(summary['mean_speed'] - 1.0) <= 0.02, summary
+    # /odom, the robot's own estimate, against the ground truth over the same stances.
+    assert abs(summary['odometry_speed'] / summary['mean_speed'] - 1.0) < 0.03, summary
     assert summary['stepping'] == 'lockstep'
 
 
@@ -114,7 +117,7 @@ def test_lockstep_steps_one_servo_period_per_millisecond_and_no_plan_is_late(mai
 
 def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env, tmp_path):
     # 1.0 -> 1.1 m/s: both inside the speeds the MuJoCo robot runs at (docs/mujoco_model.md);
-    # the planner ramps the gait by at most 0.01 m/s per stance.
+    # the planner ramps the gait by at most 0.015 m/s per stance.
     code, summary = run_graph(processes, ros_env, tmp_path, '--speed', '1.0', '--duration', '9',
                               '--speed-step', '3:1.1')
     assert code == 0

@@ -39,8 +39,10 @@ EXPECTED_GAIT_EVENT = {
     'hip_angle': -0.375,
     'beta': 0.6125,
     'step_index': 42,
+    'crank_angle': 1.5,
+    'yaw': -0.25,
 }
-GAIT_EVENT_FIELD_ORDER = ['header', 'leg', 'event', 'hip_angle', 'beta', 'step_index']
+GAIT_EVENT_FIELD_ORDER = ['header', 'leg', 'event', 'hip_angle', 'beta', 'step_index', 'crank_angle', 'yaw']
 
 TALKER_SCRIPT = '''\
 import os
@@ -76,6 +78,8 @@ def main():
     msg.hip_angle = -0.375
     msg.beta = 0.6125
     msg.step_index = 42
+    msg.crank_angle = 1.5
+    msg.yaw = -0.25
     published = [0]
 
     def publish():
@@ -734,12 +738,12 @@ def test_service_call_with_bad_input_fails_with_one_line(gait_graph, service_typ
 # ------------------------------------------------------------------ the robot's graph
 
 GRAPH_NODES = {'/bridge', '/contact_detector', '/leg_angle_planner', '/crank_controller',
-               '/swing_controller', '/supervisor'}
+               '/swing_controller', '/leg_odometry', '/supervisor'}
 
 
 @pytest.fixture(scope='module')
 def robot_graph(ros_env_factory, tmp_path_factory):
-    """The six-node graph (scripts/run_stack.sh, lockstep) running, the bridge armed."""
+    """The seven-node graph (scripts/run_stack.sh, lockstep) running, the bridge armed."""
     env = ros_env_factory.acquire()
     log_dir = tmp_path_factory.mktemp('robot_graph')
     group = ProcessGroup(log_dir / 'outer')
@@ -754,7 +758,7 @@ def robot_graph(ros_env_factory, tmp_path_factory):
 
 
 def test_node_list_lists_the_whole_graph_ten_times_in_a_row(robot_graph):
-    """Default options, as a user types it: every call lists all six nodes."""
+    """Default options, as a user types it: every call lists all seven nodes."""
     listings = []
     for _ in range(10):
         result = ros2(robot_graph.env, 'node', 'list')

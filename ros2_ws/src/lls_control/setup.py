@@ -29,6 +29,7 @@ setup(
             'crank_controller = lls_control.nodes.crank_controller_node:main',
             'swing_controller = lls_control.nodes.swing_controller_node:main',
             'controllers = lls_control.nodes.controllers_node:main',
+            'leg_odometry = lls_control.nodes.leg_odometry_node:main',
         ],
     },
 )

@@ -36,6 +36,9 @@ class RunSummary:
     periods_late: int           # real time: periods stepped after their deadline (bridge)
     plans_late: int             # stances or swings that began before their plan came (servo)
     plans_rejected: int         # plans the servo refused (servo)
+    #: The leg odometry's mean speed over the same stances [m/s] (/odom: what the robot itself knows;
+    #: the only speed figure on the hardware, where there is no ground truth).
+    odometry_speed: float = float('nan')
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -48,6 +51,7 @@ class RunSummary:
             f'strides           {self.strides:8d}     ({self.steps} steps)',
             f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
             f'{100 * self.speed_error:+.1f}%)',
+            f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)',
             f'stride frequency  {self.stride_frequency:8.3f} Hz',
             f'heading drift     {math.degrees(self.heading_drift):8.2f} deg '
             f'({math.degrees(self.heading_drift_rate):.3f} deg/s)',
@@ -72,11 +76,12 @@ def cut_at_duration(robot_time: float, wall_time: float, duration: float) -> tup
 def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: float,
               sim_time: float, periods: int = 0, periods_late: int = 0, plans_late: int = 0,
               plans_rejected: int = 0,
-              skip_strides: int = 2) -> RunSummary:
+              skip_strides: int = 2, odometry: Sequence = ()) -> RunSummary:
     """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
 
     The first ``skip_strides`` strides (the start transient) are left out of
-    the speed, frequency and drift figures.
+    the speed, frequency and drift figures. ``odometry``: the leg odometry's
+    poses, (t, x, y) at each stance's lift-off (/odom).
     """
     steps = step_metrics(SimpleNamespace(log=log, events=list(events)))
     steady = steps[2 * skip_strides:] if len(steps) > 2 * skip_strides + 4 else steps
@@ -107,7 +112,17 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         steps=n_steps, strides=n_steps // 2, commanded_speed=commanded_speed,
         mean_speed=mean_speed, speed_error=err, stride_frequency=stride_frequency,
         heading_drift=drift, heading_drift_rate=drift_rate, periods=periods, periods_late=periods_late,
-        plans_late=plans_late, plans_rejected=plans_rejected)
+        plans_late=plans_late, plans_rejected=plans_rejected,
+        odometry_speed=odometry_speed(odometry, 4 * skip_strides))
+
+
+def odometry_speed(poses: Sequence, skip: int) -> float:
+    """Distance / time along the odometry's poses (t, x, y), one per stance, after the first ``skip``."""
+    poses = list(poses)[skip:]
+    if len(poses) < 3:
+        return float('nan')
+    dist = sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(poses, poses[1:]))
+    return dist / (poses[-1][0] - poses[0][0])
 
 
 def event_gait(events: Sequence, skip_strides: int = 2) -> tuple:

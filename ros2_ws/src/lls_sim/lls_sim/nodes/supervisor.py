@@ -99,6 +99,8 @@ class Supervisor(Node):
         self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10)
         self.sub_events = self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
+        self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
+        self.create_subscription(Odometry, '/odom', self.on_leg_odometry, 10)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
         self.create_timer(0.05, self.tick, clock=steady)
 
@@ -115,6 +117,10 @@ class Supervisor(Node):
         for key, value in zip(LOG_FIELDS, row):
             self.log[key].append(value)
         self.robot_time = row[0]
+
+    def on_leg_odometry(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -260,7 +266,8 @@ class Supervisor(Node):
                             periods_late=int(self.diag.get('periods_late', 0)),
                             plans_late=int(self.diag.get('stance_plans_late', 0))
                             + int(self.diag.get('swing_plans_late', 0)),
-                            plans_rejected=int(self.diag.get('plans_rejected', 0)))
+                            plans_rejected=int(self.diag.get('plans_rejected', 0)),
+                            odometry=[o for o in self.leg_odometry if o[0] <= end + 1e-9])
         print(summary.text(), flush=True)
         if self.p['steps_csv']:
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
