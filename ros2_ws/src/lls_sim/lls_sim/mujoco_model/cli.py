@@ -5,6 +5,8 @@ Subcommands::
     run       the standalone closed loop; writes steps.csv, fig8/9/10 .png, verdict.txt, a video
               e.g.  lls-sim run --speed 1.0 --duration 20 --plot out/ --video out/run.mp4
                     lls-sim run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
+    speeds    the speed range: mean speed against command, both gain sets (figure + CSV, resumable)
+              e.g.  lls-sim speeds --out out/speeds            (9 speeds x 2 gain sets x 60 s: ~2 min)
     friction  the caster-friction sweep (figure + CSV)
     mjcf      print the generated MJCF of the design
 """
@@ -121,6 +123,24 @@ def cmd_friction(args) -> int:
     return 0
 
 
+def cmd_speeds(args) -> int:
+    from .plots import speed_range_figure
+    from .speed_sweep import speed_sweep, summary_lines
+
+    out = Path(args.out)
+    rows = speed_sweep(args.speeds, args.gains, args.duration, out, args.workers, args.scheduler, sys.stderr,
+                       args.seed)
+    for r in sorted(rows, key=lambda r: (r.gains, r.commanded)):
+        state = f"FELL at {r.t_end:.1f} s ({r.failure})" if r.failed else f"{r.t_end:.0f} s, no fall"
+        print(f"{r.gains:5s} {r.commanded:.2f} m/s: mean {r.mean_speed:.3f} m/s ({100 * r.error:+.2f} %), "
+              f"{r.strides} strides, {state}, loop ratio {r.loop_ratio:.3f}")
+    for line in summary_lines(rows):
+        print(line)
+    path = speed_range_figure(rows, out / "speed_range.png")
+    print(f"wrote {out / 'speed_range.csv'} and {path}")
+    return 0
+
+
 def cmd_mjcf(args) -> int:
     from .mjcf_builder import build_mjcf
 
@@ -156,6 +176,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--push-time", type=float, default=8.0, help="time of the lateral push [s]")
     r.add_argument("--push-impulse", type=float, default=0.0, help="lateral push [N s] (0: none)")
     r.set_defaults(func=cmd_run)
+    s = sub.add_parser("speeds", help="the speed range: mean speed against command (figure + CSV)")
+    s.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4])
+    s.add_argument("--gains", nargs="+", choices=("robot", "paper"), default=["robot", "paper"],
+                   help="robot: the gains scheduled by speed; paper: the fixed (0.18, -0.02)")
+    s.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--workers", type=int, default=None, help="local processes (default: min(2, CPUs))")
+    s.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on this Dask distributed scheduler instead of local processes")
+    s.add_argument("--out", default="out/speeds", help="directory of speed_range.csv (resumed) and .png")
+    s.set_defaults(func=cmd_speeds)
     f = sub.add_parser("friction", help="caster-friction sweep")
     f.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.001, 0.002, 0.005, 0.01])
     f.add_argument("--duration", type=float, default=12.0)

@@ -300,3 +300,39 @@ def _save(fig, path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def speed_range_figure(rows, path, band: float = 0.02) -> Path:
+    """Mean speed against commanded speed per gain set (lls_sim.mujoco_model.speed_sweep.SpeedRow), falls marked."""
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4.2))
+    speeds = sorted({r.commanded for r in rows})
+    lo, hi = speeds[0] - 0.05, speeds[-1] + 0.05
+    ax[0].plot([lo, hi], [lo, hi], color="0.6", lw=0.8, label="command")
+    ax[0].fill_between([lo, hi], [lo * (1 - band), hi * (1 - band)], [lo * (1 + band), hi * (1 + band)],
+                       color="0.9", label=f"+-{100 * band:g} %")
+    styles = {"robot": ("o-", "C0", "robot gains (scheduled)"), "paper": ("s--", "C1", "paper (0.18, -0.02)")}
+    for gains in [g for g in styles if any(r.gains == g for r in rows)]:
+        mark, color, label = styles[gains]
+        mine = sorted((r for r in rows if r.gains == gains), key=lambda r: r.commanded)
+        ok = [r for r in mine if not r.failed]
+        ax[0].plot([r.commanded for r in ok], [r.mean_speed for r in ok], mark, color=color, label=label)
+        ax[1].plot([r.commanded for r in ok], [100 * r.error for r in ok], mark, color=color, label=label)
+        fell = [r for r in mine if r.failed]
+        if fell:
+            ax[0].plot([r.commanded for r in fell], [r.commanded for r in fell], "x", color=color, ms=10, mew=2,
+                       label=f"{gains}: fell")
+            for r in fell:
+                ax[0].annotate(f"{r.t_end:.0f} s", (r.commanded, r.commanded), textcoords="offset points",
+                               xytext=(4, -12), fontsize=7, color=color)
+    ax[0].set_xlabel("commanded speed [m/s]")
+    ax[0].set_ylabel("mean speed, last 40 stances [m/s] (ground truth)")
+    ax[0].legend(fontsize=7, loc="upper left")
+    ax[1].axhspan(-100 * band, 100 * band, color="0.9")
+    ax[1].axhline(0.0, color="0.6", lw=0.8)
+    ax[1].set_xlabel("commanded speed [m/s]")
+    ax[1].set_ylabel("mean speed / command - 1 [%]")
+    duration = max(r.t_end for r in rows)
+    fig.suptitle(f"The MuJoCo robot across its speed range: {duration:.0f} s runs, speed loop on the leg odometry "
+                 "(x: fell, at the time marked)")
+    fig.tight_layout()
+    return _save(fig, path)
