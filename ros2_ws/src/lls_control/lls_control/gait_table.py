@@ -110,6 +110,15 @@ class GaitTable:
         row[0] = s
         return GaitPoint(*row)
 
+    def speed_at_beta(self, beta_td: float) -> float:
+        """The speed [m/s] of the table's gait with beta_des^TD = ``beta_td`` (ValueError outside the table)."""
+        betas = self._values[:, COLUMNS.index("beta_des_td")]
+        if not (math.isfinite(beta_td) and betas.min() <= beta_td <= betas.max()):
+            raise ValueError(f"beta_des^TD {beta_td!r} rad is outside the gait table's "
+                             f"[{betas.min():.3f}, {betas.max():.3f}] rad")
+        order = np.argsort(betas)
+        return float(np.interp(float(beta_td), betas[order], self._speeds[order]))
+
     def theta_at_beta(self, beta_td: float) -> float:
         """The touch-down yaw theta [rad] of the table's gait with beta_des^TD = ``beta_td`` (interpolated,
         held beyond the table): the periodic gait's body swing, for the leg odometry without a gyro."""

@@ -67,3 +67,13 @@ def test_shipped_table_contains_paper_fig7_gait():
     from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 
     assert round(c3_coefficient(LegAngleGains(), g.beta_des_td, g.beta_des_lo), 2) == 0.84
+
+
+def test_speed_at_beta_inverts_the_tables_beta_des_and_theta_follows_it():
+    table = GaitTable.default()
+    for speed in (0.6, 1.0, 1.4):
+        g = table.lookup(speed)
+        assert table.speed_at_beta(g.beta_des_td) == pytest.approx(speed, abs=2e-3)
+        assert table.theta_at_beta(g.beta_des_td) == pytest.approx(g.theta, abs=2e-4)
+    with pytest.raises(ValueError, match="outside the gait table"):
+        table.speed_at_beta(1.5)

@@ -44,3 +44,9 @@ robot:
     physics_dt: 0.0005
     control_dt: 0.001
     constraint_timeconst: 0.002
+  # Yaw-rate gyro on the body (lls_sim.mujoco_model.sensors.GyroParams): a BMI088-class part
+  # after the board's at-rest bias calibration. enabled: false = encoders and switches only.
+  gyro:
+    enabled: true
+    noise_density: 0.00024
+    bias: 0.0005

@@ -32,8 +32,23 @@ def _design(args):
     return design
 
 
+def speed_for_beta_des(beta_des: float) -> float:
+    """The speed command whose gait (the table at command x the loop's feed-forward) has beta_des^TD."""
+    from lls_control.gait_table import GaitTable
+    from lls_control.speed_regulator import SpeedLoopParams
+
+    table_speed = GaitTable.default().speed_at_beta(beta_des)
+    loop, speed = SpeedLoopParams(), table_speed
+    for _ in range(5):                     # speed x ff(speed) = table speed (ff is nearly flat)
+        speed = table_speed / loop.feedforward_ratio(speed)
+    return speed
+
+
 def cmd_run(args) -> int:
     design, motors = _design(args), load_motors(args.motors)
+    if args.beta_des is not None:
+        args.speed = speed_for_beta_des(args.beta_des)
+        print(f"beta_des^TD = {args.beta_des:g} rad: commanded speed {args.speed:.3f} m/s")
     push = PushSpec(args.push_time, args.push_impulse) if args.push_impulse else None
     if args.gif and not 0 <= args.gif_start < args.duration:
         print(f"lls-sim: error: --gif-start {args.gif_start} s is outside the run (--duration {args.duration} s)",
@@ -162,6 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="closed-loop run with metrics, figures, verdict, video")
     r.add_argument("--speed", type=float, default=1.0, help="desired speed [m/s] (gait-table lookup)")
+    r.add_argument("--beta-des", type=float, default=None,
+                   help="run at the speed command whose gait has this beta_des^TD [rad] (instead of --speed)")
     r.add_argument("--duration", type=float, default=20.0, help="robot time [s]")
     r.add_argument("--plot", default=None, help="output directory for steps.csv, figures, verdict")
     r.add_argument("--video", default=None, help="video file (.mp4 or .gif)")
