@@ -28,16 +28,6 @@ leg_angle_planner:
     speed_max: 1.4
     # stride-level speed loop gain per stance on the odometry's speed; 0: open loop (the gait table alone); allowed: [0, 1]
     speed_loop_gain: 0.05
-    # leg rest length l0 of eq. (1), for the odometry [m]; allowed: [0.01, 1]
-    rest_length: 0.14
-    # crank length l_dev of eq. (1) [m]; allowed: [0.001, 0.1]
-    crank_length: 0.015
-    # connecting rod of the crank-slider [m]; allowed: [0.002, 0.5]
-    rod_length: 0.05
-    # hips ahead of the body origin, x [m] (REP-103); allowed: [-0.5, 0.5]
-    hip_fore_aft: -0.04
-    # hips beside the body origin, |y| [m] (REP-103); allowed: [0, 0.5]
-    hip_lateral: 0.06
     # gait table CSV (speed -> gait); empty: the packaged one; allowed: a str
     gait_table: ''
     # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
@@ -48,3 +38,13 @@ leg_angle_planner:
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_max: 1.45
+    # leg rest length l0 of eq. (1), for the odometry [m]; allowed: [0.01, 1]
+    rest_length: 0.14
+    # crank length l_dev of eq. (1) [m]; allowed: [0.001, 0.1]
+    crank_length: 0.015
+    # connecting rod of the crank-slider [m]; allowed: [0.002, 0.5]
+    rod_length: 0.05
+    # hips ahead of the body origin, x [m] (REP-103); allowed: [-0.5, 0.5]
+    hip_fore_aft: -0.04
+    # hips beside the body origin, |y| [m] (REP-103); allowed: [0, 0.5]
+    hip_lateral: 0.06

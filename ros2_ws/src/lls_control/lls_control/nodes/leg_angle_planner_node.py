@@ -35,9 +35,9 @@ from lls_control.gait_table import GaitTable
 from lls_control.gait_planner import DEFAULT_MAX_SPEED_CHANGE
 from lls_control.leg_angle_law import LegAngleGains
 from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
-from lls_control.leg_odometry import LegGeometry
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams
 from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
+from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
@@ -66,14 +66,6 @@ PARAMETERS = (
               0.01, 10.0),
     ParamSpec('speed_loop_gain', SpeedLoopParams.ki, 'stride-level speed loop gain per stance on the '
               'odometry\'s speed; 0: open loop (the gait table alone)', 0.0, 1.0),
-    ParamSpec('rest_length', LegGeometry.rest_length, 'leg rest length l0 of eq. (1), for the odometry [m]',
-              0.01, 1.0),
-    ParamSpec('crank_length', LegGeometry.crank_length, 'crank length l_dev of eq. (1) [m]', 0.001, 0.1),
-    ParamSpec('rod_length', LegGeometry.rod_length, 'connecting rod of the crank-slider [m]', 0.002, 0.5),
-    ParamSpec('hip_fore_aft', LegGeometry.hip_fore_aft, 'hips ahead of the body origin, x [m] (REP-103)',
-              -0.5, 0.5),
-    ParamSpec('hip_lateral', LegGeometry.hip_lateral, 'hips beside the body origin, |y| [m] (REP-103)',
-              0.0, 0.5),
     ParamSpec('gait_table', '', 'gait table CSV (speed -> gait); empty: the packaged one'),
     ParamSpec('lo_source', PlannerParams.lo_source.value, 'which stance\'s beta^LO feeds the next touch-down',
               choices=tuple(s.value for s in LoSource)),
@@ -83,7 +75,7 @@ PARAMETERS = (
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
-)
+) + GEOMETRY_PARAMETERS
 
 #: eq. (4) keeps c3 = 1 - c1 - (beta_des^LO/beta_des^TD) c2 positive, so eq. (2)
 #: stays a weighted average of the angles, only where |c1 + c2| < 1.
@@ -108,7 +100,7 @@ class LegAnglePlannerNode(Node):
                                self.p['beta_max'], self.p['lo_source'])
         loop = self._speed_loop(table)
         self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self.p['max_speed_change'], loop,
-                                            self._geometry())
+                                            leg_geometry(self.p))
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
@@ -143,13 +135,6 @@ class LegAnglePlannerNode(Node):
             raise ParameterError(f"parameter 'speed' = {p['speed']:g} m/s is out of range: "
                                  f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
         return SpeedLoopParams(p['speed_min'], p['speed_max'], p['speed_loop_gain'])
-
-    def _geometry(self) -> LegGeometry:
-        try:
-            return LegGeometry(*(self.p[k] for k in ('rest_length', 'crank_length', 'rod_length',
-                                                      'hip_fore_aft', 'hip_lateral')))
-        except ValueError as exc:
-            raise ParameterError(f'parameters rest_length, crank_length, rod_length: {exc}') from None
 
     def on_cmd_vel(self, msg: Twist) -> None:
         speed = float(msg.linear.x)

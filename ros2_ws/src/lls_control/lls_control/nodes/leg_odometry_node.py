@@ -28,22 +28,15 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from lls_control.gait_table import GaitTable
-from lls_control.leg_odometry import (MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry,
-                                      rigid_body_turn, turn_model)
+from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, StanceOdometry, rigid_body_turn, turn_model
 from lls_control.nodes.conversions import leg_event_of, stamp_of
+from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
+from lls_control.nodes.parameters import ParamSpec, declare_parameters
 from lls_control.nodes.qos import EVENT_QOS
 from lls_msgs_py.msg import GaitEvent
 
 PARAMETERS = (
-    ParamSpec('rest_length', LegGeometry.rest_length, 'leg rest length l0 of eq. (1) [m]', 0.01, 1.0),
-    ParamSpec('crank_length', LegGeometry.crank_length, 'crank length l_dev of eq. (1) [m]', 0.001, 0.1),
-    ParamSpec('rod_length', LegGeometry.rod_length, 'connecting rod of the crank-slider [m]', 0.002, 0.5),
-    ParamSpec('hip_fore_aft', LegGeometry.hip_fore_aft, 'hips ahead of the body origin, x [m] (REP-103)',
-              -0.5, 0.5),
-    ParamSpec('hip_lateral', LegGeometry.hip_lateral, 'hips beside the body origin, |y| [m] (REP-103)',
-              0.0, 0.5),
     ParamSpec('turn_model', 'mujoco', 'the body\'s turn per stance without a gyro: the MuJoCo robot\'s, '
               'measured, or the rigid-body gait table\'s', choices=('mujoco', 'rigid_body')),
     ParamSpec('gait_table', '', 'gait table CSV for turn_model rigid_body; empty: the packaged one'),
@@ -56,7 +49,7 @@ PARAMETERS = (
     ParamSpec('unobserved_variance', 1.0e6, 'covariance of what the sensors do not observe (yaw without '
               'gyro)', 1.0, 1.0e12),
     ParamSpec('diagnostics_period', 1.0, 'period of the OK status on /diagnostics [s]', 0.05, 60.0),
-)
+) + GEOMETRY_PARAMETERS
 
 
 def yaw_quaternion(yaw: float) -> tuple:
@@ -68,11 +61,7 @@ class LegOdometryNode(Node):
     def __init__(self):
         super().__init__('leg_odometry')
         self.p = declare_parameters(self, PARAMETERS)
-        try:
-            geometry = LegGeometry(*(self.p[k] for k in ('rest_length', 'crank_length', 'rod_length',
-                                                          'hip_fore_aft', 'hip_lateral')))
-        except ValueError as exc:
-            raise ParameterError(f'parameters rest_length, crank_length, rod_length: {exc}') from None
+        geometry = leg_geometry(self.p)
         if self.p['turn_model'] == 'mujoco':
             turn = turn_model(MUJOCO_STANCE_TURN)
         else:
