@@ -7,6 +7,8 @@ Subcommands::
                     lls-sim run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
     speeds    the speed range: mean speed against command, both gain sets (figure + CSV, resumable)
               e.g.  lls-sim speeds --out out/speeds            (9 speeds x 2 gain sets x 60 s: ~2 min)
+    basin     the Monte Carlo of the basin of stability, MuJoCo robot and rigid-body model (CSV + PNG + table)
+              e.g.  lls-sim basin --trials 210 --out out/basin     (5 speeds x 210 trials: ~5 min)
     friction  the caster-friction sweep (figure + CSV)
     mjcf      print the generated MJCF of the design
 """
@@ -156,6 +158,30 @@ def cmd_speeds(args) -> int:
     return 0
 
 
+def cmd_basin(args) -> int:
+    import time
+
+    from ..basin.figures import basin_figure
+    from ..basin.monte_carlo import monte_carlo, table_lines
+
+    out = Path(args.out)
+    start = time.perf_counter()
+    rows = monte_carlo(args.speeds, args.trials, out, args.workers, args.scheduler, sys.stderr, args.seed)
+    elapsed = time.perf_counter() - start
+    lines = table_lines(rows)
+    (out / "basin_95.md").write_text("\n".join(lines) + "\n")
+    path = basin_figure(rows, out / "basin.png")
+    for v in sorted({r.speed for r in rows}):
+        mine = [r for r in rows if r.speed == v]
+        print(f"{v:g} m/s: {len(mine)} trials, recovered {sum(r.mujoco for r in mine)} (MuJoCo), "
+              f"{sum(r.rigid for r in mine)} (rigid body)")
+    print("largest perturbation recovered 95 % of the time:")
+    print("\n".join(lines))
+    print(f"{len(rows)} trials in this output; this call took {elapsed:.0f} s; wrote {out / 'basin.csv'}, "
+          f"{out / 'basin_95.md'}, {path}")
+    return 0
+
+
 def cmd_mjcf(args) -> int:
     from .mjcf_builder import build_mjcf
 
@@ -204,6 +230,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on this Dask distributed scheduler instead of local processes")
     s.add_argument("--out", default="out/speeds", help="directory of speed_range.csv (resumed) and .png")
     s.set_defaults(func=cmd_speeds)
+    b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
+    b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
+    b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--workers", type=int, default=None, help="local processes (default: min(2, CPUs))")
+    b.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on this Dask distributed scheduler instead of local processes")
+    b.add_argument("--out", default="out/basin", help="directory of basin.csv (resumed), basin.png, basin_95.md")
+    b.set_defaults(func=cmd_basin)
     f = sub.add_parser("friction", help="caster-friction sweep")
     f.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.001, 0.002, 0.005, 0.01])
     f.add_argument("--duration", type=float, default=12.0)

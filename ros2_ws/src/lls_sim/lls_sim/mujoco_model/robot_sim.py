@@ -113,6 +113,7 @@ class RobotSim:
                      if self.design.gyro.enabled else None)
         self.transitions: list[StanceTransition] = []
         self._push_force = np.zeros(2)
+        self._push_torque = 0.0
         self._push_until = -1.0
         self._torque = np.zeros(len(JOINT_NAMES))
         self._torque_stale = False      # True after a step: _torque is read from actuator_force when asked
@@ -282,9 +283,10 @@ class RobotSim:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
         self.apply_impedance(JointImpedance(name, effort=float(tau)) for name, tau in torques.items())
 
-    def push(self, force_xy: Sequence[float], duration: float) -> None:
-        """Apply a world-frame force (Fx, Fy) [N] at the COM for ``duration`` [s] from now."""
+    def push(self, force_xy: Sequence[float], duration: float, torque: float = 0.0) -> None:
+        """Apply a world-frame force (Fx, Fy) [N] at the COM and a yaw torque [N m] for ``duration`` [s] from now."""
         self._push_force = np.asarray(force_xy, float).copy()
+        self._push_torque = float(torque)
         self._push_until = self.time + float(duration)
 
     # --- stepping -------------------------------------------------------------------------
@@ -350,6 +352,7 @@ class RobotSim:
         if d.time < self._push_until:
             fx += self._push_force[0]
             fy += self._push_force[1]
+            tz += self._push_torque
         xf = self._torso_force
         xf[0], xf[1], xf[5] = fx, fy, tz
 
