@@ -196,6 +196,15 @@ def _positive(text: str) -> float:
     return value
 
 
+def _sweep_arguments(parser, out: str, what: str) -> None:
+    """--seed, --workers, --scheduler and --out of a sweep (lls_sim.sweep)."""
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=None, help="local processes (default: min(2, CPUs))")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="run on this Dask distributed scheduler instead of local processes")
+    parser.add_argument("--out", default=out, help=f"directory of {what}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-sim", description="Distributed-mass MuJoCo LLS runner, standalone.")
     p.add_argument("--robot", default=None, help="robot design YAML (default: config/robot.yaml)")
@@ -224,20 +233,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--gains", nargs="+", choices=("robot", "paper"), default=["robot", "paper"],
                    help="robot: the gains scheduled by speed; paper: the fixed (0.18, -0.02)")
     s.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--workers", type=int, default=None, help="local processes (default: min(2, CPUs))")
-    s.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on this Dask distributed scheduler instead of local processes")
-    s.add_argument("--out", default="out/speeds", help="directory of speed_range.csv (resumed) and .png")
+    _sweep_arguments(s, "out/speeds", "speed_range.csv (resumed) and .png")
     s.set_defaults(func=cmd_speeds)
     b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")
-    b.add_argument("--seed", type=int, default=0)
-    b.add_argument("--workers", type=int, default=None, help="local processes (default: min(2, CPUs))")
-    b.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on this Dask distributed scheduler instead of local processes")
-    b.add_argument("--out", default="out/basin", help="directory of basin.csv (resumed), basin.png, basin_95.md")
+    _sweep_arguments(b, "out/basin", "basin.csv (resumed), basin.png, basin_95.md")
     b.set_defaults(func=cmd_basin)
     f = sub.add_parser("friction", help="caster-friction sweep")
     f.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.001, 0.002, 0.005, 0.01])
