@@ -210,6 +210,26 @@ def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
     assert backend.servo.stance_plans_late == 0 and backend.servo.swing_plans_late == 0
 
 
+def test_the_sim_backends_samples_carry_the_gyro_and_the_simulated_boards_pipe_keeps_it():
+    """Each sample's yaw_rate is the gyro's reading of the true rate (its bias and noise: within
+    5 sigma of one 1 kHz sample), and the real-time board's pipe hands it over unchanged."""
+    from lls_sim.bridge.simulated_board import _unwire, _wire
+
+    backend = MujocoBackend(1.0, seed=0)
+    backend.arm()
+    for _ in range(200):
+        backend.begin_period()
+        backend.end_period()
+    update = backend.poll()
+    gyro = backend.sim.design.gyro
+    sigma = gyro.noise_density / (backend.sim.design.numerics.control_dt ** 0.5)
+    pairs = [(s, t) for s, t in zip(update.samples, update.truths) if t is not None]
+    assert len(pairs) >= 30
+    for sample, truth in pairs:
+        assert abs(sample.yaw_rate - truth.yaw_rate - gyro.bias) < 5 * sigma
+    assert [s.yaw_rate for s in _unwire(_wire(update)).samples] == [s.yaw_rate for s in update.samples]
+
+
 def test_the_sim_backend_takes_the_ground_truth_with_every_nth_sample_only():
     """truth_decimation 4: the first sample and every 4th after it carry the truth, the others None
     (the physics' truth sample is the costliest part of a sample; the bridge publishes what comes)."""

@@ -789,8 +789,21 @@ def test_node_info_and_service_type_of_the_bridge(robot_graph):
     assert '    /bridge/arm: std_srvs/srv/Trigger' in sections['Service Servers']
     assert '    /bridge/disarm: std_srvs/srv/Trigger' in sections['Service Servers']
     assert '    /joint_states: sensor_msgs/msg/JointState' in sections['Publishers']
+    assert '    /imu: sensor_msgs/msg/Imu' in sections['Publishers']
     kind = ros2(robot_graph.env, 'service', 'type', '/bridge/arm')
     assert kind.stdout == 'std_srvs/srv/Trigger\n'
+
+
+def test_imu_gives_the_gyros_yaw_rate_and_says_what_it_does_not_measure(robot_graph):
+    result = ros2(robot_graph.env, 'topic', 'echo', '--once', '/imu')
+    assert result.returncode == 0, result.stderr
+    imu = yaml_documents(result.stdout)[0]
+    assert imu['header']['frame_id'] == 'base_link'
+    assert imu['orientation_covariance'][0] == -1.0 and imu['linear_acceleration_covariance'][0] == -1.0
+    rate = imu['angular_velocity']['z']
+    # The running robot's body swings at about +-1 rad/s (Fig. 7's theta_dot), never still.
+    assert 0.0 < abs(rate) < 5.0
+    assert imu['angular_velocity_covariance'][8] < 1e-3 < imu['angular_velocity_covariance'][0]
 
 
 # ------------------------------------------------------------------ discovery helpers

@@ -77,7 +77,7 @@ messages = st.one_of(
     st.builds(p.Current, st.integers(0, p.ALL_MOTORS), per_motor(f32)),
     plan_messages,
     st.builds(p.State, st.integers(0, 2**64 - 1), u16, u16, u16, u8, u8, u16, per_motor(i32),
-              per_motor(f32), per_motor(f32), u32, u16, u16, u16),
+              per_motor(f32), per_motor(f32), u32, u16, u16, u16, f32),
     st.builds(p.BoardInfo, u16, u8, u8, u16, u32),
     st.builds(p.ContactEvent, st.integers(0, 2**64 - 1), u8, u8, f64, f64, f64, u32),
     st.builds(p.PlanAck, u16, u8, u8, u32, u8),

@@ -18,7 +18,7 @@ from board_strategies import messages  # noqa: E402
 # Payload sizes as tabulated in docs/serial_protocol.md, section 3.
 DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 126,
              p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STANCE_PLAN: 45, p.MsgType.SWING_PLAN: 45,
-             p.MsgType.STATE: 76, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 38, p.MsgType.PLAN_ACK: 9}
+             p.MsgType.STATE: 80, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 38, p.MsgType.PLAN_ACK: 9}
 
 
 @settings(max_examples=300, deadline=None)
@@ -137,3 +137,12 @@ def test_config_carries_the_servo_configuration_and_the_decimation():
     bad = bytearray(payload)
     struct.pack_into('<d', bad, 68, -1.0)                  # l0 < 0: decodes, with no servo, for the board to refuse
     assert p.Config.from_payload(bytes(bad)).servo is None
+
+
+def test_state_carries_the_gyro_rate_as_float32_and_nan_for_none():
+    base = dict(board_time_us=1, last_command_seq=0, last_rx_seq=0, faults=0, status=0, contacts=0,
+                rx_bad_frames=0, counts=(0, 0, 0, 0), rate=(0.0,) * 4, current=(0.0,) * 4)
+    with_gyro = p.State.from_payload(p.State(**base, yaw_rate=-0.75).payload())
+    assert with_gyro.yaw_rate == -0.75                     # exact in float32
+    assert struct.unpack_from('<f', p.State(**base, yaw_rate=-0.75).payload(), 76)[0] == -0.75
+    assert math.isnan(p.State.from_payload(p.State(**base).payload()).yaw_rate)

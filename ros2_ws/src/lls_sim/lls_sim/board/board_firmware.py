@@ -120,6 +120,7 @@ class BoardFirmware:
         self.plans_repeated = 0
         self.plans_rejected: Counter = Counter()
         self.periods = 0
+        self.yaw_rate = math.nan        # the gyro's last sample [rad/s] (NaN: none), for the STATE
         self._repeats: List[list] = []                   # [CONTACT_EVENT, copies left]
         self._status_sent: Optional[int] = None
         self.setpoints.clear()
@@ -296,6 +297,7 @@ class BoardFirmware:
         q = counts * self._rad_per_count
         qd = rate * self._rad_per_count
         switches = {'left': bool(contacts[0]), 'right': bool(contacts[1])}
+        self.yaw_rate = math.nan if yaw_rate is None else float(yaw_rate)
         if self.armed and now - self.last_heartbeat_at > self.watchdog + 1e-9:
             self.disarm(Fault.WATCHDOG)
         if self.armed and self.servo is None:
@@ -342,7 +344,8 @@ class BoardFirmware:
             current=tuple(float(i) for i in current),
             step_index=servo.step_index if servo is not None else 0,
             plans_loaded=self.plans_loaded & 0xFFFF,
-            plans_rejected=sum(self.plans_rejected.values()) & 0xFFFF, plans_late=late & 0xFFFF)
+            plans_rejected=sum(self.plans_rejected.values()) & 0xFFFF, plans_late=late & 0xFFFF,
+            yaw_rate=self.yaw_rate)
 
     def _board_time_us(self, now: float) -> int:
         return int(round((now - self.boot_time) * 1e6))

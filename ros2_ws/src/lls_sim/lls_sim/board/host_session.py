@@ -31,6 +31,7 @@ port (:meth:`on_port_open`, :meth:`on_port_lost`), lets it act on time
 from __future__ import annotations
 
 import collections
+import math
 from dataclasses import dataclass, field
 from typing import Deque, Dict, List, Optional, Tuple
 
@@ -239,7 +240,8 @@ class HostSession:
         rad = self.rad_per_count
         sample = SensorSample(t, np.asarray(msg.counts, float) * rad, np.asarray(msg.rate) * rad,
                               np.asarray(msg.current) * self.torque_gain,
-                              {'left': bool(msg.contacts & 1), 'right': bool(msg.contacts & 2)}, msg.step_index)
+                              {'left': bool(msg.contacts & 1), 'right': bool(msg.contacts & 2)}, msg.step_index,
+                              None if math.isnan(msg.yaw_rate) else float(msg.yaw_rate))
         self._latest_sample = sample
         self._samples.append(sample)
 

@@ -349,7 +349,7 @@ class State:
     """Board -> host, every ``state_decimation`` periods: the board's sensors, status and servo counters."""
 
     TYPE: ClassVar[MsgType] = MsgType.STATE
-    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<QHHHBBH' + 'iff' * NUM_MOTORS + 'IHHH')
+    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<QHHHBBH' + 'iff' * NUM_MOTORS + 'IHHHf')
     board_time_us: int
     last_command_seq: int          # sequence number of the last bench command (IMPEDANCE/CURRENT) applied
     last_rx_seq: int               # sequence number of the last valid host frame of any type
@@ -364,6 +364,7 @@ class State:
     plans_loaded: int = 0          # plans accepted since boot (mod 2^16; re-sends of a held plan not counted)
     plans_rejected: int = 0        # plans refused since boot (mod 2^16)
     plans_late: int = 0            # touch-downs run on an older plan (stance + swing, mod 2^16)
+    yaw_rate: float = math.nan     # the gyro's last sample [rad/s] (float32); NaN: the board has none
 
     def payload(self) -> bytes:
         flat = []
@@ -373,7 +374,7 @@ class State:
                                 self.last_rx_seq & 0xFFFF, self.faults & 0xFFFF, self.status & 0xFF,
                                 self.contacts & 0xFF, self.rx_bad_frames & 0xFFFF, *flat,
                                 self.step_index & 0xFFFFFFFF, self.plans_loaded & 0xFFFF,
-                                self.plans_rejected & 0xFFFF, self.plans_late & 0xFFFF)
+                                self.plans_rejected & 0xFFFF, self.plans_late & 0xFFFF, self.yaw_rate)
 
     @classmethod
     def from_payload(cls, data: bytes) -> 'State':

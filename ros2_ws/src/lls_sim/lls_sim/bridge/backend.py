@@ -45,7 +45,8 @@ class SensorSample:
     time [s] (backend clock); position [rad], velocity [rad/s] per joint in
     JOINT_NAMES order (encoders); effort [N m]: applied joint torque (None if
     unknown); contacts: the debounced foot switches; step_index: the stance
-    under way (n of eqs. 2-4).
+    under way (n of eqs. 2-4); yaw_rate [rad/s]: the gyro's sample (None
+    without a gyro).
     """
 
     time: float
@@ -54,6 +55,7 @@ class SensorSample:
     effort: Optional[np.ndarray]
     contacts: Mapping[str, bool]
     step_index: int = 0
+    yaw_rate: Optional[float] = None
 
 
 @dataclass(frozen=True)

@@ -96,7 +96,8 @@ class MujocoBackend(Backend):
     def _sample(self, reading) -> None:
         sample = SensorSample(reading.time, reading.position, reading.velocity,
                               self.sim.applied_torque,      # a copy already
-                              {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index)
+                              {s: self.servo.contact(s) for s in ('left', 'right')}, self.servo.step_index,
+                              reading.yaw_rate)
         self._latest = sample
         self._samples.append(sample)
         due = self._samples_taken % self.truth_decimation == 0

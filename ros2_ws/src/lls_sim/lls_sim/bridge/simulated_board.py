@@ -104,15 +104,15 @@ def _wire(update: BackendUpdate) -> tuple:
     """An update in plain Python values: pickling numpy arrays and nested dataclasses cost 0.4 ms a send."""
     samples = tuple((s.time, s.position.tolist(), s.velocity.tolist(),
                      None if s.effort is None else s.effort.tolist(), s.contacts['left'], s.contacts['right'],
-                     s.step_index) for s in update.samples)
+                     s.step_index, s.yaw_rate) for s in update.samples)
     return samples, update.events, update.refusals, update.truths
 
 
 def _unwire(wire: tuple) -> BackendUpdate:
     samples, events, refusals, truths = wire
     return BackendUpdate(tuple(SensorSample(t, np.array(p), np.array(v), None if e is None else np.array(e),
-                                            {'left': cl, 'right': cr}, step)
-                               for t, p, v, e, cl, cr, step in samples), events, refusals, truths)
+                                            {'left': cl, 'right': cr}, step, yaw_rate)
+                               for t, p, v, e, cl, cr, step, yaw_rate in samples), events, refusals, truths)
 
 
 def _handle(msg, backend, pacer) -> bool:

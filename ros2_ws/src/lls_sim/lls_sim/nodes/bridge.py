@@ -14,6 +14,10 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
   encoders, effort [N m] the applied torque) at ``joint_state_rate``
   (default 200 Hz), for observers, while somebody subscribes: nothing of the
   gait depends on it;
+- publishes ``/imu`` (sensor_msgs/Imu, frame ``base_link``) with each sample of a
+  robot that has a yaw-rate gyro: angular_velocity.z only (orientation and
+  linear acceleration not measured: their covariance[0] is -1, REP-145), while
+  somebody subscribes;
 - publishes ``/foot_contact`` (lls_msgs_py/FootContact) at each debounced
   contact change, stamped with the board time of its first sample;
 - in simulation: ``/clock`` every ``clock_decimation`` samples and
@@ -49,7 +53,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind
@@ -101,6 +105,23 @@ PARAMETERS = (
     ParamSpec('arm_on_start', False, 'arm as soon as every plan source has sent plans for both legs'),
 )
 
+
+
+#: The yaw-rate gyro's white noise variance [(rad/s)^2] of one 1 kHz sample (lls_sim.mujoco_model.sensors.GyroParams)
+#: and the variance said of the axes it does not measure.
+GYRO_RATE_VARIANCE = (2.4e-4 ** 2) * 1000.0
+UNMEASURED_VARIANCE = 1.0e6
+
+
+def gyro_imu_message() -> Imu:
+    """An Imu message of a yaw-rate-only gyro: refilled with each sample's stamp and rate."""
+    msg = Imu()
+    msg.header.frame_id = 'base_link'
+    msg.orientation_covariance[0] = -1.0            # REP-145: not measured
+    msg.linear_acceleration_covariance[0] = -1.0
+    msg.angular_velocity_covariance = [UNMEASURED_VARIANCE, 0.0, 0.0, 0.0, UNMEASURED_VARIANCE, 0.0,
+                                       0.0, 0.0, GYRO_RATE_VARIANCE]
+    return msg
 
 
 def make_backend(p: dict, logger):
@@ -189,6 +210,8 @@ class Bridge(Node):
     # ------------------------------------------------------------------ wiring
     def _make_interfaces(self) -> None:
         self.pub_js = self.create_publisher(JointState, '/joint_states', TICK_QOS)
+        self.pub_imu = self.create_publisher(Imu, '/imu', TICK_QOS)
+        self._imu = gyro_imu_message()
         self.pub_fc = self.create_publisher(FootContact, '/foot_contact', EVENT_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.pub_clock = self.pub_odom = self.pub_forces = None
@@ -271,6 +294,10 @@ class Bridge(Node):
                             effort=sample.effort.tolist() if sample.effort is not None else [])
             js.header.stamp = stamp
             self.pub_js.publish(js)
+        if sample.yaw_rate is not None and self.pub_imu.get_subscription_count() > 0:
+            self._imu.header.stamp = stamp
+            self._imu.angular_velocity.z = sample.yaw_rate
+            self.pub_imu.publish(self._imu)
         n = self.samples_published
         self.samples_published += 1
         if self.pub_clock is not None and n % self.p['clock_decimation'] == 0:
