@@ -42,6 +42,8 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Optional
 
+import numpy as np
+
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, other_side
 
@@ -114,14 +116,7 @@ def turn_model(points) -> Callable[[float], float]:
     if len(betas) < 1 or any(b1 <= b0 for b0, b1 in zip(betas, betas[1:])):
         raise ValueError(f"a turn model needs (beta, turn) points by increasing beta, got {points!r}")
 
-    def turn(beta_td: float) -> float:
-        if beta_td <= betas[0]:
-            return turns[0]
-        for (b0, t0), (b1, t1) in zip(zip(betas, turns), zip(betas[1:], turns[1:])):
-            if beta_td <= b1:
-                return t0 + (t1 - t0) * (beta_td - b0) / (b1 - b0)
-        return turns[-1]
-    return turn
+    return lambda beta_td: float(np.interp(beta_td, betas, turns))
 
 
 def rigid_body_turn(table) -> Callable[[float], float]:

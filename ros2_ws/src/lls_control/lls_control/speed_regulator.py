@@ -32,6 +32,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Dict, Optional, Tuple
 
+import numpy as np
+
 #: The ratio of the rigid-body table's speed to the MuJoCo robot's, at each commanded speed, as the
 #: loop learnt it in 40 s runs (2026-12-18, ``lls_sim_run speeds``; docs/speed_range.md).
 MUJOCO_FEEDFORWARD: Tuple[Tuple[float, float], ...] = (
@@ -89,13 +91,15 @@ class SpeedLoopParams:
 
     def feedforward_ratio(self, speed: float) -> float:
         """The feed-forward ratio at ``speed`` (linear between the points, held beyond them)."""
-        pts = self.feedforward
-        if speed <= pts[0][0]:
-            return pts[0][1]
-        for (v0, r0), (v1, r1) in zip(pts, pts[1:]):
-            if speed <= v1:
-                return r0 + (r1 - r0) * (speed - v0) / (v1 - v0)
-        return pts[-1][1]
+        speeds, ratios = zip(*self.feedforward)
+        return float(np.interp(speed, speeds, ratios))
+
+    def robot_speed(self, table_speed: float, correction: float = 1.0) -> float:
+        """The robot speed v that the table's gait at ``table_speed`` gives: v ff(v) correction = table speed."""
+        speed = table_speed / correction
+        for _ in range(5):                 # by fixed point: ff is nearly flat
+            speed = table_speed / (self.feedforward_ratio(speed) * correction)
+        return speed
 
 
 class SpeedRegulator:
@@ -137,10 +141,7 @@ class SpeedRegulator:
 
     def expected_speed(self, table_speed: float) -> float:
         """The robot speed the table's gait at ``table_speed`` should give (the ratio at that speed)."""
-        speed = table_speed / self.correction
-        for _ in range(3):                 # v * ff(v) = table / correction, by fixed point (ff is flat)
-            speed = table_speed / (self.params.feedforward_ratio(speed) * self.correction)
-        return speed
+        return self.params.robot_speed(table_speed, self.correction)
 
     def lagging(self, table_speed: float) -> bool:
         """True while the robot's last stride is more than max_lead off the speed the gait at

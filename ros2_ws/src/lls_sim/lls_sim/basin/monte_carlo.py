@@ -20,7 +20,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..sweep.checkpoint import CsvCheckpoint
-from ..sweep.executor import run_tasks
+from ..sweep.executor import run_resumable
 from .perturbation import KINDS, Perturbation, sample
 
 COLUMNS = ("speed", "kind", "size", "phase", "seed", "mujoco", "reason", "rigid")
@@ -77,10 +77,8 @@ def monte_carlo(speeds: Sequence[float], trials: int, out_dir, workers: Optional
     """Run (or resume) the Monte Carlo into ``out_dir``/basin.csv; its Rows."""
     args = tasks(speeds, trials, seed)
     checkpoint = CsvCheckpoint(Path(out_dir) / "basin.csv", COLUMNS)
-    todo = [i for i in range(len(args)) if not checkpoint.done(i)]
-    run_tasks(basin_trial, [args[i] for i in todo], workers, "basin", progress, scheduler, unit="trial",
-              on_result=lambda k, row: checkpoint.add(todo[k], row), already_done=len(args) - len(todo))
-    return [Row.of(checkpoint.rows[i]) for i in range(len(args))]
+    rows = run_resumable(basin_trial, args, checkpoint, "basin", progress, workers, scheduler, unit="trial")
+    return [Row.of(row) for row in rows]
 
 
 def fit_logistic(sizes: np.ndarray, recovered: np.ndarray) -> tuple:

@@ -39,11 +39,7 @@ def speed_for_beta_des(beta_des: float) -> float:
     from lls_control.gait_table import GaitTable
     from lls_control.speed_regulator import SpeedLoopParams
 
-    table_speed = GaitTable.default().speed_at_beta(beta_des)
-    loop, speed = SpeedLoopParams(), table_speed
-    for _ in range(5):                     # speed x ff(speed) = table speed (ff is nearly flat)
-        speed = table_speed / loop.feedforward_ratio(speed)
-    return speed
+    return SpeedLoopParams().robot_speed(GaitTable.default().speed_at_beta(beta_des))
 
 
 def cmd_run(args) -> int:

@@ -23,7 +23,7 @@ from typing import Optional, Sequence
 from lls_control.leg_angle_planner import PlannerParams
 
 from ..sweep.checkpoint import CsvCheckpoint
-from ..sweep.executor import run_tasks
+from ..sweep.executor import run_resumable
 
 #: The gain sets a sweep can compare (the robot's schedule, the paper's fixed gains).
 GAIN_SETS = ("robot", "paper")
@@ -93,11 +93,9 @@ def speed_sweep(speeds: Sequence[float], gains: Sequence[str], duration: float, 
     """Run (or resume) the sweep into ``out_dir``/speed_range.csv; the SpeedRows, by gain set and speed."""
     trials = [SpeedTrial(float(v), g, float(duration), seed) for g in gains for v in speeds]
     checkpoint = CsvCheckpoint(Path(out_dir) / "speed_range.csv", COLUMNS)
-    todo = [i for i in range(len(trials)) if not checkpoint.done(i)]
-    run_tasks(run_speed_trial, [(trials[i],) for i in todo], workers, "speed range", progress, scheduler,
-              unit="run", on_result=lambda k, row: checkpoint.add(todo[k], row),
-              already_done=len(trials) - len(todo))
-    return [SpeedRow.of(checkpoint.rows[i]) for i in range(len(trials))]
+    rows = run_resumable(run_speed_trial, [(t,) for t in trials], checkpoint, "speed range", progress, workers,
+                         scheduler, unit="run")
+    return [SpeedRow.of(row) for row in rows]
 
 
 def summary_lines(rows: Sequence[SpeedRow]) -> list:

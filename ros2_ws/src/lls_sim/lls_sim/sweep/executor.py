@@ -81,3 +81,13 @@ def run_tasks(func: Callable, args: Sequence[tuple], workers: Optional[int] = No
     finally:
         bar.close()
     return results
+
+
+def run_resumable(func: Callable, args: Sequence[tuple], checkpoint, label: str, progress=None,
+                  workers: Optional[int] = None, scheduler: Optional[str] = None, unit: str = "task") -> list:
+    """The tasks of ``args`` not yet in ``checkpoint`` (a :class:`.checkpoint.CsvCheckpoint` keyed by
+    task index), each row added as it comes; then every task's row (a dict of strings), in order."""
+    todo = [i for i in range(len(args)) if not checkpoint.done(i)]
+    run_tasks(func, [args[i] for i in todo], workers, label, progress, scheduler, unit=unit,
+              on_result=lambda k, row: checkpoint.add(todo[k], row), already_done=len(args) - len(todo))
+    return [checkpoint.rows[i] for i in range(len(args))]
