@@ -244,6 +244,8 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
 
 @pytest.mark.parametrize('pkg,exe,args,needle', [
     ('lls_control', 'leg_angle_planner', ['-p', 'c1:=0.9', '-p', 'c2:=0.5'], r"'c1' \+ 'c2' = 1\.4.*allowed \[-0\.99, 0\.99\]"),
+    ('lls_control', 'leg_angle_planner', ['-p', 'ramp_slow_speed:=1.2'],
+     r"ramp_slow_speed, ramp_fast_speed: SpeedRamp needs 0 < slow_speed < fast_speed, got 1\.2, 1\.0 m/s"),
     ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 200\]"),
     ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
     ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),

@@ -32,8 +32,16 @@ leg_angle_planner:
     gait_table: ''
     # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
     lo_source: previous_stance
-    # largest change of the planned speed per stance [m/s]: a /cmd_vel step is followed as a ramp; allowed: [0.0001, 10]
-    max_speed_change: 0.015
+    # largest increase of the gait's speed per stance up to ramp_slow_speed [m/s]: a /cmd_vel step is followed as a ramp; allowed: [0.0001, 1]
+    ramp_accel_slow: 0.0125
+    # largest increase of the gait's speed per stance from ramp_fast_speed [m/s]; allowed: [0.0001, 1]
+    ramp_accel_fast: 0.03
+    # robot speed up to which ramp_accel_slow holds [m/s]; allowed: [0.01, 10]
+    ramp_slow_speed: 0.9
+    # robot speed from which ramp_accel_fast holds [m/s]; allowed: [0.01, 10]
+    ramp_fast_speed: 1.0
+    # largest decrease of the gait's speed per stance [m/s]; allowed: [0.0001, 1]
+    ramp_decel: 0.01
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

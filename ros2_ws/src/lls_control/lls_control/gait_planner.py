@@ -8,9 +8,9 @@ touch-down angle of one leg, with the crank motion of eq. (1) (omega and its
 phase) from the gait table at the speed latched at that touch-down.
 
 Speed: the commanded speed (clamped to the speed loop's range) is followed
-at touch-downs, as a ramp of the gait-table speed of at most
-``max_speed_change`` per stance (an abrupt change of omega and beta_des
-makes the robot stumble). The table speed is the command times the ratio
+at touch-downs, as a ramp of the gait-table speed per stance
+(lls_control.speed_ramp: an abrupt change of omega and beta_des makes the
+robot stumble). The table speed is the command times the ratio
 the stride-level speed loop learns from the planner's own leg odometry
 (lls_control.speed_regulator, lls_control.leg_odometry), fed by the same
 contact events: the loop is causal and every layout of the graph plans the
@@ -27,18 +27,8 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_law import c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
+from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
-
-
-#: The largest change of the gait-table speed per stance [m/s]: a 0.3 m/s step in 20 stances (10
-#: strides); faster, the MuJoCo robot stalled accelerating from 0.6-0.7 m/s (docs/speed_range.md).
-DEFAULT_MAX_SPEED_CHANGE = 0.015
-
-
-#: Slowing down, the gait moves at this fraction of max_speed_change per stance (0.01 m/s): at
-#: 0.02 m/s per stance the MuJoCo robot lost its lateral bounce (the heading at touch-down fell to
-#: zero) and stalled below 0.9 m/s; at 0.01 it did not (docs/speed_range.md).
-DECELERATION_FRACTION = 2.0 / 3.0
 
 
 @dataclass(frozen=True)
@@ -80,14 +70,12 @@ class GaitPlanner:
     """Gait table + leg-angle law: one PlannedTouchdown per touch-down, for the other leg."""
 
     def __init__(self, gait: GaitPoint, params: PlannerParams = PlannerParams(),
-                 table: Optional[GaitTable] = None, max_speed_change: float = DEFAULT_MAX_SPEED_CHANGE,
+                 table: Optional[GaitTable] = None, ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
                  commanded: Optional[float] = None):
-        if not max_speed_change > 0.0:
-            raise ValueError(f"max_speed_change must be > 0 m/s, got {max_speed_change!r}")
         self.table = table
         self.gait = gait
-        self.max_speed_change = float(max_speed_change)
+        self.ramp = ramp
         self.params = params
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
         self.odometry = LegOdometry(geometry, turn_model(MUJOCO_STANCE_TURN))
@@ -99,12 +87,12 @@ class GaitPlanner:
 
     @classmethod
     def at_speed(cls, table: GaitTable, speed: float, params: PlannerParams = PlannerParams(),
-                 max_speed_change: float = DEFAULT_MAX_SPEED_CHANGE,
+                 ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(),
                  geometry: LegGeometry = LegGeometry()) -> "GaitPlanner":
         """Commanded ``speed``, started on the table's gait at ``speed`` times the loop's feed-forward
         ratio there (ValueError outside the table)."""
-        return cls(initial_gait(table, speed, speed_loop), params, table, max_speed_change, speed_loop, geometry,
+        return cls(initial_gait(table, speed, speed_loop), params, table, ramp, speed_loop, geometry,
                    commanded=speed)
 
     @property
@@ -126,8 +114,7 @@ class GaitPlanner:
             return
         lo, hi = self.table.speed_range
         target = min(max(self.regulator.table_speed(), lo), hi)
-        up, down = self.max_speed_change, self.max_speed_change * DECELERATION_FRACTION
-        speed = self.gait.speed + min(max(target - self.gait.speed, -down), up)
+        speed = self.ramp.next_speed(self.gait.speed, target, self.regulator.expected_speed(self.gait.speed))
         if speed != self.gait.speed:
             self.gait = self.table.lookup(speed)
             self.law.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)

@@ -11,8 +11,8 @@ transient-local) with the crank motion of eq. (1) for that stance. The
 commanded speed is latched at each touch-down: beta_des^TD, beta_des^LO,
 omega and the crank phase come from the gait table at that speed, so one
 stance is planned from one speed. A step of the command is followed as a
-ramp of at most ``max_speed_change`` per stance (an abrupt change of omega
-and beta_des makes the robot stumble). At start one plan per leg (step 0) is
+ramp of the gait's speed per stance (``ramp_*``, lls_control.speed_ramp:
+an abrupt change of omega and beta_des makes the robot stumble). At start one plan per leg (step 0) is
 published from the gait at ``speed``.
 
 Speed loop (lls_control.speed_regulator): the gait-table speed is the
@@ -32,9 +32,9 @@ from rclpy.node import Node
 
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
-from lls_control.gait_planner import DEFAULT_MAX_SPEED_CHANGE
 from lls_control.leg_angle_law import LegAngleGains
 from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
+from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams
 from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
@@ -69,8 +69,16 @@ PARAMETERS = (
     ParamSpec('gait_table', '', 'gait table CSV (speed -> gait); empty: the packaged one'),
     ParamSpec('lo_source', PlannerParams.lo_source.value, 'which stance\'s beta^LO feeds the next touch-down',
               choices=tuple(s.value for s in LoSource)),
-    ParamSpec('max_speed_change', DEFAULT_MAX_SPEED_CHANGE, 'largest change of the planned speed per stance [m/s]: '
-              'a /cmd_vel step is followed as a ramp', 0.0001, 10.0),
+    ParamSpec('ramp_accel_slow', SpeedRamp.accel_slow, 'largest increase of the gait\'s speed per stance up to '
+              'ramp_slow_speed [m/s]: a /cmd_vel step is followed as a ramp', 0.0001, 1.0),
+    ParamSpec('ramp_accel_fast', SpeedRamp.accel_fast, 'largest increase of the gait\'s speed per stance from '
+              'ramp_fast_speed [m/s]', 0.0001, 1.0),
+    ParamSpec('ramp_slow_speed', SpeedRamp.slow_speed, 'robot speed up to which ramp_accel_slow holds [m/s]',
+              0.01, 10.0),
+    ParamSpec('ramp_fast_speed', SpeedRamp.fast_speed, 'robot speed from which ramp_accel_fast holds [m/s]',
+              0.01, 10.0),
+    ParamSpec('ramp_decel', SpeedRamp.decel, 'largest decrease of the gait\'s speed per stance [m/s]',
+              0.0001, 1.0),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
@@ -99,7 +107,7 @@ class LegAnglePlannerNode(Node):
         params = PlannerParams(LegAngleGains(self.p['c1'], self.p['c2']), self._schedule(), self.p['beta_min'],
                                self.p['beta_max'], self.p['lo_source'])
         loop = self._speed_loop(table)
-        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self.p['max_speed_change'], loop,
+        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
                                             leg_geometry(self.p))
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
@@ -121,6 +129,14 @@ class LegAnglePlannerNode(Node):
                                 self.p['schedule_slow_speed'], self.p['schedule_fast_speed'])
         except ValueError as exc:
             raise ParameterError(f'parameters schedule_slow_speed, schedule_fast_speed: {exc}') from None
+
+    def _ramp(self) -> SpeedRamp:
+        p = self.p
+        try:
+            return SpeedRamp(p['ramp_accel_slow'], p['ramp_accel_fast'], p['ramp_slow_speed'], p['ramp_fast_speed'],
+                             p['ramp_decel'])
+        except ValueError as exc:
+            raise ParameterError(f'parameters ramp_slow_speed, ramp_fast_speed: {exc}') from None
 
     def _speed_loop(self, table: GaitTable) -> SpeedLoopParams:
         p = self.p

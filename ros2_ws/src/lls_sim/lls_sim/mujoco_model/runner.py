@@ -29,6 +29,7 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import GainSchedule, PlannerParams
+from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.leg_servo import GaitServo, ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
@@ -67,7 +68,7 @@ def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Parameters of the four controller classes (each validated by its own dataclass)."""
+    """Parameters of the controllers, the speed loop and the speed ramp (each validated by its own dataclass)."""
 
     #: The robot's gains: scheduled by speed (lls_control.leg_angle_planner.GainSchedule); the paper's
     #: fixed (0.18, -0.02) is PlannerParams() (``lls_sim_run speeds --gains paper``).
@@ -76,6 +77,7 @@ class ControllerConfig:
     swing: SwingGains = field(default_factory=SwingGains)
     debounce: DebounceParams = field(default_factory=DebounceParams)
     speed_loop: SpeedLoopParams = field(default_factory=SpeedLoopParams)
+    ramp: SpeedRamp = field(default_factory=SpeedRamp)
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
@@ -152,7 +154,7 @@ class ClosedLoop:
         self.gait = gait
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
-        planner = GaitPlanner(gait, config.planner, table, speed_loop=config.speed_loop,
+        planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
                               geometry=sim.design.leg_geometry(), commanded=commanded)
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
