@@ -11,6 +11,7 @@ from lls_sim.mujoco_model.crank_slider import CrankSlider
 from lls_sim.mujoco_model.metrics import steady_gait
 from lls_sim.mujoco_model.robot_params import RobotDesign
 from lls_sim.mujoco_model.runner import ControllerConfig, RunConfig, run
+from lls_sim.mujoco_model.speed_steps import strides_to_settle
 
 
 def ground_truth_distance(result, t0, t1):
@@ -101,16 +102,49 @@ def test_without_gyro_the_speed_matches_within_the_odometrys_error(runs):
     assert abs(true - 1.0) < abs(odometry_error) + 0.01
 
 
-@pytest.mark.parametrize("step", [+0.3, -0.3])
-def test_speed_steps_are_followed_without_a_fall(step):
-    """From 1.0 m/s, a step of +-0.3 m/s: 25 strides after it the stride speed is within 2 % of the command.
+#: Strides after a step of the command by which the robot is within 2 % of it (the issue's bar is 10;
+#: measured 8 up from 1.0 m/s and 16 down, where the gait ramps at 0.01 m/s per stance:
+#: lls_control.speed_ramp, docs/speed_range.md).
+SETTLED_AFTER = {+0.3: 10, -0.3: 18}
 
-    (The issue's bar is 10 strides; the gait ramps at 0.015 m/s per stance up and 0.01 down, 11 and 16
-    strides measured, which the robot follows without falling: docs/speed_range.md.)"""
-    result = run(RunConfig(speed=1.0, duration=24.0, speed_steps=((6.0, 1.0 + step),)))
+
+@pytest.mark.parametrize("step", sorted(SETTLED_AFTER))
+def test_speed_steps_settle_without_a_fall(step):
+    """From 1.0 m/s, a step of +-0.3 m/s at 6 s: every stride from SETTLED_AFTER[step] on (8 strides) runs
+    within 2 % of the new command, by ground truth (the distance between left touch-downs)."""
+    result = run(RunConfig(speed=1.0, duration=6.0 + 0.45 * (SETTLED_AFTER[step] + 9),
+                           speed_steps=((6.0, 1.0 + step),)))
     assert not result.failed, result.failure
     tds = [e.time for e in result.events if e.kind == EventKind.TOUCHDOWN and e.side == "left" and e.time > 6.0]
-    window = tds[25:31]
-    assert len(window) == 6
-    distance = ground_truth_distance(result, window[0], window[-1])
-    assert abs(distance / (window[-1] - window[0]) / (1.0 + step) - 1.0) < 0.02
+    strides = list(zip(tds, tds[1:]))[SETTLED_AFTER[step]:SETTLED_AFTER[step] + 8]
+    assert len(strides) == 8
+    speeds = [ground_truth_distance(result, a, b) / (b - a) for a, b in strides]
+    assert max(abs(v / (1.0 + step) - 1.0) for v in speeds) < 0.02, speeds
+
+
+def test_strides_to_settle_is_the_first_stride_from_which_all_stay_in_the_band():
+    assert strides_to_settle([0.8, 0.95, 0.99, 1.01, 0.97, 0.99, 1.0], 1.0) == 5
+    assert strides_to_settle([0.99, 1.01, 1.0], 1.0) == 0
+    assert strides_to_settle([0.99, 1.01, 0.9], 1.0) is None
+    assert strides_to_settle([], 1.0) is None
+
+
+def test_the_steps_command_writes_the_csv_and_figure_and_says_how_many_strides(tmp_path, capsys):
+    from lls_sim.mujoco_model.cli import main
+
+    assert main(["steps", "--steps", "1.0", "1.3", "--after", "6", "--workers", "1", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    settled = [int(line.split("after ")[1].split()[0]) for line in out.splitlines()
+               if line.startswith("1 -> 1.3 m/s: settled after")]
+    assert len(settled) == 1 and settled[0] <= 10, out
+    assert "1 of 1 steps settled within 10 strides" in out
+    assert (tmp_path / "speed_steps.png").stat().st_size > 10_000
+    assert (tmp_path / "speed_steps.csv").read_text().count("\n") == 2
+
+
+def test_the_steps_command_refuses_an_unpaired_speed(tmp_path, capsys):
+    from lls_sim.mujoco_model.cli import main
+
+    assert main(["steps", "--steps", "1.0", "1.3", "0.9", "--out", str(tmp_path)]) == 2
+    assert "pairs of speeds" in capsys.readouterr().err
+    assert not (tmp_path / "speed_steps.csv").exists()

@@ -7,6 +7,8 @@ Subcommands::
                     lls-sim run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
     speeds    the speed range: mean speed against command, both gain sets (figure + CSV, resumable)
               e.g.  lls-sim speeds --out out/speeds            (9 speeds x 2 gain sets x 60 s: ~2 min)
+    steps     speed steps of +-0.3 m/s: strides to settle within 2 % of the new command (figure + CSV, resumable)
+              e.g.  lls-sim steps --out out/steps              (8 steps x 22 s: ~15 s)
     basin     the Monte Carlo of the basin of stability, MuJoCo robot and rigid-body model (CSV + PNG + table)
               e.g.  lls-sim basin --trials 210 --out out/basin     (5 speeds x 210 trials: ~5 min)
     friction  the caster-friction sweep (figure + CSV)
@@ -25,6 +27,7 @@ from .metrics import steady_gait, step_metrics, write_steps_csv
 from .motors import load_motors
 from .robot_params import load_design
 from .runner import PushSpec, RunConfig, run
+from .speed_steps import DEFAULT_STEPS
 
 
 def _design(args):
@@ -154,6 +157,24 @@ def cmd_speeds(args) -> int:
     return 0
 
 
+def cmd_steps(args) -> int:
+    from .plots import speed_steps_figure
+    from .speed_steps import step_sweep, summary_lines
+
+    if len(args.steps) % 2:
+        print(f"lls-sim steps: --steps takes pairs of speeds (from to), got {len(args.steps)} values",
+              file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    steps = [tuple(args.steps[i:i + 2]) for i in range(0, len(args.steps), 2)]
+    rows = step_sweep(steps, args.at, args.after, out, args.workers, args.scheduler, sys.stderr, args.seed)
+    for line in summary_lines(rows):
+        print(line)
+    path = speed_steps_figure(rows, out / "speed_steps.png")
+    print(f"wrote {out / 'speed_steps.csv'} and {path}")
+    return 0
+
+
 def cmd_basin(args) -> int:
     import time
 
@@ -231,6 +252,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
     _sweep_arguments(s, "out/speeds", "speed_range.csv (resumed) and .png")
     s.set_defaults(func=cmd_speeds)
+    t = sub.add_parser("steps", help="speed steps: strides to settle after a step of the command (figure + CSV)")
+    t.add_argument("--steps", type=_positive, nargs="+", default=[v for step in DEFAULT_STEPS for v in step],
+                   metavar="V", help="pairs of speeds: from to [from to ...] [m/s]")
+    t.add_argument("--at", type=_positive, default=8.0, help="time of the step [s]")
+    t.add_argument("--after", type=_positive, default=14.0, help="robot time after the step [s]")
+    _sweep_arguments(t, "out/steps", "speed_steps.csv (resumed) and .png")
+    t.set_defaults(func=cmd_steps)
     b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")

@@ -336,3 +336,27 @@ def speed_range_figure(rows, path, band: float = 0.02) -> Path:
                  "(x: fell, at the time marked)")
     fig.tight_layout()
     return _save(fig, path)
+
+
+def speed_steps_figure(rows, path, band: float = 0.02, bar: int = 10) -> Path:
+    """Stride speed / new command against the strides since a step of the command, one line per step
+    (lls_sim.mujoco_model.speed_steps.StepRow), the band and the bar marked, falls crossed."""
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for axis, up in ((ax[0], True), (ax[1], False)):
+        axis.axhspan(100 * -band, 100 * band, color="0.9", label=f"+-{100 * band:g} %")
+        axis.axvline(bar, color="0.5", ls=":", lw=1.0, label=f"{bar} strides")
+        for i, r in enumerate(r for r in rows if (r.target > r.start) == up):
+            error = [100 * (v / r.target - 1.0) for v in r.speeds]
+            state = "fell" if r.failed else (f"{r.settled}" if r.settled is not None else "not settled")
+            line, = axis.plot(range(len(error)), error, ".-", color=f"C{i}", lw=1.0, ms=3,
+                              label=f"{r.label}: {state}")
+            if r.failed and error:
+                axis.plot(len(error) - 1, error[-1], "x", color=line.get_color(), ms=10, mew=2)
+        axis.set_xlabel("strides since the step")
+        axis.set_title("steps up" if up else "steps down", fontsize=9)
+        axis.legend(fontsize=7, loc="lower right" if up else "upper right")
+    ax[0].set_ylabel("stride speed / new command - 1 [%] (ground truth)")
+    ax[0].set_ylim(-40, 55)
+    fig.suptitle("Speed steps of the MuJoCo robot: the strides each took to settle within the band (legend)")
+    fig.tight_layout()
+    return _save(fig, path)
