@@ -90,7 +90,9 @@ class ContactEventDetector:
 
     def idle(self, contacts: Mapping[str, bool]) -> bool:
         """True if this sample of the switches can complete no event (no change, none under way)."""
-        return all(bool(contacts[side]) == leg.state and leg.count == 0 for side, leg in self._legs.items())
+        left, right = self._legs["left"], self._legs["right"]      # two legs: no generator on the 1 kHz path
+        return (left.count == 0 and right.count == 0 and bool(contacts["left"]) == left.state
+                and bool(contacts["right"]) == right.state)
 
     def update(self, time: float, contacts: Mapping[str, bool], hip_angles: Mapping[str, float],
                crank_angles: Optional[Mapping[str, float]] = None, yaw: Optional[float] = None) -> list[LegEvent]:

@@ -23,10 +23,9 @@ class YawIntegrator:
 
     def update(self, time: float, yaw_rate: float) -> float:
         """Feed the sample at ``time`` [s]; returns the yaw at that time. A non-finite rate is held out."""
-        rate = float(yaw_rate)
-        if not math.isfinite(rate):
-            rate = self._rate
-        if self._time is not None and time > self._time:
-            self.yaw += 0.5 * (rate + self._rate) * (time - self._time)
-        self._time, self._rate = float(time), rate
+        rate = yaw_rate if math.isfinite(yaw_rate) else self._rate
+        last = self._time
+        if last is not None and time > last:
+            self.yaw += 0.5 * (rate + self._rate) * (time - last)
+        self._time, self._rate = time, rate
         return self.yaw

@@ -107,6 +107,7 @@ class RobotSim:
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
         self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
+        self._left_eq, self._right_eq = self._pins["left"].eq_id, self._pins["right"].eq_id
         self.stance_switch = StanceSwitch(self._pins, stance_switch)
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
         self.gyro = (YawRateGyro(self.design.gyro, self.design.numerics.control_dt, seed)
@@ -381,7 +382,7 @@ class RobotSim:
             pos, vel = self.encoders.sample(d.qpos[self._qadr], now)       # fancy indexing copies
             eq = d.eq_active
             contacts = {side: bool(eq[i]) for side, i in self._pin_eq}    # FootPin.is_pinned, inlined
-            self._sensor_cache = SensorReading(now, JOINT_NAMES, pos, vel, contacts, self._gyro_reading())
+            self._sensor_cache = SensorReading(now, JOINT_NAMES, pos, vel, contacts, self._gyro_reading(now))
         return self._sensor_cache
 
     def servo_inputs(self) -> tuple:
@@ -389,16 +390,18 @@ class RobotSim:
         [rad/s] or None): what the leg servo reads each period (GaitServo.sense's arguments); cheaper
         than :meth:`sensors` (no rates, no SensorReading)."""
         eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
-        return (self.data.time, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
-                {side: bool(eq[i]) for side, i in self._pin_eq}, self._gyro_reading())
+        now = self.data.time
+        return (now, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
+                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, self._gyro_reading(now))
 
-    def _gyro_reading(self) -> Optional[float]:
-        """The gyro's sample of this period (one noise draw per period, whoever asks first), or None."""
+    def _gyro_reading(self, now: float) -> Optional[float]:
+        """The gyro's sample of this period (MuJoCo time ``now``; one noise draw per period, whoever asks
+        first), or None."""
         if self.gyro is None:
             return None
-        if self._gyro_time != self.data.time:
-            self._gyro_time = self.data.time
-            self._gyro_value = self.gyro.read(float(self.data.qvel[self._root_dof[2]]))
+        if self._gyro_time != now:
+            self._gyro_time = now
+            self._gyro_value = self.gyro.read(self._qvel.item(self._root_dof[2]))
         return self._gyro_value
 
     @property

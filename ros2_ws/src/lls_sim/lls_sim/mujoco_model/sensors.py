@@ -11,7 +11,6 @@ for analysis only; controllers must read :class:`SensorReading`.
 from __future__ import annotations
 
 import math
-import random
 from dataclasses import dataclass
 from typing import Mapping, Optional
 
@@ -91,20 +90,30 @@ class GyroParams:
 
 
 class YawRateGyro:
-    """The gyro's reading of a true yaw rate: rate + bias + white noise of std noise_density / sqrt(dt)."""
+    """The gyro's reading of a true yaw rate: rate + bias + white noise of std noise_density / sqrt(dt).
 
-    def __init__(self, params: GyroParams, sample_period: float, seed: int = 0):
+    The noise is drawn ``block`` samples at a time (one numpy call instead of one draw per 1 kHz period).
+    """
+
+    def __init__(self, params: GyroParams, sample_period: float, seed: int = 0, block: int = 4096):
         self.params = params
         self._sigma = params.noise_density / math.sqrt(sample_period)
-        self._rng = random.Random(seed)
+        self._block = int(block)
+        self.reseed(seed)
 
     def reseed(self, seed: int) -> None:
-        self._rng = random.Random(seed)
+        self._rng = np.random.default_rng(seed)
+        self._errors: list = []
+        self._next = 0
 
     def read(self, true_rate: float) -> float:
         """One sample [rad/s]."""
-        noise = self._rng.gauss(0.0, self._sigma) if self._sigma > 0.0 else 0.0
-        return float(true_rate) + self.params.bias + noise
+        if self._next == len(self._errors):
+            self._errors = (self.params.bias + self._sigma * self._rng.standard_normal(self._block)).tolist()
+            self._next = 0
+        error = self._errors[self._next]
+        self._next += 1
+        return true_rate + error
 
 
 @dataclass(frozen=True)
