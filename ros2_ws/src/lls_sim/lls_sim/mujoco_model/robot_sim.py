@@ -278,7 +278,9 @@ class RobotSim:
         if batch is not sp:
             sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
                 batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
-        self.setpoint_time[:] = [self.time if stamp is None else float(stamp)] * len(JOINT_NAMES)
+        when = self.time if stamp is None else float(stamp)
+        st = self.setpoint_time                # four joints (JOINT_NAMES): no list built per period
+        st[0] = st[1] = st[2] = st[3] = when
 
     def apply_torques(self, torques: Mapping[str, float]) -> None:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
@@ -391,8 +393,9 @@ class RobotSim:
         than :meth:`sensors` (no rates, no SensorReading)."""
         eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
         now = self.data.time
+        rate = self._gyro_value if self._gyro_time == now else self._gyro_reading(now)
         return (now, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
-                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, self._gyro_reading(now))
+                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, rate)
 
     def _gyro_reading(self, now: float) -> Optional[float]:
         """The gyro's sample of this period (MuJoCo time ``now``; one noise draw per period, whoever asks
