@@ -164,10 +164,7 @@ class SpeedRegulator:
             del self._table_speed[old]
         valid = speed is not None and speed > 0.0 and math.isfinite(speed)
         self._speeds = (self._speeds + [speed])[-2:] if valid else []
-        if step_index < self._learn_from:
-            self._ratios.clear()
-            return
-        if table is None or speed is None or not speed > 0.0 or not math.isfinite(speed):
+        if step_index < self._learn_from or table is None or not valid:
             self._ratios.clear()
             return
         self._ratios = (self._ratios + [table / speed])[-2:]

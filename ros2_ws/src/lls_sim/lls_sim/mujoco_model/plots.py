@@ -345,7 +345,7 @@ def speed_steps_figure(rows, path, band: float = 0.02, bar: int = 10) -> Path:
     for axis, up in ((ax[0], True), (ax[1], False)):
         axis.axhspan(100 * -band, 100 * band, color="0.9", label=f"+-{100 * band:g} %")
         axis.axvline(bar, color="0.5", ls=":", lw=1.0, label=f"{bar} strides")
-        for i, r in enumerate(r for r in rows if (r.target > r.start) == up):
+        for i, r in enumerate([row for row in rows if (row.target > row.start) == up]):
             error = [100 * (v / r.target - 1.0) for v in r.speeds]
             state = "fell" if r.failed else (f"{r.settled}" if r.settled is not None else "not settled")
             line, = axis.plot(range(len(error)), error, ".-", color=f"C{i}", lw=1.0, ms=3,

@@ -393,9 +393,8 @@ class RobotSim:
         than :meth:`sensors` (no rates, no SensorReading)."""
         eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
         now = self.data.time
-        rate = self._gyro_value if self._gyro_time == now else self._gyro_reading(now)
         return (now, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
-                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, rate)
+                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, self._gyro_reading(now))
 
     def _gyro_reading(self, now: float) -> Optional[float]:
         """The gyro's sample of this period (MuJoCo time ``now``; one noise draw per period, whoever asks
