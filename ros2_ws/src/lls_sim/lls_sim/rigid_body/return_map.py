@@ -32,6 +32,7 @@ from lls_control.crank_trajectory import rest_length_value
 from lls_control.leg_angle_law import LegAngleGains, next_touchdown_angle
 
 from . import stance as st
+from .incline import LEVEL, Incline
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 
 
@@ -81,8 +82,12 @@ class ReturnMap:
         step: Optional[float] = None,
         t_max: float = 2.0,
         method: str = "rk8",
+        incline: Incline = LEVEL,
     ):
-        """``method`` 'rk8' (fixed-step 8th-order Dormand-Prince, default step 8e-3 s) or 'rk4'
+        """``incline``: the running plane (level by default); the map mirrors every stance, which holds
+        only when running along the fall line (:class:`.incline.Incline`).
+
+        ``method`` 'rk8' (fixed-step 8th-order Dormand-Prince, default step 8e-3 s) or 'rk4'
         (classical, default step 2e-4 s); both agree with solve_ivp DOP853 at rtol 1e-12 to ~1e-11
         on the Fig. 7 gait (benchmarks/bench_rigid_body.py, docs/rigid_body_model.md)."""
         if method not in DEFAULT_STEPS:
@@ -91,8 +96,12 @@ class ReturnMap:
             step = DEFAULT_STEPS[method] * (params.l0 / 0.14) ** 0.5 
         if not (step > 0.0):
             raise ValueError(f"integration step must be > 0 s, got {step!r}")
+        if not incline.along_fall_line:
+            raise ValueError(f"ReturnMap mirrors each stance, which holds only up or down the fall line "
+                             f"(incline heading 0 or pi rad), got heading {incline.heading!r} rad")
         self.params = params
         self.conventions = conventions
+        self.incline = incline
         self.method = method
         self._tableau = st.rk4_tableau() if method == "rk4" else st.dop853_tableau()
         self.h = float(step)
@@ -112,6 +121,7 @@ class ReturnMap:
         P[st.P_L0], P[st.P_LDEV], P[st.P_PHASE] = p.l0, p.l_dev, self.conventions.crank_phase_td
         P[st.P_HX], P[st.P_HY] = hip[0], hip[1]
         P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
+        P[st.P_GX], P[st.P_GY] = self.incline.plane_gravity()
         return P
 
     # ------------------------------------------------------------------ geometry
@@ -147,6 +157,7 @@ class ReturnMap:
         P[st.P_L0], P[st.P_LDEV], P[st.P_OMEGA], P[st.P_PHASE] = p.l0, p.l_dev, omega, self.conventions.crank_phase_td
         P[st.P_HX], P[st.P_HY], P[st.P_FX], P[st.P_FY] = hip[0], hip[1], foot[0], foot[1]
         P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
+        P[st.P_GX], P[st.P_GY] = self.incline.plane_gravity()
         return s0, P, foot
 
     def _lift_off_from(self, out, duration, P, side) -> LiftOff:

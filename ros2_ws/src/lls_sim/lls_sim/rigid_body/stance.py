@@ -11,8 +11,10 @@ compressive force (positive = pushing the body away from the foot)
                                      or   L'          (damper on the total length)
 
 and l(t) from eq. (1) (lls_control.crank_trajectory, compiled here).  The
-equations of motion are ``m (vx, vy)' = f u`` and
-``I theta'' = (R(theta) h) x (f u)``.
+equations of motion are ``m (vx, vy)' = f u + m g_plane`` and
+``I theta'' = (R(theta) h) x (f u)``, where ``g_plane = (gx, gy)`` is the
+part of gravity in the running plane (zero on level ground; on an incline
+:mod:`.incline`). Gravity acts at the COM, so it adds no moment.
 
 Stance ends (lift-off) at the first zero crossing of the total force ``f``
 (or of the spring force ``k (l - L)``).  Integration is explicit Runge-Kutta on a
@@ -38,8 +40,9 @@ _rest_length = numba.njit(cache=True)(rest_length_value)
 _rest_length_rate = numba.njit(cache=True)(rest_length_rate_value)
 
 # indices into the parameter vector P passed to the kernels
-P_M, P_I, P_K, P_C, P_L0, P_LDEV, P_OMEGA, P_PHASE, P_HX, P_HY, P_FX, P_FY, P_DAMPER, P_LIFTOFF = range(14)
-N_PARAMS = 14
+(P_M, P_I, P_K, P_C, P_L0, P_LDEV, P_OMEGA, P_PHASE, P_HX, P_HY, P_FX, P_FY, P_DAMPER, P_LIFTOFF,
+ P_GX, P_GY) = range(16)
+N_PARAMS = 16
 DAMPER_SPRING, DAMPER_TOTAL = 0.0, 1.0
 LIFTOFF_TOTAL, LIFTOFF_SPRING = 0.0, 1.0
 
@@ -85,8 +88,8 @@ def stance_rhs(t, s, P, out):
     out[0] = s[3]
     out[1] = s[4]
     out[2] = s[5]
-    out[3] = f * ux / P[P_M]
-    out[4] = f * uy / P[P_M]
+    out[3] = f * ux / P[P_M] + P[P_GX]
+    out[4] = f * uy / P[P_M] + P[P_GY]
     out[5] = (rx * f * uy - ry * f * ux) / P[P_I]
 
 

@@ -1,0 +1,203 @@
+"""Periodic gaits of the rigid-body LLS on an incline, their energy balance, impulses and eigenvalues.
+
+Up or down the fall line (:mod:`.incline`) the left and right stances stay
+mirror images, so a periodic gait is a fixed point of the mirrored step map
+as on level ground (:mod:`.periodic_gait`): at a fixed touch-down angle
+beta_des^TD and heading delta, Newton shooting solves (v, theta, theta_dot)
+and the crank rate omega of eq. (1), which now balances the gravity work as
+well as the damper loss. :func:`continue_over_incline` follows one gait
+from level ground uphill and downhill until it folds.
+
+Per stance, from touch-down to lift-off (spring force zero at both ends):
+
+    crank work  = integral of F_crank * l'(t)   (eq. 1's rest length driven by the crank; the crank
+                                                 carries the spring force, or the whole leg force
+                                                 when the damper is across the spring alone)
+    damper loss = integral of c * rate^2          (rate: L' or L' - l', ModelConventions.damper_on)
+    gravity     = m g * height gained             (m g sin(alpha) along the fall line)
+
+and the mechanical energy (kinetic plus spring) at touch-down and lift-off,
+so the balance is ``crank - damper - gravity = E(LO) - E(TD)``, which is
+zero on a periodic gait. :func:`stance_balance` integrates these with scipy's DOP853
+at rtol 1e-12 alongside the state, apart from the compiled kernel.
+
+Stability on the incline: the step map's Jacobian (:mod:`.stability`, with
+the leg-angle law of eqs. 2-4) keeps all five eigenvalues. On level ground
+one of them is -1, the rotation symmetry (a turned gait is a gait); on a
+slope the fall line breaks that symmetry, and that eigenvalue (the
+*heading* eigenvalue here) says whether the runner turns back to the fall
+line (|lambda| < 1) or away from it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from lls_control.leg_angle_law import LegAngleGains
+
+from . import stance as st
+from .incline import Incline
+from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
+from .periodic_gait import NoPeriodicGait, PeriodicGait, find_periodic_gait
+from .return_map import ReturnMap, StanceFailure
+from .stability import THETA_INDEX, stance_jacobian, step_jacobian
+from .sweeps import check_grid
+
+
+@dataclass(frozen=True)
+class StanceBalance:
+    """Energy [J] and leg-force impulse [N s] of one stance of a gait.
+
+    lateral_impulse: the leg's impulse on the body across the running
+    direction, positive away from the stance foot (the leg pushes outward,
+    as in level LLS running), negative towards it (the leg pulls the body
+    to its foot: towards the midline). fore_aft_impulse: along the running
+    direction (positive forward).
+    """
+
+    crank_work: float
+    damper_loss: float
+    gravity_work: float
+    mechanical_change: float
+    lateral_impulse: float
+    fore_aft_impulse: float
+    peak_force: float
+    min_force: float
+
+    @property
+    def residual(self) -> float:
+        """crank - damper - gravity - mechanical energy change [J]: zero up to the integration tolerance."""
+        return self.crank_work - self.damper_loss - self.gravity_work - self.mechanical_change
+
+
+@dataclass(frozen=True)
+class InclineGait:
+    """A periodic gait on an incline, with its energy balance and eigenvalues (gains of eqs. 2-4)."""
+
+    incline: Incline
+    gait: PeriodicGait
+    balance: StanceBalance
+    eigenvalues: np.ndarray
+    heading_eigenvalue: complex
+
+    @property
+    def max_eig(self) -> float:
+        return float(np.max(np.abs(self.eigenvalues)))
+
+
+def stance_balance(rm: ReturnMap, gait: PeriodicGait, rtol: float = 1e-12) -> StanceBalance:
+    """Energy balance and impulses of the gait's left stance, integrated by scipy's DOP853.
+
+    The stance is integrated for the compiled kernel's duration (its lift-off)
+    from the gait's touch-down state; the work integrals ride along as extra
+    states.
+    """
+    s0, P, _ = rm._setup(gait.v, gait.delta, gait.theta, gait.theta_dot, gait.beta_td, gait.omega, "left")
+    p = rm.params
+    spring_rate = P[st.P_DAMPER] == st.DAMPER_SPRING
+    gx, gy = P[st.P_GX], P[st.P_GY]
+    forces = {"peak": 0.0, "min": math.inf}
+
+    def rhs(t, y):
+        s = y[:6]
+        ux, uy, L, Ldot, l, ldot, rx, ry = st.leg_kinematics(t, s, P)
+        f_spring = p.k * (l - L)
+        rate = Ldot - ldot if spring_rate else Ldot
+        f = f_spring - p.c * rate
+        ds = np.empty(11)
+        ds[0:3] = s[3:6]
+        ds[3] = f * ux / p.m + gx
+        ds[4] = f * uy / p.m + gy
+        ds[5] = (rx * f * uy - ry * f * ux) / p.I
+        ds[6] = (f if spring_rate else f_spring) * ldot   # crank power
+        ds[7] = p.c * rate * rate                    # damper loss
+        ds[8] = -p.m * (gx * s[3] + gy * s[4])       # power against gravity
+        ds[9] = f * ux                               # impulse, x of W
+        ds[10] = f * uy                              # impulse, y of W
+        return ds
+
+    y0 = np.concatenate([s0, np.zeros(5)])
+    sol = solve_ivp(rhs, (0.0, gait.step_period), y0, method="DOP853", rtol=rtol, atol=1e-14, dense_output=True)
+    if not sol.success:
+        raise StanceFailure(f"scipy could not integrate the stance: {sol.message}")
+    y1 = sol.y[:, -1]
+    for t in np.linspace(0.0, gait.step_period, 401):
+        s = sol.sol(t)[:6]
+        f = st.leg_forces(t, s, P)[0]
+        forces["peak"] = max(forces["peak"], f)
+        forces["min"] = min(forces["min"], f)
+
+    def mechanical(t, y):
+        L, l = st.leg_kinematics(t, y[:6], P)[2], st.leg_kinematics(t, y[:6], P)[4]
+        return 0.5 * p.m * (y[3] ** 2 + y[4] ** 2) + 0.5 * p.I * y[5] ** 2 + 0.5 * p.k * (l - L) ** 2
+
+    # left stance: the foot is on the left (-x of W), so outward (away from it) is +x
+    return StanceBalance(crank_work=float(y1[6]), damper_loss=float(y1[7]), gravity_work=float(y1[8]),
+                         mechanical_change=float(mechanical(gait.step_period, y1) - mechanical(0.0, y0)), lateral_impulse=float(y1[9]),
+                         fore_aft_impulse=float(y1[10]), peak_force=float(forces["peak"]),
+                         min_force=float(forces["min"]))
+
+
+def incline_eigenvalues(rm: ReturnMap, gait: PeriodicGait, gains: LegAngleGains) -> tuple:
+    """All five eigenvalues of the controlled step map, and the one that is the rotation (-1) on level
+    ground (the eigenvalue whose eigenvector leans most on theta)."""
+    J = step_jacobian(stance_jacobian(rm, gait), gains)
+    lam, vec = np.linalg.eig(J)
+    heading = lam[int(np.argmax(np.abs(vec[THETA_INDEX, :])))]
+    return lam, complex(heading)
+
+
+def incline_gait(rm: ReturnMap, gait: PeriodicGait, gains: LegAngleGains) -> InclineGait:
+    lam, heading = incline_eigenvalues(rm, gait, gains)
+    return InclineGait(rm.incline, gait, stance_balance(rm, gait), lam, heading)
+
+
+def continue_over_incline(
+    alphas: Sequence[float],
+    beta_td: float = 1.04,
+    delta: float = 0.16,
+    params: LLSParams = SECTION_IV_A,
+    conventions: ModelConventions = ADOPTED_CONVENTIONS,
+    gains: LegAngleGains = LegAngleGains(),
+) -> list[Optional[InclineGait]]:
+    """The gait at (beta_td, delta) continued over the incline angles ``alphas`` [rad], up the fall line
+    (negative alpha: down it). Starts at the alpha nearest 0 and walks both ways with a secant
+    predictor; a branch stops at its first failure (None there and beyond: the gait has folded)."""
+    a = check_grid("alphas", alphas)
+    if np.any(np.abs(a) > math.pi / 2):
+        raise ValueError(f"alphas must be within [-pi/2, pi/2] rad, got {a.min():g}..{a.max():g}")
+    out: list[Optional[InclineGait]] = [None] * len(a)
+
+    def solve(alpha, guess):
+        rm = ReturnMap(params, conventions, incline=Incline.uphill(float(alpha)))
+        return rm, find_periodic_gait(rm, beta_td, delta, guess=guess)
+
+    start = int(np.argmin(np.abs(a)))
+    try:
+        rm, g = solve(a[start], None)
+    except (NoPeriodicGait, StanceFailure):
+        return out
+    out[start] = incline_gait(rm, g, gains)
+    for direction in (1, -1):
+        hist = [(float(a[start]), _unknowns(g))]
+        j = start + direction
+        while 0 <= j < len(a):
+            aj = float(a[j])
+            pred = hist[-1][1] if len(hist) < 2 else (
+                hist[-1][1] + (hist[-1][1] - hist[-2][1]) * (aj - hist[-1][0]) / (hist[-1][0] - hist[-2][0]))
+            try:
+                rm_j, gj = solve(aj, pred)
+            except (NoPeriodicGait, StanceFailure):
+                break
+            out[j] = incline_gait(rm_j, gj, gains)
+            hist.append((aj, _unknowns(gj)))
+            j += direction
+    return out
+
+
+def _unknowns(g: PeriodicGait) -> np.ndarray:
+    return np.array([g.v, g.theta, g.theta_dot, g.omega])
