@@ -7,6 +7,7 @@
     lls-analysis stride  [--beta B --delta D] [--out DIR]  Fig. 7
     lls-analysis table   [--csv PATH] [--n N]        speed -> gait table for the controllers
     lls-analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
+    lls-analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
 
 Every subcommand prints a human-readable result, or JSON with ``--json``.
 """
@@ -279,6 +280,49 @@ def cmd_gains(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------ incline
+def cmd_incline(args) -> int:
+    from .figures import plot_incline
+    from .incline_gaits import continue_over_incline
+
+    for name in ("min_deg", "max_deg"):
+        value = getattr(args, name)
+        if not (np.isfinite(value) and -90.0 <= value <= 90.0):
+            raise ValueError(f"--{name.replace('_', '-')} must be in [-90, 90] deg, got {value!r}")
+    if not args.min_deg <= 0.0 <= args.max_deg:
+        raise ValueError(f"need --min-deg <= 0 <= --max-deg (the branch starts on level ground), "
+                         f"got {args.min_deg!r}, {args.max_deg!r}")
+    degs = np.arange(args.min_deg, args.max_deg + 1e-9, args.step_deg)
+    gains = LegAngleGains(args.c1, args.c2)
+    rows = continue_over_incline(np.radians(degs), args.beta, args.delta, gains=gains)
+    found = [(d, r) for d, r in zip(degs, rows) if r is not None]
+    lines = [f"periodic gaits at beta_des^TD = {args.beta} rad, delta = {args.delta} rad, up (+) and down (-) "
+             f"the fall line; gains (c1, c2) = ({gains.c1}, {gains.c2})",
+             "  alpha[deg]  v[m/s]  omega  T_step  max|eig|  |heading eig|  crank[J]  damper[J]  gravity[J]"
+             "  balance[J]  lateral[N s]  fore-aft[N s]  min force[N]"]
+    for d, r in found:
+        g, b = r.gait, r.balance
+        lines.append(f"  {d:+9.2f}  {g.v:6.4f}  {g.omega:5.2f}  {g.step_period:.4f}  {r.max_eig:8.4f}  "
+                     f"{abs(r.heading_eigenvalue):13.4f}  {b.crank_work:8.4f}  {b.damper_loss:9.4f}  "
+                     f"{b.gravity_work:+10.4f}  {b.residual:+10.1e}  {b.lateral_impulse:+12.4f}  "
+                     f"{b.fore_aft_impulse:+13.4f}  {b.min_force:+12.3f}")
+    if found:
+        lo, hi = found[0][0], found[-1][0]
+        lines.append(f"gaits found from {lo:+.2f} to {hi:+.2f} deg (beyond: the branch folds)")
+        pushes = all(r.balance.lateral_impulse > 0.0 for _, r in found)
+        lines.append("lateral impulse: " + ("pushes away from the foot at every incline (no push-pull crossing "
+                                             "with the spring leg)" if pushes else "changes sign"))
+    out = []
+    if args.out:
+        out.append(str(plot_incline(rows, Path(args.out) / "incline_gaits.png",
+                                    f"rigid-body LLS on an incline, beta_des^TD = {args.beta}, delta = {args.delta}")))
+        lines.append("wrote " + ", ".join(out))
+    data = [{"alpha_deg": d, "gait": r.gait.as_dict(), "max_eig": r.max_eig,
+             "heading_eig": abs(r.heading_eigenvalue), "balance": asdict(r.balance)} for d, r in found]
+    _emit(args, {"rows": data, "figures": out}, "\n".join(lines))
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
@@ -330,7 +374,24 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--n", type=_grid_size, default=15)
     s.add_argument("--grid", type=_grid_size, default=41)
     s.set_defaults(func=cmd_gains)
+
+    s = sub.add_parser("incline", parents=[common], help="periodic gaits up and down an incline")
+    s.add_argument("--beta", type=float, default=1.04, help="beta_des^TD [rad]")
+    s.add_argument("--delta", type=float, default=0.16, help="heading at touch-down [rad]")
+    s.add_argument("--min-deg", type=float, default=-3.0, help="steepest downhill incline [deg]")
+    s.add_argument("--max-deg", type=float, default=6.0, help="steepest uphill incline [deg]")
+    s.add_argument("--step-deg", type=_positive_float, default=0.25, help="incline step [deg]")
+    s.add_argument("--c1", type=float, default=0.18)
+    s.add_argument("--c2", type=float, default=-0.02)
+    s.set_defaults(func=cmd_incline)
     return p
+
+
+def _positive_float(text: str) -> float:
+    x = float(text)
+    if not (np.isfinite(x) and x > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+    return x
 
 
 def _grid_size(text: str) -> int:

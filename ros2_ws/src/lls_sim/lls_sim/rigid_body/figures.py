@@ -123,3 +123,52 @@ def plot_gains(c1s, c2s, fraction, path, paper=(0.18, -0.02), best=None) -> Path
     ax.legend(loc="lower left", fontsize=8)
     ax.set_title("Leg-angle law gains: stable fraction (omega fixed)")
     return _save(fig, path)
+
+
+def plot_incline(rows, path, title: str) -> Path:
+    """Gaits against incline (docs/slopes.md): speed and omega; eigenvalues; energy per stance; impulses.
+
+    ``rows``: InclineGait objects of one branch (alpha ascending, None where there is no gait).
+    """
+    found = [r for r in rows if r is not None]
+    deg = np.degrees([r.incline.alpha for r in found])
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(deg, [r.gait.v for r in found], "C0-o", ms=3, label="speed v [m/s]")
+    ax.set_ylabel("speed at touch-down [m/s]")
+    ax2 = ax.twinx()
+    ax2.plot(deg, [r.gait.omega for r in found], "C1-s", ms=3, label="crank omega [rad/s]")
+    ax2.set_ylabel("crank omega, eq. (1) [rad/s]", color="C1")
+    ax.legend(handles=ax.get_lines() + ax2.get_lines(), loc="upper left", fontsize=8)
+    ax.set_title("periodic gait at fixed beta_des^TD and delta")
+    ax = axes[0, 1]
+    ax.plot(deg, [r.max_eig for r in found], "C3-o", ms=3, label="max |eigenvalue| (all five)")
+    ax.plot(deg, [abs(r.heading_eigenvalue) for r in found], "k--", label="|heading eigenvalue| (-1 on level ground)")
+    others = [np.max(np.abs(np.delete(r.eigenvalues, np.argmin(np.abs(r.eigenvalues - r.heading_eigenvalue)))))
+              for r in found]
+    ax.plot(deg, others, "C2-^", ms=3, label="max |eigenvalue| of the other four")
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_ylabel("|eigenvalue| of the step map")
+    ax.set_title("stability (leg-angle law, eqs. 2-4)")
+    ax.legend(fontsize=8)
+    ax = axes[1, 0]
+    ax.plot(deg, [r.balance.crank_work for r in found], "C1-o", ms=3, label="crank work")
+    ax.plot(deg, [r.balance.damper_loss for r in found], "C0-s", ms=3, label="damper loss")
+    ax.plot(deg, [r.balance.gravity_work for r in found], "C2-^", ms=3, label="work against gravity")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_ylabel("energy per stance [J]")
+    ax.set_xlabel("incline alpha [deg] (positive: uphill)")
+    ax.set_title("energy balance: crank = damper + gravity")
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    ax.plot(deg, [r.balance.lateral_impulse for r in found], "C4-o", ms=3,
+            label="lateral impulse (+ pushes away from the foot)")
+    ax.plot(deg, [r.balance.fore_aft_impulse for r in found], "C5-s", ms=3, label="fore-aft impulse (+ forward)")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_ylabel("leg impulse on the body per stance [N s]")
+    ax.set_xlabel("incline alpha [deg] (positive: uphill)")
+    ax.set_title("leg impulse (push-only spring leg)")
+    ax.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.subplots_adjust(wspace=0.45, hspace=0.25)
+    return _save(fig, path)
