@@ -151,24 +151,25 @@ def plot_incline(rows, path, title: str) -> Path:
     ax.set_ylabel("|eigenvalue| of the step map")
     ax.set_title("stability (leg-angle law, eqs. 2-4)")
     ax.legend(fontsize=8)
-    ax = axes[1, 0]
-    ax.plot(deg, [r.balance.crank_work for r in found], "C1-o", ms=3, label="crank work")
-    ax.plot(deg, [r.balance.damper_loss for r in found], "C0-s", ms=3, label="damper loss")
-    ax.plot(deg, [r.balance.gravity_work for r in found], "C2-^", ms=3, label="work against gravity")
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_ylabel("energy per stance [J]")
-    ax.set_xlabel("incline alpha [deg] (positive: uphill)")
-    ax.set_title("energy balance: crank = damper + gravity")
-    ax.legend(fontsize=8)
-    ax = axes[1, 1]
-    ax.plot(deg, [r.balance.lateral_impulse for r in found], "C4-o", ms=3,
-            label="lateral impulse (+ pushes away from the foot)")
-    ax.plot(deg, [r.balance.fore_aft_impulse for r in found], "C5-s", ms=3, label="fore-aft impulse (+ forward)")
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_ylabel("leg impulse on the body per stance [N s]")
-    ax.set_xlabel("incline alpha [deg] (positive: uphill)")
-    ax.set_title("leg impulse (push-only spring leg)")
-    ax.legend(fontsize=8)
+    balances = [r.balance for r in found]
+    _balance_panel(axes[1, 0], deg, balances, "energy per stance [J]", "energy balance: crank = damper + gravity",
+                   (("crank_work", "C1-o", "crank work"), ("damper_loss", "C0-s", "damper loss"),
+                    ("gravity_work", "C2-^", "work against gravity")))
+    _balance_panel(axes[1, 1], deg, balances, "leg impulse on the body per stance [N s]",
+                   "leg impulse (push-only spring leg)",
+                   (("lateral_impulse", "C4-o", "lateral impulse (+ pushes away from the foot)"),
+                    ("fore_aft_impulse", "C5-s", "fore-aft impulse (+ forward)")))
     fig.suptitle(title)
     fig.subplots_adjust(wspace=0.45, hspace=0.25)
     return _save(fig, path)
+
+
+def _balance_panel(ax, deg, balances, ylabel: str, title: str, series) -> None:
+    """One panel of StanceBalance fields against incline: (field, style, label) per line, and the zero line."""
+    for name, style, label in series:
+        ax.plot(deg, [getattr(b, name) for b in balances], style, ms=3, label=label)
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_ylabel(ylabel)
+    ax.set_xlabel("incline alpha [deg] (positive: uphill)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
