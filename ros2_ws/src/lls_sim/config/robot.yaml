@@ -50,3 +50,8 @@ robot:
     enabled: true
     noise_density: 0.00024
     bias: 0.0005
+  # The running plane (docs/slopes.md): incline [rad] in [-pi/2, pi/2], heading [rad] of the
+  # robot's start from the uphill fall line (0 uphill). lls_sim_run run --incline DEG overrides.
+  terrain:
+    incline: 0.0
+    heading: 0.0

@@ -34,7 +34,29 @@ def _design(args):
     design = load_design(args.robot)
     if args.friction is not None:
         design = design.replace(casters={"friction_coefficient": args.friction})
+    incline, heading = getattr(args, "incline", None), getattr(args, "heading", None)
+    if incline is not None or heading is not None:
+        terrain = {}
+        if incline is not None:
+            terrain["incline"] = math.radians(incline)
+        if heading is not None:
+            terrain["heading"] = math.radians(heading)
+        design = design.replace(terrain=terrain)
     return design
+
+
+def _incline_deg(text: str) -> float:
+    x = float(text)
+    if not (math.isfinite(x) and -90.0 <= x <= 90.0):
+        raise argparse.ArgumentTypeError(f"must be in [-90, 90] deg, got {text!r}")
+    return x
+
+
+def _finite_deg(text: str) -> float:
+    x = float(text)
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"must be a finite angle [deg], got {text!r}")
+    return x
 
 
 def speed_for_beta_des(beta_des: float) -> float:
@@ -57,7 +79,14 @@ def cmd_run(args) -> int:
         return 2
     config = RunConfig(speed=args.speed, duration=args.duration, seed=args.seed, push=push,
                        video_fps=args.fps if (args.video or args.gif) else 0)
-    result = run(config, design, motors)
+    if not design.terrain.level:
+        print(f"terrain: incline {math.degrees(design.terrain.incline):+.2f} deg, heading "
+              f"{math.degrees(design.terrain.heading):.1f} deg from the uphill fall line")
+    try:
+        result = run(config, design, motors)
+    except ValueError as exc:
+        print(f"lls-sim: error: {exc}", file=sys.stderr)
+        return 2
     steps = step_metrics(result)
     print(f"gait: {result.gait_source} (v_td = {result.gait.speed:.3f} m/s, beta_des = "
           f"{result.gait.beta_des_td:.3f}/{result.gait.beta_des_lo:.3f} rad, omega = {result.gait.omega:.2f} rad/s)")
@@ -242,6 +271,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--gif-width", type=lambda t: int(_positive(t)), default=480, help="GIF width [px] (height = 3/4 of it)")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--friction", type=float, default=None, help="caster friction coefficient override")
+    r.add_argument("--incline", type=_incline_deg, default=None,
+                   help="tilt of the running plane [deg] in [-90, 90] (docs/slopes.md; default: config/robot.yaml)")
+    r.add_argument("--heading", type=_finite_deg, default=None,
+                   help="the robot's start from the uphill fall line [deg] (0 uphill, 180 downhill)")
     r.add_argument("--push-time", type=float, default=8.0, help="time of the lateral push [s]")
     r.add_argument("--push-impulse", type=float, default=0.0, help="lateral push [N s] (0: none)")
     r.set_defaults(func=cmd_run)

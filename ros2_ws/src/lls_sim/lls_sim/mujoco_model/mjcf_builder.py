@@ -149,6 +149,8 @@ def build_mjcf(design: RobotDesign, motors: MotorSet) -> str:
     bx, by, bz = body.visual_size
     # Body inertia: yaw about the COM is the design value; the other two only keep MuJoCo happy.
     iz = body.yaw_inertia
+    # Planar world: gravity is its in-plane part only (zero on level ground; the casters carry the rest).
+    gx, gy = design.terrain.plane_gravity(design.casters.gravity)
     legs, equalities, tendons = zip(*(_leg_xml(design, motors, side) for side in SIDES))
     # The impedance law as MuJoCo evaluates it every physics step (lls_control.impedance.impedance_affine):
     # force = ctrl + biasprm[1] q + biasprm[2] qd, clamped to forcerange (the drive envelope);
@@ -159,7 +161,7 @@ def build_mjcf(design: RobotDesign, motors: MotorSet) -> str:
         for side in SIDES for j in ("hip", "crank"))
     return f"""<mujoco model="lls_runner">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{_f(design.numerics.physics_dt)}" gravity="0 0 0" integrator="Euler">
+  <option timestep="{_f(design.numerics.physics_dt)}" gravity="{_f(gx)} {_f(gy)} 0" integrator="Euler">
     <flag contact="disable"/>
   </option>
   <visual>

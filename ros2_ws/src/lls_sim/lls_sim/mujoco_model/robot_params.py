@@ -172,6 +172,32 @@ class CasterParams:
 
 
 @dataclass(frozen=True)
+class TerrainParams:
+    """The running plane: tilted by ``incline`` [rad] in [-pi/2, pi/2] (0: level); ``heading`` [rad]:
+    the robot's starting direction (+x of the world) from the uphill fall line, counter-clockwise
+    (0: uphill, pi: downhill, pi/2: across). Gravity's in-plane part, g sin(incline) down the fall
+    line, acts on every body; its normal part g cos(incline) loads the casters (docs/slopes.md)."""
+
+    incline: float = 0.0
+    heading: float = 0.0
+
+    def validate(self) -> None:
+        _require(isinstance(self.incline, (int, float)) and -math.pi / 2 <= self.incline <= math.pi / 2,
+                 "terrain.incline", self.incline, "in [-pi/2, pi/2] rad ([-90, 90] deg)")
+        _require(isinstance(self.heading, (int, float)) and math.isfinite(self.heading),
+                 "terrain.heading", self.heading, "a finite angle [rad]")
+
+    @property
+    def level(self) -> bool:
+        return self.incline == 0.0
+
+    def plane_gravity(self, g: float) -> tuple[float, float]:
+        """In-plane gravity (x, y) in the MuJoCo world (REP-103: x the starting direction, y left) [m/s^2]."""
+        s = g * math.sin(self.incline)
+        return -s * math.cos(self.heading) + 0.0, s * math.sin(self.heading) + 0.0   # + 0.0: no "-0" in the MJCF
+
+
+@dataclass(frozen=True)
 class NumericsParams:
     """Physics step and constraint softness (MuJoCo ``solref`` time constants)."""
 
@@ -200,6 +226,7 @@ class RobotDesign:
     casters: CasterParams = field(default_factory=CasterParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
     gyro: GyroParams = field(default_factory=GyroParams)
+    terrain: TerrainParams = field(default_factory=TerrainParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -211,6 +238,7 @@ class RobotDesign:
         self.casters.validate()
         self.numerics.validate()
         self.gyro.validate()
+        self.terrain.validate()
 
     @property
     def total_mass(self) -> float:
@@ -271,7 +299,8 @@ class RobotDesign:
         if unknown:
             raise ValueError(f"unknown robot design section(s) {sorted(unknown)}; allowed {sorted(sections)}")
         classes = {"body": BodyParams, "leg": LegParams, "hips": HipParams,
-                   "casters": CasterParams, "numerics": NumericsParams, "gyro": GyroParams}
+                   "casters": CasterParams, "numerics": NumericsParams, "gyro": GyroParams,
+                   "terrain": TerrainParams}
         kwargs = {}
         for name, values in data.items():
             klass = classes[name]

@@ -163,7 +163,8 @@ class RobotSim:
         self._damper_total = leg.damper_on == "total"
         self._tendon = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, f"{s}_leg_damper") for s in SIDES}
         cas = self.design.casters
-        self._caster_force = cas.friction_coefficient * self.design.total_mass * cas.gravity
+        normal = cas.gravity * math.cos(self.design.terrain.incline)   # the plane's normal load per kg
+        self._caster_force = cas.friction_coefficient * self.design.total_mass * normal
         self._caster_v_reg = cas.regularisation_speed
         self._caster_yaw_torque = self._caster_force * cas.yaw_radius
 

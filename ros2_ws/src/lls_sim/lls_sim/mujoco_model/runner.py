@@ -37,7 +37,7 @@ from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.swing_controller import SwingGains
 
 from .motors import MotorSet
-from .robot_params import RobotDesign
+from .robot_params import RobotDesign, TerrainParams
 from .robot_sim import JOINT_NAMES, InitialState, RobotSim
 
 SIDES = ("left", "right")
@@ -51,10 +51,22 @@ FIG7_GAIT = GaitPoint(speed=1.0254638425869753, beta_des_td=1.04, beta_des_lo=0.
                       max_eig=float("nan"))
 
 
-def gait_for_speed(speed: float) -> tuple[GaitPoint, str]:
-    """(gait, source): the gait table's gait at table speed ``speed``, else FIG7_GAIT with a warning."""
+def gait_table_for(terrain: TerrainParams, g: float) -> GaitTable:
+    """The gait table of the running plane: the shipped (level) one, or the rigid-body model's family on
+    that incline (lls_sim.rigid_body.gait_table_builder.incline_gait_points; ValueError where it has none)."""
+    if terrain.level:
+        return GaitTable.default()
+    from lls_sim.rigid_body.gait_table_builder import incline_gait_points
+    from lls_sim.rigid_body.incline import Incline
+
+    return GaitTable(incline_gait_points(Incline(terrain.incline, terrain.heading, g)))
+
+
+def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[GaitPoint, str]:
+    """(gait, source): ``table``'s (default: the shipped table's) gait at table speed ``speed``, else
+    FIG7_GAIT with a warning."""
     try:
-        table = GaitTable.default()
+        table = table if table is not None else GaitTable.default()
     except (FileNotFoundError, OSError, ValueError) as exc:
         warnings.warn(f"gait table unavailable ({exc}); using the Fig. 7 rigid-body gait "
                       f"(v = {FIG7_GAIT.speed:.3f} m/s) instead of {speed} m/s", stacklevel=2)
@@ -249,15 +261,19 @@ def check_physical(sim: RobotSim, last_event_time: float) -> str:
 
 def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
         motors: Optional[MotorSet] = None, controllers: ControllerConfig = ControllerConfig(),
-        gait: Optional[GaitPoint] = None) -> RunResult:
-    """Run the closed loop for ``config.duration`` seconds of robot time."""
+        gait: Optional[GaitPoint] = None, table: Optional[GaitTable] = None) -> RunResult:
+    """Run the closed loop for ``config.duration`` seconds of robot time.
+
+    The gaits come from ``table``, by default the one for the design's terrain (:func:`gait_table_for`);
+    a given ``gait`` is run fixed (no table, no speed loop)."""
     import time as _time
 
     source = "given"
-    if gait is None:
-        gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed))
-    table = GaitTable.default() if source == "gait-table" else None
     sim = RobotSim(design, motors, seed=config.seed)
+    if gait is None:
+        table = table if table is not None else gait_table_for(sim.design.terrain, sim.design.casters.gravity)
+        gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed), table)
+    table = table if source == "gait-table" else None
     loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed)
     n = int(round(config.duration / sim.design.numerics.control_dt))
     rec = Recorder(n) if config.record else None

@@ -13,13 +13,15 @@ stability.py): rows with max_eig >= 1 are periodic but not stable.
 """
 from __future__ import annotations
 
-from typing import Sequence
+import math
+from typing import Optional, Sequence
 
 import numpy as np
 
 from lls_control.gait_table import GaitPoint
 from lls_control.leg_angle_law import LegAngleGains
 
+from .incline import Incline
 from .periodic_gait import NoPeriodicGait, PeriodicGait, find_periodic_gait
 from .return_map import ReturnMap, StanceFailure
 from .stability import nontrivial_eigenvalues, stance_jacobian, step_jacobian
@@ -30,12 +32,14 @@ TABLE_DELTA = 0.16
 TABLE_BETA_RANGE = (0.87, 1.17)
 
 
-def gait_family_over_beta(rm: ReturnMap, betas: Sequence[float], delta: float = TABLE_DELTA) -> list[PeriodicGait]:
-    """Continuation along beta at fixed delta (starts from the beta nearest 1.04 and goes both ways)."""
+def gait_family_over_beta(rm: ReturnMap, betas: Sequence[float], delta: float = TABLE_DELTA,
+                          guess: Optional[Sequence[float]] = None) -> list[PeriodicGait]:
+    """Continuation along beta at fixed delta (starts from the beta nearest 1.04, from ``guess`` =
+    (v, theta, theta_dot, omega) if given, and goes both ways)."""
     b = check_grid("betas", betas)
     start = int(np.argmin(np.abs(b - 1.04)))
     found: dict[int, PeriodicGait] = {}
-    g0 = find_periodic_gait(rm, float(b[start]), delta)
+    g0 = find_periodic_gait(rm, float(b[start]), delta, guess=guess)
     found[start] = g0
     for direction in (1, -1):
         prev = g0
@@ -51,11 +55,12 @@ def gait_family_over_beta(rm: ReturnMap, betas: Sequence[float], delta: float = 
 
 
 def build_gait_points(
-    rm: ReturnMap, betas: Sequence[float], delta: float = TABLE_DELTA, gains: LegAngleGains = LegAngleGains()
+    rm: ReturnMap, betas: Sequence[float], delta: float = TABLE_DELTA, gains: LegAngleGains = LegAngleGains(),
+    guess: Optional[Sequence[float]] = None,
 ) -> tuple[list[GaitPoint], list[np.ndarray]]:
     """Gait points (sorted by speed, strictly increasing) and their stance Jacobians."""
     pts, jacs = [], []
-    for g in gait_family_over_beta(rm, betas, delta):
+    for g in gait_family_over_beta(rm, betas, delta, guess):
         D = stance_jacobian(rm, g)
         eig = nontrivial_eigenvalues(step_jacobian(D, gains)).max_abs
         pts.append(GaitPoint(g.v, g.beta_td, g.beta_lo, g.omega, rm.conventions.crank_phase_td, g.step_period,
@@ -66,3 +71,27 @@ def build_gait_points(
     jacs = [jacs[i] for i in order]
     keep = [0] + [i for i in range(1, len(pts)) if pts[i].speed > pts[i - 1].speed]
     return [pts[i] for i in keep], [jacs[i] for i in keep]
+
+
+def incline_gait_points(incline: Incline, betas: Sequence[float] = np.linspace(*TABLE_BETA_RANGE, 61),
+                        delta: float = TABLE_DELTA) -> list[GaitPoint]:
+    """The gait table of a running plane tilted by ``incline`` (up or down its fall line): the family over
+    beta_des^TD at delta, started from the beta_des^TD = 1.04 gait continued from level ground
+    (lls_sim.rigid_body.incline_gaits). ValueError if that gait has folded before this incline.
+    (max_eig here is that of the level-ground eigenvalues' rule: the heading one is left out.)"""
+    from .incline_gaits import continue_over_incline
+
+    if not incline.along_fall_line:
+        raise ValueError(f"no gait table across the fall line (heading {incline.heading!r} rad): the rigid-body "
+                         "model's mirrored stances hold only up or down it (docs/slopes.md)")
+    alpha = incline.alpha if math.cos(incline.heading) > 0.0 else -incline.alpha     # as an uphill angle
+    steps = max(2, int(math.ceil(abs(alpha) / math.radians(0.25))) + 1)
+    branch = continue_over_incline(np.linspace(0.0, alpha, steps), 1.04, delta, gravity=incline.g)
+    if branch[-1] is None:
+        reached = max((abs(r.incline.alpha) for r in branch if r is not None), default=0.0)
+        raise ValueError(f"no periodic gait at an incline of {math.degrees(alpha):+.2f} deg (uphill +): the "
+                         f"rigid-body model's gait at beta_des^TD = 1.04, delta = {delta} ends at "
+                         f"{math.degrees(reached):.2f} deg that way (docs/slopes.md)")
+    g = branch[-1].gait
+    rm = ReturnMap(incline=Incline(alpha, 0.0, incline.g))
+    return build_gait_points(rm, betas, delta, guess=(g.v, g.theta, g.theta_dot, g.omega))[0]

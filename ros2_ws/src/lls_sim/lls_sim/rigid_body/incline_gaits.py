@@ -40,7 +40,7 @@ from scipy.integrate import solve_ivp
 from lls_control.leg_angle_law import LegAngleGains
 
 from . import stance as st
-from .incline import Incline
+from .incline import STANDARD_GRAVITY, Incline
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 from .periodic_gait import NoPeriodicGait, PeriodicGait, find_periodic_gait
 from .return_map import ReturnMap, StanceFailure
@@ -163,9 +163,10 @@ def continue_over_incline(
     params: LLSParams = SECTION_IV_A,
     conventions: ModelConventions = ADOPTED_CONVENTIONS,
     gains: LegAngleGains = LegAngleGains(),
+    gravity: float = STANDARD_GRAVITY,
 ) -> list[Optional[InclineGait]]:
     """The gait at (beta_td, delta) continued over the incline angles ``alphas`` [rad], up the fall line
-    (negative alpha: down it). Starts at the alpha nearest 0 and walks both ways with a secant
+    (negative alpha: down it), with gravity [m/s^2]. Starts at the alpha nearest 0 and walks both ways with a secant
     predictor; a branch stops at its first failure (None there and beyond: the gait has folded)."""
     a = check_grid("alphas", alphas)
     if np.any(np.abs(a) > math.pi / 2):
@@ -173,7 +174,7 @@ def continue_over_incline(
     out: list[Optional[InclineGait]] = [None] * len(a)
 
     def solve(alpha, guess):
-        rm = ReturnMap(params, conventions, incline=Incline.uphill(float(alpha)))
+        rm = ReturnMap(params, conventions, incline=Incline(float(alpha), 0.0, gravity))
         return rm, find_periodic_gait(rm, beta_td, delta, guess=guess)
 
     start = int(np.argmin(np.abs(a)))

@@ -1,0 +1,111 @@
+"""The MuJoCo robot on a tilted plane: gravity's in-plane part, the incline's gait table, bad input."""
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from lls_control.gait_table import GaitTable
+from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
+from lls_sim.mujoco_model.robot_sim import RobotSim
+from lls_sim.mujoco_model.runner import RunConfig, run
+from lls_sim.rigid_body.gait_table_builder import incline_gait_points
+from lls_sim.rigid_body.incline import Incline
+
+G = RobotDesign().casters.gravity
+
+
+def _on(deg, heading_deg=0.0):
+    return RobotDesign().replace(terrain={"incline": math.radians(deg), "heading": math.radians(heading_deg)})
+
+
+@pytest.mark.parametrize("heading_deg, expected", [
+    (0.0, (-1.0, 0.0)),        # running uphill: gravity pulls back (-x)
+    (180.0, (1.0, 0.0)),       # downhill: it pulls forward
+    (90.0, (0.0, 1.0)),        # uphill is on the robot's right: gravity pulls left (+y, REP-103)
+])
+def test_gravity_in_the_plane_points_down_the_fall_line(heading_deg, expected):
+    sim = RobotSim(_on(10.0, heading_deg))
+    s = G * math.sin(math.radians(10.0))
+    assert sim.model.opt.gravity == pytest.approx((expected[0] * s, expected[1] * s, 0.0), abs=1e-7)   # 9 digits in the MJCF
+
+
+def test_level_ground_has_no_gravity_in_the_plane():
+    assert np.all(RobotSim(RobotDesign()).model.opt.gravity == 0.0)
+
+
+@pytest.mark.parametrize("terrain, name, allowed", [
+    ({"incline": math.radians(91.0)}, "terrain.incline", "[-pi/2, pi/2] rad ([-90, 90] deg)"),
+    ({"incline": math.nan}, "terrain.incline", "[-pi/2, pi/2] rad ([-90, 90] deg)"),
+    ({"heading": math.inf}, "terrain.heading", "a finite angle"),
+])
+def test_bad_terrain_is_refused_with_its_name_and_range(terrain, name, allowed):
+    with pytest.raises(ValueError) as err:
+        RobotDesign().replace(terrain=terrain)
+    assert str(err.value).startswith(name + " = ") and allowed in str(err.value)
+
+
+def test_terrain_round_trips_through_yaml(tmp_path):
+    d = _on(3.0, 180.0)
+    d.to_yaml(tmp_path / "robot.yaml")
+    assert RobotDesign.from_yaml(tmp_path / "robot.yaml").terrain == TerrainParams(math.radians(3.0), math.pi)
+
+
+def test_level_incline_table_is_the_shipped_table():
+    shipped = GaitTable.default().points
+    built = incline_gait_points(Incline(0.0))
+    assert len(built) == len(shipped)
+    assert [p.speed for p in built] == pytest.approx([p.speed for p in shipped], abs=1e-9)
+    assert [p.omega for p in built] == pytest.approx([p.omega for p in shipped], abs=1e-7)
+
+
+def test_downhill_table_is_the_uphill_one_at_minus_alpha():
+    down = incline_gait_points(Incline(math.radians(1.0), math.pi))
+    minus = incline_gait_points(Incline(math.radians(-1.0)))
+    assert [p.speed for p in down] == [p.speed for p in minus]
+
+
+def test_a_traverse_has_no_gait_table():
+    with pytest.raises(ValueError, match="fall line"):
+        incline_gait_points(Incline(math.radians(2.0), math.pi / 2))
+
+
+@pytest.fixture(scope="module")
+def climb():
+    """3 deg uphill at 1.0 m/s, 20 s, with the incline's gait table (the default) and with the level one."""
+    design = _on(3.0)
+    return (run(RunConfig(speed=1.0, duration=20.0), design),
+            run(RunConfig(speed=1.0, duration=20.0), design, table=GaitTable.default()))
+
+
+def test_robot_climbs_three_degrees_with_the_incline_table(climb):
+    r, _ = climb
+    assert not r.failed, r.failure
+    steps = r.steps
+    assert len(steps) >= 2 * 55
+    last = steps[-20:]
+    distance = sum(s.mean_speed * s.stance_time for s in last)
+    assert distance / sum(s.stance_time for s in last) == pytest.approx(1.0, rel=0.02)
+    # it went up the plane: height gained = forward (x) travel times sin(alpha)
+    assert r.log["x"][-1] - r.log["x"][0] > 10.0
+
+
+def test_robot_falls_on_three_degrees_with_the_level_table(climb):
+    _, level = climb
+    assert level.failed
+
+
+def test_cli_refuses_an_incline_beyond_90_degrees():
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "run", "--incline", "95"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "--incline" in proc.stderr and "[-90, 90] deg" in proc.stderr
+
+
+def test_cli_says_where_the_rigid_model_has_no_gait():
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "run", "--incline", "8", "--duration", "1"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no periodic gait" in lines[0] and "8.00 deg" in lines[0]
