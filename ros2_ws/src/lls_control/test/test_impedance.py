@@ -26,7 +26,9 @@ def test_law_is_linear_spring_damper_plus_feedforward(q_des, qd_des, ff, kp, kd,
     cmd = JointImpedance("j", q_des, qd_des, ff, kp, kd)
     tau = impedance_torque(cmd, q, qd)
     # At the setpoint only the feed-forward is left; the stiffness is the slope in q.
-    assert impedance_torque(cmd, q_des, qd_des) == pytest.approx(ff)
+    # (to the rounding of the affine form kp q_des - kp q, which cancels only to ~1e-16 of kp |q_des|)
+    scale = 1.0 + abs(ff) + kp * abs(q_des) + kd * abs(qd_des)
+    assert impedance_torque(cmd, q_des, qd_des) == pytest.approx(ff, abs=1e-12 * scale)
     assert impedance_torque(cmd, q + 1.0, qd) == pytest.approx(tau - kp, abs=1e-9 * (1 + abs(tau) + kp))
     assert impedance_torque(cmd, q, qd + 1.0) == pytest.approx(tau - kd, abs=1e-9 * (1 + abs(tau) + kd))
 
