@@ -42,6 +42,10 @@ leg_angle_planner:
     ramp_fast_speed: 1.0
     # largest decrease of the gait's speed per stance [m/s]; allowed: [0.0001, 1]
     ramp_decel: 0.01
+    # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]
+    heading_gain: 0.15
+    # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]
+    heading_limit: 0.03
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

@@ -19,11 +19,13 @@ ignored.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.gait_table import GaitPoint, GaitTable
+from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
@@ -72,7 +74,7 @@ class GaitPlanner:
     def __init__(self, gait: GaitPoint, params: PlannerParams = PlannerParams(),
                  table: Optional[GaitTable] = None, ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
-                 commanded: Optional[float] = None):
+                 commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams()):
         self.table = table
         self.gait = gait
         self.ramp = ramp
@@ -80,6 +82,7 @@ class GaitPlanner:
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
         self.odometry = LegOdometry(geometry, turn_model(MUJOCO_STANCE_TURN))
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
+        self.heading = HeadingHold(heading)
         self._schedule_gains()
         for step in (0, 1):                       # the initial plans serve stances 0 and 1
             self.regulator.planned(step, gait.speed)
@@ -89,11 +92,12 @@ class GaitPlanner:
     def at_speed(cls, table: GaitTable, speed: float, params: PlannerParams = PlannerParams(),
                  ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(),
-                 geometry: LegGeometry = LegGeometry()) -> "GaitPlanner":
+                 geometry: LegGeometry = LegGeometry(),
+                 heading: HeadingHoldParams = HeadingHoldParams()) -> "GaitPlanner":
         """Commanded ``speed``, started on the table's gait at ``speed`` times the loop's feed-forward
         ratio there (ValueError outside the table)."""
         return cls(initial_gait(table, speed, speed_loop), params, table, ramp, speed_loop, geometry,
-                   commanded=speed)
+                   commanded=speed, heading=heading)
 
     @property
     def commanded(self) -> float:
@@ -157,6 +161,8 @@ class GaitPlanner:
         if event.kind == EventKind.TOUCHDOWN:
             self._follow_command()
             self._schedule_gains()
+            if event.yaw is not None and math.isfinite(event.yaw):
+                self.law.steering = self.heading.on_touchdown(event.side, event.yaw)
         if not self.started:
             # The first stance (step 0) began before the host did: no touch-down event for it.
             self.started = True

@@ -35,7 +35,7 @@ from enum import Enum
 from typing import Optional
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, other_side
+from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, other_side, side_sign
 from lls_control.leg_angle_law import LegAngleGains, next_touchdown_angle
 
 
@@ -109,6 +109,9 @@ class LegAnglePlanner:
 
     def __init__(self, beta_des_td: float, beta_des_lo: float, params: PlannerParams = PlannerParams()):
         self.params = params
+        #: heading steering u [rad]: added to the left leg's targets, taken from the right's
+        #: (lls_control.heading_hold)
+        self.steering = 0.0
         self.set_desired(beta_des_td, beta_des_lo)
         self._targets = {s: self._target(s, beta_des_td, 0) for s in ("left", "right")}
         self._last_td: Optional[float] = None
@@ -131,6 +134,7 @@ class LegAnglePlanner:
         self.beta_des_lo = float(beta_des_lo)
 
     def _target(self, side: str, beta: float, step_index: int) -> TouchdownTarget:
+        beta = beta + side_sign(side) * self.steering
         b = min(max(beta, self.params.beta_min), self.params.beta_max)
         return TouchdownTarget(side, b, leg_angle_to_hip_angle(b, side, "td"), step_index)
 

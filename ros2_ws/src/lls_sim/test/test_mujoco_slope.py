@@ -9,7 +9,8 @@ import pytest
 from lls_control.gait_table import GaitTable
 from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
 from lls_sim.mujoco_model.robot_sim import RobotSim
-from lls_sim.mujoco_model.runner import RunConfig, run
+from lls_control.heading_hold import HeadingHoldParams
+from lls_sim.mujoco_model.runner import ControllerConfig, RunConfig, run
 from lls_sim.rigid_body.gait_table_builder import incline_gait_points
 from lls_sim.rigid_body.incline import Incline
 
@@ -73,14 +74,21 @@ def test_a_traverse_has_no_gait_table():
 
 @pytest.fixture(scope="module")
 def climb():
-    """3 deg uphill at 1.0 m/s, 20 s, with the incline's gait table (the default) and with the level one."""
+    """3 deg uphill at 1.0 m/s, 20 s: with the incline's gait table (the default), with the level one, and
+    without the heading hold."""
     design = _on(3.0)
-    return (run(RunConfig(speed=1.0, duration=20.0), design),
-            run(RunConfig(speed=1.0, duration=20.0), design, table=GaitTable.default()))
+    config = RunConfig(speed=1.0, duration=20.0)
+    return (run(config, design), run(config, design, table=GaitTable.default()),
+            run(config, design, controllers=ControllerConfig(heading=HeadingHoldParams(gain=0.0))))
+
+
+def _course_deg(result):
+    log = result.log
+    return math.degrees(math.atan2(log["y"][-1] - log["y"][0], log["x"][-1] - log["x"][0]))
 
 
 def test_robot_climbs_three_degrees_with_the_incline_table(climb):
-    r, _ = climb
+    r = climb[0]
     assert not r.failed, r.failure
     steps = r.steps
     assert len(steps) >= 2 * 55
@@ -92,8 +100,15 @@ def test_robot_climbs_three_degrees_with_the_incline_table(climb):
 
 
 def test_robot_falls_on_three_degrees_with_the_level_table(climb):
-    _, level = climb
-    assert level.failed
+    assert climb[1].failed
+
+
+def test_heading_hold_keeps_the_robot_on_the_fall_line(climb):
+    """Uphill the heading is unstable (docs/slopes.md): without the hold the robot turns off the fall line."""
+    held, free = climb[0], climb[2]
+    assert not free.failed, free.failure
+    assert abs(_course_deg(held)) < 6.0
+    assert abs(_course_deg(free)) > 12.0
 
 
 def test_cli_refuses_an_incline_beyond_90_degrees():

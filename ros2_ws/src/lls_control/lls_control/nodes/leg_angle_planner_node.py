@@ -32,6 +32,7 @@ from rclpy.node import Node
 
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
+from lls_control.heading_hold import HeadingHoldParams
 from lls_control.leg_angle_law import LegAngleGains
 from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
 from lls_control.speed_ramp import SpeedRamp
@@ -79,6 +80,11 @@ PARAMETERS = (
               0.01, 10.0),
     ParamSpec('ramp_decel', SpeedRamp.decel, 'largest decrease of the gait\'s speed per stance [m/s]',
               0.0001, 1.0),
+    ParamSpec('heading_gain', HeadingHoldParams.gain, 'heading hold: touch-down angle offset per radian of '
+              'heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]',
+              0.0, 2.0),
+    ParamSpec('heading_limit', HeadingHoldParams.limit, 'heading hold: largest touch-down angle offset [rad]',
+              0.001, 0.2),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
@@ -108,7 +114,8 @@ class LegAnglePlannerNode(Node):
                                self.p['beta_max'], self.p['lo_source'])
         loop = self._speed_loop(table)
         self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
-                                            leg_geometry(self.p))
+                                            leg_geometry(self.p),
+                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit']))
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)

@@ -29,6 +29,7 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import GainSchedule, PlannerParams
+from lls_control.heading_hold import HeadingHoldParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.leg_servo import GaitServo, ServoConfig
@@ -80,7 +81,7 @@ def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[Gai
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Parameters of the controllers, the speed loop and the speed ramp (each validated by its own dataclass)."""
+    """Parameters of the controllers, the speed loop, the speed ramp and the heading hold (each validated by its own dataclass)."""
 
     #: The robot's gains: scheduled by speed (lls_control.leg_angle_planner.GainSchedule); the paper's
     #: fixed (0.18, -0.02) is PlannerParams() (``lls_sim_run speeds --gains paper``).
@@ -90,6 +91,7 @@ class ControllerConfig:
     debounce: DebounceParams = field(default_factory=DebounceParams)
     speed_loop: SpeedLoopParams = field(default_factory=SpeedLoopParams)
     ramp: SpeedRamp = field(default_factory=SpeedRamp)
+    heading: HeadingHoldParams = field(default_factory=HeadingHoldParams)
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
@@ -167,7 +169,7 @@ class ClosedLoop:
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
         planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
-                              geometry=sim.design.leg_geometry(), commanded=commanded)
+                              geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading)
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
