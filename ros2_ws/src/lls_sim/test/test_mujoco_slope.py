@@ -124,3 +124,32 @@ def test_cli_says_where_the_rigid_model_has_no_gait():
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "no periodic gait" in lines[0] and "8.00 deg" in lines[0]
+
+
+def _row(deg, failed=False, failure="", strides=180, t_end=60.0):
+    from lls_sim.mujoco_model.climb import ClimbRow
+    return ClimbRow(deg, 1.0, failed, failure, t_end, strides, 1.0, 0.0, 0.0, 1.08)
+
+
+def test_climb_summary_names_the_steepest_climb_and_why_the_next_failed():
+    from lls_sim.mujoco_model.climb import summary_lines
+    rows = [_row(0.0), _row(1.0), _row(2.0), _row(3.0, True, "stalled", 40, 12.0), _row(4.0, True, "no gait: x", 0, 0.0)]
+    assert summary_lines(rows) == ["steepest climb: 2 deg (180 strides without a fall)",
+                                   "next, 3 deg: fell at 12.0 s: stalled"]
+    # fewer strides than the bar is no climb, even without a fall
+    assert summary_lines([_row(1.0, strides=59, t_end=20.0)]) == ["steepest climb: none",
+                                                                   "next, 1 deg: 59 strides in 20 s, under 60"]
+    assert summary_lines([_row(1.0), _row(2.0, True, "no gait: beyond the fold", 0)])[1] == \
+        "next, 2 deg: no gait: beyond the fold"
+
+
+def test_climb_command_writes_its_csv_figure_and_the_rows_without_a_gait(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "climb", "--inclines", "1", "8",
+                           "--duration", "3", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "climb.png").stat().st_size > 10_000
+    rows = (tmp_path / "climb.csv").read_text().strip().splitlines()
+    assert len(rows) == 3
+    lines = proc.stdout.splitlines()
+    assert any(line.startswith("+1.0 deg at 1.00 m/s:") and "no fall" in line for line in lines)
+    assert any(line.startswith("+8.0 deg: no gait") for line in lines)

@@ -186,6 +186,22 @@ def cmd_speeds(args) -> int:
     return 0
 
 
+def cmd_climb(args) -> int:
+    from .climb import climb_sweep, summary_lines
+    from .plots import climb_figure
+
+    out = Path(args.out)
+    rows = climb_sweep(args.inclines, args.speed, args.duration, out, args.workers, args.scheduler, sys.stderr,
+                       args.seed)
+    for r in rows:
+        print(r.line())
+    for line in summary_lines(rows):
+        print(line)
+    path = climb_figure(rows, out / "climb.png")
+    print(f"wrote {out / 'climb.csv'} and {path}")
+    return 0
+
+
 def cmd_steps(args) -> int:
     from .plots import speed_steps_figure
     from .speed_steps import step_sweep, summary_lines
@@ -292,6 +308,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--after", type=_positive, default=14.0, help="robot time after the step [s]")
     _sweep_arguments(t, "out/steps", "speed_steps.csv (resumed) and .png")
     t.set_defaults(func=cmd_steps)
+    c = sub.add_parser("climb", help="the climb test: runs up the fall line of tilted planes (figure + CSV)")
+    c.add_argument("--inclines", type=_incline_deg, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+                   help="inclines [deg] in [-90, 90], positive uphill")
+    c.add_argument("--speed", type=_positive, default=1.0, help="commanded speed [m/s]")
+    c.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
+    _sweep_arguments(c, "out/climb", "climb.csv (resumed) and .png")
+    c.set_defaults(func=cmd_climb)
     b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")

@@ -360,3 +360,38 @@ def speed_steps_figure(rows, path, band: float = 0.02, bar: int = 10) -> Path:
     fig.suptitle("Speed steps of the MuJoCo robot: the strides each took to settle within the band (legend)")
     fig.tight_layout()
     return _save(fig, path)
+
+
+def climb_figure(rows, path, bar_strides: int = 60) -> Path:
+    """The climb test (lls_sim.mujoco_model.climb.ClimbRow): speed of both models, strides run and course
+    against incline; falls crossed, inclines without a rigid-body gait shaded."""
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4.2))
+    run = [r for r in rows if r.has_gait]
+    ok = [r for r in run if not r.failed]
+    fell = [r for r in run if r.failed]
+    none = [r.incline_deg for r in rows if not r.has_gait]
+    deg = [r.incline_deg for r in run]
+    ax[0].plot([r.incline_deg for r in ok], [r.mean_speed for r in ok], "o-", color="C0",
+               label="MuJoCo robot (speed loop, ground truth)")
+    ax[0].plot(deg, [r.speed * r.loop_ratio for r in run], "s--", color="C1",
+               label="rigid-body model, the same gait")
+    if fell:
+        ax[0].plot([r.incline_deg for r in fell], [r.speed for r in fell], "x", color="C3", ms=10, mew=2,
+                   label="fell")
+    ax[0].set_ylabel("speed [m/s]")
+    ax[1].bar(deg, [r.strides for r in run], width=0.35, color=["C3" if r.failed else "C0" for r in run])
+    ax[1].axhline(bar_strides, color="0.4", ls=":", label=f"{bar_strides} strides")
+    ax[1].set_ylabel("strides run (red: fell)")
+    ax[2].plot(deg, [r.course_deg for r in run], "o-", color="C2")
+    ax[2].axhline(0.0, color="0.6", lw=0.8)
+    ax[2].set_ylabel("course off the fall line over the run [deg]")
+    for axis in ax:
+        for d in none:
+            axis.axvspan(d - 0.25, d + 0.25, color="0.85", lw=0)
+        axis.set_xlabel("incline [deg] (positive: uphill)")
+    ax[0].legend(fontsize=7)
+    ax[1].legend(fontsize=7)
+    duration = max((r.t_end for r in run), default=0.0)
+    fig.suptitle(f"Climb test: {duration:.0f} s runs up the fall line (grey: no rigid-body gait at that incline)")
+    fig.tight_layout()
+    return _save(fig, path)

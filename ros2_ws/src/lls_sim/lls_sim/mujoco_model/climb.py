@@ -1,0 +1,128 @@
+"""The climb test: the MuJoCo robot run up (or down) the fall line of a tilted plane, one run per incline.
+
+``lls-sim climb`` (``ros2 run lls_sim lls_sim_run climb``) runs the robot
+for ``--duration`` at each incline (RobotDesign.terrain) with that incline's
+gait table from the rigid-body model (runner.gait_table_for), the speed loop
+on the leg odometry and the heading hold on the gyro. Each run gives, from
+ground truth: whether and when it fell, the strides run, the mean speed of
+its last 40 stances, the course off the fall line and the height gained;
+and the speed loop's learnt ratio, the rigid-body gait's speed over the
+robot's for the same gait (the two models' speed agreement). An incline
+where the rigid-body model has no gait is a row with that reason.
+
+The rows go to ``climb.csv`` as they come (resumable) and ``climb.png``
+shows them. Runs go to the local process pool or to Dask (lls_sim.sweep).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
+
+from ..sweep.checkpoint import CsvCheckpoint
+from ..sweep.executor import run_resumable
+
+COLUMNS = ("incline_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides", "mean_speed",
+           "course_deg", "height", "loop_ratio")
+#: failure text of an incline where the rigid-body model has no gait (no run is made)
+NO_GAIT = "no gait"
+
+
+@dataclass(frozen=True)
+class ClimbTrial:
+    """One run: incline [deg] (positive uphill), commanded speed [m/s], robot time [s], noise seed."""
+
+    incline_deg: float
+    speed: float = 1.0
+    duration: float = 60.0
+    seed: int = 0
+
+
+def run_climb_trial(trial: ClimbTrial) -> tuple:
+    """The CSV row (COLUMNS) of one trial."""
+    from .metrics import steady_gait, step_metrics
+    from .robot_params import load_design
+    from .runner import RunConfig, run
+
+    alpha = math.radians(trial.incline_deg)
+    design = load_design().replace(terrain={"incline": alpha, "heading": 0.0})
+    head = (trial.incline_deg, trial.speed, trial.duration, trial.seed)
+    try:
+        result = run(RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed), design)
+    except ValueError as exc:
+        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0, math.nan, math.nan, math.nan, math.nan)
+    steps = step_metrics(result)
+    mean = steady_gait(result, min(40, len(steps))).mean_speed if len(steps) >= 4 else math.nan
+    log = result.log
+    dx, dy = float(log["x"][-1] - log["x"][0]), float(log["y"][-1] - log["y"][0])
+    return head + (int(result.failed), result.failure, round(float(log["t"][-1]), 3), len(steps) // 2, mean,
+                   math.degrees(math.atan2(dy, dx)), dx * math.sin(alpha), result.speed_ratio)
+
+
+@dataclass(frozen=True)
+class ClimbRow:
+    incline_deg: float
+    speed: float
+    failed: bool
+    failure: str
+    t_end: float
+    strides: int
+    mean_speed: float
+    course_deg: float
+    height: float
+    loop_ratio: float
+
+    @classmethod
+    def of(cls, row: dict) -> "ClimbRow":
+        return cls(float(row["incline_deg"]), float(row["speed"]), bool(int(row["failed"])), row["failure"],
+                   float(row["t_end"]), int(row["strides"]), float(row["mean_speed"]), float(row["course_deg"]),
+                   float(row["height"]), float(row["loop_ratio"]))
+
+    @property
+    def has_gait(self) -> bool:
+        return not self.failure.startswith(NO_GAIT)
+
+    @property
+    def model_agreement(self) -> float:
+        """Robot speed / rigid-body speed for the same gait - 1 (the speed loop's ratio inverted)."""
+        return 1.0 / self.loop_ratio - 1.0
+
+    def line(self) -> str:
+        if not self.has_gait:
+            return f"{self.incline_deg:+.1f} deg: {self.failure}"
+        state = f"FELL at {self.t_end:.1f} s ({self.failure})" if self.failed else f"{self.t_end:.0f} s, no fall"
+        return (f"{self.incline_deg:+.1f} deg at {self.speed:.2f} m/s: {self.strides} strides, {state}; mean "
+                f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the fall line, height "
+                f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %")
+
+
+def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_dir,
+                workers: Optional[int] = None, scheduler: Optional[str] = None, progress=None,
+                seed: int = 0) -> list:
+    """Run (or resume) the climb test into ``out_dir``/climb.csv; the ClimbRows by incline."""
+    trials = [ClimbTrial(float(a), float(speed), float(duration), seed) for a in inclines]
+    checkpoint = CsvCheckpoint(Path(out_dir) / "climb.csv", COLUMNS)
+    rows = run_resumable(run_climb_trial, [(t,) for t in trials], checkpoint, "climb", progress, workers,
+                         scheduler, unit="run")
+    return sorted((ClimbRow.of(row) for row in rows), key=lambda r: r.incline_deg)
+
+
+def summary_lines(rows: Sequence[ClimbRow], bar_strides: int = 60) -> list:
+    """The steepest incline climbed (``bar_strides`` without a fall) and why the next one was not."""
+    up = [r for r in rows if r.incline_deg > 0.0]
+    climbed = [r for r in up if r.has_gait and not r.failed and r.strides >= bar_strides]
+    best = max(climbed, key=lambda r: r.incline_deg, default=None)
+    lines = [f"steepest climb: {best.incline_deg:g} deg ({best.strides} strides without a fall)" if best
+             else "steepest climb: none"]
+    beyond = [r for r in up if best is None or r.incline_deg > best.incline_deg]
+    if beyond:
+        r = min(beyond, key=lambda r: r.incline_deg)
+        if not r.has_gait:
+            reason = r.failure
+        elif r.failed:
+            reason = f"fell at {r.t_end:.1f} s: {r.failure}"
+        else:
+            reason = f"{r.strides} strides in {r.t_end:.0f} s, under {bar_strides}"
+        lines.append(f"next, {r.incline_deg:g} deg: {reason}")
+    return lines
