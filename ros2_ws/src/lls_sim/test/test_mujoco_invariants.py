@@ -141,7 +141,8 @@ def test_spring_mass_energy_is_conserved_with_motors_off_no_damping_foot_pinned(
 
 
 def _trajectory(stance):
-    sim = RobotSim(RobotDesign())
+    # An exact gyro: its noise and bias are not mirrored, and the planner's heading hold steers on it.
+    sim = RobotSim(RobotDesign().replace(gyro={"noise_density": 0.0, "bias": 0.0}))
     loop = ClosedLoop(sim, FIG7_GAIT, stance=stance)
     out = []
     for _ in range(700):
