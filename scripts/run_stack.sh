@@ -6,6 +6,7 @@
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
+#                        [--incline DEG]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -13,6 +14,10 @@
 #   --duration  robot time to run after arming [s] (default 20)
 #   --mode      lockstep (default; deterministic) or realtime
 #   --speed-step T:V   command V m/s at robot time T s
+#   --incline   run up a plane tilted by DEG degrees in [-90, 90] (negative:
+#               down it): the bridge's MuJoCo plane, and the planner's gait
+#               table from the rigid-body model on that incline, written to
+#               the log directory (docs/slopes.md)
 #   --record    record every topic to this MCAP file (Foxglove)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>)
@@ -55,6 +60,7 @@ summary_json=""
 composed=0
 one_process=0
 rt_priority=auto
+incline=""
 extra_bridge=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
@@ -75,6 +81,7 @@ while [ $# -gt 0 ]; do
         --composed) composed=1; shift ;;
         --one-process) one_process=1; shift ;;
         --rt-priority) rt_priority="${2:-}"; shift 2 ;;
+        --incline) incline="${2:-}"; shift 2 ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
@@ -94,6 +101,10 @@ if [ "$backend" = serial ]; then
 fi
 [ $composed -eq 1 ] && [ $one_process -eq 1 ] && die "--composed and --one-process exclude each other"
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
+if [ -n "$incline" ]; then
+    [[ "$incline" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] && awk -v x="$incline" 'BEGIN { exit !(x >= -90 && x <= 90) }' \
+        || die "--incline must be a number of degrees in [-90, 90], got '$incline'"
+fi
 case "$rt_priority" in
     auto) if [ "$mode" = lockstep ]; then rt_priority=off
           elif chrt -f 10 true 2>/dev/null; then rt_priority=10; else
@@ -133,9 +144,18 @@ sim_time=true
 [ "$backend" = serial ] && sim_time=false
 
 common=(-p "use_sim_time:=$sim_time")
-# Real time: the leg controllers answer an event's tick at once, not after the planner's round trip.
 speed_args=()
 [ -n "$speed" ] && speed_args=(-p "speed:=$speed")
+planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
+[ -n "$speed" ] && planner_p+=("speed:=$speed")
+if [ -n "$incline" ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
+    ros2 run lls_sim lls_analysis table --incline "$incline" --csv "$log_dir/gait_table.csv" \
+        > "$log_dir/gait_table.log" 2>&1 || die "--incline $incline: $(tail -n 1 "$log_dir/gait_table.log")"
+    planner_p+=("gait_table:=$log_dir/gait_table.csv")
+    [ "$backend" = mujoco ] && extra_bridge+=(-p "incline:=$(awk -v x="$incline" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }')")
+fi
+planner_args=()
+for a in "${planner_p[@]}"; do planner_args+=(-p "$a"); done
 
 declare -A pid_of=()     # node name -> pid
 declare -A name_of=()    # pid -> node name
@@ -178,7 +198,7 @@ stop_all() {  # bridge first (zero torque), then the rest in reverse start order
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg} logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then
@@ -186,7 +206,7 @@ if [ $one_process -eq 1 ]; then
     cfg=(--params-file "$(share lls_sim bridge)" "${controller_params[@]}")
     node_args=()   # the bridge's -p NAME:=VALUE become bridge:NAME:=VALUE (node-specific)
     for a in "${bridge_args[@]}"; do [ "$a" = -p ] && node_args+=(-p) || node_args+=("bridge:$a"); done
-    [ -n "$speed" ] && node_args+=(-p "leg_angle_planner:speed:=$speed")
+    for a in "${planner_p[@]}"; do node_args+=(-p "leg_angle_planner:$a"); done
     env "$(rt_env graph)" ros2 run lls_sim graph --ros-args "${cfg[@]}" "${common[@]}" "${node_args[@]}" \
         > "$log_dir/graph.log" 2>&1 &
     pid_of[graph]=$!; name_of[$!]=graph; order+=(graph)
@@ -199,15 +219,15 @@ if [ $one_process -eq 1 ]; then
 elif [ $composed -eq 1 ]; then
     # One process, one executor for the four lls_control nodes (same names and topics).
     cfg=("${controller_params[@]}")
-    planner_speed=()
-    [ -n "$speed" ] && planner_speed=(-p "leg_angle_planner:speed:=$speed")
-    env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_speed[@]}" \
+    planner_composed=()
+    for a in "${planner_p[@]}"; do planner_composed+=(-p "leg_angle_planner:$a"); done
+    env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_composed[@]}" \
         > "$log_dir/controllers.log" 2>&1 &
     pid_of[controllers]=$!; name_of[$!]=controllers; order+=(controllers)
     echo "  started controllers (pid $!, log $log_dir/controllers.log)"
 else
     start_node contact_detector lls_control contact_detector
-    start_node leg_angle_planner lls_control leg_angle_planner "${speed_args[@]}"
+    start_node leg_angle_planner lls_control leg_angle_planner "${planner_args[@]}"
     start_node crank_controller lls_control crank_controller
     start_node swing_controller lls_control swing_controller
 fi

@@ -131,6 +131,27 @@ def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env,
     assert summary['commanded_speed'] == pytest.approx(1.1)
 
 
+def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):
+    """--incline 3: the bridge's plane tilted, the planner on the incline's gait table (with the level
+    table the robot falls within 20 s there: lls_sim/test/test_mujoco_slope.py)."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '3', '--duration', '12')
+    assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
+    assert 'on a plane tilted by +3.00 deg' in (tmp_path / 'bridge.log').read_text()
+    from lls_control.gait_table import GaitTable
+    level, incline = GaitTable.default(), GaitTable.from_csv(tmp_path / 'gait_table.csv')
+    assert incline.speed_range != level.speed_range
+    assert summary['strides'] >= 34
+    assert abs(summary['mean_speed'] - 1.0) <= 0.03, summary
+
+
+def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ros_env, tmp_path):
+    result = subprocess.run([RUN_STACK, '--incline', '8', '--log-dir', str(tmp_path)], env=ros_env,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith('run_stack.sh: --incline 8: lls-analysis: error: no periodic gait')
+    assert 'started' not in result.stdout
+
+
 def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_path):
     """Same seed, same gait events to the last digit; also composed, and all in one process."""
     runs = []
@@ -248,6 +269,7 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
      r"ramp_slow_speed, ramp_fast_speed: SpeedRamp needs 0 < slow_speed < fast_speed, got 1\.2, 1\.0 m/s"),
     ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 200\]"),
     ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
+    ('lls_sim', 'bridge', ['-p', 'incline:=2.0'], r"'incline' = 2\.0 is out of range: allowed \[-1\.5708, 1\.5708\]"),
     ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),
 ])
 def test_bad_parameters_stop_the_node_at_start(ros_env, pkg, exe, args, needle):
@@ -274,6 +296,12 @@ def test_run_stack_rejects_a_recording_it_cannot_write_before_starting_anything(
     assert result.returncode == 2
     assert result.stderr.strip().startswith("run_stack.sh: --record: cannot write the recording")
     assert 'started' not in result.stdout
+
+
+def test_run_stack_rejects_an_incline_beyond_90_degrees(ros_env):
+    result = subprocess.run([RUN_STACK, '--incline', '95'], env=ros_env, capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert "--incline must be a number of degrees in [-90, 90], got '95'" in result.stderr
 
 
 def test_run_stack_rejects_a_bad_rt_priority(ros_env):

@@ -28,6 +28,10 @@ bridge:
     speed: 1.0
     # MuJoCo: random seed of the simulation; allowed: [0, 2147483647]
     seed: 0
+    # MuJoCo: tilt of the running plane [rad], positive uphill along the start heading; its gaits come from the rigid-body model on that incline (docs/slopes.md); allowed: [-1.5708, 1.5708]
+    incline: 0.0
+    # MuJoCo: the robot's start direction from the uphill fall line [rad] (0 uphill, pi downhill); allowed: [-6.28319, 6.28319]
+    incline_heading: 0.0
     # serial: the board's serial device (e.g. /dev/ttyUSB0); allowed: a str
     port: ''
     # serial: baud rate of the board link; allowed: [9600, 12000000]

@@ -26,7 +26,8 @@ from lls_control.leg_plans import Plan
 from lls_control.leg_servo import GaitServo
 from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
-from lls_sim.mujoco_model.runner import ControllerConfig
+from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
+from lls_sim.mujoco_model.runner import ControllerConfig, gait_table_for
 
 
 class MujocoBackend(Backend):
@@ -37,13 +38,16 @@ class MujocoBackend(Backend):
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
-                 sample_decimation: int = 5, truth_decimation: int = 1):
-        table = gait_table if gait_table is not None else GaitTable.default()
+                 sample_decimation: int = 5, truth_decimation: int = 1, terrain: TerrainParams = TerrainParams()):
+        """``terrain``: the running plane of a robot built here (``sim`` None); the gaits then come from
+        its table (runner.gait_table_for) unless ``gait_table`` is given."""
         for name, value in (('sample_decimation', sample_decimation), ('truth_decimation', truth_decimation)):
             if int(value) < 1:
                 raise ValueError(f'{name} must be >= 1, got {value!r}')
+        self.sim = sim if sim is not None else RobotSim(RobotDesign(terrain=terrain), seed=seed)
+        design = self.sim.design
+        table = gait_table if gait_table is not None else gait_table_for(design.terrain, design.casters.gravity)
         self.gait = initial_gait(table, speed, controllers.speed_loop)     # ValueError outside the table
-        self.sim = sim if sim is not None else RobotSim(seed=seed)
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
         self.sim.motors_enabled = False
         self._armed = False

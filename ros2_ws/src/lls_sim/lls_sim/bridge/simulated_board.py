@@ -41,7 +41,7 @@ START_TIMEOUT = 60.0
 class SimulatedBoardParams:
     """speed [m/s] and seed of the MuJoCo backend; sample_decimation: a sample every N periods;
     period [s]; report_period [s]: how often the child sends what came; priority: see below;
-    truth_decimation: the ground truth with every N-th sample."""
+    truth_decimation: the ground truth with every N-th sample; incline, heading [rad]: the plane."""
 
     speed: float = 1.0
     seed: int = 0
@@ -52,12 +52,16 @@ class SimulatedBoardParams:
     #: as the board emulator of the hardware-in-the-loop rig, at the same priority.
     priority: int = 20
     truth_decimation: int = 1
+    #: the running plane's incline and heading [rad] (lls_sim.mujoco_model.robot_params.TerrainParams)
+    incline: float = 0.0
+    heading: float = 0.0
 
 
 def serve(conn, params: SimulatedBoardParams) -> None:
     """The child: build the backend, then step it in real time while armed; report over ``conn``."""
     from lls_sim.bridge.mujoco_backend import MujocoBackend
     from lls_sim.bridge.realtime_pacer import RealtimePacer
+    from lls_sim.mujoco_model.robot_params import TerrainParams
 
     from lls_sim.board.emulator_cli import set_priority
 
@@ -65,7 +69,8 @@ def serve(conn, params: SimulatedBoardParams) -> None:
     scheduling = set_priority(params.priority)
     try:
         backend = MujocoBackend(params.speed, params.seed, sample_decimation=params.sample_decimation,
-                                truth_decimation=params.truth_decimation)
+                                truth_decimation=params.truth_decimation,
+                                terrain=TerrainParams(params.incline, params.heading))
     except Exception as err:          # noqa: BLE001 (reported to the parent, which raises it)
         conn.send(('error', f'{type(err).__name__}: {err}'))
         return

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 from .metrics import steady_gait, step_metrics, write_steps_csv
+from ..rigid_body.incline import incline_deg_argument
 from .motors import load_motors
 from .robot_params import load_design
 from .runner import PushSpec, RunConfig, run
@@ -43,13 +44,6 @@ def _design(args):
             terrain["heading"] = math.radians(heading)
         design = design.replace(terrain=terrain)
     return design
-
-
-def _incline_deg(text: str) -> float:
-    x = float(text)
-    if not (math.isfinite(x) and -90.0 <= x <= 90.0):
-        raise argparse.ArgumentTypeError(f"must be in [-90, 90] deg, got {text!r}")
-    return x
 
 
 def _finite_deg(text: str) -> float:
@@ -287,7 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--gif-width", type=lambda t: int(_positive(t)), default=480, help="GIF width [px] (height = 3/4 of it)")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--friction", type=float, default=None, help="caster friction coefficient override")
-    r.add_argument("--incline", type=_incline_deg, default=None,
+    r.add_argument("--incline", type=incline_deg_argument, default=None,
                    help="tilt of the running plane [deg] in [-90, 90] (docs/slopes.md; default: config/robot.yaml)")
     r.add_argument("--heading", type=_finite_deg, default=None,
                    help="the robot's start from the uphill fall line [deg] (0 uphill, 180 downhill)")
@@ -309,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     _sweep_arguments(t, "out/steps", "speed_steps.csv (resumed) and .png")
     t.set_defaults(func=cmd_steps)
     c = sub.add_parser("climb", help="the climb test: runs up the fall line of tilted planes (figure + CSV)")
-    c.add_argument("--inclines", type=_incline_deg, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+    c.add_argument("--inclines", type=incline_deg_argument, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
                    help="inclines [deg] in [-90, 90], positive uphill")
     c.add_argument("--speed", type=_positive, default=1.0, help="commanded speed [m/s]")
     c.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")

@@ -92,6 +92,11 @@ PARAMETERS = (
               'where allowed, as the board emulator (0: normal scheduling)', 0, 99),
     ParamSpec('speed', 1.0, 'MuJoCo: start on the gait table\'s gait at this speed [m/s]', 0.05, 10.0),
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
+    ParamSpec('incline', 0.0, 'MuJoCo: tilt of the running plane [rad], positive uphill along the start '
+              'heading; its gaits come from the rigid-body model on that incline (docs/slopes.md)',
+              -math.pi / 2, math.pi / 2),
+    ParamSpec('incline_heading', 0.0, 'MuJoCo: the robot\'s start direction from the uphill fall line [rad] '
+              '(0 uphill, pi downhill)', -2 * math.pi, 2 * math.pi),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
     ParamSpec('baudrate', 3000000, 'serial: baud rate of the board link', 9600, 12000000),
     ParamSpec('link_timeout', 0.25, 'serial: silence after which the link is down, a safe stop '
@@ -135,13 +140,19 @@ def make_backend(p: dict, logger):
                                  f"[{lo:g}, {hi:g}] (the speed range)")
         if p['stepping'] == 'lockstep':
             from lls_sim.bridge.mujoco_backend import MujocoBackend
-            return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
-                                 truth_decimation=p['ground_truth_decimation'])
+            from lls_sim.mujoco_model.robot_params import TerrainParams
+            try:
+                return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
+                                     truth_decimation=p['ground_truth_decimation'],
+                                     terrain=TerrainParams(p['incline'], p['incline_heading']))
+            except ValueError as exc:       # no gait at this incline, or not at this speed there
+                raise ParameterError(f"parameters 'incline', 'speed': {exc}") from None
         # Real time: the servo and the physics on a "board" of their own (a child process).
         from lls_sim.bridge.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
         board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
                                                            priority=p['board_priority'],
-                                                           truth_decimation=p['ground_truth_decimation']))
+                                                           truth_decimation=p['ground_truth_decimation'],
+                                                           incline=p['incline'], heading=p['incline_heading']))
         logger.info(f'simulated board (servo + physics) in process {board.pid}: {board.scheduling}')
         return board
     try:
@@ -193,8 +204,10 @@ class Bridge(Node):
         self.create_timer(self.p['supervision_period'], self.supervise, clock=steady)
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=steady)
         self.publish_updates()
+        plane = (f", on a plane tilted by {math.degrees(self.p['incline']):+.2f} deg"
+                 if self.p['backend'] == 'mujoco' and self.p['incline'] != 0.0 else '')
         self.get_logger().info(
-            f"backend={self.p['backend']} stepping={self.p['stepping']}, plans from "
+            f"backend={self.p['backend']} stepping={self.p['stepping']}{plane}, plans from "
             f"{self.p['stance_source']} and {self.p['swing_source']}: disarmed (call ~/arm)")
 
     def _log(self, level: str, text: str) -> None:

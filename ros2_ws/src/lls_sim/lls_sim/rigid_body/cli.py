@@ -26,6 +26,7 @@ import numpy as np
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 
 from .gait_table_builder import TABLE_BETA_RANGE
+from .incline import incline_deg_argument
 
 
 def _emit(args, data: dict, text: str) -> None:
@@ -225,10 +226,21 @@ def cmd_table(args) -> int:
     from .gait_table_builder import TABLE_DELTA, build_gait_points
     from .return_map import ReturnMap
 
-    pts, _ = build_gait_points(ReturnMap(), np.linspace(args.beta_min, args.beta_max, args.n))
+    betas = np.linspace(args.beta_min, args.beta_max, args.n)
+    if args.incline is None:
+        pts, _ = build_gait_points(ReturnMap(), betas)
+        where = ""
+    else:
+        from .gait_table_builder import incline_gait_points
+        from .incline import Incline
+
+        if not args.csv:
+            raise ValueError("--incline needs --csv PATH (the packaged table is the level one)")
+        pts = incline_gait_points(Incline(np.radians(args.incline), np.radians(args.heading)), betas)
+        where = f" on a {args.incline:g} deg incline (heading {args.heading:g} deg from uphill)"
     path = Path(args.csv) if args.csv else default_table_path()
     write_gait_csv(path, pts)
-    lines = [f"gait table at delta = {TABLE_DELTA} rad, {len(pts)} gaits, written to {path}",
+    lines = [f"gait table at delta = {TABLE_DELTA} rad{where}, {len(pts)} gaits, written to {path}",
              "  speed  beta_td  beta_lo   omega  T_step  max_eig"]
     lines += [f"  {p.speed:.3f}  {p.beta_des_td:.4f}  {p.beta_des_lo:.4f}  {p.omega:6.3f}  {p.step_period:.4f}  {p.max_eig:.3f}" for p in pts]
     _emit(args, {"path": str(path), "points": [asdict(p) for p in pts]}, "\n".join(lines))
@@ -308,7 +320,9 @@ def cmd_incline(args) -> int:
                      f"{b.fore_aft_impulse:+13.4f}  {b.min_force:+12.3f}")
     if found:
         lo, hi = found[0][0], found[-1][0]
-        lines.append(f"gaits found from {lo:+.2f} to {hi:+.2f} deg (beyond: the branch folds)")
+        ends = [f"{'folds before ' if edge != end else 'grid ends at '}{end:+.2f}"
+                for edge, end in ((lo, degs[0]), (hi, degs[-1]))]
+        lines.append(f"gaits found from {lo:+.2f} to {hi:+.2f} deg (downhill: {ends[0]}, uphill: {ends[1]} deg)")
         pushes = all(r.balance.lateral_impulse > 0.0 for _, r in found)
         lines.append("lateral impulse: " + ("pushes away from the foot at every incline (no push-pull crossing "
                                              "with the spring leg)" if pushes else "changes sign"))
@@ -368,6 +382,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="smallest beta_des^TD [rad] (the fastest gait)")
     s.add_argument("--beta-max", type=float, default=TABLE_BETA_RANGE[1],
                    help="largest beta_des^TD [rad] (the slowest gait)")
+    s.add_argument("--incline", type=incline_deg_argument, default=None,
+                   help="the gaits on a plane tilted by this [deg] in [-90, 90] (docs/slopes.md; needs --csv)")
+    s.add_argument("--heading", type=float, default=0.0,
+                   help="with --incline: the running direction from the uphill fall line [deg] (0 or 180)")
     s.set_defaults(func=cmd_table)
 
     s = sub.add_parser("gains", parents=[common], help="search (c1, c2) for the most stable surface")

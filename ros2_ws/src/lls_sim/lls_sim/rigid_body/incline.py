@@ -19,6 +19,7 @@ they are not.
 """
 from __future__ import annotations
 
+import argparse
 import math
 from dataclasses import dataclass
 
@@ -71,6 +72,14 @@ class Incline:
         """Rate of climb [m/s]: the height gained per second at W-frame ``velocity`` (vx, vy)."""
         gx, gy = self.plane_gravity()
         return -(gx * float(velocity[0]) + gy * float(velocity[1])) / self.g
+
+
+def incline_deg_argument(text: str) -> float:
+    """argparse type of an incline in degrees: a number in [-90, 90]."""
+    x = float(text)
+    if not (math.isfinite(x) and -90.0 <= x <= 90.0):
+        raise argparse.ArgumentTypeError(f"must be in [-90, 90] deg, got {text!r}")
+    return x
 
 
 def _number(owner, name: str) -> float:
