@@ -151,5 +151,6 @@ def test_climb_command_writes_its_csv_figure_and_the_rows_without_a_gait(tmp_pat
     rows = (tmp_path / "climb.csv").read_text().strip().splitlines()
     assert len(rows) == 3
     lines = proc.stdout.splitlines()
-    assert any(line.startswith("+1.0 deg at 1.00 m/s:") and "no fall" in line for line in lines)
+    assert any(line.startswith("+1.0 deg at 1.00 m/s:") and "no fall" in line and "crank motor" in line
+               for line in lines)
     assert any(line.startswith("+8.0 deg: no gait") for line in lines)

@@ -191,7 +191,7 @@ def cmd_climb(args) -> int:
         print(r.line())
     for line in summary_lines(rows):
         print(line)
-    path = climb_figure(rows, out / "climb.png")
+    path = climb_figure(rows, load_motors(args.motors), out / "climb.png")
     print(f"wrote {out / 'climb.csv'} and {path}")
     return 0
 

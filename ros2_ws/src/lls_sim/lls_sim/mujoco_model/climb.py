@@ -7,8 +7,10 @@ on the leg odometry and the heading hold on the gyro. Each run gives, from
 ground truth: whether and when it fell, the strides run, the mean speed of
 its last 40 stances, the course off the fall line and the height gained;
 and the speed loop's learnt ratio, the rigid-body gait's speed over the
-robot's for the same gait (the two models' speed agreement). An incline
-where the rigid-body model has no gait is a row with that reason.
+robot's for the same gait (the two models' speed agreement); and each
+motor's rms and peak torque and peak speed against its datasheet (the
+paper's Figs. 9-10 per incline, plots.motor_verdict). An incline where the
+rigid-body model has no gait is a row with that reason.
 
 The rows go to ``climb.csv`` as they come (resumable) and ``climb.png``
 shows them. Runs go to the local process pool or to Dask (lls_sim.sweep).
@@ -24,7 +26,10 @@ from ..sweep.checkpoint import CsvCheckpoint
 from ..sweep.executor import run_resumable
 
 COLUMNS = ("incline_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides", "mean_speed",
-           "course_deg", "height", "loop_ratio")
+           "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms", "hip_peak",
+           "hip_peak_rpm", "motors_suffice")
+#: the motor columns: rms and peak torque [N m] and peak speed [rpm] of each motor shaft (both legs)
+MOTOR_COLUMNS = COLUMNS[12:18]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
 NO_GAIT = "no gait"
 
@@ -42,6 +47,8 @@ class ClimbTrial:
 def run_climb_trial(trial: ClimbTrial) -> tuple:
     """The CSV row (COLUMNS) of one trial."""
     from .metrics import steady_gait, step_metrics
+    from .motors import load_motors
+    from .plots import motor_verdict
     from .robot_params import load_design
     from .runner import RunConfig, run
 
@@ -51,13 +58,17 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     try:
         result = run(RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed), design)
     except ValueError as exc:
-        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0, math.nan, math.nan, math.nan, math.nan)
+        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0) + (math.nan,) * 10 + (0,)
     steps = step_metrics(result)
+    checks = motor_verdict(result, load_motors())
+    crank, hip = checks["crank"], checks["hip"]
     mean = steady_gait(result, min(40, len(steps))).mean_speed if len(steps) >= 4 else math.nan
     log = result.log
     dx, dy = float(log["x"][-1] - log["x"][0]), float(log["y"][-1] - log["y"][0])
     return head + (int(result.failed), result.failure, round(float(log["t"][-1]), 3), len(steps) // 2, mean,
-                   math.degrees(math.atan2(dy, dx)), dx * math.sin(alpha), result.speed_ratio)
+                   math.degrees(math.atan2(dy, dx)), dx * math.sin(alpha), result.speed_ratio,
+                   crank.rms_torque, crank.peak_torque, crank.peak_speed_rpm, hip.rms_torque, hip.peak_torque,
+                   hip.peak_speed_rpm, int(crank.suffices and hip.suffices))
 
 
 @dataclass(frozen=True)
@@ -72,12 +83,16 @@ class ClimbRow:
     course_deg: float
     height: float
     loop_ratio: float
+    #: MOTOR_COLUMNS' values: (crank rms, crank peak [N m], crank peak [rpm], hip rms, hip peak, hip peak rpm)
+    motors: tuple = (math.nan,) * 6
+    motors_suffice: bool = False
 
     @classmethod
     def of(cls, row: dict) -> "ClimbRow":
         return cls(float(row["incline_deg"]), float(row["speed"]), bool(int(row["failed"])), row["failure"],
                    float(row["t_end"]), int(row["strides"]), float(row["mean_speed"]), float(row["course_deg"]),
-                   float(row["height"]), float(row["loop_ratio"]))
+                   float(row["height"]), float(row["loop_ratio"]), tuple(float(row[c]) for c in MOTOR_COLUMNS),
+                   bool(int(row["motors_suffice"])))
 
     @property
     def has_gait(self) -> bool:
@@ -92,9 +107,12 @@ class ClimbRow:
         if not self.has_gait:
             return f"{self.incline_deg:+.1f} deg: {self.failure}"
         state = f"FELL at {self.t_end:.1f} s ({self.failure})" if self.failed else f"{self.t_end:.0f} s, no fall"
+        crank_rms, crank_peak, crank_rpm = self.motors[:3]
         return (f"{self.incline_deg:+.1f} deg at {self.speed:.2f} m/s: {self.strides} strides, {state}; mean "
                 f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the fall line, height "
-                f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %")
+                f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %; crank motor "
+                f"{1e3 * crank_rms:.1f} mN m rms, {1e3 * crank_peak:.0f} peak, {crank_rpm:.0f} rpm peak: motors "
+                f"{'suffice' if self.motors_suffice else 'do NOT suffice'}")
 
 
 def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_dir,

@@ -362,35 +362,51 @@ def speed_steps_figure(rows, path, band: float = 0.02, bar: int = 10) -> Path:
     return _save(fig, path)
 
 
-def climb_figure(rows, path, bar_strides: int = 60) -> Path:
-    """The climb test (lls_sim.mujoco_model.climb.ClimbRow): speed of both models, strides run and course
-    against incline; falls crossed, inclines without a rigid-body gait shaded."""
-    fig, ax = plt.subplots(1, 3, figsize=(13, 4.2))
+def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
+    """The climb test (lls_sim.mujoco_model.climb.ClimbRow): top, speed of both models, strides run and
+    course against incline, falls crossed; bottom, each motor's rms and peak torque and peak speed against
+    its datasheet (Figs. 9-10 per incline); inclines without a rigid-body gait shaded."""
+    fig, ax = plt.subplots(2, 3, figsize=(13, 8))
     run = [r for r in rows if r.has_gait]
     ok = [r for r in run if not r.failed]
     fell = [r for r in run if r.failed]
     none = [r.incline_deg for r in rows if not r.has_gait]
     deg = [r.incline_deg for r in run]
-    ax[0].plot([r.incline_deg for r in ok], [r.mean_speed for r in ok], "o-", color="C0",
-               label="MuJoCo robot (speed loop, ground truth)")
-    ax[0].plot(deg, [r.speed * r.loop_ratio for r in run], "s--", color="C1",
-               label="rigid-body model, the same gait")
+    top = ax[0]
+    top[0].plot([r.incline_deg for r in ok], [r.mean_speed for r in ok], "o-", color="C0",
+                label="MuJoCo robot (speed loop, ground truth)")
+    top[0].plot(deg, [r.speed * r.loop_ratio for r in run], "s--", color="C1",
+                label="rigid-body model, the same gait")
     if fell:
-        ax[0].plot([r.incline_deg for r in fell], [r.speed for r in fell], "x", color="C3", ms=10, mew=2,
-                   label="fell")
-    ax[0].set_ylabel("speed [m/s]")
-    ax[1].bar(deg, [r.strides for r in run], width=0.35, color=["C3" if r.failed else "C0" for r in run])
-    ax[1].axhline(bar_strides, color="0.4", ls=":", label=f"{bar_strides} strides")
-    ax[1].set_ylabel("strides run (red: fell)")
-    ax[2].plot(deg, [r.course_deg for r in run], "o-", color="C2")
-    ax[2].axhline(0.0, color="0.6", lw=0.8)
-    ax[2].set_ylabel("course off the fall line over the run [deg]")
-    for axis in ax:
+        top[0].plot([r.incline_deg for r in fell], [r.speed for r in fell], "x", color="C3", ms=10, mew=2,
+                    label="fell")
+    top[0].set_ylabel("speed [m/s]")
+    top[1].bar(deg, [r.strides for r in run], width=0.35, color=["C3" if r.failed else "C0" for r in run])
+    top[1].axhline(bar_strides, color="0.4", ls=":", label=f"{bar_strides} strides")
+    top[1].set_ylabel("strides run (red: fell)")
+    top[2].plot(deg, [r.course_deg for r in run], "o-", color="C2")
+    top[2].axhline(0.0, color="0.6", lw=0.8)
+    top[2].set_ylabel("course off the fall line over the run [deg]")
+    top[0].legend(fontsize=7)
+    top[1].legend(fontsize=7)
+    bottom = ax[1]
+    for axis, (name, gm, i) in zip(bottom[:2], (("crank", motors.crank, 0), ("hip", motors.hip, 3))):
+        axis.plot(deg, [1e3 * r.motors[i] for r in run], "o-", color="C0", label="rms torque")
+        axis.plot(deg, [1e3 * r.motors[i + 1] for r in run], "s--", color="C1", label="peak torque")
+        axis.axhline(1e3 * gm.continuous_torque(), color="tab:green", label="continuous rating")
+        axis.axhline(1e3 * gm.motor.torque_constant * gm.drive.current, color="k", ls=":",
+                     label=f"drive limit ({gm.drive.current:.0f} A)")
+        axis.set_ylabel(f"{name} motor torque [mN m]")
+        axis.legend(fontsize=7)
+    for name, gm, i, style in (("crank", motors.crank, 2, "o-"), ("hip", motors.hip, 5, "s--")):
+        bottom[2].plot(deg, [r.motors[i] for r in run], style, label=f"{name} peak speed")
+    bottom[2].axhline(motors.crank.continuous_speed_rpm(), color="tab:green", label="continuous speed")
+    bottom[2].set_ylabel("motor speed [rpm]")
+    bottom[2].legend(fontsize=7)
+    for axis in ax.flat:
         for d in none:
             axis.axvspan(d - 0.25, d + 0.25, color="0.85", lw=0)
         axis.set_xlabel("incline [deg] (positive: uphill)")
-    ax[0].legend(fontsize=7)
-    ax[1].legend(fontsize=7)
     duration = max((r.t_end for r in run), default=0.0)
     fig.suptitle(f"Climb test: {duration:.0f} s runs up the fall line (grey: no rigid-body gait at that incline)")
     fig.tight_layout()
