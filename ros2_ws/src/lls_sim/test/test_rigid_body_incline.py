@@ -134,3 +134,34 @@ def test_cli_writes_the_incline_figure(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "incline_gaits.png").stat().st_size > 10_000
     assert "+1.00" in proc.stdout and "-1.00" in proc.stdout
+
+
+CLAW = ModelConventions(liftoff_on="claw")
+
+
+def test_clawed_foot_released_at_the_spring_legs_lift_off_angle_is_the_spring_gait():
+    spring = find_periodic_gait(ReturnMap(), 1.04, 0.16)
+    claw = find_periodic_gait(ReturnMap(conventions=CLAW, release_angle=spring.beta_lo), 1.04, 0.16,
+                              guess=(spring.v, spring.theta, spring.theta_dot, spring.omega))
+    assert claw.v == pytest.approx(spring.v, abs=1e-9)
+    assert claw.omega == pytest.approx(spring.omega, abs=1e-7)
+    assert claw.step_period == pytest.approx(spring.step_period, abs=1e-9)
+
+
+def test_clawed_foot_lets_go_at_its_release_angle_and_holds_tension_before():
+    rm = ReturnMap(conventions=CLAW, release_angle=0.9, incline=Incline.uphill(math.radians(1.0)))
+    g = find_periodic_gait(rm, 1.04, 0.16)
+    assert g.beta_lo == pytest.approx(0.9, abs=1e-9)
+    b = stance_balance(rm, g)
+    assert b.min_force < -1.0                        # it pulled
+    # the kinetic energy repeats; what is left at lift-off is the stretched spring's energy, which the
+    # release throws away: the crank pays for it too
+    assert b.mechanical_change > 1e-3
+    assert abs(b.residual) < 1e-9
+
+
+def test_a_release_angle_goes_with_a_clawed_foot_only():
+    with pytest.raises(ValueError, match="release_angle"):
+        ReturnMap(conventions=CLAW)
+    with pytest.raises(ValueError, match="release_angle"):
+        ReturnMap(release_angle=0.9)

@@ -307,6 +307,15 @@ def cmd_incline(args) -> int:
     degs = np.arange(args.min_deg, args.max_deg + 1e-9, args.step_deg)
     gains = LegAngleGains(args.c1, args.c2)
     rows = continue_over_incline(np.radians(degs), args.beta, args.delta, gains=gains)
+    claw = None
+    if args.claw_release is not None:
+        from dataclasses import replace
+
+        from .params import ADOPTED_CONVENTIONS
+
+        claw = continue_over_incline(np.radians(degs), args.beta, args.delta, gains=gains,
+                                     conventions=replace(ADOPTED_CONVENTIONS, liftoff_on="claw"),
+                                     release_angle=args.claw_release)
     found = [(d, r) for d, r in zip(degs, rows) if r is not None]
     lines = [f"periodic gaits at beta_des^TD = {args.beta} rad, delta = {args.delta} rad, up (+) and down (-) "
              f"the fall line; gains (c1, c2) = ({gains.c1}, {gains.c2})",
@@ -326,10 +335,19 @@ def cmd_incline(args) -> int:
         pushes = all(r.balance.lateral_impulse > 0.0 for _, r in found)
         lines.append("lateral impulse: " + ("pushes away from the foot at every incline (no push-pull crossing "
                                              "with the spring leg)" if pushes else "changes sign"))
+    if claw is not None:
+        found_claw = [(d, r) for d, r in zip(degs, claw) if r is not None]
+        lines.append(f"clawed foot released at beta^LO = {args.claw_release} rad (it holds tension): "
+                     + (f"gaits from {found_claw[0][0]:+.2f} to {found_claw[-1][0]:+.2f} deg" if found_claw
+                        else "no gait"))
+        lines += [f"  {d:+9.2f}  v {r.gait.v:6.4f}  omega {r.gait.omega:5.2f}  lateral {r.balance.lateral_impulse:+.4f}"
+                  f" N s  fore-aft {r.balance.fore_aft_impulse:+.4f} N s  force {r.balance.min_force:+.2f}.."
+                  f"{r.balance.peak_force:+.2f} N" for d, r in found_claw]
     out = []
     if args.out:
         out.append(str(plot_incline(rows, Path(args.out) / "incline_gaits.png",
-                                    f"rigid-body LLS on an incline, beta_des^TD = {args.beta}, delta = {args.delta}")))
+                                    f"rigid-body LLS on an incline, beta_des^TD = {args.beta}, delta = {args.delta}",
+                                    claw, args.claw_release)))
         lines.append("wrote " + ", ".join(out))
     data = [{"alpha_deg": d, "gait": r.gait.as_dict(), "max_eig": r.max_eig,
              "heading_eig": abs(r.heading_eigenvalue), "balance": asdict(r.balance)} for d, r in found]
@@ -401,6 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--step-deg", type=_positive_float, default=0.25, help="incline step [deg]")
     s.add_argument("--c1", type=float, default=0.18)
     s.add_argument("--c2", type=float, default=-0.02)
+    s.add_argument("--claw-release", type=float, default=None, metavar="BETA_LO",
+                   help="also the clawed foot (holds tension) released at this lift-off angle [rad]")
     s.set_defaults(func=cmd_incline)
     return p
 

@@ -125,10 +125,12 @@ def plot_gains(c1s, c2s, fraction, path, paper=(0.18, -0.02), best=None) -> Path
     return _save(fig, path)
 
 
-def plot_incline(rows, path, title: str) -> Path:
+def plot_incline(rows, path, title: str, claw_rows=None, claw_release=None) -> Path:
     """Gaits against incline (docs/slopes.md): speed and omega; eigenvalues; energy per stance; impulses.
 
-    ``rows``: InclineGait objects of one branch (alpha ascending, None where there is no gait).
+    ``rows``: InclineGait objects of one branch (alpha ascending, None where there is no gait);
+    ``claw_rows``: the same for the clawed foot released at ``claw_release`` [rad], drawn dashed on the
+    speed and impulse panels.
     """
     found = [r for r in rows if r is not None]
     deg = np.degrees([r.incline.alpha for r in found])
@@ -136,10 +138,15 @@ def plot_incline(rows, path, title: str) -> Path:
     ax = axes[0, 0]
     ax.plot(deg, [r.gait.v for r in found], "C0-o", ms=3, label="speed v [m/s]")
     ax.set_ylabel("speed at touch-down [m/s]")
-    ax2 = ax.twinx()
-    ax2.plot(deg, [r.gait.omega for r in found], "C1-s", ms=3, label="crank omega [rad/s]")
-    ax2.set_ylabel("crank omega, eq. (1) [rad/s]", color="C1")
-    ax.legend(handles=ax.get_lines() + ax2.get_lines(), loc="upper left", fontsize=8)
+    omega_ax = ax.twinx()
+    omega_ax.plot(deg, [r.gait.omega for r in found], "C1-s", ms=3, label="crank omega [rad/s]")
+    omega_ax.set_ylabel("crank omega, eq. (1) [rad/s]", color="C1")
+    claws = [r for r in (claw_rows or []) if r is not None]
+    claw_label = f"clawed foot, released at beta^LO = {claw_release:g} rad" if claws else ""
+    if claws:
+        ax.plot(np.degrees([r.incline.alpha for r in claws]), [r.gait.v for r in claws], "C0--", lw=1,
+                label=f"speed, {claw_label}")
+    ax.legend(handles=ax.get_lines() + omega_ax.get_lines(), loc="upper left", fontsize=8)
     ax.set_title("periodic gait at fixed beta_des^TD and delta")
     ax = axes[0, 1]
     ax.plot(deg, [r.max_eig for r in found], "C3-o", ms=3, label="max |eigenvalue| (all five)")
@@ -159,6 +166,13 @@ def plot_incline(rows, path, title: str) -> Path:
                    "leg impulse (push-only spring leg)",
                    (("lateral_impulse", "C4-o", "lateral impulse (+ pushes away from the foot)"),
                     ("fore_aft_impulse", "C5-s", "fore-aft impulse (+ forward)")))
+    if claws:
+        cdeg = np.degrees([r.incline.alpha for r in claws])
+        axes[1, 1].plot(cdeg, [r.balance.lateral_impulse for r in claws], "C4--", lw=1, label=f"lateral, {claw_label}")
+        axes[1, 1].plot(cdeg, [r.balance.fore_aft_impulse for r in claws], "C5--", lw=1,
+                        label=f"fore-aft, {claw_label}")
+        axes[1, 1].set_title("leg impulse (solid: push-only spring leg)")
+        axes[1, 1].legend(fontsize=7)
     fig.suptitle(title)
     fig.subplots_adjust(wspace=0.45, hspace=0.25)
     return _save(fig, path)

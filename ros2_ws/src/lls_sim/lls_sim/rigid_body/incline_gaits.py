@@ -164,9 +164,11 @@ def continue_over_incline(
     conventions: ModelConventions = ADOPTED_CONVENTIONS,
     gains: LegAngleGains = LegAngleGains(),
     gravity: float = STANDARD_GRAVITY,
+    release_angle: Optional[float] = None,
 ) -> list[Optional[InclineGait]]:
     """The gait at (beta_td, delta) continued over the incline angles ``alphas`` [rad], up the fall line
-    (negative alpha: down it), with gravity [m/s^2]. Starts at the alpha nearest 0 and walks both ways with a secant
+    (negative alpha: down it), with gravity [m/s^2]; ``release_angle`` [rad] with a clawed foot
+    (``conventions.liftoff_on == 'claw'``: ReturnMap). Starts at the alpha nearest 0 and walks both ways with a secant
     predictor; a branch stops at its first failure (None there and beyond: the gait has folded)."""
     a = check_grid("alphas", alphas)
     if np.any(np.abs(a) > math.pi / 2):
@@ -174,7 +176,7 @@ def continue_over_incline(
     out: list[Optional[InclineGait]] = [None] * len(a)
 
     def solve(alpha, guess):
-        rm = ReturnMap(params, conventions, incline=Incline(float(alpha), 0.0, gravity))
+        rm = ReturnMap(params, conventions, incline=Incline(float(alpha), 0.0, gravity), release_angle=release_angle)
         return rm, find_periodic_gait(rm, beta_td, delta, guess=guess)
 
     start = int(np.argmin(np.abs(a)))

@@ -101,7 +101,7 @@ def cockroach_conservative(d1: float = 0.0075, d2: float = -0.005) -> LLSParams:
 
 
 DamperOn = Literal["spring", "total"]
-LiftoffOn = Literal["total", "spring"]
+LiftoffOn = Literal["total", "spring", "claw"]
 DeltaFrame = Literal["inertial", "body"]
 HipSide = Literal["stance", "opposite"]
 
@@ -113,7 +113,9 @@ class ModelConventions:
     crank_phase_td: phase inside the sine of eq. (1) at touch-down [rad].
     damper_on: 'spring' = the damper acts across the spring alone (rate
         L' - l'), 'total' = on the total leg-length rate L'.
-    liftoff_on: stance ends at zero 'total' leg force or at zero 'spring' force.
+    liftoff_on: stance ends at zero 'total' leg force or at zero 'spring' force; 'claw' (not one of
+        the paper's open choices: the clawed foot of docs/slopes.md) holds tension too and is
+        released at a planned lift-off angle (ReturnMap's release_angle).
     delta_frame: the heading delta is measured from the 'inertial' +y axis or
         from the 'body' axis.
     hip_side: the stance hip is on the 'stance' side (left hip for a left
@@ -130,7 +132,7 @@ class ModelConventions:
         _check_finite("ModelConventions", "crank_phase_td", self.crank_phase_td)
         for name, allowed in (
             ("damper_on", ("spring", "total")),
-            ("liftoff_on", ("total", "spring")),
+            ("liftoff_on", ("total", "spring", "claw")),
             ("delta_frame", ("inertial", "body")),
             ("hip_side", ("stance", "opposite")),
         ):

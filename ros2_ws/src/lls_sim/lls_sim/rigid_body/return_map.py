@@ -83,9 +83,11 @@ class ReturnMap:
         t_max: float = 2.0,
         method: str = "rk8",
         incline: Incline = LEVEL,
+        release_angle: Optional[float] = None,
     ):
         """``incline``: the running plane (level by default); the map mirrors every stance, which holds
-        only when running along the fall line (:class:`.incline.Incline`).
+        only when running along the fall line (:class:`.incline.Incline`). ``release_angle``: with
+        ``conventions.liftoff_on == 'claw'``, the lift-off leg angle at which the clawed foot lets go.
 
         ``method`` 'rk8' (fixed-step 8th-order Dormand-Prince, default step 8e-3 s) or 'rk4'
         (classical, default step 2e-4 s); both agree with solve_ivp DOP853 at rtol 1e-12 to ~1e-11
@@ -108,7 +110,10 @@ class ReturnMap:
         self.t_max = float(t_max)
         c = conventions
         self._damper = st.DAMPER_SPRING if c.damper_on == "spring" else st.DAMPER_TOTAL
-        self._liftoff = st.LIFTOFF_TOTAL if c.liftoff_on == "total" else st.LIFTOFF_SPRING
+        self._liftoff = {"total": st.LIFTOFF_TOTAL, "spring": st.LIFTOFF_SPRING, "claw": st.LIFTOFF_CLAW}[c.liftoff_on]
+        if (c.liftoff_on == "claw") != (release_angle is not None):
+            raise ValueError("a release_angle [rad] is needed with liftoff_on='claw' (a clawed foot), and only then")
+        self.release_angle = release_angle
         self._hip_sign = 1.0 if c.hip_side == "stance" else -1.0
         self._P = {side: self._static_params(side) for side in ("left", "right")}
         self._res = np.empty(6)
@@ -122,6 +127,8 @@ class ReturnMap:
         P[st.P_HX], P[st.P_HY] = hip[0], hip[1]
         P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
         P[st.P_GX], P[st.P_GY] = self.incline.plane_gravity()
+        P[st.P_RELEASE] = self.release_angle if self.release_angle is not None else 0.0
+        P[st.P_SIDE] = side_sign(side)
         return P
 
     # ------------------------------------------------------------------ geometry
@@ -158,6 +165,8 @@ class ReturnMap:
         P[st.P_HX], P[st.P_HY], P[st.P_FX], P[st.P_FY] = hip[0], hip[1], foot[0], foot[1]
         P[st.P_DAMPER], P[st.P_LIFTOFF] = self._damper, self._liftoff
         P[st.P_GX], P[st.P_GY] = self.incline.plane_gravity()
+        P[st.P_RELEASE] = self.release_angle if self.release_angle is not None else 0.0
+        P[st.P_SIDE] = side_sign(side)
         return s0, P, foot
 
     def _lift_off_from(self, out, duration, P, side) -> LiftOff:

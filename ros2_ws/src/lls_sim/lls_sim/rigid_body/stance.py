@@ -41,10 +41,10 @@ _rest_length_rate = numba.njit(cache=True)(rest_length_rate_value)
 
 # indices into the parameter vector P passed to the kernels
 (P_M, P_I, P_K, P_C, P_L0, P_LDEV, P_OMEGA, P_PHASE, P_HX, P_HY, P_FX, P_FY, P_DAMPER, P_LIFTOFF,
- P_GX, P_GY) = range(16)
-N_PARAMS = 16
+ P_GX, P_GY, P_RELEASE, P_SIDE) = range(18)
+N_PARAMS = 18
 DAMPER_SPRING, DAMPER_TOTAL = 0.0, 1.0
-LIFTOFF_TOTAL, LIFTOFF_SPRING = 0.0, 1.0
+LIFTOFF_TOTAL, LIFTOFF_SPRING, LIFTOFF_CLAW = 0.0, 1.0, 2.0
 
 
 @numba.njit(cache=True)
@@ -94,8 +94,28 @@ def stance_rhs(t, s, P, out):
 
 
 @numba.njit(cache=True)
+def leg_angle_lo(s, P):
+    """The leg angle beta in the lift-off convention (lls_control.conventions) of the stance side P_SIDE."""
+    c = math.cos(s[2])
+    sn = math.sin(s[2])
+    hipx = s[0] + c * P[P_HX] - sn * P[P_HY]
+    hipy = s[1] + sn * P[P_HX] + c * P[P_HY]
+    dx = P[P_FX] - hipx
+    dy = P[P_FY] - hipy
+    bx = c * dx + sn * dy
+    by = -sn * dx + c * dy
+    beta = math.pi - P[P_SIDE] * math.atan2(-bx, by)
+    return (beta + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@numba.njit(cache=True)
 def liftoff_function(t, s, P):
-    """Event function: total (or spring) leg force; stance ends where it crosses zero downwards."""
+    """Event function: total (or spring) leg force; stance ends where it crosses zero downwards.
+
+    A clawed foot (LIFTOFF_CLAW) holds tension as well as compression, and is released where the leg
+    has swept back to the release angle P_RELEASE (beta in the lift-off convention)."""
+    if P[P_LIFTOFF] == LIFTOFF_CLAW:
+        return leg_angle_lo(s, P) - P[P_RELEASE]
     f, fs, ux, uy, rx, ry = leg_forces(t, s, P)
     if P[P_LIFTOFF] == LIFTOFF_SPRING:
         return fs
@@ -165,7 +185,7 @@ def integrate_stance(s0, P, h, t_max, out, record, A, b, c):
         rk_step(t, s, h, P, nxt, A, b, c, K, tmp)
         g = liftoff_function(t + h, nxt, P)
         step += 1
-        if step == 1 and g <= 0.0:
+        if step == 1 and g <= 0.0 and P[P_LIFTOFF] != LIFTOFF_CLAW:
             # the leg must load up after touch-down (g(0) = 0 exactly for spring-force lift-off)
             return -1.0
         if g <= 0.0 and g_prev > 0.0:
@@ -255,6 +275,7 @@ def touchdown_to_liftoff(v, delta, theta, theta_dot, beta_td, P, side, body_delt
     a = theta + side * beta_td
     P[P_FX] = hx - l_td * math.sin(a)
     P[P_FY] = hy + l_td * math.cos(a)
+    P[P_SIDE] = side
     head = delta + theta if body_delta == 1.0 else delta
     s0 = np.empty(6)
     s0[0] = 0.0
