@@ -95,7 +95,8 @@ def stance_rhs(t, s, P, out):
 
 @numba.njit(cache=True)
 def leg_angle_lo(s, P):
-    """The leg angle beta in the lift-off convention (lls_control.conventions) of the stance side P_SIDE."""
+    """The leg angle beta in the lift-off convention (lls_control.conventions) of the stance side P_SIDE:
+    pi - side * q, q the hip joint angle of the hip-to-foot direction, CCW from +y_B."""
     c = math.cos(s[2])
     sn = math.sin(s[2])
     hipx = s[0] + c * P[P_HX] - sn * P[P_HY]
@@ -290,17 +291,7 @@ def touchdown_to_liftoff(v, delta, theta, theta_dot, beta_td, P, side, body_delt
         res[5] = dur
         return
     th = out[2]
-    c = math.cos(th)
-    sn = math.sin(th)
-    hipx = out[0] + c * P[P_HX] - sn * P[P_HY]
-    hipy = out[1] + sn * P[P_HX] + c * P[P_HY]
-    dx = P[P_FX] - hipx
-    dy = P[P_FY] - hipy
-    bx = c * dx + sn * dy
-    by = -sn * dx + c * dy
-    q = math.atan2(-bx, by)  # hip joint angle, CCW from +y_B
-    beta_lo = math.pi - side * q
-    beta_lo = (beta_lo + math.pi) % (2.0 * math.pi) - math.pi
+    beta_lo = leg_angle_lo(out, P)          # P_SIDE = side, set above
     heading = math.atan2(-out[3], out[4])
     res[0] = math.sqrt(out[3] * out[3] + out[4] * out[4])
     res[1] = heading - th if body_delta == 1.0 else heading
