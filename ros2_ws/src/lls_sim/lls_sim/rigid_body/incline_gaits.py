@@ -42,7 +42,7 @@ from lls_control.leg_angle_law import LegAngleGains
 from . import stance as st
 from .incline import STANDARD_GRAVITY, Incline
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
-from .periodic_gait import NoPeriodicGait, PeriodicGait, find_periodic_gait
+from .periodic_gait import PeriodicGait, continue_branch, find_periodic_gait
 from .return_map import ReturnMap, StanceFailure
 from .stability import THETA_INDEX, stance_jacobian, step_jacobian
 from .sweeps import check_grid
@@ -156,6 +156,30 @@ def incline_gait(rm: ReturnMap, gait: PeriodicGait, gains: LegAngleGains) -> Inc
     return InclineGait(rm.incline, gait, stance_balance(rm, gait), lam, heading)
 
 
+def incline_branch(
+    alphas: Sequence[float],
+    beta_td: float = 1.04,
+    delta: float = 0.16,
+    params: LLSParams = SECTION_IV_A,
+    conventions: ModelConventions = ADOPTED_CONVENTIONS,
+    gravity: float = STANDARD_GRAVITY,
+    release_angle: Optional[float] = None,
+) -> list[Optional[tuple[ReturnMap, PeriodicGait]]]:
+    """The gait at (beta_td, delta) continued over the incline angles ``alphas`` [rad], up the fall line
+    (negative alpha: down it), with gravity [m/s^2]; ``release_angle`` [rad] with a clawed foot
+    (``conventions.liftoff_on == 'claw'``: ReturnMap). (return map, gait) per alpha, from the alpha
+    nearest 0 both ways (periodic_gait.continue_branch): None where the gait has folded."""
+    a = check_grid("alphas", alphas)
+    if np.any(np.abs(a) > math.pi / 2):
+        raise ValueError(f"alphas must be within [-pi/2, pi/2] rad, got {a.min():g}..{a.max():g}")
+
+    def solve(alpha, guess):
+        rm = ReturnMap(params, conventions, incline=Incline(alpha, 0.0, gravity), release_angle=release_angle)
+        return rm, find_periodic_gait(rm, beta_td, delta, guess=guess)
+
+    return continue_branch(a, int(np.argmin(np.abs(a))), solve, lambda found: _unknowns(found[1]))
+
+
 def continue_over_incline(
     alphas: Sequence[float],
     beta_td: float = 1.04,
@@ -166,40 +190,9 @@ def continue_over_incline(
     gravity: float = STANDARD_GRAVITY,
     release_angle: Optional[float] = None,
 ) -> list[Optional[InclineGait]]:
-    """The gait at (beta_td, delta) continued over the incline angles ``alphas`` [rad], up the fall line
-    (negative alpha: down it), with gravity [m/s^2]; ``release_angle`` [rad] with a clawed foot
-    (``conventions.liftoff_on == 'claw'``: ReturnMap). Starts at the alpha nearest 0 and walks both ways with a secant
-    predictor; a branch stops at its first failure (None there and beyond: the gait has folded)."""
-    a = check_grid("alphas", alphas)
-    if np.any(np.abs(a) > math.pi / 2):
-        raise ValueError(f"alphas must be within [-pi/2, pi/2] rad, got {a.min():g}..{a.max():g}")
-    out: list[Optional[InclineGait]] = [None] * len(a)
-
-    def solve(alpha, guess):
-        rm = ReturnMap(params, conventions, incline=Incline(float(alpha), 0.0, gravity), release_angle=release_angle)
-        return rm, find_periodic_gait(rm, beta_td, delta, guess=guess)
-
-    start = int(np.argmin(np.abs(a)))
-    try:
-        rm, g = solve(a[start], None)
-    except (NoPeriodicGait, StanceFailure):
-        return out
-    out[start] = incline_gait(rm, g, gains)
-    for direction in (1, -1):
-        hist = [(float(a[start]), _unknowns(g))]
-        j = start + direction
-        while 0 <= j < len(a):
-            aj = float(a[j])
-            pred = hist[-1][1] if len(hist) < 2 else (
-                hist[-1][1] + (hist[-1][1] - hist[-2][1]) * (aj - hist[-1][0]) / (hist[-1][0] - hist[-2][0]))
-            try:
-                rm_j, gj = solve(aj, pred)
-            except (NoPeriodicGait, StanceFailure):
-                break
-            out[j] = incline_gait(rm_j, gj, gains)
-            hist.append((aj, _unknowns(gj)))
-            j += direction
-    return out
+    """:func:`incline_branch` with each gait's energy balance, impulses and eigenvalues (gains of eq. 2)."""
+    branch = incline_branch(alphas, beta_td, delta, params, conventions, gravity, release_angle)
+    return [None if found is None else incline_gait(*found, gains) for found in branch]
 
 
 def _unknowns(g: PeriodicGait) -> np.ndarray:

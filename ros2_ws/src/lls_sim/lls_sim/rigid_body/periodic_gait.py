@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
@@ -186,6 +186,41 @@ def find_conservative_gait(
     )
 
 
+def continue_branch(grid: Sequence[float], start: int, solve: Callable, unknowns: Callable,
+                    guess: Optional[Sequence[float]] = None) -> list:
+    """Natural-parameter continuation of ``solve(p, guess)`` over the parameter values ``grid``.
+
+    Solves first at ``grid[start]`` (from ``guess``, else ``solve``'s default), then walks up and down
+    the grid; each solve starts from a secant predictor through the ``unknowns`` of the two previous
+    results. A branch stops at the first failure (NoPeriodicGait or StanceFailure: a fold or the edge
+    of the family), leaving None there and beyond.
+    """
+    out: list = [None] * len(grid)
+    try:
+        first = solve(float(grid[start]), guess)
+    except (NoPeriodicGait, StanceFailure):
+        return out
+    out[start] = first
+    for direction in (1, -1):
+        hist = [(float(grid[start]), unknowns(first))]
+        j = start + direction
+        while 0 <= j < len(grid):
+            pj = float(grid[j])
+            if len(hist) >= 2:
+                (p1, x1), (p2, x2) = hist[-2], hist[-1]
+                pred = x2 + (x2 - x1) * (pj - p2) / (p2 - p1)
+            else:
+                pred = hist[-1][1]
+            try:
+                result = solve(pj, pred)
+            except (NoPeriodicGait, StanceFailure):
+                break
+            out[j] = result
+            hist.append((pj, unknowns(result)))
+            j += direction
+    return out
+
+
 def continue_over_delta(
     rm: ReturnMap,
     beta_td: float,
@@ -193,39 +228,11 @@ def continue_over_delta(
     start_delta: float = 0.16,
     guess: Optional[Sequence[float]] = None,
 ) -> list[Optional[PeriodicGait]]:
-    """Natural-parameter continuation along delta at fixed beta_td (None where no gait is found).
-
-    Solves first at the grid delta nearest ``start_delta`` (from ``guess`` or
-    the default guess), then walks up and down the grid; each solve starts
-    from a secant predictor through the two previous gaits.  A branch stops
-    at the first failure (a fold or the edge of the gait family).
-    """
+    """Natural-parameter continuation along delta at fixed beta_td (None where no gait is found),
+    from the grid delta nearest ``start_delta`` (:func:`continue_branch`)."""
     d = np.asarray(deltas, dtype=float)
-    out: list[Optional[PeriodicGait]] = [None] * len(d)
-    start = int(np.argmin(np.abs(d - start_delta)))
-    try:
-        g_start = find_periodic_gait(rm, beta_td, float(d[start]), guess=guess)
-    except (NoPeriodicGait, StanceFailure):
-        return out
-    out[start] = g_start
-    for direction in (1, -1):
-        hist = [(float(d[start]), _unknowns(g_start))]
-        j = start + direction
-        while 0 <= j < len(d):
-            dj = float(d[j])
-            if len(hist) >= 2:
-                (d1, x1), (d2, x2) = hist[-2], hist[-1]
-                pred = x2 + (x2 - x1) * (dj - d2) / (d2 - d1)
-            else:
-                pred = hist[-1][1]
-            try:
-                g = find_periodic_gait(rm, beta_td, dj, guess=pred)
-            except (NoPeriodicGait, StanceFailure):
-                break
-            out[j] = g
-            hist.append((dj, _unknowns(g)))
-            j += direction
-    return out
+    return continue_branch(d, int(np.argmin(np.abs(d - start_delta))),
+                           lambda delta, x: find_periodic_gait(rm, beta_td, delta, guess=x), _unknowns, guess)
 
 
 def _unknowns(g: PeriodicGait) -> np.ndarray:
