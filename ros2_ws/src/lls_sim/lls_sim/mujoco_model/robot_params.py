@@ -25,6 +25,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from lls_control.conventions import paper_to_ros
+
 from .sensors import GyroParams
 
 
@@ -191,10 +193,17 @@ class TerrainParams:
     def level(self) -> bool:
         return self.incline == 0.0
 
+    def plane(self, g: float):
+        """The same plane for the rigid-body model (:class:`lls_sim.rigid_body.incline.Incline`), gravity g."""
+        from lls_sim.rigid_body.incline import Incline
+
+        return Incline(self.incline, self.heading, g)
+
     def plane_gravity(self, g: float) -> tuple[float, float]:
-        """In-plane gravity (x, y) in the MuJoCo world (REP-103: x the starting direction, y left) [m/s^2]."""
-        s = g * math.sin(self.incline)
-        return -s * math.cos(self.heading) + 0.0, s * math.sin(self.heading) + 0.0   # + 0.0: no "-0" in the MJCF
+        """In-plane gravity (x, y) in the MuJoCo world (REP-103: x the starting direction, y left) [m/s^2]:
+        the rigid-body model's, which is in the paper frame (x right, y the starting direction)."""
+        x, y = paper_to_ros(*self.plane(g).plane_gravity())
+        return x + 0.0, y + 0.0              # + 0.0: no "-0" in the MJCF
 
 
 @dataclass(frozen=True)

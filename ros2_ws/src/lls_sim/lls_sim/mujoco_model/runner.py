@@ -58,9 +58,8 @@ def gait_table_for(terrain: TerrainParams, g: float) -> GaitTable:
     if terrain.level:
         return GaitTable.default()
     from lls_sim.rigid_body.gait_table_builder import incline_gait_points
-    from lls_sim.rigid_body.incline import Incline
 
-    return GaitTable(incline_gait_points(Incline(terrain.incline, terrain.heading, g)))
+    return GaitTable(incline_gait_points(terrain.plane(g)))
 
 
 def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[GaitPoint, str]:
