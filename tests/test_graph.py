@@ -115,20 +115,19 @@ def test_lockstep_steps_one_servo_period_per_millisecond_and_no_plan_is_late(mai
     assert summary['plans_late'] == 0 and summary['plans_rejected'] == 0
 
 
-def test_speed_step_changes_the_mean_speed_within_10_strides(processes, ros_env, tmp_path):
-    # 1.0 -> 1.1 m/s: both inside the speeds the MuJoCo robot runs at (docs/mujoco_model.md);
-    # the planner ramps the gait by at most 0.015 m/s per stance.
-    code, summary = run_graph(processes, ros_env, tmp_path, '--speed', '1.0', '--duration', '9',
-                              '--speed-step', '3:1.1')
+def test_a_speed_step_settles_within_10_strides_through_the_graph(processes, ros_env, tmp_path):
+    """/cmd_vel 1.0 -> 1.3 m/s: the planner node's transition (lls_control.speed_transition) brings every
+    stride from the 10th after the command within 2 % of it, by the bridge's ground truth."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--speed', '1.0', '--duration', '10',
+                              '--speed-step', '3:1.3')
     assert code == 0
-    steps = read_steps(tmp_path / 'steps.csv')
-    before = [s['mean_speed'] for s in steps if 1.5 < s['t_td'] < 3.0]
-    # 10 strides = 20 steps after the command (applied from the next touch-down).
-    after = [s['mean_speed'] for s in steps if s['t_td'] > 3.0][10:20]
-    assert len(before) >= 4 and len(after) == 10
-    mean_before, mean_after = sum(before) / len(before), sum(after) / len(after)
-    assert mean_after > mean_before + 0.04, (mean_before, mean_after)
-    assert summary['commanded_speed'] == pytest.approx(1.1)
+    steps = [s for s in read_steps(tmp_path / 'steps.csv') if s['t_td'] > 3.0]
+    strides = [(a['mean_speed'] * a['stance_time'] + b['mean_speed'] * b['stance_time'])
+               / (a['stance_time'] + b['stance_time']) for a, b in zip(steps[::2], steps[1::2])]
+    assert len(strides) >= 14, strides
+    assert max(abs(v / 1.3 - 1.0) for v in strides[10:]) < 0.02, strides
+    assert abs(strides[0] - 1.0) < 0.05, strides          # the step did not come before the command
+    assert summary['commanded_speed'] == pytest.approx(1.3)
 
 
 def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):

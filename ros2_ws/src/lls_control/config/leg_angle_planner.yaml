@@ -42,6 +42,26 @@ leg_angle_planner:
     ramp_fast_speed: 1.0
     # largest decrease of the gait's speed per stance [m/s]; allowed: [0.0001, 1]
     ramp_decel: 0.01
+    # a /cmd_vel step starts a transition (leg angles at the robot's speed, the crank led towards the command); false: every step is a ramp; allowed: a bool
+    transition: true
+    # a new command at least this far from the odometry's stride speed starts a transition [m/s]; allowed: [0.001, 1]
+    transition_enter: 0.03
+    # the transition hands over to the command's gait when the stride speed is within this of it [m/s], <= transition_enter; allowed: [0.001, 1]
+    transition_leave: 0.03
+    # largest lead of the crank's speed over the robot's when speeding up [m/s]; allowed: [0.001, 1]
+    transition_lead_up: 0.2
+    # largest lead of the crank's speed below the robot's when slowing, up to transition_slow_speed [m/s]; allowed: [0.001, 1]
+    transition_lead_down_slow: 0.05
+    # the same from transition_fast_speed (linear between) [m/s]; allowed: [0.001, 1]
+    transition_lead_down_fast: 0.2
+    # fraction of the speed error the crank is led by when slowing [1]; allowed: [0.01, 1]
+    transition_down_gain: 0.75
+    # robot speed up to which transition_lead_down_slow holds [m/s]; allowed: [0.01, 10]
+    transition_slow_speed: 0.8
+    # robot speed from which transition_lead_down_fast holds [m/s]; allowed: [0.01, 10]
+    transition_fast_speed: 1.1
+    # a step down to a command below this is followed as a ramp [m/s]; allowed: [0.01, 10]
+    transition_min_down_command: 0.9
     # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]
     heading_gain: 0.15
     # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]

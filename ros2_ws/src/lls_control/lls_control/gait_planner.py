@@ -8,9 +8,12 @@ touch-down angle of one leg, with the crank motion of eq. (1) (omega and its
 phase) from the gait table at the speed latched at that touch-down.
 
 Speed: the commanded speed (clamped to the speed loop's range) is followed
-at touch-downs, as a ramp of the gait-table speed per stance
-(lls_control.speed_ramp: an abrupt change of omega and beta_des makes the
-robot stumble). The table speed is the command times the ratio
+at touch-downs. A step of it starts a transition (lls_control.speed_transition:
+the leg angles of the gait at the robot's speed, the crank of eq. (1) ahead
+of it, then the command's gait); small changes, and steps down into the slow
+gaits, are followed as a ramp of the gait-table speed per stance
+(lls_control.speed_ramp: moving the whole gait faster makes the robot
+stumble). The table speed is the command times the ratio
 the stride-level speed loop learns from the planner's own leg odometry
 (lls_control.speed_regulator, lls_control.leg_odometry), fed by the same
 contact events: the loop is causal and every layout of the graph plans the
@@ -31,6 +34,7 @@ from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
+from lls_control.speed_transition import HANDOVER, SpeedTransition, TransitionParams
 
 
 @dataclass(frozen=True)
@@ -74,7 +78,8 @@ class GaitPlanner:
     def __init__(self, gait: GaitPoint, params: PlannerParams = PlannerParams(),
                  table: Optional[GaitTable] = None, ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
-                 commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams()):
+                 commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams(),
+                 transition: TransitionParams = TransitionParams()):
         self.table = table
         self.gait = gait
         self.ramp = ramp
@@ -82,6 +87,7 @@ class GaitPlanner:
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
         self.odometry = LegOdometry(geometry, turn_model(MUJOCO_STANCE_TURN))
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
+        self.transition = SpeedTransition(self.regulator.commanded, transition)
         self.heading = HeadingHold(heading)
         self._schedule_gains()
         for step in (0, 1):                       # the initial plans serve stances 0 and 1
@@ -93,11 +99,12 @@ class GaitPlanner:
                  ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(),
                  geometry: LegGeometry = LegGeometry(),
-                 heading: HeadingHoldParams = HeadingHoldParams()) -> "GaitPlanner":
+                 heading: HeadingHoldParams = HeadingHoldParams(),
+                 transition: TransitionParams = TransitionParams()) -> "GaitPlanner":
         """Commanded ``speed``, started on the table's gait at ``speed`` times the loop's feed-forward
         ratio there (ValueError outside the table)."""
         return cls(initial_gait(table, speed, speed_loop), params, table, ramp, speed_loop, geometry,
-                   commanded=speed, heading=heading)
+                   commanded=speed, heading=heading, transition=transition)
 
     @property
     def commanded(self) -> float:
@@ -111,8 +118,26 @@ class GaitPlanner:
         """
         return self.regulator.command(speed)
 
+    def _table_gait(self, robot_speed: float) -> GaitPoint:
+        """The table's gait that should give ``robot_speed`` [m/s] (clamped to the table)."""
+        lo, hi = self.table.speed_range
+        return self.table.lookup(min(max(self.regulator.table_speed_for(robot_speed), lo), hi))
+
+    def _set_gait(self, gait: GaitPoint) -> None:
+        self.gait = gait
+        self.law.set_desired(gait.beta_des_td, gait.beta_des_lo)
+
     def _follow_command(self) -> None:
         if self.table is None:
+            return
+        stance = self.transition.next_stance(self.regulator.commanded, self.regulator.stride_speed())
+        if stance == HANDOVER:
+            self._set_gait(self._table_gait(self.regulator.commanded))
+            return
+        if stance is not None:
+            # The leg angles of the robot's speed, the crank's omega of the speed it is led to.
+            crank = self._table_gait(stance.crank_speed)
+            self._set_gait(replace(self._table_gait(stance.legs_speed), omega=crank.omega))
             return
         if self.regulator.lagging(self.gait.speed):
             return
@@ -120,8 +145,7 @@ class GaitPlanner:
         target = min(max(self.regulator.table_speed(), lo), hi)
         speed = self.ramp.next_speed(self.gait.speed, target, self.regulator.expected_speed(self.gait.speed))
         if speed != self.gait.speed:
-            self.gait = self.table.lookup(speed)
-            self.law.set_desired(self.gait.beta_des_td, self.gait.beta_des_lo)
+            self._set_gait(self.table.lookup(speed))
 
     def _schedule_gains(self) -> None:
         """With a gain schedule: (c1, c2) for the robot speed the gait in force is for."""

@@ -139,6 +139,11 @@ class SpeedRegulator:
         """The gait-table speed that should give the commanded speed."""
         return self.commanded * self.scale
 
+    def table_speed_for(self, robot_speed: float) -> float:
+        """The gait-table speed that should give ``robot_speed`` [m/s] (the feed-forward ratio there times
+        the learnt correction)."""
+        return robot_speed * self.params.feedforward_ratio(robot_speed) * self.correction
+
     def expected_speed(self, table_speed: float) -> float:
         """The robot speed the table's gait at ``table_speed`` should give (the ratio at that speed)."""
         return self.params.robot_speed(table_speed, self.correction)

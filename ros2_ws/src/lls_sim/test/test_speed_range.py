@@ -103,23 +103,23 @@ def test_without_gyro_the_speed_matches_within_the_odometrys_error(runs):
 
 
 #: Strides after a step of the command by which the robot is within 2 % of it (the issue's bar is 10;
-#: measured 8 up from 1.0 m/s and 16 down, where the gait ramps at 0.01 m/s per stance:
-#: lls_control.speed_ramp, docs/speed_range.md).
-SETTLED_AFTER = {+0.3: 10, -0.3: 18}
+#: measured 7-8 for the steps followed by a transition, lls_control.speed_transition, and 16 for the
+#: step down into the slow gaits, which the gait ramps at 0.01 m/s per stance: docs/speed_range.md).
+SETTLED_AFTER = {(1.0, 1.3): 10, (1.3, 1.0): 10, (1.0, 0.7): 18}
 
 
-@pytest.mark.parametrize("step", sorted(SETTLED_AFTER))
-def test_speed_steps_settle_without_a_fall(step):
-    """From 1.0 m/s, a step of +-0.3 m/s at 6 s: every stride from SETTLED_AFTER[step] on (8 strides) runs
-    within 2 % of the new command, by ground truth (the distance between left touch-downs)."""
-    result = run(RunConfig(speed=1.0, duration=6.0 + 0.45 * (SETTLED_AFTER[step] + 9),
-                           speed_steps=((6.0, 1.0 + step),)))
+@pytest.mark.parametrize("start, target", sorted(SETTLED_AFTER))
+def test_speed_steps_settle_without_a_fall(start, target):
+    """A step of the command at 6 s: every stride from SETTLED_AFTER[step] on (8 strides) runs within 2 % of
+    the new command, by ground truth (the distance between left touch-downs)."""
+    settled = SETTLED_AFTER[(start, target)]
+    result = run(RunConfig(speed=start, duration=6.0 + 0.45 * (settled + 9), speed_steps=((6.0, target),)))
     assert not result.failed, result.failure
     tds = [e.time for e in result.events if e.kind == EventKind.TOUCHDOWN and e.side == "left" and e.time > 6.0]
-    strides = list(zip(tds, tds[1:]))[SETTLED_AFTER[step]:SETTLED_AFTER[step] + 8]
+    strides = list(zip(tds, tds[1:]))[settled:settled + 8]
     assert len(strides) == 8
     speeds = [ground_truth_distance(result, a, b) / (b - a) for a, b in strides]
-    assert max(abs(v / (1.0 + step) - 1.0) for v in speeds) < 0.02, speeds
+    assert max(abs(v / target - 1.0) for v in speeds) < 0.02, speeds
 
 
 def test_strides_to_settle_is_the_first_stride_from_which_all_stay_in_the_band():

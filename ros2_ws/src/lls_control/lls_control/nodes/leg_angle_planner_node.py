@@ -10,10 +10,13 @@ new target goes out on ``/touchdown_targets`` (lls_msgs_py/TouchdownTarget,
 transient-local) with the crank motion of eq. (1) for that stance. The
 commanded speed is latched at each touch-down: beta_des^TD, beta_des^LO,
 omega and the crank phase come from the gait table at that speed, so one
-stance is planned from one speed. A step of the command is followed as a
+stance is planned from one speed. A step of the command starts a
+transition (``transition_*``, lls_control.speed_transition: the leg angles
+of the gait at the robot's speed, the crank ahead of it, then the command's
+gait); small changes and steps down into the slow gaits are followed as a
 ramp of the gait's speed per stance (``ramp_*``, lls_control.speed_ramp:
-an abrupt change of omega and beta_des makes the robot stumble). At start one plan per leg (step 0) is
-published from the gait at ``speed``.
+moving the whole gait faster makes the robot stumble). At start one plan per
+leg (step 0) is published from the gait at ``speed``.
 
 Speed loop (lls_control.speed_regulator): the gait-table speed is the
 command times a ratio learnt per stance from the planner's own leg odometry
@@ -37,6 +40,7 @@ from lls_control.leg_angle_law import LegAngleGains
 from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams
+from lls_control.speed_transition import TransitionParams
 from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
@@ -80,6 +84,26 @@ PARAMETERS = (
               0.01, 10.0),
     ParamSpec('ramp_decel', SpeedRamp.decel, 'largest decrease of the gait\'s speed per stance [m/s]',
               0.0001, 1.0),
+    ParamSpec('transition', TransitionParams.enabled, 'a /cmd_vel step starts a transition (leg angles at '
+              'the robot\'s speed, the crank led towards the command); false: every step is a ramp'),
+    ParamSpec('transition_enter', TransitionParams.enter, 'a new command at least this far from the '
+              'odometry\'s stride speed starts a transition [m/s]', 0.001, 1.0),
+    ParamSpec('transition_leave', TransitionParams.leave, 'the transition hands over to the command\'s gait '
+              'when the stride speed is within this of it [m/s], <= transition_enter', 0.001, 1.0),
+    ParamSpec('transition_lead_up', TransitionParams.lead_up, 'largest lead of the crank\'s speed over the '
+              'robot\'s when speeding up [m/s]', 0.001, 1.0),
+    ParamSpec('transition_lead_down_slow', TransitionParams.lead_down_slow, 'largest lead of the crank\'s '
+              'speed below the robot\'s when slowing, up to transition_slow_speed [m/s]', 0.001, 1.0),
+    ParamSpec('transition_lead_down_fast', TransitionParams.lead_down_fast, 'the same from '
+              'transition_fast_speed (linear between) [m/s]', 0.001, 1.0),
+    ParamSpec('transition_down_gain', TransitionParams.down_gain, 'fraction of the speed error the crank is '
+              'led by when slowing [1]', 0.01, 1.0),
+    ParamSpec('transition_slow_speed', TransitionParams.slow_speed, 'robot speed up to which '
+              'transition_lead_down_slow holds [m/s]', 0.01, 10.0),
+    ParamSpec('transition_fast_speed', TransitionParams.fast_speed, 'robot speed from which '
+              'transition_lead_down_fast holds [m/s]', 0.01, 10.0),
+    ParamSpec('transition_min_down_command', TransitionParams.min_down_command, 'a step down to a command '
+              'below this is followed as a ramp [m/s]', 0.01, 10.0),
     ParamSpec('heading_gain', HeadingHoldParams.gain, 'heading hold: touch-down angle offset per radian of '
               'heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]',
               0.0, 2.0),
@@ -115,7 +139,8 @@ class LegAnglePlannerNode(Node):
         loop = self._speed_loop(table)
         self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
                                             leg_geometry(self.p),
-                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit']))
+                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit']),
+                                            self._transition())
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
@@ -144,6 +169,17 @@ class LegAnglePlannerNode(Node):
                              p['ramp_decel'])
         except ValueError as exc:
             raise ParameterError(f'parameters ramp_slow_speed, ramp_fast_speed: {exc}') from None
+
+    def _transition(self) -> TransitionParams:
+        p = self.p
+        try:
+            return TransitionParams(p['transition_enter'], p['transition_leave'], p['transition_lead_up'],
+                                    p['transition_lead_down_slow'], p['transition_lead_down_fast'],
+                                    p['transition_slow_speed'], p['transition_fast_speed'],
+                                    p['transition_min_down_command'], p['transition_down_gain'],
+                                    p['transition'])
+        except ValueError as exc:
+            raise ParameterError(f'parameters transition_*: {exc}') from None
 
     def _speed_loop(self, table: GaitTable) -> SpeedLoopParams:
         p = self.p

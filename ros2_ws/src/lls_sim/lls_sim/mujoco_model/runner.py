@@ -32,6 +32,7 @@ from lls_control.leg_angle_planner import GainSchedule, PlannerParams
 from lls_control.heading_hold import HeadingHoldParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
+from lls_control.speed_transition import TransitionParams
 from lls_control.leg_servo import GaitServo, ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
@@ -80,7 +81,8 @@ def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[Gai
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Parameters of the controllers, the speed loop, the speed ramp and the heading hold (each validated by its own dataclass)."""
+    """Parameters of the controllers, the speed loop, the speed transitions and ramp and the heading hold (each
+    validated by its own dataclass)."""
 
     #: The robot's gains: scheduled by speed (lls_control.leg_angle_planner.GainSchedule); the paper's
     #: fixed (0.18, -0.02) is PlannerParams() (``lls_sim_run speeds --gains paper``).
@@ -90,6 +92,7 @@ class ControllerConfig:
     debounce: DebounceParams = field(default_factory=DebounceParams)
     speed_loop: SpeedLoopParams = field(default_factory=SpeedLoopParams)
     ramp: SpeedRamp = field(default_factory=SpeedRamp)
+    transition: TransitionParams = field(default_factory=TransitionParams)
     heading: HeadingHoldParams = field(default_factory=HeadingHoldParams)
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
@@ -168,7 +171,8 @@ class ClosedLoop:
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
         planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
-                              geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading)
+                              geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading,
+                              transition=config.transition)
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,

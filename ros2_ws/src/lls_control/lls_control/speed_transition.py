@@ -1,0 +1,131 @@
+"""Speed steps in a few strides: the leg angles follow the robot's speed, the crank leads it.
+
+A new speed command far from the robot's speed starts a transition. Each stance of it runs a gait
+made of two gaits of the table (eqs. 1-4):
+
+- the leg angles (beta_des^TD, beta_des^LO of eqs. 2-4, the touch-down state, the stance period) of
+  the gait for the speed the robot has, its leg odometry's last stride;
+- the crank speed omega of eq. (1) of the gait for that speed plus a lead towards the command:
+  the speed error, at most ``lead_up``, when speeding up; ``down_gain`` times the error, at most
+  ``lead_down`` (by robot speed), when slowing down.
+
+The crank sets the energy per stance, so the robot accelerates or brakes, while its feet land
+where the gait of its present speed puts them. When the stride speed is within ``leave`` of the
+command, the transition hands over to the command's own gait and ends (the speed loop and the ramp
+of lls_control.speed_ramp are in charge again until the next command).
+
+Why this design (measured on the MuJoCo robot, docs/speed_range.md): moving the whole gait
+(omega and beta_des together) faster than about 0.01 m/s per stance lets the robot fall behind its
+gait, and a gait for a speed the robot does not have costs it its lateral bounce (the heading at
+touch-down 0.22 -> 0.03 rad) and then stalls it. With the leg angles held at the robot's speed and
+the crank up to 0.2 m/s ahead, +-0.3 m/s steps from 1.0 m/s up settle in 7-10 strides, steps up
+from 0.6-0.7 m/s in 6-9. The window is narrow where the robot is slowest: from 0.6 m/s a lead of
+0.15 or 0.25 m/s stalls it. Slowing, the robot goes on decelerating for a stride or two after
+the crank is back at the command's speed; ``down_gain`` < 1 takes that undershoot out (1.3 -> 1.0
+m/s settled in 7-12 strides with the error itself as the lead, 8-9 with 0.75 of it). Slowing into
+the slow gaits is left to the ramp (``min_down_command``): there the lateral bounce collapses with
+any lead tried (0.03-0.08 m/s), the robot undershoots and the bounce, regrowing, rings the speed
+for 20 strides or stalls it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TransitionParams:
+    """Speed transitions (all speeds in m/s, robot speeds).
+
+    enter: a new command at least this far from the robot's stride speed starts a transition;
+    leave: the transition ends when the stride speed is within this of the command;
+    lead_up: the crank's largest lead when speeding up; lead_down_slow / lead_down_fast: its largest
+    lead when slowing down, at robot speeds up to ``slow_speed`` / from ``fast_speed`` (linear
+    between); down_gain in (0, 1]: the fraction of the speed error the crank is led by when slowing;
+    min_down_command: a step down to a command below this is left to the ramp;
+    enabled: False leaves every step to the ramp (the design before, docs/speed_range.md).
+    """
+
+    enter: float = 0.03
+    leave: float = 0.03
+    lead_up: float = 0.2
+    lead_down_slow: float = 0.05
+    lead_down_fast: float = 0.2
+    slow_speed: float = 0.8
+    fast_speed: float = 1.1
+    min_down_command: float = 0.9
+    down_gain: float = 0.75
+    enabled: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("enter", "leave", "lead_up", "lead_down_slow", "lead_down_fast", "min_down_command"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"TransitionParams.{name} must be > 0 m/s, got {value!r}")
+        if not (math.isfinite(self.down_gain) and 0.0 < self.down_gain <= 1.0):
+            raise ValueError(f"TransitionParams.down_gain must be in (0, 1], got {self.down_gain!r}")
+        if self.leave > self.enter:
+            raise ValueError(f"TransitionParams needs leave <= enter, got leave = {self.leave!r}, "
+                             f"enter = {self.enter!r} m/s")
+        if not (math.isfinite(self.slow_speed) and math.isfinite(self.fast_speed)
+                and 0.0 < self.slow_speed < self.fast_speed):
+            raise ValueError(f"TransitionParams needs 0 < slow_speed < fast_speed, got {self.slow_speed!r}, "
+                             f"{self.fast_speed!r} m/s")
+
+    def lead_down(self, robot_speed: float) -> float:
+        """The crank's lead [m/s] when slowing down at ``robot_speed`` [m/s]."""
+        return float(np.interp(robot_speed, (self.slow_speed, self.fast_speed),
+                               (self.lead_down_slow, self.lead_down_fast)))
+
+
+@dataclass(frozen=True)
+class TransitionStance:
+    """One stance of a transition: the robot speed [m/s] whose gait gives the leg angles, and the one
+    whose gait gives the crank speed omega."""
+
+    legs_speed: float
+    crank_speed: float
+
+
+#: What :meth:`SpeedTransition.next_stance` returns when a transition has just ended: plan the
+#: command's own gait.
+HANDOVER = "handover"
+
+
+class SpeedTransition:
+    """Decides, at each touch-down, whether the next stance is a transition stance, and which."""
+
+    def __init__(self, commanded: float, params: TransitionParams = TransitionParams()):
+        self.params = params
+        self._command = float(commanded)
+        self.active = False
+        #: Transitions started since construction (for logs and tests).
+        self.started = 0
+
+    def _start(self, command: float, stride_speed: Optional[float]) -> None:
+        p = self.params
+        self._command = command
+        self.active = (p.enabled and stride_speed is not None and abs(command - stride_speed) >= p.enter
+                       and (command > stride_speed or command >= p.min_down_command))
+        self.started += int(self.active)
+
+    def next_stance(self, command: float, stride_speed: Optional[float]):
+        """At a touch-down: the command in force and the odometry's last stride speed (None: unknown).
+
+        Returns a :class:`TransitionStance`, :data:`HANDOVER` (the transition ended: run the command's
+        gait) or None (no transition, or no stride speed this time: the ramp decides)."""
+        command = float(command)
+        if command != self._command:
+            self._start(command, stride_speed)
+        if not self.active or stride_speed is None:
+            return None
+        if abs(command - stride_speed) < self.params.leave:
+            self.active = False
+            return HANDOVER
+        error = command - stride_speed
+        lead = (min(error, self.params.lead_up) if error > 0
+                else max(self.params.down_gain * error, -self.params.lead_down(stride_speed)))
+        return TransitionStance(stride_speed, stride_speed + lead)
