@@ -35,9 +35,11 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 #: The ratio of the rigid-body table's speed to the MuJoCo robot's, at each commanded speed, as the
-#: loop learnt it in 40 s runs (2026-12-18, ``lls_sim_run speeds``; docs/speed_range.md).
+#: loop learnt it in 40 s runs (2026-12-19, with the heading hold; ``lls_sim_run speeds``;
+#: docs/speed_range.md).
 MUJOCO_FEEDFORWARD: Tuple[Tuple[float, float], ...] = (
-    (0.6, 1.139), (0.65, 1.120), (0.7, 1.105), (0.8, 1.090), (0.9, 1.084), (1.0, 1.080), (1.4, 1.083))
+    (0.6, 1.138), (0.65, 1.117), (0.7, 1.103), (0.8, 1.079), (0.9, 1.075), (1.0, 1.082), (1.1, 1.082),
+    (1.2, 1.086), (1.3, 1.088), (1.4, 1.091))
 
 
 #: A change of the table speed [m/s] from one stance to the next above this is a change of gait (the
