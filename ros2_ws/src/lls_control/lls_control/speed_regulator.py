@@ -12,7 +12,7 @@ that ratio from the leg odometry's estimate, never from ground truth:
 so it is an integral loop on the speed error with the table as feed-forward.
 The scale is the product of a feed-forward ratio measured on the MuJoCo
 robot at each speed (``SpeedLoopParams.feedforward``, interpolated at the
-command: 1.14 at 0.6 m/s, 1.08 from 1.0 m/s, docs/speed_range.md) and the
+command: 1.14 at 0.6 m/s, 1.08-1.09 from 1.0 m/s, docs/speed_range.md) and the
 correction the loop learns: a speed step is followed at once through both,
 and what the robot at hand differs by is learnt over a few strides.
 Averaging over a stride (a left and a right stance) removes the left/right
