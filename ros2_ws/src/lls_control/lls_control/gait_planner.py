@@ -118,10 +118,14 @@ class GaitPlanner:
         """
         return self.regulator.command(speed)
 
+    def _in_table(self, table_speed: float) -> float:
+        """``table_speed`` [m/s] clamped to the gait table's range."""
+        lo, hi = self.table.speed_range
+        return min(max(table_speed, lo), hi)
+
     def _table_gait(self, robot_speed: float) -> GaitPoint:
         """The table's gait that should give ``robot_speed`` [m/s] (clamped to the table)."""
-        lo, hi = self.table.speed_range
-        return self.table.lookup(min(max(self.regulator.table_speed_for(robot_speed), lo), hi))
+        return self.table.lookup(self._in_table(self.regulator.table_speed_for(robot_speed)))
 
     def _set_gait(self, gait: GaitPoint) -> None:
         self.gait = gait
@@ -141,8 +145,7 @@ class GaitPlanner:
             return
         if self.regulator.lagging(self.gait.speed):
             return
-        lo, hi = self.table.speed_range
-        target = min(max(self.regulator.table_speed(), lo), hi)
+        target = self._in_table(self.regulator.table_speed())
         speed = self.ramp.next_speed(self.gait.speed, target, self.regulator.expected_speed(self.gait.speed))
         if speed != self.gait.speed:
             self._set_gait(self.table.lookup(speed))

@@ -139,7 +139,7 @@ class SpeedRegulator:
 
     def table_speed(self) -> float:
         """The gait-table speed that should give the commanded speed."""
-        return self.commanded * self.scale
+        return self.table_speed_for(self.commanded)
 
     def table_speed_for(self, robot_speed: float) -> float:
         """The gait-table speed that should give ``robot_speed`` [m/s] (the feed-forward ratio there times

@@ -102,7 +102,7 @@ class SpeedTransition:
         self.params = params
         self._command = float(commanded)
         self.active = False
-        #: Transitions started since construction (for logs and tests).
+        #: Transitions started since construction.
         self.started = 0
 
     def _start(self, command: float, stride_speed: Optional[float]) -> None:
@@ -122,10 +122,10 @@ class SpeedTransition:
             self._start(command, stride_speed)
         if not self.active or stride_speed is None:
             return None
-        if abs(command - stride_speed) < self.params.leave:
+        error = command - stride_speed
+        if abs(error) < self.params.leave:
             self.active = False
             return HANDOVER
-        error = command - stride_speed
         lead = (min(error, self.params.lead_up) if error > 0
                 else max(self.params.down_gain * error, -self.params.lead_down(stride_speed)))
         return TransitionStance(stride_speed, stride_speed + lead)
