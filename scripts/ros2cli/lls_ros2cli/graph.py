@@ -13,6 +13,10 @@ POLL_PERIOD = 0.05
 QUIET_PERIOD = 0.3
 # Fast DDS's periodic participant announcement (plus margin): the longest discovery wait.
 ANNOUNCEMENT_PERIOD = 3.2
+# How long a lookup that ends as soon as it finds its node waits: two announcement periods, so that
+# one announcement lost on a loaded machine does not fail it (seen once in 8 CI runs: "Node not
+# found" for a node already in the graph).
+FIND_DEADLINE = 2 * ANNOUNCEMENT_PERIOD
 # The longest wait for a participant whose discovery port is bound on this machine.
 DISCOVERY_LIMIT = 10.0
 HIDDEN_NODE_PREFIX = '_'

@@ -90,11 +90,11 @@ def wait_for_node(node, full_name, args):
     """True once ``full_name`` is in the graph.
 
     ros2param waits ``--timeout`` s (default 1) on the daemon's warm graph;
-    without a daemon discovery itself can take that long, so at least the
-    discovery bound (graph.ANNOUNCEMENT_PERIOD) is waited.
+    without a daemon discovery itself can take that long, so at least
+    graph.FIND_DEADLINE is waited (it returns as soon as the node is seen).
     """
     import rclpy
-    deadline = time.monotonic() + max(args.timeout, graph.ANNOUNCEMENT_PERIOD)
+    deadline = time.monotonic() + max(args.timeout, graph.FIND_DEADLINE)
     while full_name not in node_names(node, args.include_hidden_nodes):
         if time.monotonic() >= deadline:
             return False
