@@ -51,7 +51,7 @@ leg_angle_planner:
     # largest lead of the crank's speed over the robot's when speeding up [m/s]; allowed: [0.001, 1]
     transition_lead_up: 0.2
     # largest lead of the crank's speed below the robot's when slowing, up to transition_slow_speed [m/s]; allowed: [0.001, 1]
-    transition_lead_down_slow: 0.05
+    transition_lead_down_slow: 0.06
     # the same from transition_fast_speed (linear between) [m/s]; allowed: [0.001, 1]
     transition_lead_down_fast: 0.2
     # fraction of the speed error the crank is led by when slowing [1]; allowed: [0.01, 1]
@@ -61,7 +61,13 @@ leg_angle_planner:
     # robot speed from which transition_lead_down_fast holds [m/s]; allowed: [0.01, 10]
     transition_fast_speed: 1.1
     # a step down to a command below this is followed as a ramp [m/s]; allowed: [0.01, 10]
-    transition_min_down_command: 0.9
+    transition_min_down_command: 0.6
+    # slowing to a command below transition_legs_ahead_below: the leg angles are those of the gait this fraction of the speed error above the robot's speed (keeps the lateral bounce) [1]; allowed: [0, 1]
+    transition_legs_ahead_gain: 0.3
+    # the most the leg angles' gait is ahead of the robot's speed [m/s]; allowed: [0.001, 1]
+    transition_legs_ahead_max: 0.1
+    # commands below which the leg angles run ahead when slowing [m/s]; allowed: [0.01, 10]
+    transition_legs_ahead_below: 0.9
     # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]
     heading_gain: 0.15
     # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]

@@ -4,7 +4,9 @@ A new speed command far from the robot's speed starts a transition. Each stance 
 made of two gaits of the table (eqs. 1-4):
 
 - the leg angles (beta_des^TD, beta_des^LO of eqs. 2-4, the touch-down state, the stance period) of
-  the gait for the speed the robot has, its leg odometry's last stride;
+  the gait for the speed the robot has, its leg odometry's last stride; when slowing to a command
+  below ``legs_ahead_below``, of the gait for a speed above it: ``legs_ahead_gain`` times the speed
+  error, at most ``legs_ahead_max``;
 - the crank speed omega of eq. (1) of the gait for that speed plus a lead towards the command:
   the speed error, at most ``lead_up``, when speeding up; ``down_gain`` times the error, at most
   ``lead_down`` (by robot speed), when slowing down.
@@ -22,10 +24,16 @@ the crank up to 0.2 m/s ahead, +-0.3 m/s steps from 1.0 m/s up settle in 7-10 st
 from 0.6-0.7 m/s in 6-9. The window is narrow where the robot is slowest: from 0.6 m/s a lead of
 0.15 or 0.25 m/s stalls it. Slowing, the robot goes on decelerating for a stride or two after
 the crank is back at the command's speed; ``down_gain`` < 1 takes that undershoot out (1.3 -> 1.0
-m/s settled in 7-12 strides with the error itself as the lead, 8-9 with 0.75 of it). Slowing into
-the slow gaits is left to the ramp (``min_down_command``): there the lateral bounce collapses with
-any lead tried (0.03-0.08 m/s), the robot undershoots and the bounce, regrowing, rings the speed
-for 20 strides or stalls it.
+m/s settled in 7-12 strides with the error itself as the lead, 8-9 with 0.75 of it).
+
+Slowing into the slow gaits (below 0.9 m/s) the braking crank costs the robot its lateral bounce
+(the heading at touch-down 0.22 -> 0.1 rad at 0.7 m/s), which the slow gaits need larger than the
+fast ones (0.30 rad at 0.7 m/s, 0.22 at 1.0); regrowing after the hand-over it rang the speed for
+20 strides or stalled the robot. A smaller beta_des^TD gives a larger bounce (measured: -0.01 rad of
+touch-down angle, +0.06 rad of heading at the next touch-down, at 0.7 m/s), and the faster gaits
+have the smaller one, so the legs run a gait 0.3 x the error (at most 0.1 m/s) ahead of the robot:
+1.0 -> 0.7 m/s settles in 10-13 strides instead of 16-20. With the legs at the robot's speed the
+same step fell; 0.5 x the error, or the legs a multiple of the crank's lead ahead, fell too.
 """
 from __future__ import annotations
 
@@ -46,27 +54,35 @@ class TransitionParams:
     lead when slowing down, at robot speeds up to ``slow_speed`` / from ``fast_speed`` (linear
     between); down_gain in (0, 1]: the fraction of the speed error the crank is led by when slowing;
     min_down_command: a step down to a command below this is left to the ramp;
+    legs_ahead_gain, legs_ahead_max: slowing to a command below ``legs_ahead_below``, the leg angles are
+    those of the gait this fraction of the speed error, at most this much, above the robot's speed;
     enabled: False leaves every step to the ramp (the design before, docs/speed_range.md).
     """
 
     enter: float = 0.03
     leave: float = 0.03
     lead_up: float = 0.2
-    lead_down_slow: float = 0.05
+    lead_down_slow: float = 0.06
     lead_down_fast: float = 0.2
     slow_speed: float = 0.8
     fast_speed: float = 1.1
-    min_down_command: float = 0.9
+    min_down_command: float = 0.6
     down_gain: float = 0.75
+    legs_ahead_gain: float = 0.3
+    legs_ahead_max: float = 0.1
+    legs_ahead_below: float = 0.9
     enabled: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("enter", "leave", "lead_up", "lead_down_slow", "lead_down_fast", "min_down_command"):
+        for name in ("enter", "leave", "lead_up", "lead_down_slow", "lead_down_fast", "min_down_command",
+                     "legs_ahead_max", "legs_ahead_below"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"TransitionParams.{name} must be > 0 m/s, got {value!r}")
         if not (math.isfinite(self.down_gain) and 0.0 < self.down_gain <= 1.0):
             raise ValueError(f"TransitionParams.down_gain must be in (0, 1], got {self.down_gain!r}")
+        if not (math.isfinite(self.legs_ahead_gain) and 0.0 <= self.legs_ahead_gain <= 1.0):
+            raise ValueError(f"TransitionParams.legs_ahead_gain must be in [0, 1], got {self.legs_ahead_gain!r}")
         if self.leave > self.enter:
             raise ValueError(f"TransitionParams needs leave <= enter, got leave = {self.leave!r}, "
                              f"enter = {self.enter!r} m/s")
@@ -79,6 +95,12 @@ class TransitionParams:
         """The crank's lead [m/s] when slowing down at ``robot_speed`` [m/s]."""
         return float(np.interp(robot_speed, (self.slow_speed, self.fast_speed),
                                (self.lead_down_slow, self.lead_down_fast)))
+
+    def legs_ahead(self, command: float, robot_speed: float) -> float:
+        """How far [m/s] above ``robot_speed`` the gait giving the leg angles is, slowing to ``command``."""
+        if command >= self.legs_ahead_below or command >= robot_speed:
+            return 0.0
+        return min(self.legs_ahead_gain * (robot_speed - command), self.legs_ahead_max)
 
 
 @dataclass(frozen=True)
@@ -126,6 +148,8 @@ class SpeedTransition:
         if abs(error) < self.params.leave:
             self.active = False
             return HANDOVER
-        lead = (min(error, self.params.lead_up) if error > 0
-                else max(self.params.down_gain * error, -self.params.lead_down(stride_speed)))
-        return TransitionStance(stride_speed, stride_speed + lead)
+        p = self.params
+        if error > 0:
+            return TransitionStance(stride_speed, stride_speed + min(error, p.lead_up))
+        lead = max(p.down_gain * error, -p.lead_down(stride_speed))
+        return TransitionStance(stride_speed + p.legs_ahead(command, stride_speed), stride_speed + lead)

@@ -12,7 +12,8 @@ from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.speed_transition import HANDOVER, SpeedTransition, TransitionParams, TransitionStance
 
 PARAMS = TransitionParams(enter=0.03, leave=0.02, lead_up=0.2, lead_down_slow=0.05, lead_down_fast=0.2,
-                          slow_speed=0.8, fast_speed=1.1, min_down_command=0.9, down_gain=0.75)
+                          slow_speed=0.8, fast_speed=1.1, min_down_command=0.9, down_gain=0.75,
+                          legs_ahead_gain=0.3, legs_ahead_max=0.1, legs_ahead_below=0.9)
 
 
 def test_no_transition_while_the_command_is_the_one_it_started_with():
@@ -37,8 +38,37 @@ def test_the_lead_when_slowing_is_held_at_the_ends_and_linear_between(robot_spee
                                                                 (1.0, 0.9, 0.925)])
 def test_a_step_down_leads_the_crank_by_down_gain_times_the_error_up_to_the_lead_at_the_robots_speed(
         robot_speed, command, crank_speed):
-    t = SpeedTransition(2.0, replace(PARAMS, min_down_command=0.6))
+    t = SpeedTransition(2.0, replace(PARAMS, min_down_command=0.6, legs_ahead_gain=0.0))
     assert t.next_stance(command, robot_speed) == TransitionStance(robot_speed, pytest.approx(crank_speed))
+
+
+@pytest.mark.parametrize("robot_speed, command, legs_speed", [
+    (0.8, 0.6, 0.86),      # 0.3 x the error 0.2
+    (1.0, 0.6, 1.1),       # 0.3 x 0.4 = 0.12, held at legs_ahead_max
+    (0.75, 0.7, 0.765),    # 0.3 x 0.05
+    (1.2, 0.9, 1.2),       # a command at legs_ahead_below: the legs at the robot's speed
+])
+def test_slowing_into_the_slow_gaits_the_legs_run_ahead_of_the_robot_by_a_fraction_of_the_error(
+        robot_speed, command, legs_speed):
+    t = SpeedTransition(2.0, replace(PARAMS, min_down_command=0.6))
+    stance = t.next_stance(command, robot_speed)
+    assert stance.legs_speed == pytest.approx(legs_speed)
+    assert stance.crank_speed < robot_speed                         # the crank still brakes
+
+
+def test_the_legs_never_run_ahead_when_speeding_up():
+    assert PARAMS.legs_ahead(0.8, 0.6) == 0.0
+    assert SpeedTransition(0.6, PARAMS).next_stance(0.8, 0.6).legs_speed == 0.6
+
+
+def test_by_default_every_step_down_is_a_transition_and_the_slow_ones_run_the_legs_ahead():
+    """The defaults (docs/speed_range.md): no step down within the speed range is left to the ramp."""
+    defaults = TransitionParams()
+    for command in (0.6, 0.7, 0.85, 1.0):
+        t = SpeedTransition(1.3, defaults)
+        stance = t.next_stance(command, 1.3)
+        assert isinstance(stance, TransitionStance) and stance.crank_speed < 1.3
+        assert (stance.legs_speed > 1.3) == (command < defaults.legs_ahead_below)
 
 
 def test_the_transition_hands_over_once_within_leave_and_then_stays_out():
@@ -87,7 +117,7 @@ def test_disabled_never_starts_one():
 
 
 @pytest.mark.parametrize("field", ["enter", "leave", "lead_up", "lead_down_slow", "lead_down_fast",
-                                   "min_down_command"])
+                                   "min_down_command", "legs_ahead_max", "legs_ahead_below"])
 @pytest.mark.parametrize("value", [0.0, -0.1, math.nan, math.inf])
 def test_a_parameter_that_is_not_positive_and_finite_is_refused_with_its_name(field, value):
     kwargs = {field: value}
@@ -101,6 +131,12 @@ def test_a_parameter_that_is_not_positive_and_finite_is_refused_with_its_name(fi
 def test_a_down_gain_outside_0_1_is_refused(value):
     with pytest.raises(ValueError, match="down_gain"):
         TransitionParams(down_gain=value)
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.5, math.nan])
+def test_a_legs_ahead_gain_outside_0_1_is_refused(value):
+    with pytest.raises(ValueError, match="legs_ahead_gain"):
+        TransitionParams(legs_ahead_gain=value)
 
 
 def test_leave_above_enter_and_unordered_blend_speeds_are_refused():

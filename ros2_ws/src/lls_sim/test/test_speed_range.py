@@ -103,9 +103,9 @@ def test_without_gyro_the_speed_matches_within_the_odometrys_error(runs):
 
 
 #: Strides after a step of the command by which the robot is within 2 % of it (the issue's bar is 10;
-#: measured 7-8 for the steps followed by a transition, lls_control.speed_transition, and 16 for the
-#: step down into the slow gaits, which the gait ramps at 0.01 m/s per stance: docs/speed_range.md).
-SETTLED_AFTER = {(1.0, 1.3): 10, (1.3, 1.0): 10, (1.0, 0.7): 18}
+#: measured 7-8 for the steps followed by a transition, lls_control.speed_transition, and 10-13 for the
+#: step down into the slow gaits, where the legs run ahead of the robot: docs/speed_range.md).
+SETTLED_AFTER = {(1.0, 1.3): 10, (1.3, 1.0): 10, (1.0, 0.7): 14}
 
 
 @pytest.mark.parametrize("start, target", sorted(SETTLED_AFTER))

@@ -12,9 +12,9 @@ commanded speed is latched at each touch-down: beta_des^TD, beta_des^LO,
 omega and the crank phase come from the gait table at that speed, so one
 stance is planned from one speed. A step of the command starts a
 transition (``transition_*``, lls_control.speed_transition: the leg angles
-of the gait at the robot's speed, the crank ahead of it, then the command's
-gait); small changes and steps down into the slow gaits are followed as a
-ramp of the gait's speed per stance (``ramp_*``, lls_control.speed_ramp:
+of the gait at the robot's speed, or ahead of it when slowing into the slow
+gaits, the crank ahead of it, then the command's gait); small changes are
+followed as a ramp of the gait's speed per stance (``ramp_*``, lls_control.speed_ramp:
 moving the whole gait faster makes the robot stumble). At start one plan per
 leg (step 0) is published from the gait at ``speed``.
 
@@ -104,6 +104,13 @@ PARAMETERS = (
               'transition_lead_down_fast holds [m/s]', 0.01, 10.0),
     ParamSpec('transition_min_down_command', TransitionParams.min_down_command, 'a step down to a command '
               'below this is followed as a ramp [m/s]', 0.01, 10.0),
+    ParamSpec('transition_legs_ahead_gain', TransitionParams.legs_ahead_gain, 'slowing to a command below '
+              'transition_legs_ahead_below: the leg angles are those of the gait this fraction of the speed '
+              'error above the robot\'s speed (keeps the lateral bounce) [1]', 0.0, 1.0),
+    ParamSpec('transition_legs_ahead_max', TransitionParams.legs_ahead_max, 'the most the leg angles\' gait '
+              'is ahead of the robot\'s speed [m/s]', 0.001, 1.0),
+    ParamSpec('transition_legs_ahead_below', TransitionParams.legs_ahead_below, 'commands below which '
+              'the leg angles run ahead when slowing [m/s]', 0.01, 10.0),
     ParamSpec('heading_gain', HeadingHoldParams.gain, 'heading hold: touch-down angle offset per radian of '
               'heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]',
               0.0, 2.0),
@@ -173,11 +180,13 @@ class LegAnglePlannerNode(Node):
     def _transition(self) -> TransitionParams:
         p = self.p
         try:
-            return TransitionParams(p['transition_enter'], p['transition_leave'], p['transition_lead_up'],
-                                    p['transition_lead_down_slow'], p['transition_lead_down_fast'],
-                                    p['transition_slow_speed'], p['transition_fast_speed'],
-                                    p['transition_min_down_command'], p['transition_down_gain'],
-                                    p['transition'])
+            return TransitionParams(
+                enter=p['transition_enter'], leave=p['transition_leave'], lead_up=p['transition_lead_up'],
+                lead_down_slow=p['transition_lead_down_slow'], lead_down_fast=p['transition_lead_down_fast'],
+                slow_speed=p['transition_slow_speed'], fast_speed=p['transition_fast_speed'],
+                min_down_command=p['transition_min_down_command'], down_gain=p['transition_down_gain'],
+                legs_ahead_gain=p['transition_legs_ahead_gain'], legs_ahead_max=p['transition_legs_ahead_max'],
+                legs_ahead_below=p['transition_legs_ahead_below'], enabled=p['transition'])
         except ValueError as exc:
             raise ParameterError(f'parameters transition_*: {exc}') from None
 
