@@ -33,7 +33,7 @@ fast ones (0.30 rad at 0.7 m/s, 0.22 at 1.0); regrowing after the hand-over it r
 touch-down angle, +0.06 rad of heading at the next touch-down, at 0.7 m/s), and the faster gaits
 have the smaller one, so the legs run a gait 0.3 x the error (at most 0.1 m/s) ahead of the robot:
 1.0 -> 0.7 m/s settles in 10-13 strides instead of 16-20. With the legs at the robot's speed the
-same step fell; 0.5 x the error, or the legs a multiple of the crank's lead ahead, fell too.
+same step fell; 0.5 x the error, or twice the crank's lead, fell too.
 """
 from __future__ import annotations
 

@@ -153,12 +153,10 @@ def _event(kind, side, step, t, beta, crank=0.0):
     return LegEvent(kind, side, t, leg_angle_to_hip_angle(beta, side, phase), step, crank, 0.0)
 
 
-def test_a_transition_stance_runs_the_leg_angles_of_the_robots_speed_and_the_crank_of_the_lead():
-    """After a step 1.0 -> 1.3 m/s, the planned stance has beta_des of the table's gait for the robot's
-    stride speed and omega of the gait for that speed + 0.2 m/s (each through the speed loop's ratio)."""
-    table = GaitTable.default()
-    loop = SpeedLoopParams()
-    planner = GaitPlanner.at_speed(table, 1.0, speed_loop=loop)
+def _planner_after_a_step(start, command):
+    """A planner run 4 stances at ``start``'s gait, then commanded ``command``: its plan at the next touch-down,
+    the robot's stride speed it planned from, and the planner."""
+    planner = GaitPlanner.at_speed(GaitTable.default(), start, speed_loop=SpeedLoopParams())
     g = planner.gait
     t, step = 0.0, 0
     planner.on_event(_event(EventKind.LIFTOFF, "right", 0, t, g.beta_des_lo))
@@ -170,13 +168,35 @@ def test_a_transition_stance_runs_the_leg_angles_of_the_robots_speed_and_the_cra
                                 crank=g.omega * g.step_period))
     v = planner.regulator.stride_speed()
     assert v is not None and 0.5 < v < 1.5
-    planner.command_speed(1.3)
+    planner.command_speed(command)
     step += 1
     plan = planner.on_event(_event(EventKind.TOUCHDOWN, "left" if step % 2 else "right", step, t, g.beta_des_td))
-    reg = planner.regulator
+    return plan, v, planner
+
+
+def test_a_transition_stance_runs_the_leg_angles_of_the_robots_speed_and_the_crank_of_the_lead():
+    """After a step 1.0 -> 1.3 m/s, the planned stance has beta_des of the table's gait for the robot's
+    stride speed and omega of the gait for that speed + 0.2 m/s (each through the speed loop's ratio)."""
+    plan, v, planner = _planner_after_a_step(1.0, 1.3)
+    table, reg = planner.table, planner.regulator
     legs = table.lookup(reg.table_speed_for(v))
     crank = table.lookup(reg.table_speed_for(min(v + 0.2, 1.3)))
     assert plan.beta_des_td == pytest.approx(legs.beta_des_td)
     assert plan.beta_des_lo == pytest.approx(legs.beta_des_lo)
     assert plan.omega == pytest.approx(crank.omega)
     assert plan.omega > legs.omega
+
+
+def test_slowing_into_a_slow_gait_the_stance_runs_the_leg_angles_of_a_gait_ahead_of_the_robot():
+    """After a step 1.0 -> 0.7 m/s (defaults): beta_des of the gait 0.3 x the error (at most 0.1 m/s) above
+    the robot's stride speed, omega of the gait below it by 0.75 x the error, at most the lead there."""
+    plan, v, planner = _planner_after_a_step(1.0, 0.7)
+    table, reg, p = planner.table, planner.regulator, TransitionParams()
+    ahead = min(0.3 * (v - 0.7), 0.1)
+    legs = table.lookup(reg.table_speed_for(v + ahead))
+    crank = table.lookup(reg.table_speed_for(v - min(0.75 * (v - 0.7), p.lead_down(v))))
+    at_robot = table.lookup(reg.table_speed_for(v))
+    assert plan.beta_des_td == pytest.approx(legs.beta_des_td)
+    assert plan.beta_des_td < at_robot.beta_des_td               # the faster gait's smaller touch-down angle
+    assert plan.omega == pytest.approx(crank.omega)
+    assert plan.omega < at_robot.omega
