@@ -128,6 +128,8 @@ def test_a_speed_step_settles_within_10_strides_through_the_graph(processes, ros
     assert max(abs(v / 1.3 - 1.0) for v in strides[10:]) < 0.02, strides
     assert abs(strides[0] - 1.0) < 0.05, strides          # the step did not come before the command
     assert summary['commanded_speed'] == pytest.approx(1.3)
+    # The summary's speed is the new command's: measured from 10 strides after the step.
+    assert summary['measured_from'] > 3.0 and abs(summary['mean_speed'] / 1.3 - 1.0) < 0.02, summary
 
 
 def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):

@@ -39,9 +39,15 @@ class RunSummary:
     #: The leg odometry's mean speed over the same stances [m/s] (/odom: what the robot itself knows;
     #: the only speed figure on the hardware, where there is no ground truth).
     odometry_speed: float = float('nan')
+    #: Robot time [s] from which the speed figures are measured when the command changed during the run
+    #: (``settle_strides`` after the change); None: the whole run after the start transient.
+    measured_from: Optional[float] = None
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+    def _window(self) -> str:
+        return '' if self.measured_from is None else f'; from t={self.measured_from:.1f} s, after the speed step'
 
     def text(self) -> str:
         return '\n'.join([
@@ -50,7 +56,7 @@ class RunSummary:
             f'real-time factor {self.real_time_factor:.2f})',
             f'strides           {self.strides:8d}     ({self.steps} steps)',
             f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
-            f'{100 * self.speed_error:+.1f}%)',
+            f'{100 * self.speed_error:+.1f}%{self._window()})',
             f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)',
             f'stride frequency  {self.stride_frequency:8.3f} Hz',
             f'heading drift     {math.degrees(self.heading_drift):8.2f} deg '
@@ -76,31 +82,29 @@ def cut_at_duration(robot_time: float, wall_time: float, duration: float) -> tup
 def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: float,
               sim_time: float, periods: int = 0, periods_late: int = 0, plans_late: int = 0,
               plans_rejected: int = 0,
-              skip_strides: int = 2, odometry: Sequence = ()) -> RunSummary:
+              skip_strides: int = 2, odometry: Sequence = (), command_changed: Optional[float] = None,
+              settle_strides: int = 10, start_time: float = 0.0) -> RunSummary:
     """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
 
     The first ``skip_strides`` strides (the start transient) are left out of
     the speed, frequency and drift figures. ``odometry``: the leg odometry's
-    poses, (t, x, y) at each stance's lift-off (/odom).
+    poses, (t, x, y) at each stance's lift-off (/odom). ``command_changed``: the
+    robot time [s] the speed command last changed, if it did; the speed and
+    stride-frequency figures are then those of the stances from
+    ``settle_strides`` after it (the speed-step bar, docs/speed_range.md), so
+    that they compare with the command in force. ``start_time``: the robot
+    time of the run's start (``measured_from`` is counted from it).
     """
     steps = step_metrics(SimpleNamespace(log=log, events=list(events)))
-    steady = steps[2 * skip_strides:] if len(steps) > 2 * skip_strides + 4 else steps
-    mean_speed = stride_frequency = drift = drift_rate = float('nan')
-    if len(steady) >= 4:
-        t0, t1 = steady[0].t_td, steady[-1].t_lo
-        i0 = int(np.searchsorted(log['t'], t0))
-        i1 = min(int(np.searchsorted(log['t'], t1)), len(log['t']) - 1)
-        dt = log['t'][i1] - log['t'][i0]
-        if dt > 0:
-            mean_speed = math.hypot(log['x'][i1] - log['x'][i0], log['y'][i1] - log['y'][i0]) / dt
-        stride_periods = [s.stride_period for s in steady if math.isfinite(s.stride_period)]
-        if stride_periods:
-            stride_frequency = 1.0 / float(np.mean(stride_periods))
-        k = min(4, len(steady) // 2)
-        first = _course(log, steady[0].t_td, steady[k - 1].t_lo)
-        last = _course(log, steady[-k].t_td, steady[-1].t_lo)
-        drift = (last - first + math.pi) % (2 * math.pi) - math.pi
-        drift_rate = drift / max(steady[-1].t_lo - steady[0].t_td, 1e-9)
+    steady = _after(steps, 2 * skip_strides)
+    window, odometry_skip, measured_from = steady, 4 * skip_strides, None
+    if command_changed is not None:
+        window = _after([s for s in steps if s.t_td > command_changed], 2 * settle_strides)
+        odometry = [o for o in odometry if o[0] > command_changed]
+        odometry_skip = 2 * settle_strides        # one pose per stance
+        measured_from = window[0].t_td - start_time if window else None
+    mean_speed, stride_frequency = _mean_speed(log, window), _stride_frequency(window)
+    drift, drift_rate = _drift(log, steady)
     n_steps = len(steps)
     if len(log.get('t', ())) == 0:
         # No ground truth (the robot): steps and stride frequency from the events alone.
@@ -113,7 +117,37 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         mean_speed=mean_speed, speed_error=err, stride_frequency=stride_frequency,
         heading_drift=drift, heading_drift_rate=drift_rate, periods=periods, periods_late=periods_late,
         plans_late=plans_late, plans_rejected=plans_rejected,
-        odometry_speed=odometry_speed(odometry, 4 * skip_strides))
+        odometry_speed=odometry_speed(odometry, odometry_skip),
+        measured_from=measured_from)
+
+
+def _after(steps: list, skip: int) -> list:
+    """``steps`` without the first ``skip`` (all of them if fewer than ``skip`` + 4 remain)."""
+    return steps[skip:] if len(steps) > skip + 4 else steps
+
+
+def _mean_speed(log: dict, stances: list) -> float:
+    """Net COM displacement / time from the first stance's touch-down to the last one's lift-off [m/s]."""
+    if len(stances) < 4:
+        return float('nan')
+    speed = speed_between(log, stances[0].t_td, stances[-1].t_lo)
+    return float('nan') if speed is None else speed
+
+
+def _stride_frequency(stances: list) -> float:
+    periods = [s.stride_period for s in stances if math.isfinite(s.stride_period)]
+    return 1.0 / float(np.mean(periods)) if len(stances) >= 4 and periods else float('nan')
+
+
+def _drift(log: dict, stances: list) -> tuple:
+    """(change of the course from the first 4 to the last 4 stances [rad], its rate [rad/s])."""
+    if len(stances) < 4:
+        return float('nan'), float('nan')
+    k = min(4, len(stances) // 2)
+    first = _course(log, stances[0].t_td, stances[k - 1].t_lo)
+    last = _course(log, stances[-k].t_td, stances[-1].t_lo)
+    drift = (last - first + math.pi) % (2 * math.pi) - math.pi
+    return drift, drift / max(stances[-1].t_lo - stances[0].t_td, 1e-9)
 
 
 def odometry_speed(poses: Sequence, skip: int) -> float:

@@ -1,7 +1,11 @@
-"""The run summary's cut at the run's duration."""
+"""The run summary: its cut at the run's duration, and its speed window after a speed step."""
+import math
+
+import numpy as np
 import pytest
 
-from lls_sim.run_summary import cut_at_duration
+from lls_control.contact_events import EventKind
+from lls_sim.run_summary import cut_at_duration, summarise
 
 
 def test_a_run_past_its_duration_is_cut_there_at_its_measured_real_time_factor():
@@ -16,3 +20,38 @@ def test_a_run_that_ended_before_its_duration_is_left_as_it_is():
     assert cut_at_duration(4.0, 0.5, 10.0) == (4.0, 0.5)
     assert cut_at_duration(10.0, 2.0, 10.0) == (10.0, 2.0)
     assert cut_at_duration(0.0, 0.0, 10.0) == (0.0, 0.0)
+
+
+@pytest.fixture(scope="module")
+def step_run():
+    """The MuJoCo robot commanded 1.0 m/s, stepped to 1.3 m/s at 6 s, 12 s after."""
+    from lls_sim.mujoco_model.runner import RunConfig, run
+
+    result = run(RunConfig(speed=1.0, duration=18.0, speed_steps=((6.0, 1.3),)))
+    assert not result.failed, result.failure
+    return result
+
+
+def _ground_truth_speed(log, t0, t1):
+    x0, x1 = np.interp((t0, t1), log["t"], log["x"])
+    y0, y1 = np.interp((t0, t1), log["t"], log["y"])
+    return math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+
+
+def test_after_a_speed_step_the_speed_is_measured_from_10_strides_after_it(step_run):
+    """The summary's mean speed is the ground truth's from the 21st touch-down after the step (10 strides)
+    to the last lift-off, and the robot runs the new command there (the speed-step bar)."""
+    log, events = step_run.log, step_run.events
+    summary = summarise(events, log, 1.3, 1.0, 18.0, command_changed=6.0)
+    tds = sorted(e.time for e in events if e.kind == EventKind.TOUCHDOWN and e.time > 6.0)
+    last_lo = max(e.time for e in events if e.kind == EventKind.LIFTOFF)
+    assert summary.measured_from == pytest.approx(tds[20], abs=2e-3)
+    assert summary.mean_speed == pytest.approx(_ground_truth_speed(log, tds[20], last_lo), rel=5e-3)
+    assert abs(summary.speed_error) < 0.02
+    assert "after the speed step" in summary.text()
+
+
+def test_without_the_step_time_the_speed_mixes_both_commands(step_run):
+    summary = summarise(step_run.events, step_run.log, 1.3, 1.0, 18.0)
+    assert summary.measured_from is None
+    assert summary.mean_speed < 1.3 * 0.95 and "after the speed step" not in summary.text()

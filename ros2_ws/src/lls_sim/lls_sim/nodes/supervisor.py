@@ -81,6 +81,8 @@ class Supervisor(Node):
         super().__init__('supervisor')
         self.p = declare_parameters(self, PARAMETERS)
         self.step_change = parse_speed_step(self.p['speed_step'])
+        #: Robot time [s] the speed step was published (None: no step yet).
+        self.command_changed = None
         self.exit_code = 0
         self.commanded = self.p['speed']
         self.events = []
@@ -163,6 +165,7 @@ class Supervisor(Node):
         elapsed = t - self.armed_robot
         if self.step_change and elapsed >= self.step_change[0]:
             self.commanded = self.step_change[1]
+            self.command_changed = t
             self.publish_speed()
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
@@ -267,7 +270,8 @@ class Supervisor(Node):
                             plans_late=int(self.diag.get('stance_plans_late', 0))
                             + int(self.diag.get('swing_plans_late', 0)),
                             plans_rejected=int(self.diag.get('plans_rejected', 0)),
-                            odometry=[o for o in self.leg_odometry if o[0] <= end + 1e-9])
+                            odometry=[o for o in self.leg_odometry if o[0] <= end + 1e-9],
+                            command_changed=self.command_changed, start_time=self.armed_robot)
         print(summary.text(), flush=True)
         if self.p['steps_csv']:
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
