@@ -355,6 +355,60 @@ def cmd_incline(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------ traverse
+def cmd_traverse(args) -> int:
+    from lls_control.gait_table import GaitTable
+
+    from .figures import plot_traverse
+    from .traverse import analyse_traverse, level_guess, traverse_branch
+
+    if not (np.isfinite(args.max_deg) and 0.0 < args.max_deg <= 90.0):
+        raise ValueError(f"--max-deg must be in (0, 90] deg, got {args.max_deg!r}")
+    if not np.isfinite(args.heading):
+        raise ValueError(f"--heading must be a finite angle [deg], got {args.heading!r}")
+    table = GaitTable.default()
+    lo, hi = table.speed_range
+    if not lo <= args.speed <= hi:
+        raise ValueError(f"--speed must be in the gait table's range [{lo:.3f}, {hi:.3f}] m/s, got {args.speed!r}")
+    level = table.lookup(args.speed)
+    degs = np.arange(0.0, args.max_deg + 1e-9, args.step_deg)
+    branch = traverse_branch(np.radians(degs), np.radians(args.heading), level.beta_des_td, level.speed,
+                             level_guess(level))
+    rows = [None if found is None else analyse_traverse(*found) for found in branch]
+    found = [(d, r) for d, r in zip(degs, rows) if r is not None]
+    lines = [f"periodic strides across the fall line (heading {args.heading:g} deg from uphill) at v = "
+             f"{level.speed:.4f} m/s and beta_TD = {level.beta_des_td:.4f} +- steer rad (touch-down angles held)",
+             "  alpha[deg]  delta   omega  steer[rad]  T_left  T_right  max|eig|  crank[J]  damper[J]  "
+             "gravity[J]  balance[J]  push_left[N s]  push_right[N s]  uphill peak force[N]"]
+    for d, r in found:
+        g = r.gait
+        push = r.outward_impulses
+        lines.append(f"  {d:9.2f}  {g.delta:+.3f}  {g.omega:5.2f}  {g.steer:+9.4f}  {g.stance_times[0]:.4f}  "
+                     f"{g.stance_times[1]:.4f}  {r.max_eig:8.4f}  {r.crank_work:8.4f}  {r.damper_loss:9.4f}  "
+                     f"{r.gravity_work:+10.1e}  {r.balance_residual:+10.1e}  {push[0]:+14.4f}  {push[1]:+15.4f}  "
+                     f"{r.uphill_leg[2]:20.3f}")
+    if found:
+        end, last = found[-1]
+        push, time, peak = last.uphill_leg
+        why = ("grid ends" if end >= degs[-1] - 1e-9 else "the branch ends (no periodic stride beyond)")
+        lines.append(f"strides found from 0 to {end:.2f} deg; {why}. There the uphill ({last.uphill_side}) leg "
+                     f"pushes {push:+.4f} N s outward in a {1e3 * time:.1f} ms stance (peak {peak:.2f} N): "
+                     "the spring leg only pushes, and on steeper traverses the uphill leg would have to pull")
+    else:
+        lines.append("no periodic stride found")
+    out = []
+    if args.out and found:
+        out.append(str(plot_traverse([r for _, r in found], Path(args.out) / "traverse_gaits.png",
+                                     f"rigid-body LLS across the fall line (heading {args.heading:g} deg), "
+                                     f"v = {level.speed:.3f} m/s")))
+        lines.append("wrote " + ", ".join(out))
+    data = [{"alpha_deg": d, "gait": asdict(r.gait), "max_eig": r.max_eig, "crank_work": r.crank_work,
+             "damper_loss": r.damper_loss, "gravity_work": r.gravity_work, "outward_impulses": r.outward_impulses,
+             "left": asdict(r.left), "right": asdict(r.right)} for d, r in found]
+    _emit(args, {"rows": data, "figures": out}, "\n".join(lines))
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
@@ -422,6 +476,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--claw-release", type=float, default=None, metavar="BETA_LO",
                    help="also the clawed foot (holds tension) released at this lift-off angle [rad]")
     s.set_defaults(func=cmd_incline)
+
+    s = sub.add_parser("traverse", parents=[common], help="periodic strides across the fall line of an incline")
+    s.add_argument("--speed", type=float, default=1.0254638425877936,
+                   help="the level gait's speed [m/s] (the gait table's; default: the Fig. 7 gait)")
+    s.add_argument("--heading", type=float, default=90.0,
+                   help="running direction from the uphill fall line [deg] (90: uphill on the right)")
+    s.add_argument("--max-deg", type=float, default=20.0, help="steepest incline [deg]")
+    s.add_argument("--step-deg", type=_positive_float, default=0.5, help="incline step [deg]")
+    s.set_defaults(func=cmd_traverse)
     return p
 
 

@@ -178,6 +178,45 @@ def plot_incline(rows, path, title: str, claw_rows=None, claw_release=None) -> P
     return _save(fig, path)
 
 
+def plot_traverse(rows, path, title: str) -> Path:
+    """Strides across the fall line against incline (docs/slopes.md): the legs' steer and the heading at
+    touch-down; the stance times; the stride's eigenvalues; each leg's outward lateral impulse.
+    ``rows``: TraverseAnalysis objects, alpha ascending."""
+    deg = np.degrees([r.incline.alpha for r in rows])
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(deg, [r.gait.steer for r in rows], "C0-o", ms=3, label="steer [rad] (left +, right -)")
+    ax.plot(deg, [r.gait.delta for r in rows], "C1-s", ms=3, label="delta at the left touch-down [rad]")
+    ax.set_ylabel("[rad]")
+    ax.set_title("touch-down angles beta_TD +- steer hold the course")
+    ax.legend(fontsize=8)
+    ax = axes[0, 1]
+    for i, (side, style) in enumerate((("left", "C2-o"), ("right", "C3-s"))):
+        ax.plot(deg, [1e3 * r.gait.stance_times[i] for r in rows], style, ms=3, label=f"{side} stance")
+    ax.set_ylabel("stance time [ms]")
+    ax.set_title("stance times")
+    ax.legend(fontsize=8)
+    ax = axes[1, 0]
+    ax.plot(deg, [r.max_eig for r in rows], "C3-o", ms=3, label="max |eigenvalue| (stride, angles held)")
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_ylabel("|eigenvalue| of the stride map")
+    ax.set_xlabel("incline alpha [deg]")
+    ax.set_title("stability without a heading loop")
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    for i, (side, style) in enumerate((("left", "C4-o"), ("right", "C5-s"))):
+        up = " (uphill)" if rows[0].uphill_side == side else " (downhill)"
+        ax.plot(deg, [r.outward_impulses[i] for r in rows], style, ms=3, label=f"{side} leg{up}")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_ylabel("lateral impulse away from the foot [N s]")
+    ax.set_xlabel("incline alpha [deg]")
+    ax.set_title("lateral push per stance (+ pushes, - would pull)")
+    ax.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.subplots_adjust(wspace=0.3, hspace=0.25)
+    return _save(fig, path)
+
+
 def _balance_panel(ax, deg, balances, ylabel: str, title: str, series) -> None:
     """One panel of StanceBalance fields against incline: (field, style, label) per line, and the zero line."""
     for name, style, label in series:

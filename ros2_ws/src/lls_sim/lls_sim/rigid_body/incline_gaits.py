@@ -96,7 +96,16 @@ def stance_balance(rm: ReturnMap, gait: PeriodicGait, rtol: float = 1e-12) -> St
     from the gait's touch-down state; the work integrals ride along as extra
     states.
     """
-    s0, P, _ = rm._setup(gait.v, gait.delta, gait.theta, gait.theta_dot, gait.beta_td, gait.omega, "left")
+    return stance_balance_at(rm, gait.v, gait.delta, gait.theta, gait.theta_dot, gait.beta_td, gait.omega,
+                             gait.step_period, "left", rtol)
+
+
+def stance_balance_at(rm: ReturnMap, v: float, delta: float, theta: float, theta_dot: float, beta_td: float,
+                      omega: float, duration: float, side: str = "left", rtol: float = 1e-12) -> StanceBalance:
+    """:func:`stance_balance` of one stance of ``side`` from a touch-down state, for ``duration`` [s] (its
+    lift-off). The impulses are the x (lateral) and y (fore-aft) components in W: a left stance pushes
+    outward along +x, a right one along -x."""
+    s0, P, _ = rm._setup(v, delta, theta, theta_dot, beta_td, omega, side)
     p = rm.params
     spring_rate = P[st.P_DAMPER] == st.DAMPER_SPRING
     gx, gy = P[st.P_GX], P[st.P_GY]
@@ -121,11 +130,11 @@ def stance_balance(rm: ReturnMap, gait: PeriodicGait, rtol: float = 1e-12) -> St
         return ds
 
     y0 = np.concatenate([s0, np.zeros(5)])
-    sol = solve_ivp(rhs, (0.0, gait.step_period), y0, method="DOP853", rtol=rtol, atol=1e-14, dense_output=True)
+    sol = solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=rtol, atol=1e-14, dense_output=True)
     if not sol.success:
         raise StanceFailure(f"scipy could not integrate the stance: {sol.message}")
     y1 = sol.y[:, -1]
-    for t in np.linspace(0.0, gait.step_period, 401):
+    for t in np.linspace(0.0, duration, 401):
         s = sol.sol(t)[:6]
         f = st.leg_forces(t, s, P)[0]
         forces["peak"] = max(forces["peak"], f)
@@ -135,9 +144,8 @@ def stance_balance(rm: ReturnMap, gait: PeriodicGait, rtol: float = 1e-12) -> St
         L, l = st.leg_kinematics(t, y[:6], P)[2], st.leg_kinematics(t, y[:6], P)[4]
         return 0.5 * p.m * (y[3] ** 2 + y[4] ** 2) + 0.5 * p.I * y[5] ** 2 + 0.5 * p.k * (l - L) ** 2
 
-    # left stance: the foot is on the left (-x of W), so outward (away from it) is +x
     return StanceBalance(crank_work=float(y1[6]), damper_loss=float(y1[7]), gravity_work=float(y1[8]),
-                         mechanical_change=float(mechanical(gait.step_period, y1) - mechanical(0.0, y0)), lateral_impulse=float(y1[9]),
+                         mechanical_change=float(mechanical(duration, y1) - mechanical(0.0, y0)), lateral_impulse=float(y1[9]),
                          fore_aft_impulse=float(y1[10]), peak_force=float(forces["peak"]),
                          min_force=float(forces["min"]))
 

@@ -85,6 +85,7 @@ def find_periodic_gait(
     ``guess`` = (v, theta, theta_dot, omega); default is a 1 m/s gait with
     omega such that a crank half-turn lasts one stance.
     """
+    rm.require_mirrored("find_periodic_gait")
     beta_td = check_leg_angle(beta_td, "beta_td")
     if not math.isfinite(delta):
         raise ValueError(f"delta must be finite, got {delta!r}")

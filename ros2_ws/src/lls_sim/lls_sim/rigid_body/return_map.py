@@ -11,6 +11,11 @@ stance is computed as a LEFT stance and the step-to-step map is
 With the leg-angle law (lls_control.leg_angle_law, eqs. 2-4) the touch-down
 angle is part of the state: ``Z = (v, delta, theta, theta_dot, beta^TD)``.
 The crank rate ``omega`` (eq. 1) is an input of every stance.
+
+Across the fall line of an incline the stances are not mirror images; with
+``mirrored=False`` the map computes either side's stance in W
+(:meth:`ReturnMap.lift_off` with ``side``) for the stride map of
+:mod:`.traverse`, and refuses the mirrored step map.
 """
 from __future__ import annotations
 
@@ -84,9 +89,12 @@ class ReturnMap:
         method: str = "rk8",
         incline: Incline = LEVEL,
         release_angle: Optional[float] = None,
+        mirrored: bool = True,
     ):
         """``incline``: the running plane (level by default); the map mirrors every stance, which holds
-        only when running along the fall line (:class:`.incline.Incline`). ``release_angle``: with
+        only when running along the fall line (:class:`.incline.Incline`), unless ``mirrored`` is False:
+        then any running direction is taken and only the per-side stances are offered (the stride map
+        of :mod:`.traverse`). ``release_angle``: with
         ``conventions.liftoff_on == 'claw'``, the lift-off leg angle at which the clawed foot lets go.
 
         ``method`` 'rk8' (fixed-step 8th-order Dormand-Prince, default step 8e-3 s) or 'rk4'
@@ -98,12 +106,13 @@ class ReturnMap:
             step = DEFAULT_STEPS[method] * (params.l0 / 0.14) ** 0.5 
         if not (step > 0.0):
             raise ValueError(f"integration step must be > 0 s, got {step!r}")
-        if not incline.along_fall_line:
+        if mirrored and not incline.along_fall_line:
             raise ValueError(f"ReturnMap mirrors each stance, which holds only up or down the fall line "
                              f"(incline heading 0 or pi rad), got heading {incline.heading!r} rad")
         self.params = params
         self.conventions = conventions
         self.incline = incline
+        self.mirrored = bool(mirrored)
         self.method = method
         self._tableau = st.rk4_tableau() if method == "rk4" else st.dop853_tableau()
         self.h = float(step)
@@ -130,6 +139,12 @@ class ReturnMap:
         P[st.P_RELEASE] = self.release_angle if self.release_angle is not None else 0.0
         P[st.P_SIDE] = side_sign(side)
         return P
+
+    def require_mirrored(self, what: str) -> None:
+        """ValueError unless the map mirrors its stances (``what`` needs the mirror image)."""
+        if not self.mirrored:
+            raise ValueError(f"{what} mirrors each stance; this ReturnMap was made with mirrored=False "
+                             f"(incline heading {self.incline.heading!r} rad): use lls_sim.rigid_body.traverse")
 
     # ------------------------------------------------------------------ geometry
     def hip_body(self, side: str = "left") -> np.ndarray:
@@ -202,6 +217,14 @@ class ReturnMap:
             raise StanceFailure(f"no lift-off within {self.t_max} s")
         return LiftOff(float(r[0]), float(r[1]), float(r[2]), float(r[3]), float(r[4]), float(r[5]))
 
+    def lift_off_displaced(self, v, delta, theta, theta_dot, beta_td, omega,
+                           side: str = "left") -> tuple[LiftOff, np.ndarray]:
+        """:meth:`lift_off`, and the COM's displacement (x, y) in W over the stance [m] (the same compiled
+        integrator, through :func:`.stance.integrate`)."""
+        s0, P, _ = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
+        out, duration = st.integrate(s0, P, self.h, self.t_max, self._tableau)
+        return self._lift_off_from(out, duration, P, side), np.array([out[0], out[1]])
+
     def lift_off_reference(self, v, delta, theta, theta_dot, beta_td, omega, side: str = "left") -> LiftOff:
         """Same as :meth:`lift_off` with the set-up and post-processing in Python (cross-check)."""
         s0, P, _ = self._setup(v, delta, theta, theta_dot, beta_td, omega, side)
@@ -229,6 +252,7 @@ class ReturnMap:
         touch-down angle comes from the leg-angle law (eqs. 2-4); without
         them the touch-down angle is held (the original LLS).
         """
+        self.require_mirrored("the step map")
         v, delta, theta, theta_dot, beta_td = (float(x) for x in Z)
         lo = self.lift_off(v, delta, theta, theta_dot, beta_td, omega)
         if beta_des is None:

@@ -46,6 +46,7 @@ THETA_INDEX = 2
 
 def stance_jacobian(rm: ReturnMap, gait: PeriodicGait, rel_step: float = 1e-5) -> np.ndarray:
     """5x6 central-difference Jacobian of (mirrored lift-off state, beta_LO) w.r.t. (Z, omega)."""
+    rm.require_mirrored("stance_jacobian")
     x0 = np.array([gait.v, gait.delta, gait.theta, gait.theta_dot, gait.beta_td, gait.omega])
     scale = np.array([max(gait.v, 0.1), 1.0, 1.0, 10.0, 1.0, max(gait.omega, 1.0)])
     n_in = 6 if not rm.params.conservative else 5
