@@ -9,12 +9,20 @@ planner steers: the body yaw averaged over the last two touch-downs (one
 per leg, which cancels the stride's own yaw swing) is the stride's
 heading, and the touch-down angles of eq. (2) get
 
-    beta_left += u,   beta_right -= u,   u = clip(gain * (heading - reference), +-limit)
+    beta_left += u,   beta_right -= u,
+    u = feedforward + I + clip(gain * e, +-limit),   e = heading - reference,
+    I <- clip(I + integral_gain * e, +-integral_limit)   at every touch-down
 
 A larger left touch-down angle turns the robot clockwise: on the MuJoCo
 robot at 1.0 m/s, u = 0.01 rad turns it at -0.055 rad/s (docs/slopes.md).
 The reference is the first stride's heading. Without a gyro (events carry
-no yaw) nothing is steered.
+no yaw) nothing is steered, the feed-forward neither.
+
+Across the fall line of a slope the legs must steer apart to hold the course
+against gravity's pull (lls_sim.rigid_body.traverse: 0.032 rad at 1 deg and
+1.08 m/s); that steady steer is the ``feedforward``, and the integral takes
+up what the robot needs beyond the model's. Both are zero by default: on
+level ground and up the fall line the proportional hold is what was measured.
 """
 from __future__ import annotations
 
@@ -23,19 +31,38 @@ from dataclasses import dataclass
 from typing import Optional
 
 
+#: The integral gain across the fall line [rad per rad of heading error per touch-down]: on the MuJoCo
+#: robot at 1-1.5 deg, with the rigid-body model's steer alone the course drifted 5-8 deg in 60 s, with
+#: this integral 1-2 deg (docs/slopes.md).
+TRAVERSE_INTEGRAL_GAIN = 0.02
+
+
 @dataclass(frozen=True)
 class HeadingHoldParams:
     """gain [rad of touch-down angle per rad of heading error] >= 0 (0: off); limit [rad] in (0, 0.2]:
-    the largest steering offset."""
+    the largest proportional offset; integral_gain [rad per rad of error per touch-down] in [0, 1] and
+    integral_limit [rad] in (0, 0.5]: the integral term; feedforward [rad] in [-0.5, 0.5]: a steady steer
+    (the traverse's, lls_sim.rigid_body.traverse)."""
 
     gain: float = 0.15
     limit: float = 0.03
+    integral_gain: float = 0.0
+    integral_limit: float = 0.1
+    feedforward: float = 0.0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.gain, (int, float)) and math.isfinite(self.gain) and self.gain >= 0.0):
             raise ValueError(f"HeadingHoldParams.gain must be a finite number >= 0, got {self.gain!r}")
         if not (isinstance(self.limit, (int, float)) and 0.0 < self.limit <= 0.2):
             raise ValueError(f"HeadingHoldParams.limit must be in (0, 0.2] rad, got {self.limit!r}")
+        for name, lo, hi, closed in (("integral_gain", 0.0, 1.0, True), ("integral_limit", 0.0, 0.5, False),
+                                     ("feedforward", -0.5, 0.5, True)):
+            value = getattr(self, name)
+            ok = isinstance(value, (int, float)) and math.isfinite(value) and (lo <= value if closed else lo < value) \
+                and value <= hi
+            if not ok:
+                raise ValueError(f"HeadingHoldParams.{name} must be in {'[' if closed else '('}{lo:g}, {hi:g}], "
+                                 f"got {value!r}")
 
 
 class HeadingHold:
@@ -45,6 +72,7 @@ class HeadingHold:
         self.params = params
         self.reference: Optional[float] = None
         self.offset = 0.0
+        self.integral = 0.0
         self._yaw: dict = {}
 
     def heading(self) -> Optional[float]:
@@ -56,11 +84,16 @@ class HeadingHold:
     def on_touchdown(self, side: str, yaw: float) -> float:
         """A touch-down with the gyro yaw [rad] (the board's integral, unwrapped); the new offset u."""
         self._yaw[side] = float(yaw)
+        p = self.params
+        if p.gain == 0.0 and p.integral_gain == 0.0 and p.feedforward == 0.0:
+            return self.offset                       # off
         heading = self.heading()
-        if heading is None or self.params.gain == 0.0:
+        if heading is None:                          # the first touch-down: the steady steer only
+            self.offset = p.feedforward
             return self.offset
         if self.reference is None:
             self.reference = heading
-        limit = self.params.limit
-        self.offset = min(max(self.params.gain * (heading - self.reference), -limit), limit)
+        error = heading - self.reference
+        self.integral = min(max(self.integral + p.integral_gain * error, -p.integral_limit), p.integral_limit)
+        self.offset = p.feedforward + self.integral + min(max(p.gain * error, -p.limit), p.limit)
         return self.offset

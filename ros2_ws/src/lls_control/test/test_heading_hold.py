@@ -38,6 +38,53 @@ def test_zero_gain_never_steers():
         assert hold.on_touchdown(side, yaw) == 0.0
 
 
+def test_the_feedforward_steers_from_the_first_touch_down_and_adds_to_the_feedback():
+    hold = HeadingHold(HeadingHoldParams(gain=0.2, limit=0.05, feedforward=0.04))
+    assert hold.on_touchdown("left", 0.02) == pytest.approx(0.04)
+    assert hold.on_touchdown("right", -0.04) == pytest.approx(0.04)      # reference -0.01, no error yet
+    assert hold.on_touchdown("left", 0.10) == pytest.approx(0.04 + 0.2 * 0.04)
+
+
+def test_the_integral_sums_the_stride_errors_and_is_clipped_on_its_own():
+    hold = HeadingHold(HeadingHoldParams(gain=0.2, limit=0.05, integral_gain=0.1, integral_limit=0.012))
+    hold.on_touchdown("left", 0.0)
+    hold.on_touchdown("right", 0.0)                                     # reference 0
+    # both legs turned to 0.04 rad: the stride heading (the mean of the last two) is 0.02, then 0.04
+    # P = 0.2 e (at most 0.05); I += 0.1 e per touch-down, at most 0.012
+    expected = ((0.02, 0.002), (0.04, 0.006), (0.04, 0.010), (0.04, 0.012))
+    for k, (error, integral) in enumerate(expected):
+        side = ("left", "right")[k % 2]
+        assert hold.on_touchdown(side, 0.04) == pytest.approx(0.2 * error + integral)
+    assert hold.integral == pytest.approx(0.012)
+    # and the error reversed unwinds it: heading 0 (I stays), then -0.04 (I -= 0.004)
+    assert hold.on_touchdown("left", -0.04) == pytest.approx(0.012)
+    assert hold.on_touchdown("right", -0.04) == pytest.approx(-0.008 + 0.008)
+
+
+def test_without_a_gyro_there_is_no_feedforward_either():
+    """The planner calls the hold only for events that carry a yaw; with zero gains and feed-forward it is
+    off, and a feed-forward alone (gain 0) still steers."""
+    off = HeadingHold(HeadingHoldParams(gain=0.0))
+    assert [off.on_touchdown(s, 0.3) for s in ("left", "right", "left")] == [0.0, 0.0, 0.0]
+    only_ff = HeadingHold(HeadingHoldParams(gain=0.0, feedforward=-0.03))
+    assert [only_ff.on_touchdown(s, 0.3) for s in ("left", "right", "left")] == pytest.approx([-0.03] * 3)
+    table = GaitTable.default()
+    planner = GaitPlanner.at_speed(table, 1.0, heading=HeadingHoldParams(feedforward=0.05))
+    planner.on_event(LegEvent(EventKind.TOUCHDOWN, "right", 0.16, leg_angle_to_hip_angle(1.03, "right", "td"), 1))
+    assert planner.law.steering == 0.0
+
+
+@pytest.mark.parametrize("kwargs, name", [({"integral_gain": -0.1}, "integral_gain"),
+                                          ({"integral_gain": 1.5}, "integral_gain"),
+                                          ({"integral_limit": 0.0}, "integral_limit"),
+                                          ({"integral_limit": math.inf}, "integral_limit"),
+                                          ({"feedforward": 0.6}, "feedforward"),
+                                          ({"feedforward": math.nan}, "feedforward")])
+def test_bad_integral_and_feedforward_are_refused_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=f"HeadingHoldParams.{name} must be in"):
+        HeadingHoldParams(**kwargs)
+
+
 @pytest.mark.parametrize("kwargs, name", [({"gain": -0.1}, "gain"), ({"gain": math.nan}, "gain"),
                                           ({"limit": 0.0}, "limit"), ({"limit": 0.5}, "limit")])
 def test_bad_parameters_are_refused_by_name(kwargs, name):
