@@ -111,6 +111,40 @@ def test_heading_hold_keeps_the_robot_on_the_fall_line(climb):
     assert abs(_course_deg(free)) > 12.0
 
 
+@pytest.fixture(scope="module")
+def traverse():
+    """1 deg across the fall line (uphill on the right) at 1.0 m/s, 20 s: with the heading hold, which gets
+    the rigid-body traverse's steer as its feed-forward (runner.controllers_for), and with the hold off."""
+    design = _on(1.0, 90.0)
+    config = RunConfig(speed=1.0, duration=20.0)
+    return run(config, design), run(config, design, controllers=ControllerConfig(heading=HeadingHoldParams(gain=0.0)))
+
+
+def test_across_the_fall_line_the_legs_steer_apart_and_hold_the_course(traverse):
+    held, free = traverse
+    assert not held.failed, held.failure
+    assert len(held.steps) >= 2 * 55
+    assert abs(_course_deg(held)) < 3.0                  # along the contour (measured: 0.6 deg)
+    # without steering the traverse is unstable (docs/slopes.md: the stride's eigenvalue 1.06 at 1 deg)
+    assert free.failed
+
+
+def test_the_traverse_feedforward_steers_the_downhill_leg_wider():
+    """runner.controllers_for: the left (downhill) leg lands wider with the uphill on the right, the right
+    one with it on the left; nothing along the fall line, on level ground or with the hold off."""
+    from lls_sim.mujoco_model.runner import controllers_for
+    gait = GaitTable.default().lookup(1.08)
+    default = ControllerConfig()
+    right = controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, default, gait).heading
+    left = controllers_for(TerrainParams(math.radians(1.0), -math.pi / 2), G, default, gait).heading
+    assert 0.02 < right.feedforward < 0.05 and right.integral_gain > 0.0
+    assert left.feedforward == pytest.approx(-right.feedforward, rel=0.05)
+    assert controllers_for(TerrainParams(math.radians(1.0), 0.0), G, default, gait) is default
+    assert controllers_for(TerrainParams(0.0, math.pi / 2), G, default, gait) is default
+    off = ControllerConfig(heading=HeadingHoldParams(gain=0.0))
+    assert controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, off, gait) is off
+
+
 def test_cli_refuses_an_incline_beyond_90_degrees():
     proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "run", "--incline", "95"],
                           capture_output=True, text=True, timeout=120)

@@ -1,5 +1,6 @@
 """The rigid-body LLS across the fall line (the traverse): level ground and the fall line reproduced by the
 stride map, symmetry, energy and momentum balances, eigenvalues against an independent computation."""
+import json
 import math
 import subprocess
 import sys
@@ -151,3 +152,19 @@ def test_the_cli_prints_the_traverse_and_where_it_ends(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "traverse", "--max-deg", "95"],
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode != 0 and "--max-deg must be in (0, 90] deg" in bad.stderr
+
+
+def test_the_steer_command_gives_the_heading_holds_settings():
+    """``lls_analysis steer``: the traverse's steer for the table gait of a commanded speed, and the integral
+    gain, that run_stack.sh --heading passes to the planner; nothing up the fall line."""
+    def steer(*args):
+        out = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "steer", "--json", *args],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        return json.loads(out.stdout)
+    across = steer("--incline", "1", "--heading", "90", "--speed", "1.0")
+    assert 0.02 < across["feedforward"] < 0.05 and across["integral_gain"] > 0.0
+    other_way = steer("--incline", "1", "--heading", "-90", "--speed", "1.0")
+    assert other_way["feedforward"] == pytest.approx(-across["feedforward"], rel=0.05)
+    assert steer("--incline", "1", "--heading", "0") == {"feedforward": 0.0, "integral_gain": 0.0,
+                                                         "table_speed": across["table_speed"]}

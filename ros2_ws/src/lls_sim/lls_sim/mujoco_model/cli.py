@@ -186,7 +186,7 @@ def cmd_climb(args) -> int:
 
     out = Path(args.out)
     rows = climb_sweep(args.inclines, args.speed, args.duration, out, args.workers, args.scheduler, sys.stderr,
-                       args.seed)
+                       args.seed, args.heading)
     for r in rows:
         print(r.line())
     for line in summary_lines(rows):
@@ -306,6 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--inclines", type=incline_deg_argument, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
                    help="inclines [deg] in [-90, 90], positive uphill")
     c.add_argument("--speed", type=_positive, default=1.0, help="commanded speed [m/s]")
+    c.add_argument("--heading", type=_finite_deg, default=0.0,
+                   help="running direction from the uphill fall line [deg] (0 up it, 90 across it: the traverse)")
     c.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
     _sweep_arguments(c, "out/climb", "climb.csv (resumed) and .png")
     c.set_defaults(func=cmd_climb)

@@ -1,4 +1,5 @@
-"""The climb test: the MuJoCo robot run up (or down) the fall line of a tilted plane, one run per incline.
+"""The climb test: the MuJoCo robot run up (or down) the fall line of a tilted plane, one run per incline;
+with ``--heading 90`` (or -90) across it, the traverse.
 
 ``lls-sim climb`` (``ros2 run lls_sim lls_sim_run climb``) runs the robot
 for ``--duration`` at each incline (RobotDesign.terrain) with that incline's
@@ -25,20 +26,22 @@ from typing import Optional, Sequence
 from ..sweep.checkpoint import CsvCheckpoint
 from ..sweep.executor import run_resumable
 
-COLUMNS = ("incline_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides", "mean_speed",
+COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides", "mean_speed",
            "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms", "hip_peak",
            "hip_peak_rpm", "motors_suffice")
 #: the motor columns: rms and peak torque [N m] and peak speed [rpm] of each motor shaft (both legs)
-MOTOR_COLUMNS = COLUMNS[12:18]
+MOTOR_COLUMNS = COLUMNS[13:19]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
 NO_GAIT = "no gait"
 
 
 @dataclass(frozen=True)
 class ClimbTrial:
-    """One run: incline [deg] (positive uphill), commanded speed [m/s], robot time [s], noise seed."""
+    """One run: incline [deg] (positive uphill), the running direction from the uphill fall line [deg] (0:
+    up it, 90: across it, uphill on the right), commanded speed [m/s], robot time [s], noise seed."""
 
     incline_deg: float
+    heading_deg: float = 0.0
     speed: float = 1.0
     duration: float = 60.0
     seed: int = 0
@@ -52,9 +55,9 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     from .robot_params import load_design
     from .runner import RunConfig, run
 
-    alpha = math.radians(trial.incline_deg)
-    design = load_design().replace(terrain={"incline": alpha, "heading": 0.0})
-    head = (trial.incline_deg, trial.speed, trial.duration, trial.seed)
+    alpha, heading = math.radians(trial.incline_deg), math.radians(trial.heading_deg)
+    design = load_design().replace(terrain={"incline": alpha, "heading": heading})
+    head = (trial.incline_deg, trial.heading_deg, trial.speed, trial.duration, trial.seed)
     try:
         result = run(RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed), design)
     except ValueError as exc:
@@ -65,8 +68,10 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     mean = steady_gait(result, min(40, len(steps))).mean_speed if len(steps) >= 4 else math.nan
     log = result.log
     dx, dy = float(log["x"][-1] - log["x"][0]), float(log["y"][-1] - log["y"][0])
+    # the uphill direction in the world (x the start direction, y left): (cos heading, -sin heading)
+    height = (dx * math.cos(heading) - dy * math.sin(heading)) * math.sin(alpha)
     return head + (int(result.failed), result.failure, round(float(log["t"][-1]), 3), len(steps) // 2, mean,
-                   math.degrees(math.atan2(dy, dx)), dx * math.sin(alpha), result.speed_ratio,
+                   math.degrees(math.atan2(dy, dx)), height, result.speed_ratio,
                    crank.rms_torque, crank.peak_torque, crank.peak_speed_rpm, hip.rms_torque, hip.peak_torque,
                    hip.peak_speed_rpm, int(crank.suffices and hip.suffices))
 
@@ -86,13 +91,15 @@ class ClimbRow:
     #: MOTOR_COLUMNS' values: (crank rms, crank peak [N m], crank peak [rpm], hip rms, hip peak, hip peak rpm)
     motors: tuple = (math.nan,) * 6
     motors_suffice: bool = False
+    #: the running direction from the uphill fall line [deg] (90: across it)
+    heading_deg: float = 0.0
 
     @classmethod
     def of(cls, row: dict) -> "ClimbRow":
         return cls(float(row["incline_deg"]), float(row["speed"]), bool(int(row["failed"])), row["failure"],
                    float(row["t_end"]), int(row["strides"]), float(row["mean_speed"]), float(row["course_deg"]),
                    float(row["height"]), float(row["loop_ratio"]), tuple(float(row[c]) for c in MOTOR_COLUMNS),
-                   bool(int(row["motors_suffice"])))
+                   bool(int(row["motors_suffice"])), float(row["heading_deg"]))
 
     @property
     def has_gait(self) -> bool:
@@ -109,7 +116,7 @@ class ClimbRow:
         state = f"FELL at {self.t_end:.1f} s ({self.failure})" if self.failed else f"{self.t_end:.0f} s, no fall"
         crank_rms, crank_peak, crank_rpm = self.motors[:3]
         return (f"{self.incline_deg:+.1f} deg at {self.speed:.2f} m/s: {self.strides} strides, {state}; mean "
-                f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the fall line, height "
+                f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the start direction, height "
                 f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %; crank motor "
                 f"{1e3 * crank_rms:.1f} mN m rms, {1e3 * crank_peak:.0f} peak, {crank_rpm:.0f} rpm peak: motors "
                 f"{'suffice' if self.motors_suffice else 'do NOT suffice'}")
@@ -117,9 +124,10 @@ class ClimbRow:
 
 def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_dir,
                 workers: Optional[int] = None, scheduler: Optional[str] = None, progress=None,
-                seed: int = 0) -> list:
-    """Run (or resume) the climb test into ``out_dir``/climb.csv; the ClimbRows by incline."""
-    trials = [ClimbTrial(float(a), float(speed), float(duration), seed) for a in inclines]
+                seed: int = 0, heading: float = 0.0) -> list:
+    """Run (or resume) the climb test into ``out_dir``/climb.csv; the ClimbRows by incline. ``heading``
+    [deg]: the running direction from the uphill fall line (90: the traverse, uphill on the right)."""
+    trials = [ClimbTrial(float(a), float(heading), float(speed), float(duration), seed) for a in inclines]
     checkpoint = CsvCheckpoint(Path(out_dir) / "climb.csv", COLUMNS)
     rows = run_resumable(run_climb_trial, [(t,) for t in trials], checkpoint, "climb", progress, workers,
                          scheduler, unit="run")
@@ -131,8 +139,9 @@ def summary_lines(rows: Sequence[ClimbRow], bar_strides: int = 60) -> list:
     up = [r for r in rows if r.incline_deg > 0.0]
     climbed = [r for r in up if r.has_gait and not r.failed and r.strides >= bar_strides]
     best = max(climbed, key=lambda r: r.incline_deg, default=None)
-    lines = [f"steepest climb: {best.incline_deg:g} deg ({best.strides} strides without a fall)" if best
-             else "steepest climb: none"]
+    what = "climb" if all(r.heading_deg == 0.0 for r in rows) else "slope"
+    lines = [f"steepest {what}: {best.incline_deg:g} deg ({best.strides} strides without a fall)" if best
+             else f"steepest {what}: none"]
     beyond = [r for r in up if best is None or r.incline_deg > best.incline_deg]
     if beyond:
         r = min(beyond, key=lambda r: r.incline_deg)

@@ -386,7 +386,7 @@ def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
     top[1].set_ylabel("strides run (red: fell)")
     top[2].plot(deg, [r.course_deg for r in run], "o-", color="C2")
     top[2].axhline(0.0, color="0.6", lw=0.8)
-    top[2].set_ylabel("course off the fall line over the run [deg]")
+    top[2].set_ylabel("course off the start direction [deg]")
     top[0].legend(fontsize=7)
     top[1].legend(fontsize=7)
     bottom = ax[1]
@@ -408,6 +408,9 @@ def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
             axis.axvspan(d - 0.25, d + 0.25, color="0.85", lw=0)
         axis.set_xlabel("incline [deg] (positive: uphill)")
     duration = max((r.t_end for r in run), default=0.0)
-    fig.suptitle(f"Climb test: {duration:.0f} s runs up the fall line (grey: no rigid-body gait at that incline)")
+    headings = sorted({r.heading_deg for r in rows})
+    where = ("up the fall line" if headings == [0.0] else
+             f"{', '.join(f'{h:g}' for h in headings)} deg from the uphill fall line")
+    fig.suptitle(f"Climb test: {duration:.0f} s runs {where} (grey: no rigid-body gait at that incline)")
     fig.tight_layout()
     return _save(fig, path)

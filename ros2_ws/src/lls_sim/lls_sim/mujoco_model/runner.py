@@ -29,7 +29,7 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import GainSchedule, PlannerParams
-from lls_control.heading_hold import HeadingHoldParams
+from lls_control.heading_hold import TRAVERSE_INTEGRAL_GAIN, HeadingHoldParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.speed_transition import TransitionParams
@@ -55,12 +55,33 @@ FIG7_GAIT = GaitPoint(speed=1.0254638425869753, beta_des_td=1.04, beta_des_lo=0.
 
 def gait_table_for(terrain: TerrainParams, g: float) -> GaitTable:
     """The gait table of the running plane: the shipped (level) one, or the rigid-body model's family on
-    that incline (lls_sim.rigid_body.gait_table_builder.incline_gait_points; ValueError where it has none)."""
-    if terrain.level:
+    that incline (lls_sim.rigid_body.gait_table_builder.incline_gait_points; ValueError where it has none).
+    Across the fall line it is the level table: there the legs steer apart (:func:`controllers_for`), and
+    at the gait's speed the stride's crank rate stays within 0.5 % of the level one up to 2 deg (23.37
+    -> 23.49 rad/s at 1.025 m/s, lls_sim.rigid_body.traverse)."""
+    if terrain.level or not terrain.plane(g).along_fall_line:
         return GaitTable.default()
     from lls_sim.rigid_body.gait_table_builder import incline_gait_points
 
     return GaitTable(incline_gait_points(terrain.plane(g)))
+
+
+def controllers_for(terrain: TerrainParams, g: float, controllers: ControllerConfig, gait: GaitPoint
+                    ) -> ControllerConfig:
+    """``controllers`` for the running plane: across the fall line the heading hold gets the rigid-body
+    model's steady steer for ``gait`` (lls_sim.rigid_body.traverse.traverse_steer) as its feed-forward,
+    and :data:`TRAVERSE_INTEGRAL_GAIN` for what the robot needs beyond it; elsewhere, or with the hold
+    off (gain 0), unchanged."""
+    plane = terrain.plane(g)
+    if terrain.level or plane.along_fall_line or controllers.heading.gain == 0.0:
+        return controllers
+    from dataclasses import replace
+
+    from lls_sim.rigid_body.traverse import traverse_steer
+
+    heading = replace(controllers.heading, feedforward=traverse_steer(plane, gait),
+                      integral_gain=TRAVERSE_INTEGRAL_GAIN)
+    return replace(controllers, heading=heading)
 
 
 def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[GaitPoint, str]:
@@ -279,6 +300,7 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
         table = table if table is not None else gait_table_for(sim.design.terrain, sim.design.casters.gravity)
         gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed), table)
     table = table if source == "gait-table" else None
+    controllers = controllers_for(sim.design.terrain, sim.design.casters.gravity, controllers, gait)
     loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed)
     n = int(round(config.duration / sim.design.numerics.control_dt))
     rec = Recorder(n) if config.record else None

@@ -409,6 +409,34 @@ def cmd_traverse(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------ steer
+def cmd_steer(args) -> int:
+    """The heading hold's settings across the fall line for a commanded speed (run_stack.sh --heading)."""
+    from lls_control.gait_table import GaitTable
+    from lls_control.heading_hold import TRAVERSE_INTEGRAL_GAIN
+    from lls_control.speed_regulator import SpeedLoopParams
+
+    from .incline import Incline
+    from .traverse import traverse_steer
+
+    if not np.isfinite(args.heading):
+        raise ValueError(f"--heading must be a finite angle [deg], got {args.heading!r}")
+    if not (np.isfinite(args.speed) and args.speed > 0.0):
+        raise ValueError(f"--speed must be a positive number [m/s], got {args.speed!r}")
+    table = GaitTable.default()
+    lo, hi = table.speed_range
+    table_speed = min(max(args.speed * SpeedLoopParams().feedforward_ratio(args.speed), lo), hi)
+    gait = table.lookup(table_speed)
+    incline = Incline(np.radians(args.incline), np.radians(args.heading))
+    steer = traverse_steer(incline, gait)
+    integral = 0.0 if incline.along_fall_line else TRAVERSE_INTEGRAL_GAIN
+    text = (f"heading hold at {args.speed:g} m/s (the table's {gait.speed:.3f} m/s gait) on a {args.incline:g} deg "
+            f"incline, heading {args.heading:g} deg from uphill: feed-forward {steer:+.5f} rad (left +, right -), "
+            f"integral gain {integral:g}")
+    _emit(args, {"feedforward": steer, "integral_gain": integral, "table_speed": gait.speed}, text)
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
@@ -485,6 +513,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--max-deg", type=float, default=20.0, help="steepest incline [deg]")
     s.add_argument("--step-deg", type=_positive_float, default=0.5, help="incline step [deg]")
     s.set_defaults(func=cmd_traverse)
+
+    s = sub.add_parser("steer", parents=[common],
+                       help="the heading hold's feed-forward across the fall line, for a commanded speed")
+    s.add_argument("--incline", type=incline_deg_argument, required=True, help="incline [deg] in [-90, 90]")
+    s.add_argument("--heading", type=float, required=True,
+                   help="running direction from the uphill fall line [deg] (90: uphill on the right)")
+    s.add_argument("--speed", type=float, default=1.0, help="commanded robot speed [m/s]")
+    s.set_defaults(func=cmd_steer)
     return p
 
 

@@ -291,3 +291,19 @@ def level_guess(gait) -> tuple:
     """Newton's start (delta, theta, theta_dot, omega, steer) from a level-ground gait (a gait table's
     GaitPoint or a PeriodicGait): the traverse at alpha = 0 is that gait, unsteered."""
     return (gait.delta, gait.theta, gait.theta_dot, gait.omega, 0.0)
+
+
+def traverse_steer(incline: Incline, gait, step_deg: float = 0.5) -> float:
+    """The steady steer [rad] (left +, right -) of the traverse stride at the level ``gait``'s beta_td and
+    speed (a gait table's GaitPoint), continued from level ground to ``incline`` in steps of at most
+    ``step_deg``: the heading hold's feed-forward across the fall line (lls_control.heading_hold).
+    0 up or down the fall line; ValueError where the stride branch has ended before ``incline``."""
+    if incline.along_fall_line:
+        return 0.0
+    steps = max(2, int(math.ceil(math.degrees(abs(incline.alpha)) / step_deg)) + 1)
+    branch = traverse_branch(np.linspace(0.0, incline.alpha, steps), incline.heading, gait.beta_des_td,
+                             gait.speed, level_guess(gait), gravity=incline.g)
+    if branch[-1] is None:
+        raise ValueError(f"no periodic traverse stride at {math.degrees(incline.alpha):.2f} deg for the "
+                         f"{gait.speed:.3f} m/s gait (docs/slopes.md)")
+    return float(branch[-1][1].steer)
