@@ -6,7 +6,7 @@
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
-#                        [--incline DEG]
+#                        [--incline DEG [--heading DEG]]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -18,6 +18,11 @@
 #               down it): the bridge's MuJoCo plane, and the planner's gait
 #               table from the rigid-body model on that incline, written to
 #               the log directory (docs/slopes.md)
+#   --heading   with --incline: the running direction from the uphill fall
+#               line [deg] (0 up it, the default; 180 down it; 90 across it,
+#               uphill on the right). Across it the planner keeps the level
+#               gait table and its heading hold steers the legs apart by the
+#               rigid-body traverse's steer (`lls_analysis steer`)
 #   --record    record every topic to this MCAP file (Foxglove)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>)
@@ -61,6 +66,7 @@ composed=0
 one_process=0
 rt_priority=auto
 incline=""
+heading=""
 extra_bridge=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
@@ -82,6 +88,7 @@ while [ $# -gt 0 ]; do
         --one-process) one_process=1; shift ;;
         --rt-priority) rt_priority="${2:-}"; shift 2 ;;
         --incline) incline="${2:-}"; shift 2 ;;
+        --heading) heading="${2:-}"; shift 2 ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
@@ -104,6 +111,10 @@ fi
 if [ -n "$incline" ]; then
     [[ "$incline" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] && awk -v x="$incline" 'BEGIN { exit !(x >= -90 && x <= 90) }' \
         || die "--incline must be a number of degrees in [-90, 90], got '$incline'"
+fi
+if [ -n "$heading" ]; then
+    [ -n "$incline" ] || die "--heading needs --incline DEG (the running direction on that slope)"
+    [[ "$heading" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] || die "--heading must be a number of degrees, got '$heading'"
 fi
 case "$rt_priority" in
     auto) if [ "$mode" = lockstep ]; then rt_priority=off
@@ -148,12 +159,25 @@ speed_args=()
 [ -n "$speed" ] && speed_args=(-p "speed:=$speed")
 planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
 [ -n "$speed" ] && planner_p+=("speed:=$speed")
-if [ -n "$incline" ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
-    ros2 run lls_sim lls_analysis table --incline "$incline" --csv "$log_dir/gait_table.csv" \
+rad() { awk -v x="$1" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }'; }
+traverse=0
+if [ -n "$heading" ]; then   # the heading hold's steer on that slope (0 up or down the fall line, ~2 s)
+    ros2 run lls_sim lls_analysis steer --incline "$incline" --heading "$heading" --speed "${speed:-1.0}" --json \
+        > "$log_dir/steer.json" 2> "$log_dir/steer.log" || die "--heading $heading: $(tail -n 1 "$log_dir/steer.log")"
+    read -r feedforward integral < <(python3 -c 'import json, sys
+d = json.load(open(sys.argv[1])); print(repr(d["feedforward"]), repr(d["integral_gain"]))' "$log_dir/steer.json")
+    if [ "$integral" != 0.0 ]; then
+        traverse=1
+        planner_p+=("heading_feedforward:=$feedforward" "heading_integral_gain:=$integral")
+    fi
+    [ "$backend" = mujoco ] && extra_bridge+=(-p "incline_heading:=$(rad "$heading")")
+fi
+if [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
+    ros2 run lls_sim lls_analysis table --incline "$incline" --heading "${heading:-0}" --csv "$log_dir/gait_table.csv" \
         > "$log_dir/gait_table.log" 2>&1 || die "--incline $incline: $(tail -n 1 "$log_dir/gait_table.log")"
     planner_p+=("gait_table:=$log_dir/gait_table.csv")
-    [ "$backend" = mujoco ] && extra_bridge+=(-p "incline:=$(awk -v x="$incline" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }')")
 fi
+[ -n "$incline" ] && [ "$backend" = mujoco ] && extra_bridge+=(-p "incline:=$(rad "$incline")")
 planner_args=()
 for a in "${planner_p[@]}"; do planner_args+=(-p "$a"); done
 
@@ -198,7 +222,7 @@ stop_all() {  # bridge first (zero torque), then the rest in reverse start order
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg} logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg} logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then

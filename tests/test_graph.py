@@ -145,6 +145,29 @@ def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):
     assert abs(summary['mean_speed'] - 1.0) <= 0.03, summary
 
 
+def test_graph_runs_across_a_slope_with_one_more_argument(processes, ros_env, tmp_path):
+    """--incline 1 --heading 90: the plane tilted with its uphill on the robot's right; the planner keeps
+    the level table and steers the legs apart by the rigid-body traverse's steer (without steering the
+    robot falls there: lls_sim/test/test_mujoco_slope.py)."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '1', '--heading', '90',
+                              '--duration', '12')
+    assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
+    assert not (tmp_path / 'gait_table.csv').exists()
+    steer = json.loads((tmp_path / 'steer.json').read_text())
+    assert 0.02 < steer['feedforward'] < 0.05
+    assert f"heading hold: feed-forward {steer['feedforward']:+.5f} rad" in \
+        (tmp_path / 'leg_angle_planner.log').read_text()
+    assert summary['strides'] >= 34
+    assert abs(summary['heading_drift']) < math.radians(3.0), summary
+
+
+def test_run_stack_refuses_a_heading_without_an_incline(ros_env, tmp_path):
+    result = subprocess.run([RUN_STACK, '--heading', '90', '--log-dir', str(tmp_path)], env=ros_env,
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert result.stderr.strip() == "run_stack.sh: --heading needs --incline DEG (the running direction on that slope)"
+
+
 def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ros_env, tmp_path):
     result = subprocess.run([RUN_STACK, '--incline', '8', '--log-dir', str(tmp_path)], env=ros_env,
                             capture_output=True, text=True, timeout=120)

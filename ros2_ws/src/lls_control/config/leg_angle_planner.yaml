@@ -72,6 +72,12 @@ leg_angle_planner:
     heading_gain: 0.15
     # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]
     heading_limit: 0.03
+    # heading hold: integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]; allowed: [0, 1]
+    heading_integral_gain: 0.0
+    # heading hold: largest integral term [rad]; allowed: [0.001, 0.5]
+    heading_integral_limit: 0.1
+    # heading hold: steady steer, left + and right -, the traverse stride's (lls_analysis steer; 0 on level ground) [rad]; allowed: [-0.5, 0.5]
+    heading_feedforward: 0.0
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

@@ -116,6 +116,13 @@ PARAMETERS = (
               0.0, 2.0),
     ParamSpec('heading_limit', HeadingHoldParams.limit, 'heading hold: largest touch-down angle offset [rad]',
               0.001, 0.2),
+    ParamSpec('heading_integral_gain', HeadingHoldParams.integral_gain, 'heading hold: integral term, added '
+              'per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]',
+              0.0, 1.0),
+    ParamSpec('heading_integral_limit', HeadingHoldParams.integral_limit, 'heading hold: largest integral '
+              'term [rad]', 0.001, 0.5),
+    ParamSpec('heading_feedforward', HeadingHoldParams.feedforward, 'heading hold: steady steer, left + and '
+              'right -, the traverse stride\'s (lls_analysis steer; 0 on level ground) [rad]', -0.5, 0.5),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
@@ -146,7 +153,10 @@ class LegAnglePlannerNode(Node):
         loop = self._speed_loop(table)
         self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
                                             leg_geometry(self.p),
-                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit']),
+                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit'],
+                                                              self.p['heading_integral_gain'],
+                                                              self.p['heading_integral_limit'],
+                                                              self.p['heading_feedforward']),
                                             self._transition())
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
@@ -158,6 +168,9 @@ class LegAnglePlannerNode(Node):
         self.get_logger().info(
             f'speed {g.speed:.3f} m/s: beta_des^TD={g.beta_des_td:.4f} beta_des^LO={g.beta_des_lo:.4f} '
             f'omega={g.omega:.3f} rad/s, c3={self.planner.c3():.4f}')
+        if self.p['heading_feedforward'] != 0.0 or self.p['heading_integral_gain'] != 0.0:
+            self.get_logger().info(f"heading hold: feed-forward {self.p['heading_feedforward']:+.5f} rad "
+                                   f"(left +, right -), integral gain {self.p['heading_integral_gain']:g}")
 
     def _schedule(self):
         if not self.p['gain_schedule']:
