@@ -297,6 +297,7 @@ while :; do
 done
 stop_all
 pkill -P "$progress_pid" 2>/dev/null; kill "$progress_pid" 2>/dev/null
+wait "$progress_pid" 2>/dev/null    # reaped here, bash prints no "Terminated" for it
 trap - INT TERM
 if [ -f "$log_dir/supervisor.log" ] && [ $rc -eq 0 ]; then
     sed -n '/^==== summary/,$p' "$log_dir/supervisor.log"
