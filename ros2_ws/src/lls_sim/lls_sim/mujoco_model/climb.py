@@ -26,9 +26,9 @@ from typing import Optional, Sequence
 from ..sweep.checkpoint import CsvCheckpoint
 from ..sweep.executor import run_resumable
 
-COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides", "mean_speed",
-           "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms", "hip_peak",
-           "hip_peak_rpm", "motors_suffice")
+COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides",
+           "mean_speed", "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms",
+           "hip_peak", "hip_peak_rpm", "motors_suffice")
 #: the motor columns: rms and peak torque [N m] and peak speed [rpm] of each motor shaft (both legs)
 MOTOR_COLUMNS = COLUMNS[13:19]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
