@@ -23,6 +23,7 @@ against gravity's pull (lls_sim.rigid_body.traverse: 0.032 rad at 1 deg and
 1.08 m/s); that steady steer is the ``feedforward``, and the integral takes
 up what the robot needs beyond the model's. Both are zero by default: on
 level ground and up the fall line the proportional hold is what was measured.
+With gain 0 the hold is off, the feed-forward and the integral with it.
 """
 from __future__ import annotations
 
@@ -31,18 +32,14 @@ from dataclasses import dataclass
 from typing import Optional
 
 
-#: The integral gain across the fall line [rad per rad of heading error per touch-down]: on the MuJoCo
-#: robot at 1-1.5 deg, with the rigid-body model's steer alone the course drifted 5-8 deg in 60 s, with
-#: this integral 1-2 deg (docs/slopes.md).
-TRAVERSE_INTEGRAL_GAIN = 0.02
-
-
 @dataclass(frozen=True)
 class HeadingHoldParams:
-    """gain [rad of touch-down angle per rad of heading error] >= 0 (0: off); limit [rad] in (0, 0.2]:
-    the largest proportional offset; integral_gain [rad per rad of error per touch-down] in [0, 1] and
-    integral_limit [rad] in (0, 0.5]: the integral term; feedforward [rad] in [-0.5, 0.5]: a steady steer
-    (the traverse's, lls_sim.rigid_body.traverse)."""
+    """gain [rad of touch-down angle per rad of heading error] >= 0 (0: the hold is off, all of it);
+    limit [rad] in (0, 0.2]: the largest proportional offset; integral_gain [rad per rad of error per
+    touch-down] in [0, 1] and integral_limit [rad] in (0, 0.5]: the integral term; feedforward [rad] in
+    [-0.5, 0.5]: a steady steer (the traverse's, lls_sim.rigid_body.traverse). Each term is clipped on its
+    own, so the offset is at most feedforward + integral_limit + limit; the planner's beta_min/beta_max
+    clip the steered touch-down angle itself."""
 
     gain: float = 0.15
     limit: float = 0.03
@@ -85,8 +82,8 @@ class HeadingHold:
         """A touch-down with the gyro yaw [rad] (the board's integral, unwrapped); the new offset u."""
         self._yaw[side] = float(yaw)
         p = self.params
-        if p.gain == 0.0 and p.integral_gain == 0.0 and p.feedforward == 0.0:
-            return self.offset                       # off
+        if p.gain == 0.0:
+            return self.offset                       # off, feed-forward and integral too
         heading = self.heading()
         if heading is None:                          # the first touch-down: the steady steer only
             self.offset = p.feedforward

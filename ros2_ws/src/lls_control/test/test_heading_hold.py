@@ -61,13 +61,11 @@ def test_the_integral_sums_the_stride_errors_and_is_clipped_on_its_own():
     assert hold.on_touchdown("right", -0.04) == pytest.approx(-0.008 + 0.008)
 
 
-def test_without_a_gyro_there_is_no_feedforward_either():
-    """The planner calls the hold only for events that carry a yaw; with zero gains and feed-forward it is
-    off, and a feed-forward alone (gain 0) still steers."""
-    off = HeadingHold(HeadingHoldParams(gain=0.0))
-    assert [off.on_touchdown(s, 0.3) for s in ("left", "right", "left")] == [0.0, 0.0, 0.0]
-    only_ff = HeadingHold(HeadingHoldParams(gain=0.0, feedforward=-0.03))
-    assert [only_ff.on_touchdown(s, 0.3) for s in ("left", "right", "left")] == pytest.approx([-0.03] * 3)
+def test_without_a_gyro_or_with_the_hold_off_there_is_no_feedforward_either():
+    """The planner calls the hold only for events that carry a yaw; with gain 0 the hold is off, its
+    feed-forward and integral too."""
+    off = HeadingHold(HeadingHoldParams(gain=0.0, integral_gain=0.1, feedforward=-0.03))
+    assert [off.on_touchdown(s, 0.3 * k) for k, s in enumerate(("left", "right", "left"))] == [0.0, 0.0, 0.0]
     table = GaitTable.default()
     planner = GaitPlanner.at_speed(table, 1.0, heading=HeadingHoldParams(feedforward=0.05))
     planner.on_event(LegEvent(EventKind.TOUCHDOWN, "right", 0.16, leg_angle_to_hip_angle(1.03, "right", "td"), 1))

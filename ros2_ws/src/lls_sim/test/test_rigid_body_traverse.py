@@ -105,8 +105,8 @@ def test_the_downhill_leg_lands_wider_and_the_uphill_leg_unloads(branch):
 
 def test_stride_eigenvalues_on_level_ground_are_the_squared_step_map_ones(level):
     """Independent computation: the mirrored step map's Jacobian J (held angle), by central differences
-    here; a stride is two mirrored steps, so its eigenvalues are those of J^2 (the mirror S commutes with
-    the map: the stride map is S (SJ)(SJ) S^-1 ... = similar to J^2), one of them the rotation's +1."""
+    here. On level ground a stride is exactly two mirrored steps, so its Jacobian is J^2 and its eigenvalues
+    are those of J^2, one of them the rotation's +1."""
     rm = ReturnMap()
     z0, h = level.state, 1e-6
     J = np.empty((4, 4))
@@ -149,9 +149,11 @@ def test_the_cli_prints_the_traverse_and_where_it_ends(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "strides found from 0 to 3.00 deg; grid ends" in out.stdout
     assert (tmp_path / "traverse_gaits.png").stat().st_size > 10_000
-    bad = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "traverse", "--max-deg", "95"],
-                         capture_output=True, text=True, timeout=300)
-    assert bad.returncode != 0 and "--max-deg must be in (0, 90] deg" in bad.stderr
+    for args, message in ((["--max-deg", "95"], "--max-deg must be in (0, 90] deg"),
+                          (["--heading", "0"], "runs along the fall line: use lls_analysis incline")):
+        bad = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "traverse", *args],
+                             capture_output=True, text=True, timeout=300)
+        assert bad.returncode == 2 and message in bad.stderr
 
 
 def test_the_steer_command_gives_the_heading_holds_settings():
@@ -166,5 +168,6 @@ def test_the_steer_command_gives_the_heading_holds_settings():
     assert 0.02 < across["feedforward"] < 0.05 and across["integral_gain"] > 0.0
     other_way = steer("--incline", "1", "--heading", "-90", "--speed", "1.0")
     assert other_way["feedforward"] == pytest.approx(-across["feedforward"], rel=0.05)
-    assert steer("--incline", "1", "--heading", "0") == {"feedforward": 0.0, "integral_gain": 0.0,
+    assert across["across"] is True
+    assert steer("--incline", "1", "--heading", "0") == {"across": False, "feedforward": 0.0, "integral_gain": 0.0,
                                                          "table_speed": across["table_speed"]}

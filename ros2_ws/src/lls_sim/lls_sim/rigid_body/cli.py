@@ -366,6 +366,8 @@ def cmd_traverse(args) -> int:
         raise ValueError(f"--max-deg must be in (0, 90] deg, got {args.max_deg!r}")
     if not np.isfinite(args.heading):
         raise ValueError(f"--heading must be a finite angle [deg], got {args.heading!r}")
+    if abs(np.sin(np.radians(args.heading))) < 1e-9:
+        raise ValueError(f"--heading {args.heading:g} deg runs along the fall line: use lls_analysis incline there")
     table = GaitTable.default()
     lo, hi = table.speed_range
     if not lo <= args.speed <= hi:
@@ -390,10 +392,14 @@ def cmd_traverse(args) -> int:
     if found:
         end, last = found[-1]
         push, time, peak = last.uphill_leg
-        why = ("grid ends" if end >= degs[-1] - 1e-9 else "the branch ends (no periodic stride beyond)")
-        lines.append(f"strides found from 0 to {end:.2f} deg; {why}. There the uphill ({last.uphill_side}) leg "
-                     f"pushes {push:+.4f} N s outward in a {1e3 * time:.1f} ms stance (peak {peak:.2f} N): "
-                     "the spring leg only pushes, and on steeper traverses the uphill leg would have to pull")
+        there = (f"the uphill ({last.uphill_side}) leg pushes {push:+.4f} N s outward in a {1e3 * time:.1f} ms "
+                 f"stance (peak {peak:.2f} N)")
+        if end >= degs[-1] - 1e-9:
+            lines.append(f"strides found from 0 to {end:.2f} deg; grid ends. There {there}")
+        else:
+            lines.append(f"strides found from 0 to {end:.2f} deg; the branch ends (no periodic stride beyond). "
+                         f"There {there}: a compressive leg only pushes the body away from its foot, and a "
+                         "steeper traverse would need the uphill leg to pull")
     else:
         lines.append("no periodic stride found")
     out = []
@@ -411,29 +417,27 @@ def cmd_traverse(args) -> int:
 
 # ------------------------------------------------------------------ steer
 def cmd_steer(args) -> int:
-    """The heading hold's settings across the fall line for a commanded speed (run_stack.sh --heading)."""
+    """The heading hold's settings on a slope for a commanded speed (run_stack.sh --heading)."""
+    from lls_control.gait_planner import initial_gait
     from lls_control.gait_table import GaitTable
-    from lls_control.heading_hold import TRAVERSE_INTEGRAL_GAIN
+    from lls_control.heading_hold import HeadingHoldParams
     from lls_control.speed_regulator import SpeedLoopParams
 
     from .incline import Incline
-    from .traverse import traverse_steer
+    from .traverse import traverse_hold
 
     if not np.isfinite(args.heading):
         raise ValueError(f"--heading must be a finite angle [deg], got {args.heading!r}")
-    if not (np.isfinite(args.speed) and args.speed > 0.0):
-        raise ValueError(f"--speed must be a positive number [m/s], got {args.speed!r}")
-    table = GaitTable.default()
-    lo, hi = table.speed_range
-    table_speed = min(max(args.speed * SpeedLoopParams().feedforward_ratio(args.speed), lo), hi)
-    gait = table.lookup(table_speed)
+    gait = initial_gait(GaitTable.default(), args.speed, SpeedLoopParams())   # ValueError outside the table
     incline = Incline(np.radians(args.incline), np.radians(args.heading))
-    steer = traverse_steer(incline, gait)
-    integral = 0.0 if incline.along_fall_line else TRAVERSE_INTEGRAL_GAIN
+    hold = traverse_hold(incline, gait, HeadingHoldParams())
+    across = not incline.along_fall_line
     text = (f"heading hold at {args.speed:g} m/s (the table's {gait.speed:.3f} m/s gait) on a {args.incline:g} deg "
-            f"incline, heading {args.heading:g} deg from uphill: feed-forward {steer:+.5f} rad (left +, right -), "
-            f"integral gain {integral:g}")
-    _emit(args, {"feedforward": steer, "integral_gain": integral, "table_speed": gait.speed}, text)
+            f"incline, heading {args.heading:g} deg from uphill: " + (
+                f"across the fall line, feed-forward {hold.feedforward:+.5f} rad (left +, right -), integral gain "
+                f"{hold.integral_gain:g}" if across else "along the fall line, no steer"))
+    _emit(args, {"across": across, "feedforward": hold.feedforward, "integral_gain": hold.integral_gain,
+                 "table_speed": gait.speed}, text)
     return 0
 
 

@@ -52,11 +52,13 @@ from .sweeps import check_grid
 class StanceBalance:
     """Energy [J] and leg-force impulse [N s] of one stance of a gait.
 
-    lateral_impulse: the leg's impulse on the body across the running
-    direction, positive away from the stance foot (the leg pushes outward,
+    lateral_impulse: the leg's impulse on the body along x of W, across the
+    running direction. For a left stance (every stance of the mirrored
+    map) that is positive away from the stance foot (the leg pushes outward,
     as in level LLS running), negative towards it (the leg pulls the body
-    to its foot: towards the midline). fore_aft_impulse: along the running
-    direction (positive forward).
+    to its foot: towards the midline); for a right stance
+    (:func:`stance_balance_at` with side "right") the sign is the other way.
+    fore_aft_impulse: along y of W, the running direction (positive forward).
     """
 
     crank_work: float

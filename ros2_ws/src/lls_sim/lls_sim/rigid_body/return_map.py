@@ -51,7 +51,8 @@ class StanceFailure(RuntimeError):
 
 @dataclass(frozen=True)
 class LiftOff:
-    """Result of one left stance: lift-off state (not mirrored), leg angle at lift-off, stance time."""
+    """Result of one stance (a left one, unless the map is not mirrored): lift-off state (not mirrored),
+    leg angle at lift-off, stance time."""
 
     v: float
     delta: float

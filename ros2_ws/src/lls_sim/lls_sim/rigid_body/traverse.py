@@ -20,8 +20,8 @@ steer)`` from five conditions: the stride returns to its touch-down state
 direction the incline's ``heading`` names (one). (Held at the level gait's
 delta instead, the branch runs away: 1.40 m/s at 1.4 deg, 4.9 m/s at 2 deg.)
 
-The stride map's Jacobian with the touch-down angles held gives the stride's
-eigenvalues (on level ground, the squares of the mirrored step map's; the
+The touch-down angles are held in this map (no leg-angle law of eq. 2 and
+no heading loop). Its Jacobian gives the stride's eigenvalues (on level ground, the squares of the mirrored step map's; the
 rotation symmetry is the eigenvalue +1 there, the *heading* eigenvalue here).
 Over a periodic stride along the contour no height is gained, so the crank's
 work pays the damper alone, and the legs' lateral impulses carry gravity's
@@ -30,12 +30,13 @@ pull across the course: ``J_x(left) + J_x(right) + m g_x T_stride = 0``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 import numpy as np
 
 from lls_control.conventions import check_leg_angle
+from lls_control.heading_hold import HeadingHoldParams
 
 from .incline import STANDARD_GRAVITY, Incline
 from .incline_gaits import StanceBalance, stance_balance_at
@@ -60,6 +61,7 @@ class Stride:
 
     @property
     def period(self) -> float:
+        """The stride's duration [s]: both stances."""
         return self.left.duration + self.right.duration
 
 
@@ -82,6 +84,7 @@ class TraverseGait:
 
     @property
     def state(self) -> np.ndarray:
+        """The left touch-down state (v, delta, theta, theta_dot)."""
         return np.array([self.v, self.delta, self.theta, self.theta_dot])
 
     @property
@@ -91,6 +94,7 @@ class TraverseGait:
 
     @property
     def stride_period(self) -> float:
+        """The stride's duration [s]: both stances."""
         return float(sum(self.stance_times))
 
 
@@ -221,13 +225,18 @@ class TraverseAnalysis:
         return self.left.lateral_impulse, -self.right.lateral_impulse
 
     @property
-    def uphill_side(self) -> str:
-        """The leg whose foot is on the uphill side of the course ('right' for 0 < heading < pi)."""
+    def uphill_side(self) -> Optional[str]:
+        """The leg whose foot is on the uphill side of the course ('right' for 0 < heading < pi; on level
+        ground the side that is uphill once the plane tilts), None for a heading up or down the fall line."""
+        if abs(math.sin(self.incline.heading)) < 1e-12:
+            return None
         return "right" if math.sin(self.incline.heading) > 0.0 else "left"
 
     @property
     def uphill_leg(self) -> tuple:
         """The uphill leg's (outward lateral impulse [N s], stance time [s], peak force [N])."""
+        if self.uphill_side is None:
+            raise ValueError("no uphill leg up or down the fall line")
         i = 1 if self.uphill_side == "right" else 0
         stance = (self.left, self.right)[i]
         return self.outward_impulses[i], self.gait.stance_times[i], stance.peak_force
@@ -251,6 +260,8 @@ class TraverseAnalysis:
 
 
 def analyse_traverse(rm: ReturnMap, gait: TraverseGait) -> TraverseAnalysis:
+    """Both stances of ``gait`` integrated apart from the compiled kernel (scipy DOP853: energy balance and
+    W-frame impulses, :func:`.incline_gaits.stance_balance_at`) and the stride's eigenvalues."""
     bl, br = gait.touchdown_angles
     s = stride(rm, gait.state, bl, br, gait.omega)
     left = stance_balance_at(rm, gait.v, gait.delta, gait.theta, gait.theta_dot, bl, gait.omega,
@@ -293,17 +304,37 @@ def level_guess(gait) -> tuple:
     return (gait.delta, gait.theta, gait.theta_dot, gait.omega, 0.0)
 
 
-def traverse_steer(incline: Incline, gait, step_deg: float = 0.5) -> float:
+
+#: The heading hold's integral gain across the fall line [rad per rad of heading error per touch-down],
+#: measured on the MuJoCo robot at 1 deg and 1.0 m/s over 60 s (docs/slopes.md): the proportional hold
+#: alone ended 8.2 deg off its course, with this integral 1.4 deg, with the steer below as feed-forward
+#: too within 1 deg; at 1.5 deg only the last held the gait.
+TRAVERSE_INTEGRAL_GAIN = 0.02
+
+
+def traverse_steer(incline: Incline, gait, max_step: float = math.radians(0.5)) -> float:
     """The steady steer [rad] (left +, right -) of the traverse stride at the level ``gait``'s beta_td and
     speed (a gait table's GaitPoint), continued from level ground to ``incline`` in steps of at most
-    ``step_deg``: the heading hold's feed-forward across the fall line (lls_control.heading_hold).
-    0 up or down the fall line; ValueError where the stride branch has ended before ``incline``."""
+    ``max_step`` [rad]. 0 up or down the fall line; ValueError where the stride branch has ended before
+    ``incline``. The touch-down angles are held in this stride map; the robot's planner runs the
+    leg-angle law of eq. (2) under the steer, which shifts the two legs unevenly by itself, so the
+    steer is a feed-forward for the heading hold's integral to correct, not the exact steady value."""
     if incline.along_fall_line:
         return 0.0
-    steps = max(2, int(math.ceil(math.degrees(abs(incline.alpha)) / step_deg)) + 1)
+    steps = max(2, int(math.ceil(abs(incline.alpha) / max_step)) + 1)
     branch = traverse_branch(np.linspace(0.0, incline.alpha, steps), incline.heading, gait.beta_des_td,
                              gait.speed, level_guess(gait), gravity=incline.g)
     if branch[-1] is None:
         raise ValueError(f"no periodic traverse stride at {math.degrees(incline.alpha):.2f} deg for the "
                          f"{gait.speed:.3f} m/s gait (docs/slopes.md)")
     return float(branch[-1][1].steer)
+
+
+def traverse_hold(incline: Incline, gait, hold: HeadingHoldParams) -> HeadingHoldParams:
+    """The heading hold for running on ``incline`` from the level ``gait``: across the fall line ``hold``
+    with :func:`traverse_steer` as its feed-forward and :data:`TRAVERSE_INTEGRAL_GAIN`; up or down the
+    fall line, or with the hold off (gain 0), ``hold`` unchanged. Used by the MuJoCo runner and by
+    ``lls_analysis steer`` (the graph's planner parameters), so both steer alike."""
+    if incline.along_fall_line or hold.gain == 0.0:
+        return hold
+    return replace(hold, feedforward=traverse_steer(incline, gait), integral_gain=TRAVERSE_INTEGRAL_GAIN)
