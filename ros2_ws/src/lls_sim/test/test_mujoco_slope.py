@@ -113,36 +113,54 @@ def test_heading_hold_keeps_the_robot_on_the_fall_line(climb):
 
 @pytest.fixture(scope="module")
 def traverse():
-    """1 deg across the fall line (uphill on the right) at 1.0 m/s, 20 s: with the heading hold, which gets
-    the rigid-body traverse's steer as its feed-forward (runner.controllers_for), and with the hold off."""
+    """1 deg across the fall line (uphill on the right) at 1.0 m/s, 20 s: with the heading hold that gets
+    the rigid-body traverse's steer as its feed-forward and an integral (runner.controllers_for), with the
+    proportional hold alone, and with the hold off."""
     design = _on(1.0, 90.0)
     config = RunConfig(speed=1.0, duration=20.0)
-    return run(config, design), run(config, design, controllers=ControllerConfig(heading=HeadingHoldParams(gain=0.0)))
+    return (run(config, design), run(config, design, controllers=ControllerConfig(traverse_steer=False)),
+            run(config, design, controllers=ControllerConfig(heading=HeadingHoldParams(gain=0.0))))
 
 
 def test_across_the_fall_line_the_legs_steer_apart_and_hold_the_course(traverse):
-    held, free = traverse
+    held, proportional, free = traverse
     assert not held.failed, held.failure
     assert len(held.steps) >= 2 * 55
     assert abs(_course_deg(held)) < 3.0                  # along the contour (measured: 0.6 deg)
-    # without steering the traverse is unstable (docs/slopes.md: the stride's eigenvalue 1.06 at 1 deg)
+    # the proportional hold alone turns downhill (measured 8.7-9.2 deg at three seeds)
+    assert not proportional.failed, proportional.failure
+    assert _course_deg(proportional) > 5.0
+    # and without steering the traverse is unstable (docs/slopes.md: the stride's eigenvalue 1.06 at 1 deg)
     assert free.failed
 
 
 def test_the_traverse_feedforward_steers_the_downhill_leg_wider():
     """runner.controllers_for: the left (downhill) leg lands wider with the uphill on the right, the right
-    one with it on the left; nothing along the fall line, on level ground or with the hold off."""
+    one with it on the left; nothing along the fall line, on level ground, with the hold off or with
+    traverse_steer False."""
     from lls_sim.mujoco_model.runner import controllers_for
     gait = GaitTable.default().lookup(1.08)
     default = ControllerConfig()
     right = controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, default, gait).heading
     left = controllers_for(TerrainParams(math.radians(1.0), -math.pi / 2), G, default, gait).heading
     assert 0.02 < right.feedforward < 0.05 and right.integral_gain > 0.0
+    assert right.gain == default.heading.gain and right.limit == default.heading.limit
     assert left.feedforward == pytest.approx(-right.feedforward, rel=0.05)
     assert controllers_for(TerrainParams(math.radians(1.0), 0.0), G, default, gait) is default
     assert controllers_for(TerrainParams(0.0, math.pi / 2), G, default, gait) is default
-    off = ControllerConfig(heading=HeadingHoldParams(gain=0.0))
-    assert controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, off, gait) is off
+    for kept in (ControllerConfig(heading=HeadingHoldParams(gain=0.0)), ControllerConfig(traverse_steer=False)):
+        assert controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, kept, gait) is kept
+
+
+def test_a_resumed_climb_test_refuses_another_sweeps_rows(tmp_path):
+    """The climb CSV is resumed by row: rows of a run up the fall line are not taken for a traverse."""
+    from lls_sim.mujoco_model.climb import COLUMNS, climb_sweep
+    from lls_sim.sweep.checkpoint import CsvCheckpoint
+    row = {name: 0 for name in COLUMNS}
+    row.update(incline_deg=1.0, heading_deg=0.0, speed=1.0, duration=60.0, seed=0, failure="")
+    CsvCheckpoint(tmp_path / "climb.csv", COLUMNS).add(0, [row[name] for name in COLUMNS])
+    with pytest.raises(ValueError, match="holds another climb test's runs"):
+        climb_sweep([1.0], 1.0, 60.0, tmp_path, heading=90.0)
 
 
 def test_cli_refuses_an_incline_beyond_90_degrees():

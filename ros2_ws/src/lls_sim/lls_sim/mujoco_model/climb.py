@@ -129,9 +129,18 @@ def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_di
     [deg]: the running direction from the uphill fall line (90: the traverse, uphill on the right)."""
     trials = [ClimbTrial(float(a), float(heading), float(speed), float(duration), seed) for a in inclines]
     checkpoint = CsvCheckpoint(Path(out_dir) / "climb.csv", COLUMNS)
+    for i, trial in enumerate(trials):        # a resumed file must hold this sweep's runs, not another's
+        if checkpoint.done(i) and _trial_of(checkpoint.rows[i]) != trial:
+            raise ValueError(f"{checkpoint.path} holds another climb test's runs (row {i}: "
+                             f"{_trial_of(checkpoint.rows[i])}, asked {trial}): use another --out or delete it")
     rows = run_resumable(run_climb_trial, [(t,) for t in trials], checkpoint, "climb", progress, workers,
                          scheduler, unit="run")
     return sorted((ClimbRow.of(row) for row in rows), key=lambda r: r.incline_deg)
+
+
+def _trial_of(row: dict) -> ClimbTrial:
+    return ClimbTrial(float(row["incline_deg"]), float(row["heading_deg"]), float(row["speed"]),
+                      float(row["duration"]), int(row["seed"]))
 
 
 def summary_lines(rows: Sequence[ClimbRow], bar_strides: int = 60) -> list:

@@ -29,7 +29,7 @@ from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_angle_planner import GainSchedule, PlannerParams
-from lls_control.heading_hold import TRAVERSE_INTEGRAL_GAIN, HeadingHoldParams
+from lls_control.heading_hold import HeadingHoldParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.speed_transition import TransitionParams
@@ -57,8 +57,9 @@ def gait_table_for(terrain: TerrainParams, g: float) -> GaitTable:
     """The gait table of the running plane: the shipped (level) one, or the rigid-body model's family on
     that incline (lls_sim.rigid_body.gait_table_builder.incline_gait_points; ValueError where it has none).
     Across the fall line it is the level table: there the legs steer apart (:func:`controllers_for`), and
-    at the gait's speed the stride's crank rate stays within 0.5 % of the level one up to 2 deg (23.37
-    -> 23.49 rad/s at 1.025 m/s, lls_sim.rigid_body.traverse)."""
+    at the gait's speed the stride's crank rate differs from the level one by 0.5 % at 2 deg (23.37 ->
+    23.49 rad/s for the 1.025 m/s gait, lls_sim.rigid_body.traverse); the robot was measured on it up to
+    3 deg (docs/slopes.md)."""
     if terrain.level or not terrain.plane(g).along_fall_line:
         return GaitTable.default()
     from lls_sim.rigid_body.gait_table_builder import incline_gait_points
@@ -69,19 +70,17 @@ def gait_table_for(terrain: TerrainParams, g: float) -> GaitTable:
 def controllers_for(terrain: TerrainParams, g: float, controllers: ControllerConfig, gait: GaitPoint
                     ) -> ControllerConfig:
     """``controllers`` for the running plane: across the fall line the heading hold gets the rigid-body
-    model's steady steer for ``gait`` (lls_sim.rigid_body.traverse.traverse_steer) as its feed-forward,
-    and :data:`TRAVERSE_INTEGRAL_GAIN` for what the robot needs beyond it; elsewhere, or with the hold
-    off (gain 0), unchanged."""
-    plane = terrain.plane(g)
-    if terrain.level or plane.along_fall_line or controllers.heading.gain == 0.0:
+    traverse's steer for ``gait`` as its feed-forward and an integral
+    (lls_sim.rigid_body.traverse.traverse_hold); elsewhere, with the hold off (gain 0) or with
+    ``controllers.traverse_steer`` False, unchanged."""
+    if terrain.level or not controllers.traverse_steer:
         return controllers
     from dataclasses import replace
 
-    from lls_sim.rigid_body.traverse import traverse_steer
+    from lls_sim.rigid_body.traverse import traverse_hold
 
-    heading = replace(controllers.heading, feedforward=traverse_steer(plane, gait),
-                      integral_gain=TRAVERSE_INTEGRAL_GAIN)
-    return replace(controllers, heading=heading)
+    heading = traverse_hold(terrain.plane(g), gait, controllers.heading)
+    return controllers if heading is controllers.heading else replace(controllers, heading=heading)
 
 
 def gait_for_speed(speed: float, table: Optional[GaitTable] = None) -> tuple[GaitPoint, str]:
@@ -115,6 +114,9 @@ class ControllerConfig:
     ramp: SpeedRamp = field(default_factory=SpeedRamp)
     transition: TransitionParams = field(default_factory=TransitionParams)
     heading: HeadingHoldParams = field(default_factory=HeadingHoldParams)
+    #: across the fall line, give the heading hold the rigid-body traverse's steer and an integral
+    #: (:func:`controllers_for`); False keeps ``heading`` as it is (the proportional hold alone)
+    traverse_steer: bool = True
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""

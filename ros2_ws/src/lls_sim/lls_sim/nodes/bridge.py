@@ -204,7 +204,8 @@ class Bridge(Node):
         self.create_timer(self.p['supervision_period'], self.supervise, clock=steady)
         self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=steady)
         self.publish_updates()
-        plane = (f", on a plane tilted by {math.degrees(self.p['incline']):+.2f} deg"
+        plane = (f", on a plane tilted by {math.degrees(self.p['incline']):+.2f} deg, heading "
+                 f"{math.degrees(self.p['incline_heading']):.1f} deg from the uphill fall line"
                  if self.p['backend'] == 'mujoco' and self.p['incline'] != 0.0 else '')
         self.get_logger().info(
             f"backend={self.p['backend']} stepping={self.p['stepping']}{plane}, plans from "
