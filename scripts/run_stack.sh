@@ -114,7 +114,8 @@ if [ -n "$incline" ]; then
 fi
 if [ -n "$heading" ]; then
     [ -n "$incline" ] || die "--heading needs --incline DEG (the running direction on that slope)"
-    [[ "$heading" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] || die "--heading must be a number of degrees, got '$heading'"
+    [[ "$heading" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] && awk -v x="$heading" 'BEGIN { exit !(x >= -360 && x <= 360) }' \
+        || die "--heading must be a number of degrees in [-360, 360], got '$heading'"
 fi
 case "$rt_priority" in
     auto) if [ "$mode" = lockstep ]; then rt_priority=off
@@ -164,9 +165,11 @@ traverse=0
 if [ -n "$heading" ]; then   # the heading hold's steer on that slope (0 up or down the fall line, ~2 s)
     ros2 run lls_sim lls_analysis steer --incline "$incline" --heading "$heading" --speed "${speed:-1.0}" --json \
         > "$log_dir/steer.json" 2> "$log_dir/steer.log" || die "--heading $heading: $(tail -n 1 "$log_dir/steer.log")"
-    read -r feedforward integral < <(python3 -c 'import json, sys
-d = json.load(open(sys.argv[1])); print(repr(d["feedforward"]), repr(d["integral_gain"]))' "$log_dir/steer.json")
-    if [ "$integral" != 0.0 ]; then
+    steer_fields=$(python3 -c 'import json, sys
+d = json.load(open(sys.argv[1])); print(int(d["across"]), repr(d["feedforward"]), repr(d["integral_gain"]))' \
+        "$log_dir/steer.json") || die "--heading $heading: cannot read $log_dir/steer.json"
+    read -r across feedforward integral <<< "$steer_fields"
+    if [ "$across" = 1 ]; then
         traverse=1
         planner_p+=("heading_feedforward:=$feedforward" "heading_integral_gain:=$integral")
     fi

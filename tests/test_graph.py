@@ -152,20 +152,27 @@ def test_graph_runs_across_a_slope_with_one_more_argument(processes, ros_env, tm
     code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '1', '--heading', '90',
                               '--duration', '12')
     assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
+    assert 'on a plane tilted by +1.00 deg, heading 90.0 deg from the uphill fall line' in \
+        (tmp_path / 'bridge.log').read_text()
     assert not (tmp_path / 'gait_table.csv').exists()
     steer = json.loads((tmp_path / 'steer.json').read_text())
-    assert 0.02 < steer['feedforward'] < 0.05
+    assert steer['across'] is True and 0.02 < steer['feedforward'] < 0.05
     assert f"heading hold: feed-forward {steer['feedforward']:+.5f} rad" in \
         (tmp_path / 'leg_angle_planner.log').read_text()
     assert summary['strides'] >= 34
     assert abs(summary['heading_drift']) < math.radians(3.0), summary
 
 
-def test_run_stack_refuses_a_heading_without_an_incline(ros_env, tmp_path):
-    result = subprocess.run([RUN_STACK, '--heading', '90', '--log-dir', str(tmp_path)], env=ros_env,
+@pytest.mark.parametrize('args, message', [
+    (['--heading', '90'], "--heading needs --incline DEG (the running direction on that slope)"),
+    (['--incline', '1', '--heading', '400'], "--heading must be a number of degrees in [-360, 360], got '400'"),
+])
+def test_run_stack_refuses_a_bad_heading_before_starting_anything(ros_env, tmp_path, args, message):
+    result = subprocess.run([RUN_STACK, *args, '--log-dir', str(tmp_path)], env=ros_env,
                             capture_output=True, text=True, timeout=30)
     assert result.returncode == 2
-    assert result.stderr.strip() == "run_stack.sh: --heading needs --incline DEG (the running direction on that slope)"
+    assert result.stderr.strip() == f"run_stack.sh: {message}"
+    assert 'started' not in result.stdout
 
 
 def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ros_env, tmp_path):
