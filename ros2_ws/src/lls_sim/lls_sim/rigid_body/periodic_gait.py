@@ -71,6 +71,51 @@ def _periodicity_residual(rm: ReturnMap, v, delta, theta, theta_dot, beta, omega
     return lo.mirrored - np.array([v, delta, theta, theta_dot])
 
 
+def newton_shooting(F: Callable, x, scale, where: str, tol: float = 1e-11, max_iter: int = 30,
+                    fd_step: float = 1e-7) -> tuple:
+    """Newton's method on the square system F(x) = 0 with a forward-difference Jacobian (steps
+    ``fd_step * scale``) and a halving line search: (x, F(x), iterations). NoPeriodicGait, naming
+    ``where``, if the guess's stance fails, the Jacobian is singular, the line search fails or ``tol``
+    is not reached in ``max_iter`` steps. Used for the mirrored gaits here and the traverse's strides
+    (:mod:`.traverse`)."""
+    x = np.array(x, dtype=float)
+    try:
+        r = F(x)
+    except StanceFailure as exc:
+        raise NoPeriodicGait(f"initial guess {x.tolist()} fails: {exc}") from None
+    n = len(x)
+    for it in range(1, max_iter + 1):
+        J = np.empty((n, n))
+        for j in range(n):
+            dx = np.zeros(n)
+            dx[j] = fd_step * scale[j]
+            J[:, j] = (F(x + dx) - r) / dx[j]
+        try:
+            step = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            raise NoPeriodicGait(f"singular Jacobian at {where}") from None
+        x, r = _line_search(F, x, r, step, where)
+        if np.linalg.norm(r) < tol:
+            return x, r, it
+    raise NoPeriodicGait(f"no convergence at {where}: |r|={np.linalg.norm(r):.2e}")
+
+
+def _line_search(F: Callable, x, r, step, where: str) -> tuple:
+    """x + lam * step for the first lam = 1, 1/2, ... that lowers |F| (or lam < 1e-3), and F there."""
+    lam, norm0 = 1.0, np.linalg.norm(r)
+    while True:
+        try:
+            x_new = x + lam * step
+            r_new = F(x_new)
+            if np.linalg.norm(r_new) < norm0 or lam < 1e-3:
+                return x_new, r_new
+        except StanceFailure:
+            pass
+        lam *= 0.5
+        if lam < 1e-4:
+            raise NoPeriodicGait(f"line search failed at {where}")
+
+
 def find_periodic_gait(
     rm: ReturnMap,
     beta_td: float,
@@ -96,39 +141,8 @@ def find_periodic_gait(
     def F(x):
         return _periodicity_residual(rm, x[0], delta, x[1], x[2], beta_td, x[3])
 
-    scale = np.array([1.0, 1.0, 10.0, 20.0])
-    try:
-        r = F(x)
-    except StanceFailure as exc:
-        raise NoPeriodicGait(f"initial guess {x.tolist()} fails: {exc}") from None
-    for it in range(1, max_iter + 1):
-        J = np.empty((4, 4))
-        for j in range(4):
-            dx = np.zeros(4)
-            dx[j] = fd_step * scale[j]
-            J[:, j] = (F(x + dx) - r) / dx[j]
-        try:
-            step = np.linalg.solve(J, -r)
-        except np.linalg.LinAlgError:
-            raise NoPeriodicGait(f"singular Jacobian at beta={beta_td}, delta={delta}") from None
-        lam = 1.0
-        norm0 = np.linalg.norm(r)
-        while True:
-            try:
-                x_new = x + lam * step
-                r_new = F(x_new)
-                if np.linalg.norm(r_new) < norm0 or lam < 1e-3:
-                    break
-            except StanceFailure:
-                pass
-            lam *= 0.5
-            if lam < 1e-4:
-                raise NoPeriodicGait(f"line search failed at beta={beta_td}, delta={delta}")
-        x, r = x_new, r_new
-        if np.linalg.norm(r) < tol:
-            break
-    else:
-        raise NoPeriodicGait(f"no convergence at beta={beta_td}, delta={delta}: |r|={np.linalg.norm(r):.2e}")
+    x, r, it = newton_shooting(F, x, np.array([1.0, 1.0, 10.0, 20.0]), f"beta={beta_td}, delta={delta}",
+                               tol, max_iter, fd_step)
     lo = rm.lift_off(x[0], delta, x[1], x[2], beta_td, x[3])
     return PeriodicGait(
         v=float(x[0]), delta=float(delta), theta=float(x[1]), theta_dot=float(x[2]), beta_td=beta_td,

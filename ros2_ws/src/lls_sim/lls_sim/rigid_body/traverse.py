@@ -41,8 +41,8 @@ from lls_control.heading_hold import HeadingHoldParams
 from .incline import STANDARD_GRAVITY, Incline
 from .incline_gaits import StanceBalance, stance_balance_at
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
-from .periodic_gait import NoPeriodicGait, continue_branch
-from .return_map import LiftOff, ReturnMap, StanceFailure
+from .periodic_gait import continue_branch, newton_shooting
+from .return_map import LiftOff, ReturnMap
 from .sweeps import check_grid
 
 #: scale of the Newton unknowns (delta, theta, theta_dot, omega, steer) for the finite differences
@@ -139,46 +139,12 @@ def find_traverse_gait(rm: ReturnMap, beta_td: float, speed: float, guess: Optio
     def F(x):
         return _residual(rm, x, beta_td, v)
 
-    try:
-        r = F(x)
-    except StanceFailure as exc:
-        raise NoPeriodicGait(f"initial guess {x.tolist()} fails: {exc}") from None
-    it = 0
-    for it in range(1, max_iter + 1):
-        J = np.empty((5, 5))
-        for j in range(5):
-            dx = np.zeros(5)
-            dx[j] = fd_step * _SCALE[j]
-            J[:, j] = (F(x + dx) - r) / dx[j]
-        try:
-            step = np.linalg.solve(J, -r)
-        except np.linalg.LinAlgError:
-            raise NoPeriodicGait(f"singular Jacobian at {where}") from None
-        x, r = _line_search(F, x, r, step, where)
-        if np.linalg.norm(r) < tol:
-            break
-    else:
-        raise NoPeriodicGait(f"no convergence at {where}: |r|={np.linalg.norm(r):.2e}")
+    x, r, it = newton_shooting(F, x, _SCALE, where, tol, max_iter, fd_step)
     delta, theta, theta_dot, omega, steer = (float(a) for a in x)
     s = stride(rm, (v, delta, theta, theta_dot), beta_td + steer, beta_td - steer, omega)
     return TraverseGait(v, delta, theta, theta_dot, beta_td, steer, omega,
                         (s.left.beta_lo, s.right.beta_lo), (s.left.duration, s.right.duration),
                         float(np.linalg.norm(r)), it)
-
-
-def _line_search(F, x, r, step, where):
-    lam, norm0 = 1.0, np.linalg.norm(r)
-    while True:
-        try:
-            x_new = x + lam * step
-            r_new = F(x_new)
-            if np.linalg.norm(r_new) < norm0 or lam < 1e-3:
-                return x_new, r_new
-        except StanceFailure:
-            pass
-        lam *= 0.5
-        if lam < 1e-4:
-            raise NoPeriodicGait(f"line search failed at {where}")
 
 
 def stride_jacobian(rm: ReturnMap, gait: TraverseGait, rel_step: float = 1e-6) -> np.ndarray:
