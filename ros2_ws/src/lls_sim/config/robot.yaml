@@ -55,3 +55,8 @@ robot:
   terrain:
     incline: 0.0
     heading: 0.0
+  # The feet's claws (paper V-C, Fig. 12; lls_sim.mujoco_model.robot_params.ClawParams): the largest
+  # in-plane force [N] a planted foot holds before it slips (the stance is then lost). Not in the paper:
+  # the robot's weight, 1.5 kg x 9.81 m/s^2, until a pull test of the real foot gives it. .inf: never slips.
+  claws:
+    grip_force: 14.7

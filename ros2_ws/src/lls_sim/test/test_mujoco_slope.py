@@ -204,5 +204,5 @@ def test_climb_command_writes_its_csv_figure_and_the_rows_without_a_gait(tmp_pat
     assert len(rows) == 3
     lines = proc.stdout.splitlines()
     assert any(line.startswith("+1.0 deg at 1.00 m/s:") and "no fall" in line and "crank motor" in line
-               for line in lines)
+               and "against the claws' 14.7 N" in line for line in lines)
     assert any(line.startswith("+8.0 deg: no gait") for line in lines)

@@ -149,6 +149,8 @@ class MujocoBackend(Backend):
 
     def health(self) -> dict:
         out = {'backend': 'mujoco', 'gait_speed': f'{self.gait.speed:.3f}', 'sim_time': f'{self.sim.time:.3f}',
-               'step_index': str(self.servo.step_index)}
+               'step_index': str(self.servo.step_index),
+               'foot_grip': (str(self.sim.grip_loss) if self.sim.grip_loss is not None else
+                             f'held: peak {self.sim.claws.peak:.2f} N of {self.sim.claws.grip_force:.2f} N')}
         out.update({k: str(v) for k, v in self.servo.health().items()})
         return out

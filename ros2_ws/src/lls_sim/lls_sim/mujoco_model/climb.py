@@ -10,7 +10,9 @@ its last 40 stances, the course off the fall line and the height gained;
 and the speed loop's learnt ratio, the rigid-body gait's speed over the
 robot's for the same gait (the two models' speed agreement); and each
 motor's rms and peak torque and peak speed against its datasheet (the
-paper's Figs. 9-10 per incline, plots.motor_verdict). An incline where the
+paper's Figs. 9-10 per incline, plots.motor_verdict); and the largest
+in-plane force a planted foot took against the claws' grip (RobotDesign.claws:
+past it the foot slips, and the run ends there). An incline where the
 rigid-body model has no gait is a row with that reason.
 
 The rows go to ``climb.csv`` as they come (resumable) and ``climb.png``
@@ -28,7 +30,7 @@ from ..sweep.executor import run_resumable
 
 COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides",
            "mean_speed", "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms",
-           "hip_peak", "hip_peak_rpm", "motors_suffice")
+           "hip_peak", "hip_peak_rpm", "motors_suffice", "grip_peak", "grip_force")
 #: the motor columns: rms and peak torque [N m] and peak speed [rpm] of each motor shaft (both legs)
 MOTOR_COLUMNS = COLUMNS[13:19]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
@@ -61,7 +63,7 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     try:
         result = run(RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed), design)
     except ValueError as exc:
-        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0) + (math.nan,) * 10 + (0,)
+        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0) + (math.nan,) * 10 + (0, math.nan, design.claws.grip_force)
     steps = step_metrics(result)
     checks = motor_verdict(result, load_motors())
     crank, hip = checks["crank"], checks["hip"]
@@ -73,7 +75,8 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     return head + (int(result.failed), result.failure, round(float(log["t"][-1]), 3), len(steps) // 2, mean,
                    math.degrees(math.atan2(dy, dx)), height, result.speed_ratio,
                    crank.rms_torque, crank.peak_torque, crank.peak_speed_rpm, hip.rms_torque, hip.peak_torque,
-                   hip.peak_speed_rpm, int(crank.suffices and hip.suffices))
+                   hip.peak_speed_rpm, int(crank.suffices and hip.suffices), result.grip_peak,
+                   design.claws.grip_force)
 
 
 @dataclass(frozen=True)
@@ -93,13 +96,17 @@ class ClimbRow:
     motors_suffice: bool = False
     #: the running direction from the uphill fall line [deg] (90: across it)
     heading_deg: float = 0.0
+    #: the largest in-plane force a planted foot took [N], and the claws' grip (RobotDesign.claws) [N]
+    grip_peak: float = math.nan
+    grip_force: float = math.inf
 
     @classmethod
     def of(cls, row: dict) -> "ClimbRow":
         return cls(float(row["incline_deg"]), float(row["speed"]), bool(int(row["failed"])), row["failure"],
                    float(row["t_end"]), int(row["strides"]), float(row["mean_speed"]), float(row["course_deg"]),
                    float(row["height"]), float(row["loop_ratio"]), tuple(float(row[c]) for c in MOTOR_COLUMNS),
-                   bool(int(row["motors_suffice"])), float(row["heading_deg"]))
+                   bool(int(row["motors_suffice"])), float(row["heading_deg"]), float(row["grip_peak"]),
+                   float(row["grip_force"]))
 
     @property
     def has_gait(self) -> bool:
@@ -119,7 +126,8 @@ class ClimbRow:
                 f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the start direction, height "
                 f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %; crank motor "
                 f"{1e3 * crank_rms:.1f} mN m rms, {1e3 * crank_peak:.0f} peak, {crank_rpm:.0f} rpm peak: motors "
-                f"{'suffice' if self.motors_suffice else 'do NOT suffice'}")
+                f"{'suffice' if self.motors_suffice else 'do NOT suffice'}; feet {self.grip_peak:.1f} N peak "
+                f"against the claws' {self.grip_force:.1f} N")
 
 
 def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_dir,

@@ -10,14 +10,23 @@ stance foot is released when its leg force returns to zero, and at the same
 instant the other foot is pinned (no flight phase, as in the LLS).  The
 foot's torsional spring is not modelled: the connect constraint is a pin
 joint, and the foot's orientation does not enter the planar model.
+
+:class:`ClawGrip` is the limit of the claws' hold (paper V-C, Fig. 12: "to
+prevent foot slip during stance, the feet were designed with directional
+claws"): the pin's constraint force, which MuJoCo solves each step, against
+the grip force of :class:`.robot_params.ClawParams`. Beyond it the foot
+slips and the stance is lost.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Optional
 
 import mujoco
 import numpy as np
+
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)     # an int: comparing with the enum costs ~4 us
 
 
 class FootPin:
@@ -54,6 +63,66 @@ class FootPin:
 
     def release(self, data: mujoco.MjData) -> None:
         data.eq_active[self.eq_id] = 0
+
+    def constraint_row(self, data: mujoco.MjData) -> int:
+        """Index of the pin's first constraint row in MuJoCo's ``efc_*`` arrays, or -1 if the last step
+        did not hold it (not pinned, or pinned since). Equality rows come first, in equality order,
+        three per active ``connect``. (Plain ints: this runs after every physics step.)"""
+        row = 3 * sum(data.eq_active[:self.eq_id].tolist())
+        if row + 2 < data.nefc and data.efc_type[row] == _EQUALITY and data.efc_id[row] == self.eq_id:
+            return row
+        return -1
+
+    def force(self, data: mujoco.MjData) -> tuple[float, float]:
+        """In-plane force (x, y) [N] the pin took in the last step, world frame; (0, 0) if it held none.
+
+        The sign is MuJoCo's, of the constraint on the foot; its magnitude is what the claws must hold.
+        """
+        row = self.constraint_row(data)
+        if row < 0:
+            return 0.0, 0.0
+        fx, fy = data.efc_force[row:row + 2].tolist()
+        return fx, fy
+
+
+@dataclass(frozen=True)
+class GripLoss:
+    """The claws of the ``side`` foot let go at ``time`` [s]: the pin took ``force`` [N] > ``limit``."""
+
+    time: float
+    side: str
+    force: float
+    limit: float
+
+    def __str__(self) -> str:
+        return (f"grip lost: the {self.side} foot slipped at {self.time:.3f} s, "
+                f"{self.force:.2f} N in the plane > the claws' {self.limit:.2f} N (claws.grip_force)")
+
+
+class ClawGrip:
+    """The claws' hold on the ground: the planted foot's in-plane force against ``grip_force`` [N].
+
+    :meth:`check` after each physics step keeps the peak force over the stances (the grip the gait
+    demands) and returns a :class:`GripLoss` where the force passes the limit.
+    """
+
+    def __init__(self, grip_force: float):
+        if not grip_force > 0.0:
+            raise ValueError(f"ClawGrip grip_force = {grip_force!r} is invalid: must be > 0 N")
+        self.grip_force = float(grip_force)
+        self.peak = 0.0
+
+    def reset(self) -> None:
+        self.peak = 0.0
+
+    def check(self, time: float, data: mujoco.MjData, pin: FootPin) -> Optional[GripLoss]:
+        fx, fy = pin.force(data)
+        force = math.hypot(fx, fy)
+        if force > self.peak:
+            self.peak = force
+        if force > self.grip_force:
+            return GripLoss(time, pin.side, force, self.grip_force)
+        return None
 
 
 @dataclass(frozen=True)

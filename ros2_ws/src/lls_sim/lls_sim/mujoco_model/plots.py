@@ -364,9 +364,13 @@ def speed_steps_figure(rows, path, band: float = 0.02, bar: int = 10) -> Path:
 
 def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
     """The climb test (lls_sim.mujoco_model.climb.ClimbRow): top, speed of both models, strides run and
-    course against incline, falls crossed; bottom, each motor's rms and peak torque and peak speed against
-    its datasheet (Figs. 9-10 per incline); inclines without a rigid-body gait shaded."""
-    fig, ax = plt.subplots(2, 3, figsize=(13, 8))
+    course against incline, falls crossed; bottom, what could stop it: each motor's rms and peak torque and
+    peak speed against its datasheet (Figs. 9-10 per incline), and the feet's peak force against the
+    claws' grip; inclines without a rigid-body gait shaded."""
+    fig = plt.figure(figsize=(15, 8))
+    grid = fig.add_gridspec(2, 12)
+    ax = np.array([[fig.add_subplot(grid[0, 4 * i:4 * i + 4]) for i in range(3)] + [None],
+                   [fig.add_subplot(grid[1, 3 * i:3 * i + 3]) for i in range(4)]], dtype=object)
     run = [r for r in rows if r.has_gait]
     ok = [r for r in run if not r.failed]
     fell = [r for r in run if r.failed]
@@ -403,7 +407,13 @@ def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
     bottom[2].axhline(motors.crank.continuous_speed_rpm(), color="tab:green", label="continuous speed")
     bottom[2].set_ylabel("motor speed [rpm]")
     bottom[2].legend(fontsize=7)
-    for axis in ax.flat:
+    bottom[3].plot(deg, [r.grip_peak for r in run], "o-", color="C0", label="peak foot force (planted)")
+    grips = sorted({r.grip_force for r in run if np.isfinite(r.grip_force)})
+    for grip in grips:
+        bottom[3].axhline(grip, color="k", ls=":", label=f"claws' grip ({grip:.1f} N)")
+    bottom[3].set_ylabel("in-plane foot force [N]")
+    bottom[3].legend(fontsize=7)
+    for axis in filter(None, ax.flat):
         for d in none:
             axis.axvspan(d - 0.25, d + 0.25, color="0.85", lw=0)
         axis.set_xlabel("incline [deg] (positive: uphill)")

@@ -207,6 +207,23 @@ class TerrainParams:
 
 
 @dataclass(frozen=True)
+class ClawParams:
+    """The claws of the feet (paper V-C: "bottom claws ... pointed in one direction for gripping the
+    ground"): ``grip_force`` [N] is the largest in-plane force a planted foot holds, in any direction
+    (the direction of the claws is not modelled). Beyond it the foot slips, and the stance is lost
+    (:class:`.foot_pin.ClawGrip`). The paper gives no figure: the default is the robot's weight, 1.5 kg
+    x 9.81 m/s^2, what one foot must hold at the issue's other end, a robot hanging on a vertical
+    wall. Set it from a pull test of the real foot on the real floor; ``.inf`` is an unbreakable pin."""
+
+    grip_force: float = 14.7
+
+    def validate(self) -> None:
+        _require(isinstance(self.grip_force, (int, float)) and self.grip_force > 0.0
+                 and not math.isnan(self.grip_force), "claws.grip_force", self.grip_force,
+                 "a number > 0 [N] (.inf: the foot never slips)")
+
+
+@dataclass(frozen=True)
 class NumericsParams:
     """Physics step and constraint softness (MuJoCo ``solref`` time constants)."""
 
@@ -236,6 +253,7 @@ class RobotDesign:
     numerics: NumericsParams = field(default_factory=NumericsParams)
     gyro: GyroParams = field(default_factory=GyroParams)
     terrain: TerrainParams = field(default_factory=TerrainParams)
+    claws: ClawParams = field(default_factory=ClawParams)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -248,6 +266,7 @@ class RobotDesign:
         self.numerics.validate()
         self.gyro.validate()
         self.terrain.validate()
+        self.claws.validate()
 
     @property
     def total_mass(self) -> float:
@@ -309,7 +328,7 @@ class RobotDesign:
             raise ValueError(f"unknown robot design section(s) {sorted(unknown)}; allowed {sorted(sections)}")
         classes = {"body": BodyParams, "leg": LegParams, "hips": HipParams,
                    "casters": CasterParams, "numerics": NumericsParams, "gyro": GyroParams,
-                   "terrain": TerrainParams}
+                   "terrain": TerrainParams, "claws": ClawParams}
         kwargs = {}
         for name, values in data.items():
             klass = classes[name]

@@ -30,7 +30,7 @@ from lls_control.conventions import CRANK_ANGLE_AT_TD, leg_angle_to_hip_angle
 from lls_control.impedance import ImpedanceBatch, JointImpedance, affine_terms
 
 from .crank_slider import CrankSlider
-from .foot_pin import FootPin, StanceSwitch, StanceSwitchParams, StanceTransition
+from .foot_pin import ClawGrip, FootPin, GripLoss, StanceSwitch, StanceSwitchParams, StanceTransition
 from .mjcf_builder import SIDES, build_model
 from .motors import MotorArray, MotorSet, load_motors
 from .robot_params import RobotDesign
@@ -109,6 +109,9 @@ class RobotSim:
         self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
         self._left_eq, self._right_eq = self._pins["left"].eq_id, self._pins["right"].eq_id
         self.stance_switch = StanceSwitch(self._pins, stance_switch)
+        self.claws = ClawGrip(self.design.claws.grip_force)
+        #: the first slip of a foot (its claws let go: the stance is lost), or None
+        self.grip_loss: Optional[GripLoss] = None
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
         self.gyro = (YawRateGyro(self.design.gyro, self.design.numerics.control_dt, seed)
                      if self.design.gyro.enabled else None)
@@ -202,6 +205,8 @@ class RobotSim:
         self.setpoints.clear()
         self.setpoint_time[:] = [0.0] * len(JOINT_NAMES)
         self.transitions = []
+        self.claws.reset()
+        self.grip_loss = None
         self._push_until = -1.0
         self._torque[:] = 0.0
         self._torque_stale = False
@@ -303,6 +308,8 @@ class RobotSim:
             self._apply_body_forces()
             for _ in range(self._substeps):
                 mujoco.mj_step(m, d)
+                if self.stance_switch.stance is not None:
+                    self._check_grip()
                 event = self.stance_switch.update(d.time, d, self._spring_forces())
                 if event is not None:
                     self._set_stance_damper(event.planted)
@@ -311,6 +318,15 @@ class RobotSim:
         self.transitions.extend(events)
         self._sensor_cache = None
         return events
+
+    def _check_grip(self) -> None:
+        """The stance foot's claws against the force its pin took in this step: past the grip the foot
+        slips, both feet are free (the stance is lost) and :attr:`grip_loss` says when and how much."""
+        d = self.data
+        loss = self.claws.check(d.time, d, self._pins[self.stance_switch.stance])
+        if loss is not None:
+            self.stance_switch.release_all(d)
+            self.grip_loss = loss
 
     def _actuate(self) -> None:
         """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period.

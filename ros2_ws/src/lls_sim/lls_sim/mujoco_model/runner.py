@@ -263,6 +263,8 @@ class RunResult:
     frames: Optional[np.ndarray] = None
     #: The speed loop's table speed / command at the end (its feed-forward times what it learnt).
     speed_ratio: float = float("nan")
+    #: The largest in-plane force a planted foot took [N]: the grip the run demanded of the claws.
+    grip_peak: float = float("nan")
 
     @property
     def steps(self) -> list:
@@ -273,6 +275,8 @@ class RunResult:
 def check_physical(sim: RobotSim, last_event_time: float) -> str:
     """'' if the state is plausible, else a reason (fallen / non-physical)."""
     d = sim.data
+    if sim.grip_loss is not None:
+        return str(sim.grip_loss)
     if not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel)):
         return "non-finite state"
     gt_speed = math.hypot(d.qvel[0], d.qvel[1])
@@ -333,4 +337,4 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
                 break
     wall = _time.perf_counter() - start
     return RunResult(config, gait, source, loop.events, rec.arrays() if rec else {}, bool(failure), failure, wall,
-                     np.array(frames) if frames else None, loop.host.planner.regulator.scale)
+                     np.array(frames) if frames else None, loop.host.planner.regulator.scale, sim.claws.peak)
