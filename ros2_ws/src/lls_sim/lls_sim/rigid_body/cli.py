@@ -8,6 +8,7 @@
     lls-analysis table   [--csv PATH] [--n N]        speed -> gait table for the controllers
     lls-analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
     lls-analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
+    lls-analysis climb-design [--incline A --crank-length L --delta D] [--out DIR]   the 10 deg climb's design
 
 Every subcommand prints a human-readable result, or JSON with ``--json``.
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from dataclasses import asdict
@@ -306,19 +308,24 @@ def cmd_incline(args) -> int:
                          f"got {args.min_deg!r}, {args.max_deg!r}")
     degs = np.arange(args.min_deg, args.max_deg + 1e-9, args.step_deg)
     gains = LegAngleGains(args.c1, args.c2)
-    rows = continue_over_incline(np.radians(degs), args.beta, args.delta, gains=gains)
+    from dataclasses import replace as _replace
+
+    from .params import SECTION_IV_A
+
+    params = SECTION_IV_A if args.crank_length is None else _replace(SECTION_IV_A, l_dev=args.crank_length)
+    rows = continue_over_incline(np.radians(degs), args.beta, args.delta, params, gains=gains)
     claw = None
     if args.claw_release is not None:
         from dataclasses import replace
 
         from .params import ADOPTED_CONVENTIONS
 
-        claw = continue_over_incline(np.radians(degs), args.beta, args.delta, gains=gains,
+        claw = continue_over_incline(np.radians(degs), args.beta, args.delta, params, gains=gains,
                                      conventions=replace(ADOPTED_CONVENTIONS, liftoff_on="claw"),
                                      release_angle=args.claw_release)
     found = [(d, r) for d, r in zip(degs, rows) if r is not None]
     lines = [f"periodic gaits at beta_des^TD = {args.beta} rad, delta = {args.delta} rad, up (+) and down (-) "
-             f"the fall line; gains (c1, c2) = ({gains.c1}, {gains.c2})",
+             f"the fall line; gains (c1, c2) = ({gains.c1}, {gains.c2}); crank l_dev = {params.l_dev:g} m",
              "  alpha[deg]  v[m/s]  omega  T_step  max|eig|  |heading eig|  crank[J]  damper[J]  gravity[J]"
              "  balance[J]  lateral[N s]  fore-aft[N s]  min force[N]"]
     for d, r in found:
@@ -352,6 +359,78 @@ def cmd_incline(args) -> int:
     data = [{"alpha_deg": d, "gait": r.gait.as_dict(), "max_eig": r.max_eig,
              "heading_eig": abs(r.heading_eigenvalue), "balance": asdict(r.balance)} for d, r in found]
     _emit(args, {"rows": data, "figures": out}, "\n".join(lines))
+    return 0
+
+
+# ------------------------------------------------------------------ climb-design
+def cmd_climb_design(args) -> int:
+    from dataclasses import replace
+
+    from .figures import plot_stride_feedback
+    from .incline_gaits import stance_balance
+    from .incline import Incline
+    from .return_map import ReturnMap
+    from .stability import stance_jacobian
+    from .stride_feedback import best_leg_angle_law, climbing_gait, design_stride_feedback, run_strides
+
+    alpha = np.radians(args.incline)
+    rm, gait = climbing_gait(alpha, args.crank_length, args.beta, args.delta)
+    balance = stance_balance(rm, gait)
+    feedback = design_stride_feedback(rm, gait)
+    law = best_leg_angle_law(stance_jacobian(rm, gait))
+    kick = feedback.x_star + np.array([args.kick, args.kick, 0.0, 0.0])
+    fed, held = run_strides(rm, feedback, kick, 2 * args.strides), run_strides(rm, feedback.held(), kick,
+                                                                               2 * args.strides)
+    still = run_strides(rm, feedback.held(), feedback.x_star, 2 * args.strides)
+    p = rm.params
+    robust = []
+    for name, change in (("c +30 %", {"c": 1.3 * p.c}), ("c -30 %", {"c": 0.7 * p.c}), ("m +5 %", {"m": 1.05 * p.m}),
+                         ("k -10 %", {"k": 0.9 * p.k}), ("I +20 %", {"I": 1.2 * p.I})):
+        other = ReturnMap(replace(p, **change), rm.conventions, incline=rm.incline)
+        r = run_strides(other, feedback, feedback.x_star, 2 * args.strides)
+        robust.append({"model": name, "strides": r.strides, "failure": r.failure, "speed": float(r.states[-1, 0])})
+    for deg in (args.incline - 1.0, args.incline + 1.0, args.incline + 2.0):
+        other = ReturnMap(p, rm.conventions, incline=Incline(float(np.radians(deg)), 0.0, rm.incline.g))
+        r = run_strides(other, feedback, feedback.x_star, 2 * args.strides)
+        robust.append({"model": f"{deg:g} deg", "strides": r.strides, "failure": r.failure,
+                       "speed": float(r.states[-1, 0])})
+    open_eig, closed_eig = np.abs(feedback.open_loop_eigenvalues()), np.abs(feedback.closed_loop_eigenvalues())
+    lines = [
+        f"climbing gait at {args.incline:g} deg uphill, crank l_dev = {args.crank_length:g} m, beta_des^TD = "
+        f"{args.beta:g} rad, delta = {args.delta:g} rad (rigid-body model, Section IV-A otherwise):",
+        f"  v {gait.v:.4f} m/s, omega {gait.omega:.3f} rad/s, stance {gait.step_period:.4f} s",
+        f"  per stance: crank {balance.crank_work:.4f} J = gravity {balance.gravity_work:.4f} J + damper "
+        f"{balance.damper_loss:.4f} J (residual {balance.residual:+.1e} J); leg force peak {balance.peak_force:.2f} N "
+        f"(spring compression {1e3 * balance.peak_force / p.k:.1f} mm)",
+        f"  crank torque: mean {balance.crank_work / (gait.omega * gait.step_period):.3f} N m over the stance, at "
+        f"most {balance.peak_force * args.crank_length:.3f} N m (peak force x l_dev)",
+        f"  inputs held: max |eig| {open_eig.max():.3f}; from the gait itself the rounding grows until stance "
+        f"{still.stances + 1} fails" if still.failure else f"  inputs held: max |eig| {open_eig.max():.3f}",
+        f"  eq. (2), best over c1, c2 in [-2, 2] and d omega/d v in [-200, 200]: max |eig| {law[0]:.3f} "
+        f"at (c1, c2) = ({law[1]:g}, {law[2]:g}), slope {law[3]:g}",
+        f"  state feedback on (beta^TD, omega) (LQR): max |eig| {closed_eig.max():.3f}; K = "
+        + np.array2string(feedback.K, precision=3, suppress_small=True).replace(chr(10), ""),
+        f"  from a kick of {args.kick:g} in v [m/s] and delta [rad]: feedback {fed.strides} strides"
+        + (f" ({fed.failure})" if fed.failure else "") + f", held {held.stances} stances"
+        + (f" ({held.failure})" if held.failure else ""),
+        "  the feedback on other models (from the gait): " + "; ".join(
+            f"{r['model']} {r['strides']} strides at {r['speed']:.3f} m/s"
+            + (f" ({r['failure']})" if r["failure"] else "") for r in robust),
+    ]
+    out = []
+    if args.out:
+        out.append(str(plot_stride_feedback(held, fed, feedback.x_star, Path(args.out) / "climb_design.png",
+                                            f"{args.incline:g} deg climb, l_dev = {1e3 * args.crank_length:g} mm, "
+                                            f"delta = {args.delta:g}: a kick of {args.kick:g} in v and delta")))
+        lines.append("wrote " + ", ".join(out))
+    data = {"gait": gait.as_dict(), "balance": dict(asdict(balance), residual=balance.residual),
+            "held_max_eig": float(open_eig.max()),
+            "leg_angle_law_best": {"max_eig": law[0], "c1": law[1], "c2": law[2], "omega_slope": law[3]},
+            "feedback_max_eig": float(closed_eig.max()), "K": feedback.K, "kick": args.kick,
+            "feedback_strides": fed.strides, "feedback_failure": fed.failure, "held_stances": held.stances,
+            "held_failure": held.failure, "held_from_gait_stances": still.stances, "robustness": robust,
+            "figures": out}
+    _emit(args, data, "\n".join(lines))
     return 0
 
 
@@ -505,6 +584,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--step-deg", type=_positive_float, default=0.25, help="incline step [deg]")
     s.add_argument("--c1", type=float, default=0.18)
     s.add_argument("--c2", type=float, default=-0.02)
+    s.add_argument("--crank-length", type=_positive_float, default=None, metavar="L_DEV",
+                   help="eq. (1)'s crank length [m] (default: Section IV-A's 0.015)")
     s.add_argument("--claw-release", type=float, default=None, metavar="BETA_LO",
                    help="also the clawed foot (holds tension) released at this lift-off angle [rad]")
     s.set_defaults(func=cmd_incline)
@@ -518,6 +599,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--step-deg", type=_positive_float, default=0.5, help="incline step [deg]")
     s.set_defaults(func=cmd_traverse)
 
+    s = sub.add_parser("climb-design", parents=[common],
+                       help="a longer crank and a stride-level state feedback up a steep slope (docs/slopes.md)")
+    s.add_argument("--incline", type=incline_deg_argument, default=10.0, help="uphill incline [deg]")
+    s.add_argument("--crank-length", type=_positive_float, default=0.03, help="eq. (1)'s l_dev [m]")
+    s.add_argument("--beta", type=float, default=1.04, help="beta_des^TD [rad]")
+    s.add_argument("--delta", type=float, default=0.4, help="heading at touch-down [rad]")
+    s.add_argument("--kick", type=float, default=0.02, help="start off the gait by this in v [m/s] and delta [rad]")
+    s.add_argument("--strides", type=int, default=60, help="strides to run (two stances each)")
+    s.set_defaults(func=cmd_climb_design)
     s = sub.add_parser("steer", parents=[common],
                        help="the heading hold's feed-forward across the fall line, for a commanded speed")
     s.add_argument("--incline", type=incline_deg_argument, required=True, help="incline [deg] in [-90, 90]")

@@ -226,3 +226,24 @@ def _balance_panel(ax, deg, balances, ylabel: str, title: str, series) -> None:
     ax.set_xlabel("incline alpha [deg] (positive: uphill)")
     ax.set_title(title)
     ax.legend(fontsize=8)
+
+
+def plot_stride_feedback(held, fed, x_star, path, title: str) -> Path:
+    """Touch-down states per stance under the stride feedback and with the inputs held
+    (lls_sim.rigid_body.stride_feedback.StrideRun), as deviations from the gait; a cross where a run ended."""
+    names = ("v [m/s]", "delta [rad]", "theta [rad]", "theta_dot [rad/s]")
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for i, axis in enumerate(ax.flat):
+        for run, style, label in ((fed, "o-", "state feedback on (beta^TD, omega)"),
+                                  (held, "s--", "inputs held (no feedback)")):
+            dev = run.states[:, i] - x_star[i]
+            axis.plot(np.arange(len(dev)), dev, style, ms=3, label=label)
+            if run.failure:
+                axis.plot(len(dev) - 1, dev[-1], "x", color="C3", ms=10, mew=2)
+        axis.axhline(0.0, color="0.6", lw=0.8)
+        axis.set_ylabel(f"{names[i]} - gait")
+        axis.set_xlabel("stance (touch-down)")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
