@@ -9,7 +9,6 @@ import pytest
 from scipy.linalg import solve_discrete_are
 
 from lls_sim.rigid_body.incline_gaits import stance_balance
-from lls_sim.rigid_body.periodic_gait import NoPeriodicGait
 from lls_sim.rigid_body.stability import stance_jacobian
 from lls_sim.rigid_body.stride_feedback import (FeedbackWeights, best_leg_angle_law, climbing_gait,
                                                 design_stride_feedback, run_strides)
@@ -35,7 +34,7 @@ def test_the_climbing_gait_repeats_and_its_crank_pays_for_the_height(climb):
     assert b.gravity_work == pytest.approx(rm.params.m * rm.incline.g * height, rel=1e-8)
     assert b.crank_work == pytest.approx(b.gravity_work + b.damper_loss, abs=1e-9)
     # the 15 mm crank of the paper has no gait this steep (docs/slopes.md, finding 1)
-    with pytest.raises(NoPeriodicGait):
+    with pytest.raises(ValueError, match=r"no periodic gait at an incline of \+10.00 deg .* \(l_dev = 0.015 m\) ends at 6"):
         climbing_gait(TEN_DEG, 0.015, 1.04, 0.4)
 
 

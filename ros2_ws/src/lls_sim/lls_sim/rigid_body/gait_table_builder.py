@@ -79,18 +79,11 @@ def incline_gait_points(incline: Incline, betas: Sequence[float] = np.linspace(*
     beta_des^TD at delta, started from the beta_des^TD = 1.04 gait continued from level ground
     (lls_sim.rigid_body.incline_gaits). ValueError if that gait has folded before this incline.
     (max_eig here is that of the level-ground eigenvalues' rule: the heading one is left out.)"""
-    from .incline_gaits import incline_branch
+    from .incline_gaits import gait_at_incline
 
     if not incline.along_fall_line:
         raise ValueError(f"no gait table across the fall line (heading {incline.heading!r} rad): the rigid-body "
                          "model's mirrored stances hold only up or down it (docs/slopes.md)")
     alpha = incline.alpha if math.cos(incline.heading) > 0.0 else -incline.alpha     # as an uphill angle
-    steps = max(2, int(math.ceil(abs(alpha) / math.radians(0.25))) + 1)
-    branch = incline_branch(np.linspace(0.0, alpha, steps), 1.04, delta, gravity=incline.g)
-    if branch[-1] is None:
-        reached = max((abs(rm.incline.alpha) for rm, _ in filter(None, branch)), default=0.0)
-        raise ValueError(f"no periodic gait at an incline of {math.degrees(alpha):+.2f} deg (uphill +): the "
-                         f"rigid-body model's gait at beta_des^TD = 1.04, delta = {delta} ends at "
-                         f"{math.degrees(reached):.2f} deg that way (docs/slopes.md)")
-    rm, g = branch[-1]
+    rm, g = gait_at_incline(alpha, 1.04, delta, gravity=incline.g)
     return build_gait_points(rm, betas, delta, guess=(g.v, g.theta, g.theta_dot, g.omega))[0]

@@ -190,6 +190,26 @@ def incline_branch(
     return continue_branch(a, int(np.argmin(np.abs(a))), solve, lambda found: _unknowns(found[1]))
 
 
+def gait_at_incline(
+    alpha: float,
+    beta_td: float = 1.04,
+    delta: float = 0.16,
+    params: LLSParams = SECTION_IV_A,
+    conventions: ModelConventions = ADOPTED_CONVENTIONS,
+    gravity: float = STANDARD_GRAVITY,
+) -> tuple[ReturnMap, PeriodicGait]:
+    """The gait at (beta_td, delta) continued from level ground up to ``alpha`` [rad] (uphill positive) in
+    0.25 deg steps: (return map, gait) there. ValueError naming where the branch ends if it folds first."""
+    steps = max(2, int(math.ceil(abs(alpha) / math.radians(0.25))) + 1)
+    branch = incline_branch(np.linspace(0.0, alpha, steps), beta_td, delta, params, conventions, gravity)
+    if branch[-1] is None:
+        reached = max((abs(rm.incline.alpha) for rm, _ in filter(None, branch)), default=0.0)
+        raise ValueError(f"no periodic gait at an incline of {math.degrees(alpha):+.2f} deg (uphill +): the "
+                         f"rigid-body model's gait at beta_des^TD = {beta_td}, delta = {delta} (l_dev = "
+                         f"{params.l_dev:g} m) ends at {math.degrees(reached):.2f} deg that way (docs/slopes.md)")
+    return branch[-1]
+
+
 def continue_over_incline(
     alphas: Sequence[float],
     beta_td: float = 1.04,

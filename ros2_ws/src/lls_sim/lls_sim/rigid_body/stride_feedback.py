@@ -27,7 +27,7 @@ from scipy.linalg import solve_discrete_are
 from .incline import STANDARD_GRAVITY
 from lls_control.leg_angle_law import LegAngleGains
 
-from .incline_gaits import incline_branch
+from .incline_gaits import gait_at_incline
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 from .periodic_gait import NoPeriodicGait, PeriodicGait, find_periodic_gait
 from .return_map import ReturnMap, StanceFailure
@@ -150,18 +150,15 @@ def climbing_gait(alpha: float, crank_length: float, beta_td: float = 1.04, delt
                   gravity: float = STANDARD_GRAVITY, start_delta: float = 0.5) -> tuple[ReturnMap, PeriodicGait]:
     """The periodic gait at (beta_td, delta) up an incline ``alpha`` [rad] with eq. (1)'s crank of length
     ``crank_length`` [m] (l_dev): continued from level ground at ``start_delta`` (where the longer
-    cranks have their level gaits), then over delta at that incline. NoPeriodicGait if it folds."""
-    p = replace(params, l_dev=crank_length)
-    steps = max(2, int(math.ceil(abs(alpha) / math.radians(0.25))) + 1)
-    branch = incline_branch(np.linspace(0.0, alpha, steps), beta_td, start_delta, p, conventions, gravity)
-    if branch[-1] is None:
-        reached = max((abs(rm.incline.alpha) for rm, _ in filter(None, branch)), default=0.0)
-        raise NoPeriodicGait(f"the gait at beta_des^TD = {beta_td}, delta = {start_delta} with l_dev = "
-                             f"{crank_length} m ends at {math.degrees(reached):.2f} deg, before "
-                             f"{math.degrees(alpha):.2f} deg")
-    rm, gait = branch[-1]
+    cranks have their level gaits), then over delta at that incline. ValueError where it folds."""
+    rm, gait = gait_at_incline(alpha, beta_td, start_delta, replace(params, l_dev=crank_length), conventions,
+                               gravity)
     n = max(2, int(math.ceil(abs(delta - start_delta) / 0.05)) + 1)
     for d in np.linspace(start_delta, delta, n)[1:]:
-        gait = find_periodic_gait(rm, beta_td, float(d), guess=(gait.v, gait.theta, gait.theta_dot, gait.omega))
+        try:
+            gait = find_periodic_gait(rm, beta_td, float(d), guess=(gait.v, gait.theta, gait.theta_dot, gait.omega))
+        except (NoPeriodicGait, StanceFailure) as exc:
+            raise ValueError(f"no periodic gait at delta = {d:.3f} rad on the way from {start_delta} to "
+                             f"{delta} at {math.degrees(alpha):.2f} deg: {exc}") from exc
     return rm, gait
 
