@@ -296,8 +296,11 @@ def cmd_gains(args) -> int:
 
 # ------------------------------------------------------------------ incline
 def cmd_incline(args) -> int:
+    from dataclasses import replace
+
     from .figures import plot_incline
     from .incline_gaits import continue_over_incline
+    from .params import ADOPTED_CONVENTIONS, SECTION_IV_A
 
     for name in ("min_deg", "max_deg"):
         value = getattr(args, name)
@@ -308,18 +311,10 @@ def cmd_incline(args) -> int:
                          f"got {args.min_deg!r}, {args.max_deg!r}")
     degs = np.arange(args.min_deg, args.max_deg + 1e-9, args.step_deg)
     gains = LegAngleGains(args.c1, args.c2)
-    from dataclasses import replace as _replace
-
-    from .params import SECTION_IV_A
-
-    params = SECTION_IV_A if args.crank_length is None else _replace(SECTION_IV_A, l_dev=args.crank_length)
+    params = SECTION_IV_A if args.crank_length is None else replace(SECTION_IV_A, l_dev=args.crank_length)
     rows = continue_over_incline(np.radians(degs), args.beta, args.delta, params, gains=gains)
     claw = None
     if args.claw_release is not None:
-        from dataclasses import replace
-
-        from .params import ADOPTED_CONVENTIONS
-
         claw = continue_over_incline(np.radians(degs), args.beta, args.delta, params, gains=gains,
                                      conventions=replace(ADOPTED_CONVENTIONS, liftoff_on="claw"),
                                      release_angle=args.claw_release)

@@ -44,7 +44,7 @@ from .incline import STANDARD_GRAVITY, Incline
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 from .periodic_gait import PeriodicGait, continue_branch, find_periodic_gait
 from .return_map import ReturnMap, StanceFailure
-from .stability import THETA_INDEX, stance_jacobian, step_jacobian
+from .stability import eigenvalues_with_heading, stance_jacobian, step_jacobian
 from .sweeps import check_grid
 
 
@@ -143,7 +143,7 @@ def stance_balance_at(rm: ReturnMap, v: float, delta: float, theta: float, theta
         forces["min"] = min(forces["min"], f)
 
     def mechanical(t, y):
-        L, l = st.leg_kinematics(t, y[:6], P)[2], st.leg_kinematics(t, y[:6], P)[4]
+        _, _, L, _, l, _, _, _ = st.leg_kinematics(t, y[:6], P)
         return 0.5 * p.m * (y[3] ** 2 + y[4] ** 2) + 0.5 * p.I * y[5] ** 2 + 0.5 * p.k * (l - L) ** 2
 
     return StanceBalance(crank_work=float(y1[6]), damper_loss=float(y1[7]), gravity_work=float(y1[8]),
@@ -155,10 +155,7 @@ def stance_balance_at(rm: ReturnMap, v: float, delta: float, theta: float, theta
 def incline_eigenvalues(rm: ReturnMap, gait: PeriodicGait, gains: LegAngleGains) -> tuple:
     """All five eigenvalues of the controlled step map, and the one that is the rotation (-1) on level
     ground (the eigenvalue whose eigenvector leans most on theta)."""
-    J = step_jacobian(stance_jacobian(rm, gait), gains)
-    lam, vec = np.linalg.eig(J)
-    heading = lam[int(np.argmax(np.abs(vec[THETA_INDEX, :])))]
-    return lam, complex(heading)
+    return eigenvalues_with_heading(step_jacobian(stance_jacobian(rm, gait), gains))
 
 
 def incline_gait(rm: ReturnMap, gait: PeriodicGait, gains: LegAngleGains) -> InclineGait:

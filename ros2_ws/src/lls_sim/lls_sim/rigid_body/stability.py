@@ -44,6 +44,13 @@ from .return_map import ReturnMap
 THETA_INDEX = 2
 
 
+def eigenvalues_with_heading(J: np.ndarray) -> tuple:
+    """All eigenvalues of a map's Jacobian J on (v, delta, theta, ...), and the *heading* one: the
+    rotation on level ground, the eigenvalue whose eigenvector leans most on theta."""
+    lam, vec = np.linalg.eig(J)
+    return lam, complex(lam[int(np.argmax(np.abs(vec[THETA_INDEX, :])))])
+
+
 def stance_jacobian(rm: ReturnMap, gait: PeriodicGait, rel_step: float = 1e-5) -> np.ndarray:
     """5x6 central-difference Jacobian of (mirrored lift-off state, beta_LO) w.r.t. (Z, omega)."""
     rm.require_mirrored("stance_jacobian")

@@ -43,6 +43,7 @@ from .incline_gaits import StanceBalance, stance_balance_at
 from .params import ADOPTED_CONVENTIONS, SECTION_IV_A, LLSParams, ModelConventions
 from .periodic_gait import continue_branch, newton_shooting
 from .return_map import LiftOff, ReturnMap
+from .stability import eigenvalues_with_heading
 from .sweeps import check_grid
 
 #: scale of the Newton unknowns (delta, theta, theta_dot, omega, steer) for the finite differences
@@ -166,8 +167,7 @@ def stride_jacobian(rm: ReturnMap, gait: TraverseGait, rel_step: float = 1e-6) -
 def traverse_eigenvalues(rm: ReturnMap, gait: TraverseGait) -> tuple:
     """The stride's four eigenvalues (angles held), and the heading one: +1 on level ground (the rotation),
     the eigenvalue whose eigenvector leans most on theta."""
-    lam, vec = np.linalg.eig(stride_jacobian(rm, gait))
-    return lam, complex(lam[int(np.argmax(np.abs(vec[2, :])))])
+    return eigenvalues_with_heading(stride_jacobian(rm, gait))
 
 
 @dataclass(frozen=True)
