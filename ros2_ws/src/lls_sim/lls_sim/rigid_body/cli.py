@@ -9,6 +9,7 @@
     lls-analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
     lls-analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
     lls-analysis climb-design [--incline A --crank-length L --delta D] [--out DIR]   the 10 deg climb's design
+    lls-analysis speed-step [--steps V V ...] [--stances N] [--out DIR]   the fewest stances of a speed step
 
 Every subcommand prints a human-readable result, or JSON with ``--json``.
 """
@@ -429,6 +430,40 @@ def cmd_climb_design(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------------ speed-step
+def cmd_speed_step(args) -> int:
+    from lls_control.gait_table import GaitTable
+
+    from .figures import plot_speed_step_plans
+    from .return_map import ReturnMap
+    from .speed_step_plan import fewest_stances, held_speeds, plan_speed_step
+
+    if len(args.steps) % 2:
+        raise ValueError(f"--steps takes pairs of speeds (from to ...), got {len(args.steps)} numbers")
+    rm, table = ReturnMap(), GaitTable.default()
+    plans, rows, lines = [], [], ["speed steps through the rigid-body return map (the shipped gait table's gaits):"]
+    for v_from, v_to in zip(args.steps[::2], args.steps[1::2]):
+        plan = (plan_speed_step(rm, table, v_from, v_to, args.stances) if args.stances
+                else fewest_stances(rm, table, v_from, v_to))
+        held = held_speeds(rm, plan, args.hold)
+        plans.append(plan)
+        rows.append(dict(plan.as_dict(), held_speed_range=[float(held.min()), float(held.max())]))
+        lines.append(f"  {v_from:g} -> {v_to:g} m/s: {plan.stances} stances, "
+                     + ("on the target gait" if plan.reached else "target NOT reached")
+                     + f" (|error| {np.abs(plan.terminal_error).max():.3f} of the tolerance's units), then "
+                     f"{args.hold} stances on its inputs at {held.min():.4f}-{held.max():.4f} m/s; "
+                     f"delta up to {plan.states[:, 1].max():.3f} rad")
+        lines += [f"    stance {k}: v {x[0]:.3f} m/s, delta {x[1]:+.3f} rad -> beta^TD {b:.3f} rad, "
+                  f"omega {o:.2f} rad/s" for k, (x, b, o) in enumerate(zip(plan.states, plan.beta_td, plan.omega))]
+    out = []
+    if args.out:
+        out.append(str(plot_speed_step_plans(plans, Path(args.out) / "speed_step_plans.png",
+                                             "Speed steps in the rigid-body model: the inputs of each stance")))
+        lines.append("wrote " + ", ".join(out))
+    _emit(args, {"plans": rows, "figures": out}, "\n".join(lines))
+    return 0
+
+
 # ------------------------------------------------------------------ traverse
 def cmd_traverse(args) -> int:
     from lls_control.gait_table import GaitTable
@@ -603,6 +638,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--kick", type=float, default=0.02, help="start off the gait by this in v [m/s] and delta [rad]")
     s.add_argument("--strides", type=int, default=60, help="strides to run (two stances each)")
     s.set_defaults(func=cmd_climb_design)
+    s = sub.add_parser("speed-step", parents=[common],
+                       help="the fewest stances of a speed step in the rigid-body model (docs/speed_range.md)")
+    s.add_argument("--steps", type=float, nargs="+", metavar="V",
+                   default=[0.9, 0.6, 1.0, 0.7, 1.2, 0.9, 0.6, 0.9, 1.4, 1.1], help="pairs of speeds: from to ... [m/s]")
+    s.add_argument("--stances", type=_stance_count, default=None,
+                   help="plan this many stances (default: the fewest that reach the target gait)")
+    s.add_argument("--hold", type=_stance_count, default=20, help="stances on the target's inputs after the plan")
+    s.set_defaults(func=cmd_speed_step)
     s = sub.add_parser("steer", parents=[common],
                        help="the heading hold's feed-forward across the fall line, for a commanded speed")
     s.add_argument("--incline", type=incline_deg_argument, required=True, help="incline [deg] in [-90, 90]")
@@ -618,6 +661,13 @@ def _positive_float(text: str) -> float:
     if not (np.isfinite(x) and x > 0.0):
         raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
     return x
+
+
+def _stance_count(text: str) -> int:
+    n = int(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of stances >= 1, got {text!r}")
+    return n
 
 
 def _grid_size(text: str) -> int:

@@ -247,3 +247,26 @@ def plot_stride_feedback(held, fed, x_star, path, title: str) -> Path:
     fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_speed_step_plans(plans, path, title: str) -> Path:
+    """Speed steps planned through the rigid-body return map (lls_sim.rigid_body.speed_step_plan): per
+    stance, the touch-down speed and heading delta, and the two inputs, beta^TD and eq. (1)'s omega."""
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for i, plan in enumerate(plans):
+        k = np.arange(plan.stances + 1)
+        label = f"{plan.start.speed:g} -> {plan.target.speed:g} m/s ({plan.stances} stances)"
+        ax[0, 0].plot(k, plan.states[:, 0], "o-", ms=4, color=f"C{i}", label=label)
+        ax[0, 0].axhline(plan.target.speed, color=f"C{i}", lw=0.6, ls=":")
+        ax[0, 1].plot(k, plan.states[:, 1], "o-", ms=4, color=f"C{i}")
+        ax[1, 0].step(k, np.r_[plan.beta_td, plan.target.beta_des_td], "-", where="post", color=f"C{i}")
+        ax[1, 1].step(k, np.r_[plan.omega, plan.target.omega], "-", where="post", color=f"C{i}")
+    for axis, name in zip(ax.flat, ("speed v at touch-down [m/s]", "heading delta at touch-down [rad]",
+                                    "beta^TD of the stance [rad]", "crank omega of the stance [rad/s]")):
+        axis.set_ylabel(name)
+        axis.set_xlabel("stance (the target gait's inputs from the last one on)")
+        axis.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
