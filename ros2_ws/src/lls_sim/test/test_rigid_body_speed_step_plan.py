@@ -77,3 +77,33 @@ def test_speed_step_command_prints_the_plans_and_writes_their_figure(tmp_path):
     odd = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "speed-step", "--steps", "0.9"],
                          capture_output=True, text=True, timeout=120)
     assert odd.returncode == 2 and "pairs of speeds" in odd.stderr
+
+
+@pytest.mark.parametrize("start, drop", [(0.968, 0.19), (1.082, 0.2), (1.19, 0.137), (1.305, 0.2), (1.47, 0.088)])
+def test_the_shipped_brake_plans_between_their_grid_points_still_reach_their_target_gaits(model, start, drop):
+    """lls_control's brake plans, interpolated off their grid, rolled through the rigid-body stance here: the
+    third touch-down lands on the table's gait at the end speed (to 0.004 m/s, 0.03 rad, 0.3 rad/s)."""
+    from lls_control.brake_plan import BrakePlanTable
+
+    rm, table = model
+    plan = BrakePlanTable.default().lookup(start, start - drop)
+    x = _table_state(table.lookup(start))
+    for beta, omega in zip(plan.beta_td, plan.omega):
+        lo = rm.lift_off(*x, beta, omega)
+        x = lo.mirrored
+    assert lo.beta_lo == pytest.approx(plan.beta_lo[-1], abs=0.01)
+    miss = np.abs(x - _table_state(table.lookup(start - drop)))
+    assert (miss <= [4e-3, 0.03, 0.03, 0.3]).all(), miss
+
+
+def test_brake_table_command_writes_a_grid_the_planner_reads(tmp_path):
+    from lls_control.brake_plan import BrakePlanTable
+
+    path = tmp_path / "plans.csv"
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.rigid_body", "brake-table", "--csv", str(path),
+                           "--min-start", "1.0", "--max-start", "1.05", "--max-drop", "0.1"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "wrote 12 brake plans (3 start speeds 1-1.05 m/s x 4 drops 0.025-0.1 m/s)" in proc.stdout
+    table = BrakePlanTable.from_csv(path)
+    assert table.start_range == pytest.approx((1.0, 1.05)) and table.drop_range == pytest.approx((0.025, 0.1))

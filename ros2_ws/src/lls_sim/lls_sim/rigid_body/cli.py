@@ -10,6 +10,7 @@
     lls-analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
     lls-analysis climb-design [--incline A --crank-length L --delta D] [--out DIR]   the 10 deg climb's design
     lls-analysis speed-step [--steps V V ...] [--stances N] [--out DIR]   the fewest stances of a speed step
+    lls-analysis brake-table [--csv PATH]         the planned brakes of lls_control.brake_plan
 
 Every subcommand prints a human-readable result, or JSON with ``--json``.
 """
@@ -464,6 +465,31 @@ def cmd_speed_step(args) -> int:
     return 0
 
 
+def _default_brake_csv() -> Path:
+    import lls_control
+
+    return Path(lls_control.__file__).resolve().parent / "data" / "brake_plans.csv"
+
+
+def cmd_brake_table(args) -> int:
+    from lls_control.brake_plan import write_brake_csv
+    from lls_control.gait_table import GaitTable
+
+    from .return_map import ReturnMap
+    from .speed_step_plan import brake_plans
+
+    starts = np.round(np.arange(args.min_start, args.max_start + 1e-9, args.step), 6)
+    drops = np.round(np.arange(args.step, args.max_drop + 1e-9, args.step), 6)
+    t0 = time.perf_counter()
+    plans = brake_plans(ReturnMap(), GaitTable.default(), starts, drops)
+    path = Path(args.csv) if args.csv else _default_brake_csv()
+    write_brake_csv(path, plans)
+    _emit(args, {"csv": str(path), "plans": len(plans), "starts": starts.tolist(), "drops": drops.tolist()},
+          f"wrote {len(plans)} brake plans ({len(starts)} start speeds {starts[0]:g}-{starts[-1]:g} m/s x "
+          f"{len(drops)} drops {drops[0]:g}-{drops[-1]:g} m/s) to {path} in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
 # ------------------------------------------------------------------ traverse
 def cmd_traverse(args) -> int:
     from lls_control.gait_table import GaitTable
@@ -646,6 +672,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="plan this many stances (default: the fewest that reach the target gait)")
     s.add_argument("--hold", type=_stance_count, default=20, help="stances on the target's inputs after the plan")
     s.set_defaults(func=cmd_speed_step)
+    s = sub.add_parser("brake-table", parents=[common],
+                       help="the 3-stance brake plans the gait planner starts a step down with (lls_control.brake_plan)")
+    s.add_argument("--csv", default=None, help="output CSV (default: lls_control/data/brake_plans.csv)")
+    s.add_argument("--min-start", type=_positive_float, default=0.8, help="slowest start (gait-table) speed [m/s]")
+    s.add_argument("--max-start", type=_positive_float, default=1.6, help="fastest start speed [m/s]")
+    s.add_argument("--max-drop", type=_positive_float, default=0.2, help="largest drop of the table speed [m/s]")
+    s.add_argument("--step", type=_positive_float, default=0.025, help="grid step of start and drop [m/s]")
+    s.set_defaults(func=cmd_brake_table)
     s = sub.add_parser("steer", parents=[common],
                        help="the heading hold's feed-forward across the fall line, for a commanded speed")
     s.add_argument("--incline", type=incline_deg_argument, required=True, help="incline [deg] in [-90, 90]")
