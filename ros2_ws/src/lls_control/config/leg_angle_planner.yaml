@@ -55,7 +55,7 @@ leg_angle_planner:
     # the same from transition_fast_speed (linear between) [m/s]; allowed: [0.001, 1]
     transition_lead_down_fast: 0.2
     # fraction of the speed error the crank is led by when slowing [1]; allowed: [0.01, 1]
-    transition_down_gain: 0.75
+    transition_down_gain: 0.6
     # robot speed up to which transition_lead_down_slow holds [m/s]; allowed: [0.01, 10]
     transition_slow_speed: 0.8
     # robot speed from which transition_lead_down_fast holds [m/s]; allowed: [0.01, 10]
@@ -67,7 +67,15 @@ leg_angle_planner:
     # the most the leg angles' gait is ahead of the robot's speed [m/s]; allowed: [0.001, 1]
     transition_legs_ahead_max: 0.1
     # commands below which the leg angles run ahead when slowing [m/s]; allowed: [0.01, 10]
-    transition_legs_ahead_below: 0.9
+    transition_legs_ahead_below: 0.95
+    # a step down of /cmd_vel starts with three stances planned through the rigid-body model (lls_control.brake_plan), then the transition; allowed: a bool
+    brake: true
+    # the planned brake aims at the speed this fraction of the step above the command [1]; allowed: [0.01, 0.99]
+    brake_fraction: 0.35
+    # smaller steps down than this are left to the transition alone [m/s]; allowed: [0.001, 10]
+    brake_min_step: 0.15
+    # brake plan CSV (lls_analysis brake-table), for the gait table in use; empty: the packaged one (for the packaged table); allowed: a str
+    brake_plans: ''
     # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]
     heading_gain: 0.15
     # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]

@@ -13,7 +13,10 @@ the leg angles of the gait at the robot's speed, the crank of eq. (1) ahead
 of it, then the command's gait); small changes, and steps down into the slow
 gaits, are followed as a ramp of the gait-table speed per stance
 (lls_control.speed_ramp: moving the whole gait faster makes the robot
-stumble). The table speed is the command times the ratio
+stumble). With brake plans, a step down of at least ``brake.min_step`` starts
+with three stances planned through the rigid-body model, eq. (2) tracking
+them (lls_control.brake_plan), before the transition. The table speed is
+the command times the ratio
 the stride-level speed loop learns from the planner's own leg odometry
 (lls_control.speed_regulator, lls_control.leg_odometry), fed by the same
 contact events: the loop is causal and every layout of the graph plans the
@@ -26,11 +29,13 @@ import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
+from lls_control.brake_plan import BrakeParams, BrakePlanTable, PlannedBrake
 from lls_control.contact_events import EventKind, LegEvent
+from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, side_sign
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import c3_coefficient
-from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
+from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
@@ -79,8 +84,15 @@ class GaitPlanner:
                  table: Optional[GaitTable] = None, ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
                  commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams(),
-                 transition: TransitionParams = TransitionParams()):
+                 transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
+                 brake: BrakeParams = BrakeParams()):
         self.table = table
+        self.brake_plans = brake_plans if brake.enabled else None
+        self.brake_params = brake
+        #: The planned brake under way, if any; ``brakes``: those started since construction.
+        self.brake: Optional[PlannedBrake] = None
+        self.brakes = 0
+        self._brake_end: Optional[GaitPoint] = None
         self.gait = gait
         self.ramp = ramp
         self.params = params
@@ -100,11 +112,12 @@ class GaitPlanner:
                  speed_loop: SpeedLoopParams = SpeedLoopParams(),
                  geometry: LegGeometry = LegGeometry(),
                  heading: HeadingHoldParams = HeadingHoldParams(),
-                 transition: TransitionParams = TransitionParams()) -> "GaitPlanner":
+                 transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
+                 brake: BrakeParams = BrakeParams()) -> "GaitPlanner":
         """Commanded ``speed``, started on the table's gait at ``speed`` times the loop's feed-forward
         ratio there (ValueError outside the table)."""
         return cls(initial_gait(table, speed, speed_loop), params, table, ramp, speed_loop, geometry,
-                   commanded=speed, heading=heading, transition=transition)
+                   commanded=speed, heading=heading, transition=transition, brake_plans=brake_plans, brake=brake)
 
     @property
     def commanded(self) -> float:
@@ -131,8 +144,43 @@ class GaitPlanner:
         self.gait = gait
         self.law.set_desired(gait.beta_des_td, gait.beta_des_lo)
 
+    def _start_brake(self) -> bool:
+        """On a new command well below the robot's speed, with the robot on its gait: start a planned brake
+        towards the gait part of the way down (lls_control.brake_plan). True if one started."""
+        command, speed = self.regulator.commanded, self.regulator.stride_speed()
+        if (self.brake_plans is None or self.transition.active or speed is None
+                or self.params.lo_source != LoSource.PREVIOUS_STANCE
+                or speed - command < self.brake_params.min_step
+                or abs(speed - self.regulator.expected_speed(self.gait.speed)) > self.transition.params.enter):
+            return False
+        end = self._table_gait(self.brake_params.target_speed(command, speed))
+        most = self.gait.speed - self.brake_plans.drop_range[1]     # the table's largest drop
+        if end.speed < most:
+            end = self.table.lookup(most)
+        plan = self.brake_plans.lookup(self.gait.speed, end.speed)
+        if plan is None:
+            return False
+        start = self.gait
+        self.brake = PlannedBrake(plan, start.beta_des_td, start.beta_des_lo, end.beta_des_td, end.beta_des_lo)
+        self._brake_end = end
+        self.brakes += 1
+        return True
+
+    def _follow_brake(self) -> None:
+        """The next stance of the planned brake: the plan's crank; the end gait's once the plan is run."""
+        if self.brake.in_plan:
+            omega, duration = self.brake.crank()
+            self._set_gait(replace(self._brake_end, omega=omega, step_period=duration))
+        else:
+            self._set_gait(self._brake_end)
+
     def _follow_command(self) -> None:
         if self.table is None:
+            return
+        if self.brake is None and self.transition.new_command(self.regulator.commanded) and self._start_brake():
+            self.transition.hold(self.regulator.commanded)
+        if self.brake is not None:
+            self._follow_brake()
             return
         stance = self.transition.next_stance(self.regulator.commanded, self.regulator.stride_speed())
         if stance == HANDOVER:
@@ -198,5 +246,20 @@ class GaitPlanner:
         target = self.law.on_event(event)
         if target is None:
             return None
+        if self.brake is not None and event.kind == EventKind.TOUCHDOWN:
+            target = self._braked(target, event)
         self.regulator.planned(target.step_index, self.gait.speed)
         return self._planned(target)
+
+    def _braked(self, target, event: LegEvent):
+        """``target`` with the planned brake's touch-down angle (eq. 2 tracking the plan); the speed loop
+        learns nothing from the brake's stances. Once the plan is run the transition starts again."""
+        gains = self.params.gains
+        beta = self.brake.touchdown_angle(hip_angle_to_leg_angle(event.hip_angle, event.side, "td"),
+                                          self.law.last_liftoff, gains.c1, gains.c2)
+        beta = self.law.clip(beta + side_sign(target.side) * self.law.steering)
+        self.regulator.hold_learning(target.step_index)
+        if self.brake.done:
+            self.brake = None
+            self.transition.restart()
+        return replace(target, beta=beta, hip_angle=leg_angle_to_hip_angle(beta, target.side, "td"))

@@ -133,9 +133,17 @@ class LegAnglePlanner:
         self.beta_des_td = float(beta_des_td)
         self.beta_des_lo = float(beta_des_lo)
 
+    @property
+    def last_liftoff(self) -> Optional[float]:
+        """The last lift-off angle beta^LO [rad] seen (None before the first)."""
+        return self._last_lo
+
+    def clip(self, beta: float) -> float:
+        """``beta`` [rad] within the reachable touch-down angles [beta_min, beta_max]."""
+        return min(max(beta, self.params.beta_min), self.params.beta_max)
+
     def _target(self, side: str, beta: float, step_index: int) -> TouchdownTarget:
-        beta = beta + side_sign(side) * self.steering
-        b = min(max(beta, self.params.beta_min), self.params.beta_max)
+        b = self.clip(beta + side_sign(side) * self.steering)
         return TouchdownTarget(side, b, leg_angle_to_hip_angle(b, side, "td"), step_index)
 
     def _law(self, beta_td: float, beta_lo: float) -> float:

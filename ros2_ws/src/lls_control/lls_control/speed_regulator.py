@@ -164,6 +164,11 @@ class SpeedRegulator:
         self._last_planned = table_speed
         self._table_speed[step_index] = table_speed
 
+    def hold_learning(self, step_index: int) -> None:
+        """Stance ``step_index`` is not on a table gait (a planned brake's): learn nothing from it, nor
+        from the settle stances after it."""
+        self._learn_from = max(self._learn_from, step_index + self.params.settle_stances)
+
     def on_stance(self, step_index: int, speed: Optional[float]) -> None:
         """The odometry's mean speed [m/s] of stance ``step_index`` (None: no estimate, nothing learnt)."""
         table = self._table_speed.pop(step_index, None)

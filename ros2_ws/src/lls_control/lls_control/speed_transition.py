@@ -24,7 +24,8 @@ the crank up to 0.2 m/s ahead, +-0.3 m/s steps from 1.0 m/s up settle in 7-10 st
 from 0.6-0.7 m/s in 6-9. The window is narrow where the robot is slowest: from 0.6 m/s a lead of
 0.15 or 0.25 m/s stalls it. Slowing, the robot goes on decelerating for a stride or two after
 the crank is back at the command's speed; ``down_gain`` < 1 takes that undershoot out (1.3 -> 1.0
-m/s settled in 7-12 strides with the error itself as the lead, 8-9 with 0.75 of it).
+m/s settled in 7-12 strides with the error itself as the lead, 8-9 with 0.75 of it). After a planned
+brake (lls_control.brake_plan) 0.6 of it undershoots less (docs/speed_range.md).
 
 Slowing into the slow gaits (below 0.9 m/s) the braking crank costs the robot its lateral bounce
 (the heading at touch-down 0.22 -> 0.1 rad at 0.7 m/s), which the slow gaits need larger than the
@@ -33,7 +34,9 @@ fast ones (0.30 rad at 0.7 m/s, 0.22 at 1.0); regrowing after the hand-over it r
 touch-down angle, +0.06 rad of heading at the next touch-down, at 0.7 m/s), and the faster gaits
 have the smaller one, so the legs run a gait 0.3 x the error (at most 0.1 m/s) ahead of the robot:
 1.0 -> 0.7 m/s settles in 10-13 strides instead of 16-20. With the legs at the robot's speed the
-same step fell; 0.5 x the error, or twice the crank's lead, fell too.
+same step fell; 0.5 x the error, or twice the crank's lead, fell too. After a planned brake the step
+to 0.9 m/s wants them too (1.2 -> 0.9 in 7 strides, against 10-11 with the legs at the robot's
+speed), hence ``legs_ahead_below`` 0.95.
 """
 from __future__ import annotations
 
@@ -67,10 +70,10 @@ class TransitionParams:
     slow_speed: float = 0.8
     fast_speed: float = 1.1
     min_down_command: float = 0.6
-    down_gain: float = 0.75
+    down_gain: float = 0.6
     legs_ahead_gain: float = 0.3
     legs_ahead_max: float = 0.1
-    legs_ahead_below: float = 0.9
+    legs_ahead_below: float = 0.95
     enabled: bool = True
 
     def __post_init__(self) -> None:
@@ -124,8 +127,22 @@ class SpeedTransition:
         self.params = params
         self._command = float(commanded)
         self.active = False
+        self._restart = False
         #: Transitions started since construction.
         self.started = 0
+
+    def new_command(self, command: float) -> bool:
+        """True if ``command`` [m/s] is not the one the last transition was decided on."""
+        return float(command) != self._command
+
+    def hold(self, command: float) -> None:
+        """Take ``command`` [m/s] as decided without a transition (a planned brake runs first)."""
+        self._command = float(command)
+        self.active = False
+
+    def restart(self) -> None:
+        """Decide again at the next touch-down, on the command in force (after a planned brake)."""
+        self._restart = True
 
     def _start(self, command: float, stride_speed: Optional[float]) -> None:
         p = self.params
@@ -140,7 +157,8 @@ class SpeedTransition:
         Returns a :class:`TransitionStance`, :data:`HANDOVER` (the transition ended: run the command's
         gait) or None (no transition, or no stride speed this time: the ramp decides)."""
         command = float(command)
-        if command != self._command:
+        if command != self._command or self._restart:
+            self._restart = False
             self._start(command, stride_speed)
         if not self.active or stride_speed is None:
             return None

@@ -189,12 +189,12 @@ def test_a_transition_stance_runs_the_leg_angles_of_the_robots_speed_and_the_cra
 
 def test_slowing_into_a_slow_gait_the_stance_runs_the_leg_angles_of_a_gait_ahead_of_the_robot():
     """After a step 1.0 -> 0.7 m/s (defaults): beta_des of the gait 0.3 x the error (at most 0.1 m/s) above
-    the robot's stride speed, omega of the gait below it by 0.75 x the error, at most the lead there."""
+    the robot's stride speed, omega of the gait below it by down_gain x the error, at most the lead there."""
     plan, v, planner = _planner_after_a_step(1.0, 0.7)
     table, reg, p = planner.table, planner.regulator, TransitionParams()
     ahead = min(0.3 * (v - 0.7), 0.1)
     legs = table.lookup(reg.table_speed_for(v + ahead))
-    crank = table.lookup(reg.table_speed_for(v - min(0.75 * (v - 0.7), p.lead_down(v))))
+    crank = table.lookup(reg.table_speed_for(v - min(p.down_gain * (v - 0.7), p.lead_down(v))))
     at_robot = table.lookup(reg.table_speed_for(v))
     assert plan.beta_des_td == pytest.approx(legs.beta_des_td)
     assert plan.beta_des_td < at_robot.beta_des_td               # the faster gait's smaller touch-down angle

@@ -102,10 +102,11 @@ def test_without_gyro_the_speed_matches_within_the_odometrys_error(runs):
     assert abs(true - 1.0) < abs(odometry_error) + 0.01
 
 
-#: Strides after a step of the command by which the robot is within 2 % of it (the issue's bar is 10;
-#: measured 7-8 for the steps followed by a transition, lls_control.speed_transition, and 10-13 for the
-#: step down into the slow gaits, where the legs run ahead of the robot: docs/speed_range.md).
-SETTLED_AFTER = {(1.0, 1.3): 10, (1.3, 1.0): 10, (1.0, 0.7): 14}
+#: Strides after a step of the command by which the robot is within 2 % of it: the issue's bar, 10
+#: (measured 6-10 over 6 step times and 2 noise seeds: steps up by the transition of
+#: lls_control.speed_transition, steps down by a planned brake, lls_control.brake_plan, and then the
+#: transition; docs/speed_range.md).
+SETTLED_AFTER = {(1.0, 1.3): 10, (1.3, 1.0): 10, (1.0, 0.7): 10, (0.9, 0.6): 10, (1.2, 0.9): 10}
 
 
 @pytest.mark.parametrize("start, target", sorted(SETTLED_AFTER))

@@ -13,7 +13,9 @@ omega and the crank phase come from the gait table at that speed, so one
 stance is planned from one speed. A step of the command starts a
 transition (``transition_*``, lls_control.speed_transition: the leg angles
 of the gait at the robot's speed, or ahead of it when slowing into the slow
-gaits, the crank ahead of it, then the command's gait); small changes are
+gaits, the crank ahead of it, then the command's gait), after a planned
+brake of three stances for a step down (``brake_*``, lls_control.brake_plan);
+small changes are
 followed as a ramp of the gait's speed per stance (``ramp_*``, lls_control.speed_ramp:
 moving the whole gait faster makes the robot stumble). At start one plan per
 leg (step 0) is published from the gait at ``speed``.
@@ -33,6 +35,7 @@ from __future__ import annotations
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 
+from lls_control.brake_plan import BrakeParams, BrakePlanTable
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.heading_hold import HeadingHoldParams
@@ -111,6 +114,14 @@ PARAMETERS = (
               'is ahead of the robot\'s speed [m/s]', 0.001, 1.0),
     ParamSpec('transition_legs_ahead_below', TransitionParams.legs_ahead_below, 'commands below which '
               'the leg angles run ahead when slowing [m/s]', 0.01, 10.0),
+    ParamSpec('brake', BrakeParams.enabled, 'a step down of /cmd_vel starts with three stances planned through '
+              'the rigid-body model (lls_control.brake_plan), then the transition'),
+    ParamSpec('brake_fraction', BrakeParams.fraction, 'the planned brake aims at the speed this fraction of '
+              'the step above the command [1]', 0.01, 0.99),
+    ParamSpec('brake_min_step', BrakeParams.min_step, 'smaller steps down than this are left to the '
+              'transition alone [m/s]', 0.001, 10.0),
+    ParamSpec('brake_plans', '', 'brake plan CSV (lls_analysis brake-table), for the gait table in use; '
+              'empty: the packaged one (for the packaged table)'),
     ParamSpec('heading_gain', HeadingHoldParams.gain, 'heading hold: touch-down angle offset per radian of '
               'heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]',
               0.0, 2.0),
@@ -157,7 +168,7 @@ class LegAnglePlannerNode(Node):
                                                               self.p['heading_integral_gain'],
                                                               self.p['heading_integral_limit'],
                                                               self.p['heading_feedforward']),
-                                            self._transition())
+                                            self._transition(), *self._brake())
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
@@ -202,6 +213,20 @@ class LegAnglePlannerNode(Node):
                 legs_ahead_below=p['transition_legs_ahead_below'], enabled=p['transition'])
         except ValueError as exc:
             raise ParameterError(f'parameters transition_*: {exc}') from None
+
+    def _brake(self) -> tuple:
+        """(brake plans, brake parameters); no plans when the brake is off."""
+        p = self.p
+        params = BrakeParams(p['brake'], p['brake_fraction'], p['brake_min_step'])
+        if not params.enabled:
+            return None, params
+        if p['brake_plans']:
+            return BrakePlanTable.from_csv(p['brake_plans']), params
+        if p['gait_table']:
+            self.get_logger().warning("no planned brake: the packaged brake plans are for the packaged gait "
+                                      "table; give 'brake_plans' for this one (lls_analysis brake-table)")
+            return None, params
+        return BrakePlanTable.default(), params
 
     def _speed_loop(self, table: GaitTable) -> SpeedLoopParams:
         p = self.p

@@ -23,6 +23,7 @@ from typing import Optional
 
 import numpy as np
 
+from lls_control.brake_plan import BrakeParams, BrakePlanTable
 from lls_control.contact_events import DebounceParams, LegEvent
 from lls_control.crank_controller import CrankGains
 from lls_control.gait_controller import GaitController
@@ -113,6 +114,8 @@ class ControllerConfig:
     speed_loop: SpeedLoopParams = field(default_factory=SpeedLoopParams)
     ramp: SpeedRamp = field(default_factory=SpeedRamp)
     transition: TransitionParams = field(default_factory=TransitionParams)
+    #: planned braking into a step down (lls_control.brake_plan; its plans are for the level table)
+    brake: BrakeParams = field(default_factory=BrakeParams)
     heading: HeadingHoldParams = field(default_factory=HeadingHoldParams)
     #: across the fall line, give the heading hold the rigid-body traverse's steer and an integral
     #: (:func:`controllers_for`); False keeps ``heading`` as it is (the proportional hold alone)
@@ -186,7 +189,8 @@ class ClosedLoop:
 
     def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
                  stance: str = "left", plan_delay: int = DEFAULT_DELAY_PERIODS,
-                 table: Optional[GaitTable] = None, commanded: Optional[float] = None):
+                 table: Optional[GaitTable] = None, commanded: Optional[float] = None,
+                 brake_plans: Optional[BrakePlanTable] = None):
         self.sim = sim
         self.handover = PlanHandover(plan_delay)
         self.period = 0
@@ -195,7 +199,7 @@ class ClosedLoop:
         sim.reset(state=InitialState.from_gait(gait, stance))
         planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
                               geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading,
-                              transition=config.transition)
+                              transition=config.transition, brake_plans=brake_plans, brake=config.brake)
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
@@ -307,7 +311,9 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
         gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed), table)
     table = table if source == "gait-table" else None
     controllers = controllers_for(sim.design.terrain, sim.design.casters.gravity, controllers, gait)
-    loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed)
+    level_table = table is not None and sim.design.terrain.level and controllers.brake.enabled
+    loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed,
+                      brake_plans=BrakePlanTable.default() if level_table else None)
     n = int(round(config.duration / sim.design.numerics.control_dt))
     rec = Recorder(n) if config.record else None
     failure = ""
