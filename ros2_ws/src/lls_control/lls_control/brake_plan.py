@@ -26,11 +26,12 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
+
+from lls_control.csv_tables import packaged, read_rows
 
 #: Stances in a brake plan.
 STANCES = 3
@@ -132,24 +133,13 @@ class BrakePlanTable:
 
     @classmethod
     def from_csv(cls, path) -> "BrakePlanTable":
-        path = Path(path)
-        with path.open(newline="") as fh:
-            reader = csv.reader(row for row in fh if not row.lstrip().startswith("#"))
-            header = [h.strip() for h in next(reader, [])]
-            if tuple(header) != COLUMNS:
-                raise ValueError(f"{path}: header {header} != expected {list(COLUMNS)}")
-            plans = []
-            for lineno, row in enumerate(reader, start=2):
-                if len(row) != len(COLUMNS):
-                    raise ValueError(f"{path}:{lineno}: {len(row)} columns, expected {len(COLUMNS)}")
-                plans.append(BrakePlan.from_row(row))
-        return cls(plans)
+        """Read the plans written by ``lls-analysis brake-table``."""
+        return cls(BrakePlan.from_row(row) for row in read_rows(path, COLUMNS, "brake plan"))
 
     @classmethod
     def default(cls) -> "BrakePlanTable":
         """The table shipped with the package, ``lls_control/data/brake_plans.csv``."""
-        ref = resources.files("lls_control").joinpath("data/brake_plans.csv")
-        with resources.as_file(ref) as path:
+        with packaged("brake_plans.csv") as path:
             return cls.from_csv(path)
 
 

@@ -11,11 +11,12 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, fields
-from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from lls_control.csv_tables import packaged, read_rows
 
 
 @dataclass(frozen=True)
@@ -63,33 +64,19 @@ class GaitTable:
     @classmethod
     def from_csv(cls, path) -> "GaitTable":
         """Read a table written by ``lls-analysis table`` (header row + one row per gait)."""
-        path = Path(path)
-        with path.open(newline="") as fh:
-            reader = csv.reader(row for row in fh if not row.lstrip().startswith("#"))
+        rows = read_rows(path, COLUMNS, "gait table")
+        points = []
+        for row in rows:
             try:
-                header = next(reader)
-            except StopIteration:
-                raise ValueError(f"{path}: empty gait table file") from None
-            header = [h.strip() for h in header]
-            if tuple(header) != COLUMNS:
-                raise ValueError(f"{path}: header {header} != expected {list(COLUMNS)}")
-            points = []
-            for lineno, row in enumerate(reader, start=2):
-                if not row:
-                    continue
-                if len(row) != len(COLUMNS):
-                    raise ValueError(f"{path}:{lineno}: {len(row)} columns, expected {len(COLUMNS)}")
-                try:
-                    points.append(GaitPoint(*(float(x) for x in row)))
-                except ValueError as exc:
-                    raise ValueError(f"{path}:{lineno}: {exc}") from None
+                points.append(GaitPoint(*row))
+            except ValueError as exc:
+                raise ValueError(f"{path}: {exc}") from None
         return cls(points)
 
     @classmethod
     def default(cls) -> "GaitTable":
         """The table shipped with the package, ``lls_control/data/gait_table.csv``."""
-        ref = resources.files("lls_control").joinpath("data/gait_table.csv")
-        with resources.as_file(ref) as path:
+        with packaged("gait_table.csv") as path:
             return cls.from_csv(path)
 
     @property

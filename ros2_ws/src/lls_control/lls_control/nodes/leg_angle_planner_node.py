@@ -221,7 +221,10 @@ class LegAnglePlannerNode(Node):
         if not params.enabled:
             return None, params
         if p['brake_plans']:
-            return BrakePlanTable.from_csv(p['brake_plans']), params
+            try:
+                return BrakePlanTable.from_csv(p['brake_plans']), params
+            except (OSError, ValueError) as exc:
+                raise ParameterError(f"parameter 'brake_plans' = {p['brake_plans']!r}: {exc}") from None
         if p['gait_table']:
             self.get_logger().warning("no planned brake: the packaged brake plans are for the packaged gait "
                                       "table; give 'brake_plans' for this one (lls_analysis brake-table)")
