@@ -35,7 +35,7 @@ touch-down angle, +0.06 rad of heading at the next touch-down, at 0.7 m/s), and 
 have the smaller one, so the legs run a gait 0.3 x the error (at most 0.1 m/s) ahead of the robot:
 1.0 -> 0.7 m/s settles in 10-13 strides instead of 16-20. With the legs at the robot's speed the
 same step fell; 0.5 x the error, or twice the crank's lead, fell too. After a planned brake the step
-to 0.9 m/s wants them too (1.2 -> 0.9 in 7 strides, against 10-11 with the legs at the robot's
+to 0.9 m/s wants them too (1.2 -> 0.9 in 7 strides, against 6-11 with the legs at the robot's
 speed), hence ``legs_ahead_below`` 0.95.
 """
 from __future__ import annotations
