@@ -481,7 +481,8 @@ def cmd_brake_table(args) -> int:
     starts = np.round(np.arange(args.min_start, args.max_start + 1e-9, args.step), 6)
     drops = np.round(np.arange(args.step, args.max_drop + 1e-9, args.step), 6)
     t0 = time.perf_counter()
-    plans = brake_plans(ReturnMap(), GaitTable.default(), starts, drops)
+    table = GaitTable.from_csv(args.gait_table) if args.gait_table else GaitTable.default()
+    plans = brake_plans(ReturnMap(), table, starts, drops)
     path = Path(args.csv) if args.csv else _default_brake_csv()
     write_brake_csv(path, plans)
     _emit(args, {"csv": str(path), "plans": len(plans), "starts": starts.tolist(), "drops": drops.tolist()},
@@ -675,6 +676,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("brake-table", parents=[common],
                        help="the 3-stance brake plans the gait planner starts a step down with (lls_control.brake_plan)")
     s.add_argument("--csv", default=None, help="output CSV (default: lls_control/data/brake_plans.csv)")
+    s.add_argument("--gait-table", default=None,
+                   help="the planner's gait table CSV the plans are for (default: the packaged, level one)")
     s.add_argument("--min-start", type=_positive_float, default=0.8, help="slowest start (gait-table) speed [m/s]")
     s.add_argument("--max-start", type=_positive_float, default=1.6, help="fastest start speed [m/s]")
     s.add_argument("--max-drop", type=_positive_float, default=0.2, help="largest drop of the table speed [m/s]")
