@@ -187,11 +187,10 @@ class PlannedBrake:
     def touchdown_angle(self, beta_td: float, beta_lo: float, c1: float, c2: float) -> float:
         """The next stance's touch-down angle [rad], from the touch-down angle of the stance that just began
         and the lift-off angle before it (what eq. (2) takes); advances to the next stance."""
-        k = self._next
+        k, k_lo = self._next, max(self._next - 1, 0)
         if self._offsets is None:
-            self._offsets = (beta_td - self._td[k], beta_lo - self._lo[k])
+            self._offsets = (beta_td - self._td[k], beta_lo - self._lo[k_lo])
         o_td, o_lo = self._offsets
-        beta = (self._td[k + 1] + o_td + c1 * (beta_td - self._td[k] - o_td)
-                + c2 * (beta_lo - self._lo[max(k - 1, 0)] - o_lo))
+        beta = self._td[k + 1] + o_td + c1 * (beta_td - self._td[k] - o_td) + c2 * (beta_lo - self._lo[k_lo] - o_lo)
         self._next = k + 1
         return beta

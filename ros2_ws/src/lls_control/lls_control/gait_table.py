@@ -64,14 +64,7 @@ class GaitTable:
     @classmethod
     def from_csv(cls, path) -> "GaitTable":
         """Read a table written by ``lls-analysis table`` (header row + one row per gait)."""
-        rows = read_rows(path, COLUMNS, "gait table")
-        points = []
-        for row in rows:
-            try:
-                points.append(GaitPoint(*row))
-            except ValueError as exc:
-                raise ValueError(f"{path}: {exc}") from None
-        return cls(points)
+        return cls([GaitPoint(*row) for row in read_rows(path, COLUMNS, "gait table")])
 
     @classmethod
     def default(cls) -> "GaitTable":

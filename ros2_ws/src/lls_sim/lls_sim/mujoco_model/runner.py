@@ -311,9 +311,9 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
         gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed), table)
     table = table if source == "gait-table" else None
     controllers = controllers_for(sim.design.terrain, sim.design.casters.gravity, controllers, gait)
-    level_table = table is not None and sim.design.terrain.level and controllers.brake.enabled
+    braking = table is not None and sim.design.terrain.level and controllers.brake.enabled  # plans: level table
     loop = ClosedLoop(sim, gait, controllers, table=table, commanded=config.speed,
-                      brake_plans=BrakePlanTable.default() if level_table else None)
+                      brake_plans=BrakePlanTable.default() if braking else None)
     n = int(round(config.duration / sim.design.numerics.control_dt))
     rec = Recorder(n) if config.record else None
     failure = ""

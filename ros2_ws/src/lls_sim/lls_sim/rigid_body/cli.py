@@ -218,10 +218,11 @@ def cmd_stride(args) -> int:
 
 
 # ------------------------------------------------------------------ table
-def default_table_path() -> Path:
+def packaged_data_path(name: str) -> Path:
+    """Where ``lls_control/data/<name>`` lives in the source tree (the tables this CLI writes)."""
     import lls_control
 
-    return Path(lls_control.__file__).resolve().parent / "data" / "gait_table.csv"
+    return Path(lls_control.__file__).resolve().parent / "data" / name
 
 
 def cmd_table(args) -> int:
@@ -242,7 +243,7 @@ def cmd_table(args) -> int:
             raise ValueError("--incline needs --csv PATH (the packaged table is the level one)")
         pts = incline_gait_points(Incline(np.radians(args.incline), np.radians(args.heading)), betas)
         where = f" on a {args.incline:g} deg incline (heading {args.heading:g} deg from uphill)"
-    path = Path(args.csv) if args.csv else default_table_path()
+    path = Path(args.csv) if args.csv else packaged_data_path("gait_table.csv")
     write_gait_csv(path, pts)
     lines = [f"gait table at delta = {TABLE_DELTA} rad{where}, {len(pts)} gaits, written to {path}",
              "  speed  beta_td  beta_lo   omega  T_step  max_eig"]
@@ -465,12 +466,6 @@ def cmd_speed_step(args) -> int:
     return 0
 
 
-def _default_brake_csv() -> Path:
-    import lls_control
-
-    return Path(lls_control.__file__).resolve().parent / "data" / "brake_plans.csv"
-
-
 def cmd_brake_table(args) -> int:
     from lls_control.brake_plan import write_brake_csv
     from lls_control.gait_table import GaitTable
@@ -483,7 +478,7 @@ def cmd_brake_table(args) -> int:
     t0 = time.perf_counter()
     table = GaitTable.from_csv(args.gait_table) if args.gait_table else GaitTable.default()
     plans = brake_plans(ReturnMap(), table, starts, drops)
-    path = Path(args.csv) if args.csv else _default_brake_csv()
+    path = Path(args.csv) if args.csv else packaged_data_path("brake_plans.csv")
     write_brake_csv(path, plans)
     _emit(args, {"csv": str(path), "plans": len(plans), "starts": starts.tolist(), "drops": drops.tolist()},
           f"wrote {len(plans)} brake plans ({len(starts)} start speeds {starts[0]:g}-{starts[-1]:g} m/s x "

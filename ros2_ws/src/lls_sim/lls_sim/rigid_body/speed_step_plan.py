@@ -169,7 +169,7 @@ def brake_plans(rm: ReturnMap, table: GaitTable, starts, drops) -> list:
     plans = []
     for v in starts:
         p = None
-        for d in sorted(drops):        # each drop from the last one's plan: one smooth family per start
+        for d in sorted(drops):        # each drop starts from the last one's plan
             p = plan_speed_step(rm, table, float(v), float(v - d), STANCES, initial=p)
             if not p.reached:
                 raise ValueError(f"no 3-stance plan from {v:.3f} to {v - d:.3f} m/s reaches the target gait "
