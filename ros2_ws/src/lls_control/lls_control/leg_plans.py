@@ -6,7 +6,8 @@ for (``step_index``, the stance index n of eqs. 2-4):
 
 * :class:`StancePlan`: the crank motion of eq. (1) from that leg's touch-down
   of stance n (omega, the crank phase phi at touch-down) and the crank PD,
-  plus how fast the crank is reset in the swing after it;
+  plus how fast the crank is reset in the swing after it, and the stance
+  hip's yaw hold (:mod:`lls_control.stance_yaw_hold`; off: the free LLS hip);
 * :class:`SwingPlan`: the hip recirculation towards the touch-down of stance
   n: the hip joint angle to reach (eqs. 2-4 through the leg-angle planner),
   the hip PD, its inertia feed-forward and the recirculation timing.
@@ -33,6 +34,9 @@ GAIN_KP_MAX = 1000.0         # [N m/rad]
 GAIN_KD_MAX = 100.0          # [N m s/rad]
 FEEDFORWARD_MAX = 1.0        # hip inertia feed-forward [kg m^2]
 HIP_TARGET_MAX = math.pi / 2.0   # |touch-down hip angle| [rad], on the leg's own side
+YAW_TD_MAX = math.pi / 2.0       # |the yaw hold's touch-down yaw| [rad] (gaits: |theta| < 0.2)
+YAW_RATE_TD_MAX = 50.0           # |its touch-down yaw rate| [rad/s] (gaits: about 1 rad/s)
+STANCE_TIME_MAX = 2.0            # its stance time [s] (gaits: 0.1-0.4 s)
 STEP_INDEX_MAX = 2**32 - 1
 
 
@@ -46,6 +50,7 @@ class PlanReject(str, Enum):
     ANGLE_RANGE = "angle_range"          # hip target not in (0, pi/2) on the leg's own side
     GAIN_RANGE = "gain_range"            # a gain or the feed-forward out of range
     FRACTION_RANGE = "fraction_range"    # a timing fraction outside (0, 1]
+    YAW_RANGE = "yaw_range"              # the yaw hold's reference out of range
     STEP_PAST = "step_past"              # for a stance that has already started
 
 
@@ -57,6 +62,13 @@ class StancePlan:
     l(t) = l0 - l_dev sin(omega t + phi) from the touch-down; kp [N m/rad] > 0,
     kd [N m s/rad] >= 0: the crank PD; reset_fraction in (0, 1]: part of the
     predicted swing in which the crank is reset to its touch-down angle.
+
+    The stance hip's yaw hold (lls_control.stance_yaw_hold): yaw_kp [N m/rad],
+    yaw_kd [N m s/rad] >= 0 (both 0: the free hip of the LLS model, the
+    default); its reference, the gait's touch-down yaw yaw_td [rad] and rate
+    yaw_rate_td [rad/s] (paper frame, as the gait table's theta and
+    theta_dot) and stance_time [s] in (0, 2]; course [rad]: the course's yaw
+    in the board's gyro frame.
     """
 
     side: str
@@ -66,6 +78,12 @@ class StancePlan:
     kp: float = 6.0
     kd: float = 0.12
     reset_fraction: float = 0.95
+    yaw_kp: float = 0.0
+    yaw_kd: float = 0.0
+    yaw_td: float = 0.0
+    yaw_rate_td: float = 0.0
+    stance_time: float = 0.16
+    course: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -120,6 +138,11 @@ def plan_problem(plan: Plan, current_step: int = 0) -> Optional[PlanReject]:
             return PlanReject.PHASE_RANGE
         if not 0.0 < plan.reset_fraction <= 1.0:
             return PlanReject.FRACTION_RANGE
+        if not (0.0 <= plan.yaw_kp <= GAIN_KP_MAX and 0.0 <= plan.yaw_kd <= GAIN_KD_MAX):
+            return PlanReject.GAIN_RANGE
+        if not (abs(plan.yaw_td) <= YAW_TD_MAX and abs(plan.yaw_rate_td) <= YAW_RATE_TD_MAX
+                and 0.0 < plan.stance_time <= STANCE_TIME_MAX):
+            return PlanReject.YAW_RANGE
     else:
         if not 0.0 < side_sign(plan.side) * plan.hip_target < HIP_TARGET_MAX:
             return PlanReject.ANGLE_RANGE

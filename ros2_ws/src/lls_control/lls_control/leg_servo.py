@@ -9,7 +9,9 @@ and the plans it holds (:mod:`lls_control.leg_plans`):
   which also numbers the stances n of eqs. 2-4);
 * at a touch-down it switches that leg to stance: the crank runs the eq. (1)
   trajectory of the leg's :class:`StancePlan` (:class:`CrankController`) and
-  the hip is free (the LLS pin joint);
+  the hip is free (the LLS pin joint), or, if the plan has a yaw hold's gains,
+  holds the body's yaw on the gait's stance yaw on the gyro
+  (:mod:`lls_control.stance_yaw_hold`; no gyro: free);
 * at a lift-off it switches that leg to swing: the hip recirculates to the
   touch-down angle of its :class:`SwingPlan` (:class:`SwingController`) and
   the crank is reset to its touch-down angle;
@@ -42,6 +44,7 @@ from lls_control.crank_controller import CrankController, CrankGains
 from lls_control.crank_trajectory import CrankProfile
 from lls_control.impedance import ImpedanceBatch, JointImpedance
 from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan, plan_problem
+from lls_control.stance_yaw_hold import StanceYawHold, StanceYawReference, YawHoldGains
 from lls_control.swing_controller import SwingController, SwingGains
 from lls_control.yaw_integrator import YawIntegrator
 
@@ -123,6 +126,10 @@ class GaitServo:
         self._channels = tuple((_HIP[s], _CRANK[s], self.swing[s], self.crank[s]) for s in SIDES)
         #: The heading from the gyro (made at its first sample; None on a board without one).
         self.gyro: Optional[YawIntegrator] = None
+        self._yaw_rate: Optional[float] = None
+        #: Each stance leg's yaw hold, fixed at its touch-down (None: the hip is free).
+        self.yaw_hold: Dict[str, Optional[StanceYawHold]] = {
+            side: (self._yaw_hold(self.stance_plan[side], time) if contacts[side] else None) for side in SIDES}
         self.stance_plans_late = 0
         self.swing_plans_late = 0
         self.plans_loaded = 0
@@ -135,6 +142,20 @@ class GaitServo:
 
     def _crank_gains(self, plan: StancePlan) -> CrankGains:
         return replace(self.config.crank, kp=plan.kp, kd=plan.kd, reset_fraction=plan.reset_fraction)
+
+    @staticmethod
+    def _yaw_hold(plan: StancePlan, touchdown_time: float) -> Optional[StanceYawHold]:
+        gains = YawHoldGains(plan.yaw_kp, plan.yaw_kd)
+        if not gains.enabled:
+            return None
+        return StanceYawHold(plan.side, gains, StanceYawReference(plan.yaw_td, plan.yaw_rate_td, plan.stance_time),
+                             plan.course, touchdown_time)
+
+    def _hold_torque(self, side: str, time: float) -> float:
+        hold = self.yaw_hold[side]
+        if hold is None or self.gyro is None or self._yaw_rate is None:
+            return 0.0
+        return hold.torque(time, self.gyro.yaw, self._yaw_rate)
 
     def _swing_gains(self, plan: SwingPlan) -> SwingGains:
         return replace(self.config.swing, kp=plan.kp, kd=plan.kd, inertia_feedforward=plan.inertia_feedforward,
@@ -199,6 +220,7 @@ class GaitServo:
             if self.gyro is None:
                 self.gyro = YawIntegrator()
             yaw = self.gyro.update(time, yaw_rate)
+            self._yaw_rate = yaw_rate if math.isfinite(yaw_rate) else self._yaw_rate
         if self.detector.idle(contacts):
             return ()
         events = self.detector.update(time, contacts, {"left": positions[0], "right": positions[2]},
@@ -208,6 +230,8 @@ class GaitServo:
         for e in events:
             self.crank[e.side].on_event(e, positions[_CRANK[e.side]])
             self.swing[e.side].on_event(e)
+            self.yaw_hold[e.side] = (self._yaw_hold(self.stance_plan[e.side], e.time)
+                                     if e.kind == EventKind.TOUCHDOWN else None)
             if e.kind == EventKind.TOUCHDOWN:
                 if not self._on_time(self.stance_plan[e.side], e.step_index):
                     self.stance_plans_late += 1
@@ -217,8 +241,10 @@ class GaitServo:
 
     def command(self, time: float) -> Tuple[JointImpedance, ...]:
         """The four joints' impedance setpoints at ``time`` (JOINT_NAMES order)."""
-        return (self.swing["left"].command(time), self.crank["left"].command(time),
-                self.swing["right"].command(time), self.crank["right"].command(time))
+        def hip(side):
+            command = self.swing[side].command(time)
+            return replace(command, effort=self._hold_torque(side, time)) if self.swing[side].in_stance else command
+        return (hip("left"), self.crank["left"].command(time), hip("right"), self.crank["right"].command(time))
 
     def command_into(self, time: float, batch: ImpedanceBatch) -> None:
         """The setpoints of :meth:`command`, written into ``batch`` (JOINT_NAMES order) without building
@@ -230,9 +256,10 @@ class GaitServo:
         if batch.names != JOINT_NAMES:
             raise ValueError(f"command_into needs a batch of {JOINT_NAMES}, got {batch.names}")
         out, n = batch.buffer, batch.size
-        for h, c, swing, crank in self._channels:
-            if swing.in_stance:               # a stance hip is free: all zero
-                out[h] = out[n + h] = out[2 * n + h] = out[3 * n + h] = out[4 * n + h] = 0.0
+        for (h, c, swing, crank), side in zip(self._channels, SIDES):
+            if swing.in_stance:               # a stance hip is free (zero impedance) but for its yaw hold's torque
+                out[h] = out[n + h] = out[3 * n + h] = out[4 * n + h] = 0.0
+                out[2 * n + h] = self._hold_torque(side, time)
             else:
                 g = swing.gains
                 q, qd, qdd = swing.reference(time)

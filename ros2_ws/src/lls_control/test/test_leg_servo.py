@@ -153,3 +153,73 @@ def test_the_fast_path_refuses_a_batch_of_other_joints():
     servo, _ = make_servo()
     with pytest.raises(ValueError, match="left_hip"):
         servo.command_into(0.0, ImpedanceBatch(("left_hip", "right_hip")))
+
+
+def test_the_yaw_holds_plan_fields_are_checked():
+    assert plan_problem(StancePlan("left", 3, OMEGA, yaw_kp=1.0, yaw_kd=0.4, yaw_td=-0.06, yaw_rate_td=-0.9,
+                                   stance_time=0.2, course=12.0)) is None
+    assert plan_problem(StancePlan("left", 3, OMEGA, yaw_kp=-1.0)) == PlanReject.GAIN_RANGE
+    assert plan_problem(StancePlan("left", 3, OMEGA, yaw_kd=500.0)) == PlanReject.GAIN_RANGE
+    assert plan_problem(StancePlan("left", 3, OMEGA, yaw_td=2.0)) == PlanReject.YAW_RANGE
+    assert plan_problem(StancePlan("left", 3, OMEGA, yaw_rate_td=-60.0)) == PlanReject.YAW_RANGE
+    assert plan_problem(StancePlan("left", 3, OMEGA, stance_time=0.0)) == PlanReject.YAW_RANGE
+    assert plan_problem(StancePlan("left", 3, OMEGA, course=math.nan)) == PlanReject.NOT_FINITE
+
+
+def _held_stance(yaw_rates, plan_kwargs):
+    """The right leg lands on a plan with a yaw hold, with the gyro's rates per period (None: no gyro); the
+    right hip's efforts from its touch-down on, and the torques the hold's law gives there."""
+    from lls_control.stance_yaw_hold import StanceYawReference, YawHoldGains, yaw_hold_torque
+    servo, q = make_servo()
+    for k in range(50):
+        servo.sense(k * DT, q, {"left": True, "right": False}, yaw_rates[k] if yaw_rates else None)
+    servo.load(StancePlan("right", 1, OMEGA, **plan_kwargs), 50 * DT)
+    ref = StanceYawReference(plan_kwargs["yaw_td"], plan_kwargs["yaw_rate_td"], plan_kwargs["stance_time"])
+    gains = YawHoldGains(plan_kwargs["yaw_kp"], plan_kwargs["yaw_kd"])
+    efforts, expected, touchdown = [], [], None
+    for k in range(50, 120):
+        t = k * DT
+        events = servo.sense(t, q, {"left": True, "right": True}, yaw_rates[k] if yaw_rates else None)
+        touchdown = next((e for e in events if e.kind == EventKind.TOUCHDOWN), touchdown)
+        if touchdown is None:
+            continue
+        efforts.append(servo.command(t)[2].effort)
+        if yaw_rates:
+            yaw = sum(0.5 * (yaw_rates[i] + yaw_rates[i - 1]) * DT for i in range(1, k + 1))   # trapezoid
+            expected.append(yaw_hold_torque("right", gains, ref, t - touchdown.time, yaw, yaw_rates[k],
+                                            plan_kwargs["course"]))
+    assert touchdown is not None and touchdown.side == "right"
+    return efforts, expected
+
+
+HOLD = dict(yaw_kp=1.0, yaw_kd=0.4, yaw_td=-0.06, yaw_rate_td=-0.9, stance_time=0.2, course=0.05)
+
+
+def test_a_stance_hip_with_a_yaw_hold_turns_the_body_on_the_gyro():
+    rates = [0.3 * math.sin(7.0 * k * DT) for k in range(120)]
+    efforts, expected = _held_stance(rates, HOLD)
+    assert len(efforts) > 60
+    assert efforts == pytest.approx(expected, abs=1e-12)
+    assert max(abs(e) for e in expected) > 0.01
+
+
+def test_without_a_gyro_or_without_gains_the_stance_hip_stays_free():
+    efforts, _ = _held_stance(None, HOLD)
+    assert len(efforts) > 60 and efforts == [0.0] * len(efforts)
+    efforts, _ = _held_stance([0.3] * 120, dict(HOLD, yaw_kp=0.0, yaw_kd=0.0))
+    assert len(efforts) > 60 and efforts == [0.0] * len(efforts)
+
+
+def test_the_fast_path_writes_the_yaw_holds_torque_too():
+    from lls_control.impedance import ImpedanceBatch
+    from lls_control.leg_servo import JOINT_NAMES
+    servo, q = make_servo()
+    servo.load(StancePlan("right", 1, OMEGA, **HOLD), 0.0)
+    batch = ImpedanceBatch(JOINT_NAMES)
+    for k, contacts in enumerate([{"left": True, "right": False}] * 30 + [{"left": True, "right": True}] * 80):
+        t = k * DT
+        servo.sense(t, q, contacts, 0.2)
+        servo.command_into(t, batch)
+        for cmd in servo.command(t):
+            assert batch.get(cmd.name) == cmd
+    assert batch.get("right_hip").effort != 0.0

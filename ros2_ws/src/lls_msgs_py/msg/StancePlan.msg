@@ -27,3 +27,16 @@ float64 kp
 float64 kd
 # Part of the predicted swing in which the crank is reset to its touch-down angle, in (0, 1].
 float64 reset_fraction
+# The stance hip's yaw hold (lls_control/stance_yaw_hold.py): the hip motor turns the body towards the
+# gait's stance yaw on the board's gyro. yaw_kp [N m/rad] and yaw_kd [N m s/rad] >= 0; both 0 (the
+# default): the hip is free, the LLS model's pin joint.
+float64 yaw_kp
+float64 yaw_kd
+# Its reference: the gait's touch-down yaw [rad] and yaw rate [rad/s] in the paper frame (as the gait
+# table's theta and theta_dot), |yaw_td| <= pi/2, |yaw_rate_td| <= 50; the stance time [s] in (0, 2]
+# over which it runs to their mirror image.
+float64 yaw_td
+float64 yaw_rate_td
+float64 stance_time 0.16
+# The course's yaw [rad] in the board's gyro frame (its integral since arming).
+float64 course

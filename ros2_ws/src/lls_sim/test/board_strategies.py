@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 from lls_control.contact_events import DebounceParams
 from lls_control.crank_controller import CrankGains
 from lls_control.leg_plans import (FEEDFORWARD_MAX, GAIN_KD_MAX, GAIN_KP_MAX, HIP_TARGET_MAX, OMEGA_MAX,
-                                   STEP_INDEX_MAX, StancePlan, SwingPlan)
+                                   STEP_INDEX_MAX, STANCE_TIME_MAX, YAW_RATE_TD_MAX, YAW_TD_MAX,
+                                   StancePlan, SwingPlan)
 from lls_control.leg_servo import ServoConfig
 from lls_control.swing_controller import SwingGains
 from lls_sim.board import protocol as p
@@ -46,7 +47,10 @@ servo_configs = st.builds(
 #: Plans the board must accept (at its stance 0, holding nothing newer).
 valid_stance_plans = st.builds(StancePlan, sides, st.integers(0, STEP_INDEX_MAX), open_closed(0.0, OMEGA_MAX),
                                st.floats(-math.pi, math.pi), open_closed(0.0, GAIN_KP_MAX),
-                               st.floats(0.0, GAIN_KD_MAX), open_closed(0.0, 1.0))
+                               st.floats(0.0, GAIN_KD_MAX), open_closed(0.0, 1.0),
+                               st.floats(0.0, GAIN_KP_MAX), st.floats(0.0, GAIN_KD_MAX),
+                               st.floats(-YAW_TD_MAX, YAW_TD_MAX), st.floats(-YAW_RATE_TD_MAX, YAW_RATE_TD_MAX),
+                               open_closed(0.0, STANCE_TIME_MAX), st.floats(-1e3, 1e3))
 
 
 @st.composite
@@ -61,10 +65,10 @@ def valid_swing_plans(draw):
 valid_plans = st.one_of(valid_stance_plans, valid_swing_plans())
 #: Any plan a wire frame can carry (any float64, NaN included; either leg).
 any_f64 = st.floats(allow_nan=True, allow_infinity=True)
-wire_plans = st.one_of(st.builds(StancePlan, sides, u32, any_f64, any_f64, any_f64, any_f64, any_f64),
+wire_plans = st.one_of(st.builds(StancePlan, sides, u32, *[any_f64] * 11),
                        st.builds(SwingPlan, sides, u32, any_f64, any_f64, any_f64, any_f64, any_f64))
 
-plan_messages = st.one_of(st.builds(p.StancePlanMsg, st.builds(StancePlan, sides, u32, f64, f64, f64, f64, f64)),
+plan_messages = st.one_of(st.builds(p.StancePlanMsg, st.builds(StancePlan, sides, u32, *[f64] * 11)),
                           st.builds(p.SwingPlanMsg, st.builds(SwingPlan, sides, u32, f64, f64, f64, f64, f64)))
 
 messages = st.one_of(

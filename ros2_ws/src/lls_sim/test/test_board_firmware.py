@@ -86,7 +86,7 @@ def test_boot_state_and_hello():
     out = b.step()
     assert out.state.faults & p.Fault.RESET
     assert not out.state.armed
-    assert b.send(p.Hello(1)) == [p.BoardInfo(3, 4, 0, 200, 1)]
+    assert b.send(p.Hello(1)) == [p.BoardInfo(4, 4, 0, 200, 1)]      # firmware 4: the stance yaw hold
     b.fw.boot(1.0)
     assert b.send(p.Hello(2))[0].boot_count == 2
 

@@ -113,7 +113,7 @@ def test_emulator_faults_against_the_host_loop(tmp_path, case):
     finally:
         stop(proc)
     if case == 'version':
-        assert (rc, line) == (1, f'host_loop: the board on {link} speaks protocol version 1, expected 3')
+        assert (rc, line) == (1, f'host_loop: the board on {link} speaks protocol version 1, expected 4')
         return
     diag = json.loads(line)
     if case == 'corrupt':

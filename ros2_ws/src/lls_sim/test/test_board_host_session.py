@@ -222,14 +222,14 @@ def _bodies(data):
 def test_a_board_of_version_1_gets_one_line_naming_both_versions():
     rig = Rig(board_version=1)
     rig.run(1.2)
-    assert rig.session.failure == 'the board on /dev/fake speaks protocol version 1, expected 3'
+    assert rig.session.failure == 'the board on /dev/fake speaks protocol version 1, expected 4'
     assert rig.board.rx_bad_frames > 0                        # and the board refuses the v2 host's frames
 
 
 def test_a_host_of_version_1_gets_one_line_naming_both_versions():
     rig = Rig(session_params=SessionParams(version=1))
     rig.run(1.2)
-    assert rig.session.failure == 'the board on /dev/fake speaks protocol version 3, expected 1'
+    assert rig.session.failure == 'the board on /dev/fake speaks protocol version 4, expected 1'
     assert rig.board.config is None and rig.board.rx_bad_frames > 0
 
 

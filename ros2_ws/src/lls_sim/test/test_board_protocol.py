@@ -17,7 +17,7 @@ from board_strategies import messages  # noqa: E402
 
 # Payload sizes as tabulated in docs/serial_protocol.md, section 3.
 DOC_SIZES = {p.MsgType.HELLO: 4, p.MsgType.HEARTBEAT: 4, p.MsgType.ARM: 1, p.MsgType.CONFIG: 126,
-             p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STANCE_PLAN: 45, p.MsgType.SWING_PLAN: 45,
+             p.MsgType.IMPEDANCE: 85, p.MsgType.CURRENT: 17, p.MsgType.STANCE_PLAN: 93, p.MsgType.SWING_PLAN: 45,
              p.MsgType.STATE: 80, p.MsgType.BOARD_INFO: 10, p.MsgType.CONTACT_EVENT: 38, p.MsgType.PLAN_ACK: 9}
 
 

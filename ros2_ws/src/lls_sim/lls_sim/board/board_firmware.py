@@ -61,7 +61,7 @@ class FirmwareParams:
     state_decimation: int = 5
     stream_timeout: float = 0.02
     event_repeats: int = 2
-    firmware_version: int = 3
+    firmware_version: int = 4
     board_id: int = 0
 
     def __post_init__(self) -> None:

@@ -28,7 +28,7 @@ from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
 from lls_control.swing_controller import SwingGains
 
-PROTOCOL_VERSION = 3
+PROTOCOL_VERSION = 4
 NUM_MOTORS = 4
 #: Motor channel order on the link (one board per leg: channels 0-1 left, 2-3 right).
 MOTOR_NAMES = ('left_hip', 'left_crank', 'right_hip', 'right_crank')
@@ -238,17 +238,20 @@ class StancePlanMsg:
     """Host -> board: a :class:`lls_control.leg_plans.StancePlan` (eq. 1's crank motion of stance n).
 
     leg 0 left / 1 right; step_index n (u32); omega [rad/s], crank_phase_td [rad],
-    kp [N m/rad], kd [N m s/rad], reset_fraction [1], float64 (the host's values exactly).
+    kp [N m/rad], kd [N m s/rad], reset_fraction [1], then the stance hip's yaw hold: yaw_kp [N m/rad],
+    yaw_kd [N m s/rad], yaw_td [rad], yaw_rate_td [rad/s], stance_time [s], course [rad]; float64 (the
+    host's values exactly).
     """
 
     TYPE: ClassVar[MsgType] = MsgType.STANCE_PLAN
-    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<BI5d')
+    LAYOUT: ClassVar[struct.Struct] = struct.Struct('<BI11d')
     plan: StancePlan
 
     def payload(self) -> bytes:
         p = self.plan
         return self.LAYOUT.pack(side_code(p.side), int(p.step_index), p.omega, p.crank_phase_td, p.kp, p.kd,
-                                p.reset_fraction)
+                                p.reset_fraction, p.yaw_kp, p.yaw_kd, p.yaw_td, p.yaw_rate_td, p.stance_time,
+                                p.course)
 
     @classmethod
     def from_payload(cls, data: bytes) -> 'StancePlanMsg':
@@ -449,6 +452,7 @@ class PlanResult(IntEnum):
     GAIN_RANGE = 7
     FRACTION_RANGE = 8
     STEP_PAST = 9
+    YAW_RANGE = 10
 
     @classmethod
     def of(cls, reason: Optional[PlanReject]) -> 'PlanResult':
