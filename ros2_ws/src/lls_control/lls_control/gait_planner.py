@@ -22,6 +22,13 @@ the stride-level speed loop learns from the planner's own leg odometry
 contact events: the loop is causal and every layout of the graph plans the
 same stances. Without a gait table (a fixed gait) the speed command is
 ignored.
+
+Climbing (a :class:`~lls_control.climb_feedback.ClimbFeedback` given): the
+gait is the feedback's, and each touch-down's plan for the next stance takes
+both inputs, the touch-down angle and eq. (1)'s omega, from the climb's
+stride feedback on the odometry and the gyro, with the stance hip's yaw hold
+(lls_control.stance_yaw_hold) in the stance plan. The speed command, the
+speed loop and the heading hold's steer are not used then.
 """
 from __future__ import annotations
 
@@ -30,6 +37,7 @@ from dataclasses import dataclass, replace
 from typing import Optional
 
 from lls_control.brake_plan import BrakeParams, BrakePlanTable, PlannedBrake
+from lls_control.climb_feedback import ClimbController, ClimbFeedback
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, side_sign
 from lls_control.gait_table import GaitPoint, GaitTable
@@ -49,7 +57,9 @@ class PlannedTouchdown:
     beta [rad]: the touch-down leg angle; hip_angle [rad]: the hip joint angle
     realising it; beta_des_td, beta_des_lo [rad], omega [rad/s], crank_phase_td
     [rad], stance_duration [s]: the gait at the latched speed; c1, c2, c3: the
-    gains of eq. (2) used.
+    gains of eq. (2) used. yaw_kp [N m/rad], yaw_kd [N m s/rad], yaw_td [rad],
+    yaw_rate_td [rad/s], course [rad]: the stance hip's yaw hold
+    (lls_control.stance_yaw_hold, over stance_duration; gains 0: the free hip).
     """
 
     side: str
@@ -64,6 +74,11 @@ class PlannedTouchdown:
     c1: float
     c2: float
     c3: float
+    yaw_kp: float = 0.0
+    yaw_kd: float = 0.0
+    yaw_td: float = 0.0
+    yaw_rate_td: float = 0.0
+    course: float = 0.0
 
 
 def initial_gait(table: GaitTable, speed: float, speed_loop: SpeedLoopParams = SpeedLoopParams()) -> GaitPoint:
@@ -85,7 +100,11 @@ class GaitPlanner:
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
                  commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams(),
                  transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
-                 brake: BrakeParams = BrakeParams()):
+                 brake: BrakeParams = BrakeParams(), climb: Optional[ClimbFeedback] = None):
+        #: The climb's stride feedback in a run (None: eq. 2 and the speed loop).
+        self.climb = ClimbController(climb) if climb is not None else None
+        if climb is not None:
+            gait, table, brake_plans = climb.gait(), None, None
         self.table = table
         self.brake_plans = brake_plans if brake.enabled else None
         self.brake_params = brake
@@ -211,15 +230,26 @@ class GaitPlanner:
     def c3(self) -> float:
         return c3_coefficient(self.params.gains, self.gait.beta_des_td, self.gait.beta_des_lo)
 
-    def _planned(self, target) -> PlannedTouchdown:
+    def _planned(self, target, omega: Optional[float] = None) -> PlannedTouchdown:
         g = self.gait
-        return PlannedTouchdown(target.side, target.step_index, target.beta, target.hip_angle,
-                                g.beta_des_td, g.beta_des_lo, g.omega, g.phase_td, g.step_period,
-                                self.params.gains.c1, self.params.gains.c2, self.c3())
+        planned = PlannedTouchdown(target.side, target.step_index, target.beta, target.hip_angle,
+                                   g.beta_des_td, g.beta_des_lo, g.omega if omega is None else omega, g.phase_td,
+                                   g.step_period, self.params.gains.c1, self.params.gains.c2, self.c3())
+        if self.climb is None or self.climb.course is None:
+            return planned
+        hold, ref = self.climb.feedback.yaw_hold, self.climb.feedback.reference
+        return replace(planned, stance_duration=ref.stance_time, yaw_kp=hold.kp, yaw_kd=hold.kd,
+                       yaw_td=ref.theta_td, yaw_rate_td=ref.theta_dot_td, course=self.climb.course)
 
     def initial(self) -> tuple:
         """The step-0 plans of both legs (the initial gait)."""
         return tuple(self._planned(self.law.target(side)) for side in ("left", "right"))
+
+    def _climbing(self, target, event: LegEvent) -> PlannedTouchdown:
+        """The next stance's plan from the climb's stride feedback (lls_control.climb_feedback)."""
+        beta, omega = self.climb.on_touchdown(event.side, event.yaw)
+        target = replace(target, beta=beta, hip_angle=leg_angle_to_hip_angle(beta, target.side, "td"))
+        return self._planned(target, omega)
 
     def _estimate(self, event: LegEvent) -> Optional[StanceOdometry]:
         """The leg odometry's step (events without a crank angle carry no odometry)."""
@@ -232,7 +262,9 @@ class GaitPlanner:
 
     def on_event(self, event: LegEvent) -> Optional[PlannedTouchdown]:
         """Feed one contact event; the plan it produced, if any."""
-        self._estimate(event)
+        stance = self._estimate(event)
+        if self.climb is not None and event.kind == EventKind.LIFTOFF:
+            self.climb.on_stance(stance)
         if event.kind == EventKind.TOUCHDOWN:
             self._follow_command()
             self._schedule_gains()
@@ -246,6 +278,8 @@ class GaitPlanner:
         target = self.law.on_event(event)
         if target is None:
             return None
+        if self.climb is not None and event.kind == EventKind.TOUCHDOWN:
+            return self._climbing(target, event)
         if self.brake is not None and event.kind == EventKind.TOUCHDOWN:
             target = self._braked(target, event)
         self.regulator.planned(target.step_index, self.gait.speed)

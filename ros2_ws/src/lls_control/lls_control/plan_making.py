@@ -47,10 +47,11 @@ class SwingPlanGains:
 
 
 def stance_plan_for(target: PlannedTouchdown, gains: StancePlanGains = StancePlanGains()) -> StancePlan:
-    """The crank plan of eq. (1) for the stance ``target`` is for."""
+    """The crank plan of eq. (1) for the stance ``target`` is for, with the target's yaw hold for the hip."""
     omega = gains.omega if gains.omega > 0.0 else target.omega
     return require_valid(StancePlan(target.side, target.step_index, omega, target.crank_phase_td,
-                                    gains.kp, gains.kd, gains.reset_fraction))
+                                    gains.kp, gains.kd, gains.reset_fraction, target.yaw_kp, target.yaw_kd,
+                                    target.yaw_td, target.yaw_rate_td, target.stance_duration, target.course))
 
 
 def swing_plan_for(target: PlannedTouchdown, gains: SwingPlanGains = SwingPlanGains()) -> SwingPlan:

@@ -37,3 +37,11 @@ float64 stance_duration
 # Index of the stance this target is for: the touch-down that starts stance n
 # brings the plan of stance n+1 (the other leg); 0 for the initial plans.
 uint32 step_index
+# The stance hip's yaw hold for that stance (lls_control/stance_yaw_hold.py; both gains 0: the free hip,
+# the LLS pin joint): its PD [N m/rad, N m s/rad], the gait's touch-down yaw [rad] and yaw rate [rad/s]
+# (paper frame) it runs from over stance_duration, and the course's yaw [rad] in the board's gyro frame.
+float64 yaw_kp
+float64 yaw_kd
+float64 yaw_td
+float64 yaw_rate_td
+float64 course

@@ -107,14 +107,16 @@ def planned_touchdown_of(msg: TouchdownTarget) -> PlannedTouchdown:
     """The core's PlannedTouchdown of a TouchdownTarget message."""
     return PlannedTouchdown(SIDE_OF_LEG[msg.leg], int(msg.step_index), msg.beta_target, msg.hip_target,
                             msg.beta_des_td, msg.beta_des_lo, msg.omega, msg.crank_phase_td,
-                            msg.stance_duration, msg.c1, msg.c2, msg.c3)
+                            msg.stance_duration, msg.c1, msg.c2, msg.c3, msg.yaw_kp, msg.yaw_kd, msg.yaw_td,
+                            msg.yaw_rate_td, msg.course)
 
 
 def touchdown_target_msg(t: PlannedTouchdown, stamp: Time) -> TouchdownTarget:
     msg = TouchdownTarget(leg=LEG_OF_SIDE[t.side], beta_target=t.beta, hip_target=t.hip_angle,
                           beta_des_td=t.beta_des_td, beta_des_lo=t.beta_des_lo, c1=t.c1, c2=t.c2, c3=t.c3,
                           omega=t.omega, crank_phase_td=t.crank_phase_td, stance_duration=t.stance_duration,
-                          step_index=t.step_index)
+                          step_index=t.step_index, yaw_kp=t.yaw_kp, yaw_kd=t.yaw_kd, yaw_td=t.yaw_td,
+                          yaw_rate_td=t.yaw_rate_td, course=t.course)
     msg.header.stamp = stamp
     msg.header.frame_id = 'base_link'
     return msg

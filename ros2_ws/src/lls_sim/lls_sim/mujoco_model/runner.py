@@ -24,6 +24,7 @@ from typing import Optional
 import numpy as np
 
 from lls_control.brake_plan import BrakeParams, BrakePlanTable
+from lls_control.climb_feedback import ClimbFeedback
 from lls_control.contact_events import DebounceParams, LegEvent
 from lls_control.crank_controller import CrankGains
 from lls_control.gait_controller import GaitController
@@ -120,6 +121,9 @@ class ControllerConfig:
     #: across the fall line, give the heading hold the rigid-body traverse's steer and an integral
     #: (:func:`controllers_for`); False keeps ``heading`` as it is (the proportional hold alone)
     traverse_steer: bool = True
+    #: the climb's stride feedback and stance yaw hold (lls_control.climb_feedback; None: eq. 2 and the
+    #: speed loop). Its gait replaces the table's; it is identified for one incline and crank.
+    climb: Optional[ClimbFeedback] = None
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
@@ -199,7 +203,8 @@ class ClosedLoop:
         sim.reset(state=InitialState.from_gait(gait, stance))
         planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
                               geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading,
-                              transition=config.transition, brake_plans=brake_plans, brake=config.brake)
+                              transition=config.transition, brake_plans=brake_plans, brake=config.brake,
+                              climb=config.climb)
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
@@ -306,6 +311,8 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
 
     source = "given"
     sim = RobotSim(design, motors, seed=config.seed)
+    if controllers.climb is not None:
+        gait, source = controllers.climb.gait(), "climb-feedback"
     if gait is None:
         table = table if table is not None else gait_table_for(sim.design.terrain, sim.design.casters.gravity)
         gait, source = gait_for_speed(config.speed * controllers.speed_loop.feedforward_ratio(config.speed), table)
