@@ -157,7 +157,8 @@ def test_a_resumed_climb_test_refuses_another_sweeps_rows(tmp_path):
     from lls_sim.mujoco_model.climb import COLUMNS, climb_sweep
     from lls_sim.sweep.checkpoint import CsvCheckpoint
     row = {name: 0 for name in COLUMNS}
-    row.update(incline_deg=1.0, heading_deg=0.0, speed=1.0, duration=60.0, seed=0, failure="")
+    row.update(incline_deg=1.0, heading_deg=0.0, speed=1.0, duration=60.0, seed=0, failure="", design="robot",
+               grip_override="")
     CsvCheckpoint(tmp_path / "climb.csv", COLUMNS).add(0, [row[name] for name in COLUMNS])
     with pytest.raises(ValueError, match="holds another climb test's runs"):
         climb_sweep([1.0], 1.0, 60.0, tmp_path, heading=90.0)

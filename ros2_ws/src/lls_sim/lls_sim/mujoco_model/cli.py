@@ -11,6 +11,9 @@ Subcommands::
               e.g.  lls-sim steps --out out/steps              (8 steps x 22 s: ~15 s)
     basin     the Monte Carlo of the basin of stability, MuJoCo robot and rigid-body model (CSV + PNG + table)
               e.g.  lls-sim basin --trials 210 --out out/basin     (5 speeds x 210 trials: ~5 min)
+    identify-climb
+              the climb's stride feedback, identified on the robot per incline (JSON; the package's by default)
+              e.g.  lls-sim identify-climb --inclines 5 10     (~4 s per incline; default: 2.5-14 deg)
     friction  the caster-friction sweep (figure + CSV)
     mjcf      print the generated MJCF of the design
 """
@@ -44,6 +47,13 @@ def _design(args):
             terrain["heading"] = math.radians(heading)
         design = design.replace(terrain=terrain)
     return design
+
+
+def _grip_force(text: str) -> float:
+    x = float(text)
+    if not x > 0.0:                       # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be a force > 0 N (inf: never slips), got {text!r}")
+    return x
 
 
 def _finite_deg(text: str) -> float:
@@ -186,7 +196,7 @@ def cmd_climb(args) -> int:
 
     out = Path(args.out)
     rows = climb_sweep(args.inclines, args.speed, args.duration, out, args.workers, args.scheduler, sys.stderr,
-                       args.seed, args.heading)
+                       args.seed, args.heading, args.design, args.grip_force)
     for r in rows:
         print(r.line())
     for line in summary_lines(rows):
@@ -194,6 +204,34 @@ def cmd_climb(args) -> int:
     path = climb_figure(rows, load_motors(args.motors), out / "climb.png")
     print(f"wrote {out / 'climb.csv'} and {path}")
     return 0
+
+
+def cmd_identify_climb(args) -> int:
+    from lls_control.climb_feedback import write_feedbacks
+
+    from .climb_identification import ClimbDesign, identify
+
+    climb, design = ClimbDesign(), load_design(args.robot)
+    out = Path(args.out) if args.out else packaged_feedback_path()
+    feedbacks = []
+    for deg in args.inclines:
+        fb = identify(math.radians(deg), design, climb, progress=lambda text: print(f"{deg:g} deg: {text}",
+                                                                                    file=sys.stderr))
+        n = fb.notes
+        print(f"{deg:g} deg: robot's gait {fb.x_star[0]:.3f} m/s at touch-down (rigid-body {n['rigid_body_speed']:.3f}); "
+              f"max |eig| open loop {n['open_loop_max_abs_eig']:.3f}, with the feedback "
+              f"{n['closed_loop_max_abs_eig']:.3f}; observer rms {[round(v, 4) for v in n['observer_rms']]}")
+        feedbacks.append(fb)
+    write_feedbacks(out, feedbacks)
+    print(f"wrote {out}")
+    return 0
+
+
+def packaged_feedback_path() -> Path:
+    """lls_control/data/climb_feedback.json in the source tree (the file the package ships)."""
+    import lls_control
+
+    return Path(lls_control.__file__).resolve().parent / "data" / "climb_feedback.json"
 
 
 def cmd_steps(args) -> int:
@@ -309,8 +347,19 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--heading", type=_finite_deg, default=0.0,
                    help="running direction from the uphill fall line [deg] (0 up it, 90 across it: the traverse)")
     c.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
+    c.add_argument("--design", choices=("robot", "climbing"), default="robot",
+                   help="config/robot.yaml as it is, or the climbing design (30 mm crank, stance yaw hold, the "
+                        "climb's stride feedback; up the fall line, at its gait's speed)")
+    c.add_argument("--grip-force", type=_grip_force, default=None,
+                   help="the claws' grip [N] for these runs (inf: an unbreakable pin; default: the design's)")
     _sweep_arguments(c, "out/climb", "climb.csv (resumed) and .png")
     c.set_defaults(func=cmd_climb)
+    i = sub.add_parser("identify-climb", help="the climb's stride feedback per incline, identified on the robot")
+    i.add_argument("--inclines", type=incline_deg_argument, nargs="+",
+                   default=[2.5, 5.0, 7.5, 10.0, 11.0, 12.0, 13.0, 14.0],
+                   help="uphill inclines [deg]")
+    i.add_argument("--out", default=None, help="JSON file (default: lls_control/data/climb_feedback.json)")
+    i.set_defaults(func=cmd_identify_climb)
     b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")

@@ -15,6 +15,14 @@ in-plane force a planted foot took against the claws' grip (RobotDesign.claws:
 past it the foot slips, and the run ends there). An incline where the
 rigid-body model has no gait is a row with that reason.
 
+With ``--design climbing`` it runs the climbing design instead
+(lls_sim.mujoco_model.climb_identification: the 30 mm crank on a 100 mm rod,
+the stance hip's yaw hold, the climb's stride feedback of that incline,
+packaged or identified at the start of the run); the speed is then the
+gait's, and the models' agreement is the rigid-body gait's speed of progress
+over the robot's mean speed. ``--grip-force`` overrides the claws' grip
+(``inf``: an unbreakable pin, to find the limit beyond the grip).
+
 The rows go to ``climb.csv`` as they come (resumable) and ``climb.png``
 shows them. Runs go to the local process pool or to Dask (lls_sim.sweep).
 """
@@ -30,23 +38,56 @@ from ..sweep.executor import run_resumable
 
 COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", "failure", "t_end", "strides",
            "mean_speed", "course_deg", "height", "loop_ratio", "crank_rms", "crank_peak", "crank_peak_rpm", "hip_rms",
-           "hip_peak", "hip_peak_rpm", "motors_suffice", "grip_peak", "grip_force")
+           "hip_peak", "hip_peak_rpm", "motors_suffice", "grip_peak", "grip_force", "design",
+           "grip_override")
 #: the motor columns: rms and peak torque [N m] and peak speed [rpm] of each motor shaft (both legs)
 MOTOR_COLUMNS = COLUMNS[13:19]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
 NO_GAIT = "no gait"
+#: the designs a trial runs: config/robot.yaml as it is, or the climbing design on it
+DESIGNS = ("robot", "climbing")
 
 
 @dataclass(frozen=True)
 class ClimbTrial:
     """One run: incline [deg] (positive uphill), the running direction from the uphill fall line [deg] (0:
-    up it, 90: across it, uphill on the right), commanded speed [m/s], robot time [s], noise seed."""
+    up it, 90: across it, uphill on the right), commanded speed [m/s], robot time [s], noise seed, the
+    design (:data:`DESIGNS`) and the claws' grip [N] (None: the design's)."""
 
     incline_deg: float
     heading_deg: float = 0.0
     speed: float = 1.0
     duration: float = 60.0
     seed: int = 0
+    design: str = "robot"
+    grip_force: Optional[float] = None
+
+    def __post_init__(self) -> None:
+        if self.design not in DESIGNS:
+            raise ValueError(f"ClimbTrial.design must be one of {DESIGNS}, got {self.design!r}")
+        if self.design == "climbing" and self.heading_deg != 0.0:
+            raise ValueError("the climbing design runs up the fall line only (heading 0)")
+
+
+def _trial_run(trial: ClimbTrial):
+    """(design, result, rigid-body progress speed or NaN) of a trial; ValueError where there is no gait."""
+    from .robot_params import load_design
+    from .runner import ControllerConfig, RunConfig, run
+
+    alpha, heading = math.radians(trial.incline_deg), math.radians(trial.heading_deg)
+    design = load_design().replace(terrain={"incline": alpha, "heading": heading})
+    if trial.grip_force is not None:
+        design = design.replace(claws={"grip_force": trial.grip_force})
+    config = RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed)
+    if trial.design == "robot":
+        return design, run(config, design), math.nan
+    from .climb_identification import ClimbDesign, climb_feedback_for, rigid_progress_speed
+
+    climb = ClimbDesign()
+    feedback = climb_feedback_for(alpha, design, climb)
+    design = climb.robot(design, alpha)
+    return (design, run(config, design, controllers=ControllerConfig(climb=feedback)),
+            rigid_progress_speed(climb, design, alpha))
 
 
 def run_climb_trial(trial: ClimbTrial) -> tuple:
@@ -54,29 +95,32 @@ def run_climb_trial(trial: ClimbTrial) -> tuple:
     from .metrics import steady_gait, step_metrics
     from .motors import load_motors
     from .plots import motor_verdict
-    from .robot_params import load_design
-    from .runner import RunConfig, run
 
     alpha, heading = math.radians(trial.incline_deg), math.radians(trial.heading_deg)
-    design = load_design().replace(terrain={"incline": alpha, "heading": heading})
     head = (trial.incline_deg, trial.heading_deg, trial.speed, trial.duration, trial.seed)
     try:
-        result = run(RunConfig(speed=trial.speed, duration=trial.duration, seed=trial.seed), design)
-    except ValueError as exc:
-        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0) + (math.nan,) * 10 + (0, math.nan, design.claws.grip_force)
+        design, result, rigid_speed = _trial_run(trial)
+    except (ValueError, RuntimeError) as exc:
+        grip = math.nan if trial.grip_force is None else trial.grip_force
+        return head + (1, f"{NO_GAIT}: {exc}", 0.0, 0) + (math.nan,) * 10 + (0, math.nan, grip) + _tail(trial)
     steps = step_metrics(result)
     checks = motor_verdict(result, load_motors())
     crank, hip = checks["crank"], checks["hip"]
     mean = steady_gait(result, min(40, len(steps))).mean_speed if len(steps) >= 4 else math.nan
+    ratio = result.speed_ratio if trial.design == "robot" else rigid_speed / mean
     log = result.log
     dx, dy = float(log["x"][-1] - log["x"][0]), float(log["y"][-1] - log["y"][0])
     # the uphill direction in the world (x the start direction, y left): (cos heading, -sin heading)
     height = (dx * math.cos(heading) - dy * math.sin(heading)) * math.sin(alpha)
     return head + (int(result.failed), result.failure, round(float(log["t"][-1]), 3), len(steps) // 2, mean,
-                   math.degrees(math.atan2(dy, dx)), height, result.speed_ratio,
+                   math.degrees(math.atan2(dy, dx)), height, ratio,
                    crank.rms_torque, crank.peak_torque, crank.peak_speed_rpm, hip.rms_torque, hip.peak_torque,
                    hip.peak_speed_rpm, int(crank.suffices and hip.suffices), result.grip_peak,
-                   design.claws.grip_force)
+                   design.claws.grip_force) + _tail(trial)
+
+
+def _tail(trial: ClimbTrial) -> tuple:
+    return trial.design, "" if trial.grip_force is None else trial.grip_force
 
 
 @dataclass(frozen=True)
@@ -132,10 +176,13 @@ class ClimbRow:
 
 def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_dir,
                 workers: Optional[int] = None, scheduler: Optional[str] = None, progress=None,
-                seed: int = 0, heading: float = 0.0) -> list:
+                seed: int = 0, heading: float = 0.0, design: str = "robot",
+                grip_force: Optional[float] = None) -> list:
     """Run (or resume) the climb test into ``out_dir``/climb.csv; the ClimbRows by incline. ``heading``
-    [deg]: the running direction from the uphill fall line (90: the traverse, uphill on the right)."""
-    trials = [ClimbTrial(float(a), float(heading), float(speed), float(duration), seed) for a in inclines]
+    [deg]: the running direction from the uphill fall line (90: the traverse, uphill on the right);
+    ``design`` and ``grip_force``: as :class:`ClimbTrial`."""
+    trials = [ClimbTrial(float(a), float(heading), float(speed), float(duration), seed, design, grip_force)
+              for a in inclines]
     checkpoint = CsvCheckpoint(Path(out_dir) / "climb.csv", COLUMNS)
     for i, trial in enumerate(trials):        # a resumed file must hold this sweep's runs, not another's
         if checkpoint.done(i) and _trial_of(checkpoint.rows[i]) != trial:
@@ -147,8 +194,10 @@ def climb_sweep(inclines: Sequence[float], speed: float, duration: float, out_di
 
 
 def _trial_of(row: dict) -> ClimbTrial:
+    override = row.get("grip_override") or ""
     return ClimbTrial(float(row["incline_deg"]), float(row["heading_deg"]), float(row["speed"]),
-                      float(row["duration"]), int(row["seed"]))
+                      float(row["duration"]), int(row["seed"]), row.get("design") or "robot",
+                      float(override) if override else None)
 
 
 def summary_lines(rows: Sequence[ClimbRow], bar_strides: int = 60) -> list:

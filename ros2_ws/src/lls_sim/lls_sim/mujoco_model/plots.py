@@ -153,9 +153,10 @@ def _check(name: str, gm: GearedMotor, tau_out: np.ndarray, qd: np.ndarray) -> M
 
 
 def motor_verdict(result, motors: MotorSet, settle_time: float = 2.0) -> dict:
-    """MotorCheck per actuator (both legs pooled) over the run after ``settle_time``."""
+    """MotorCheck per actuator (both legs pooled) over the run after ``settle_time`` (after half of a run
+    that ended before it)."""
     log = result.log
-    m = log["t"] >= settle_time
+    m = log["t"] >= min(settle_time, 0.5 * float(log["t"][-1]))
     out = {}
     for name, cols, gm in (("crank", (1, 3), motors.crank), ("hip", (0, 2), motors.hip)):
         tau = np.concatenate([log["tau"][m, c] for c in cols])
