@@ -6,7 +6,7 @@
 #                        [--speed-step T:V] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
-#                        [--incline DEG [--heading DEG]]
+#                        [--incline DEG [--heading DEG | --climb]]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -23,6 +23,11 @@
 #               uphill on the right). Across it the planner keeps the level
 #               gait table and its heading hold steers the legs apart by the
 #               rigid-body traverse's steer (`lls_analysis steer`)
+#   --climb     with --incline (uphill, 2.5-14 deg): the climbing design, a
+#               30 mm crank with the stance hip's yaw hold and the climb's
+#               stride feedback, identified for that incline into the log
+#               directory (`lls_sim_run identify-climb`, ~4 s); it runs at
+#               its gait's speed (docs/slopes.md, "The climbing design")
 #   --record    record every topic to this MCAP file (Foxglove)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>)
@@ -67,6 +72,7 @@ one_process=0
 rt_priority=auto
 incline=""
 heading=""
+climb=0
 extra_bridge=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
@@ -89,6 +95,7 @@ while [ $# -gt 0 ]; do
         --rt-priority) rt_priority="${2:-}"; shift 2 ;;
         --incline) incline="${2:-}"; shift 2 ;;
         --heading) heading="${2:-}"; shift 2 ;;
+        --climb) climb=1; shift ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
@@ -116,6 +123,12 @@ if [ -n "$heading" ]; then
     [ -n "$incline" ] || die "--heading needs --incline DEG (the running direction on that slope)"
     [[ "$heading" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] && awk -v x="$heading" 'BEGIN { exit !(x >= -360 && x <= 360) }' \
         || die "--heading must be a number of degrees in [-360, 360], got '$heading'"
+fi
+if [ $climb -eq 1 ]; then
+    [ -n "$incline" ] || die "--climb needs --incline DEG (the slope the climbing design climbs)"
+    [ -z "$heading" ] || awk -v x="$heading" 'BEGIN { exit !(x == 0) }' \
+        || die "--climb runs up the fall line only: drop --heading $heading"
+    [ "$backend" = mujoco ] || die "--climb: the climbing design (30 mm crank) is a MuJoCo robot; the real robot has the 15 mm crank"
 fi
 case "$rt_priority" in
     auto) if [ "$mode" = lockstep ]; then rt_priority=off
@@ -161,6 +174,7 @@ speed_args=()
 planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
 [ -n "$speed" ] && planner_p+=("speed:=$speed")
 rad() { awk -v x="$1" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }'; }
+odometry_args=()       # the leg_odometry node's -p settings (the climbing design's leg)
 traverse=0
 if [ -n "$heading" ]; then   # the heading hold's steer on that slope (0 up or down the fall line, ~2 s)
     ros2 run lls_sim lls_analysis steer --incline "$incline" --heading "$heading" --speed "${speed:-1.0}" --json \
@@ -175,7 +189,14 @@ d = json.load(open(sys.argv[1])); print(int(d["across"]), repr(d["feedforward"])
     fi
     [ "$backend" = mujoco ] && extra_bridge+=(-p "incline_heading:=$(rad "$heading")")
 fi
-if [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
+if [ $climb -eq 1 ]; then   # the climbing design's feedback for that incline, identified on the robot (~4 s)
+    ros2 run lls_sim lls_sim_run identify-climb --inclines "$incline" --out "$log_dir/climb_feedback.json" \
+        > "$log_dir/identify_climb.log" 2>&1 || die "--climb: $(tail -n 1 "$log_dir/identify_climb.log")"
+    planner_p+=("climb_feedback:=$log_dir/climb_feedback.json" "climb_incline:=$(rad "$incline")"
+                "crank_length:=0.03" "rod_length:=0.1")
+    odometry_args=(-p "crank_length:=0.03" -p "rod_length:=0.1")
+    extra_bridge+=(-p "climb_feedback:=$log_dir/climb_feedback.json")
+elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
     ros2 run lls_sim lls_analysis table --incline "$incline" --heading "${heading:-0}" --csv "$log_dir/gait_table.csv" \
         > "$log_dir/gait_table.log" 2>&1 || die "--incline $incline: $(tail -n 1 "$log_dir/gait_table.log")"
     planner_p+=("gait_table:=$log_dir/gait_table.csv")
@@ -225,7 +246,7 @@ stop_all() {  # bridge first (zero torque), then the rest in reverse start order
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg} logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then
@@ -259,7 +280,7 @@ else
     start_node swing_controller lls_control swing_controller
 fi
 # /odom from the leg encoders, switches and gyro (the planner runs its own copy for its speed loop).
-start_node leg_odometry lls_control leg_odometry
+start_node leg_odometry lls_control leg_odometry "${odometry_args[@]}"
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi

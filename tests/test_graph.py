@@ -145,6 +145,22 @@ def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):
     assert abs(summary['mean_speed'] - 1.0) <= 0.03, summary
 
 
+def test_graph_climbs_10_degrees_with_the_climbing_design(processes, ros_env, tmp_path):
+    """--incline 10 --climb: the climbing design (30 mm crank) in the bridge, its feedback identified into
+    the log directory for the planner, the stance yaw hold in the plans the board runs (without either the
+    robot is lost on that slope within 10-20 s: lls_sim/test/test_mujoco_climb_design.py)."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '10', '--climb', '--duration', '12')
+    assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
+    assert 'on a plane tilted by +10.00 deg' in (tmp_path / 'bridge.log').read_text()
+    assert 'climbing 10 deg' in (tmp_path / 'leg_angle_planner.log').read_text()
+    from lls_control.climb_feedback import read_feedbacks
+    (feedback,) = read_feedbacks(tmp_path / 'climb_feedback.json')
+    assert feedback.crank_length == 0.03 and feedback.yaw_hold.enabled
+    assert summary['strides'] >= 25
+    assert 0.9 < summary['mean_speed'] < 1.1, summary            # the gait's speed up 10 deg (docs/slopes.md)
+    assert abs(summary['heading_drift']) < math.radians(3.0), summary
+
+
 def test_graph_runs_across_a_slope_with_one_more_argument(processes, ros_env, tmp_path):
     """--incline 1 --heading 90: the plane tilted with its uphill on the robot's right; the planner keeps
     the level table and steers the legs apart by the rigid-body traverse's steer (without steering the
@@ -166,6 +182,8 @@ def test_graph_runs_across_a_slope_with_one_more_argument(processes, ros_env, tm
 @pytest.mark.parametrize('args, message', [
     (['--heading', '90'], "--heading needs --incline DEG (the running direction on that slope)"),
     (['--incline', '1', '--heading', '400'], "--heading must be a number of degrees in [-360, 360], got '400'"),
+    (['--climb'], "--climb needs --incline DEG (the slope the climbing design climbs)"),
+    (['--incline', '10', '--climb', '--heading', '90'], "--climb runs up the fall line only: drop --heading 90"),
 ])
 def test_run_stack_refuses_a_bad_heading_before_starting_anything(ros_env, tmp_path, args, message):
     result = subprocess.run([RUN_STACK, *args, '--log-dir', str(tmp_path)], env=ros_env,
@@ -302,6 +320,11 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
     ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
     ('lls_sim', 'bridge', ['-p', 'incline:=2.0'], r"'incline' = 2\.0 is out of range: allowed \[-1\.5708, 1\.5708\]"),
     ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),
+    ('lls_control', 'leg_angle_planner', ['-p', 'climb_feedback:=packaged', '-p', 'climb_incline:=0.1'],
+     r"'climb_feedback' = 'packaged', 'climb_incline', 'crank_length': no climb feedback for 5\.72958 deg with a "
+     r"15 mm crank \(identified: 2\.5 deg / 30 mm"),
+    ('lls_sim', 'bridge', ['-p', 'climb_feedback:=packaged', '-p', 'incline:=0.1'],
+     r"'climb_feedback' = 'packaged', 'incline': no climb feedback for 5\.72958 deg with a 30 mm crank"),
 ])
 def test_bad_parameters_stop_the_node_at_start(ros_env, pkg, exe, args, needle):
     result = subprocess.run(['ros2', 'run', pkg, exe, '--ros-args', *args], env=ros_env,

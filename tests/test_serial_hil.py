@@ -100,7 +100,7 @@ def received_counts(log_text):
 @pytest.mark.parametrize('case, emulator_args, needle', [
     ('missing', None, r'serial port \S+ does not exist'),
     ('garbage', ('--garbage',), r'answers but is not the board .*garbage'),
-    ('version', ('--protocol-version', '1'), r'speaks protocol version 1, expected 3'),
+    ('version', ('--protocol-version', '1'), r'speaks protocol version 1, expected 4'),
 ])
 def test_bad_port_gives_a_one_line_error_and_drives_nothing(processes, ros_env, tmp_path, case,
                                                             emulator_args, needle):

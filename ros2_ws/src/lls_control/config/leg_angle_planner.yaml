@@ -86,6 +86,10 @@ leg_angle_planner:
     heading_integral_limit: 0.1
     # heading hold: steady steer, left + and right -, the traverse stride's (lls_analysis steer; 0 on level ground) [rad]; allowed: [-0.5, 0.5]
     heading_feedforward: 0.0
+    # the climb's stride feedback: '' (none: eq. 2 and the speed loop), 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
+    climb_feedback: ''
+    # the incline whose climb feedback runs [rad], uphill; allowed: [-1.5708, 1.5708]
+    climb_incline: 0.0
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]

@@ -29,13 +29,22 @@ rejected, counted and logged, and the last speed kept.
 
 Which beta^LO feeds which touch-down: see lls_control.leg_angle_planner
 (parameter ``lo_source``).
+
+Climbing (``climb_feedback``: ``packaged`` or a JSON file of ``lls_sim_run
+identify-climb``): the planner runs the climb's stride feedback of
+``climb_incline`` for the crank of ``crank_length`` (lls_control.climb_feedback):
+its gait, both inputs of each stance from the odometry and the gyro, and the
+stance hip's yaw hold in each plan; the speed command is then not used.
 """
 from __future__ import annotations
+
+import math
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 
 from lls_control.brake_plan import BrakeParams, BrakePlanTable
+from lls_control.climb_feedback import feedback_for, read_feedbacks
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.heading_hold import HeadingHoldParams
@@ -134,6 +143,10 @@ PARAMETERS = (
               'term [rad]', 0.001, 0.5),
     ParamSpec('heading_feedforward', HeadingHoldParams.feedforward, 'heading hold: steady steer, left + and '
               'right -, the traverse stride\'s (lls_analysis steer; 0 on level ground) [rad]', -0.5, 0.5),
+    ParamSpec('climb_feedback', '', 'the climb\'s stride feedback: \'\' (none: eq. 2 and the speed loop), '
+              '\'packaged\' or a JSON file of lls_sim_run identify-climb (docs/slopes.md)'),
+    ParamSpec('climb_incline', 0.0, 'the incline whose climb feedback runs [rad], uphill', -math.pi / 2,
+              math.pi / 2),
     ParamSpec('beta_min', PlannerParams.beta_min, 'smallest touch-down angle the hip can reach [rad]',
               0.01, 1.56),
     ParamSpec('beta_max', PlannerParams.beta_max, 'largest touch-down angle the hip can reach [rad]',
@@ -162,13 +175,17 @@ class LegAnglePlannerNode(Node):
         params = PlannerParams(LegAngleGains(self.p['c1'], self.p['c2']), self._schedule(), self.p['beta_min'],
                                self.p['beta_max'], self.p['lo_source'])
         loop = self._speed_loop(table)
-        self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
-                                            leg_geometry(self.p),
-                                            HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit'],
-                                                              self.p['heading_integral_gain'],
-                                                              self.p['heading_integral_limit'],
-                                                              self.p['heading_feedforward']),
-                                            self._transition(), *self._brake())
+        heading = HeadingHoldParams(self.p['heading_gain'], self.p['heading_limit'], self.p['heading_integral_gain'],
+                                    self.p['heading_integral_limit'], self.p['heading_feedforward'])
+        climb = self._climb()
+        if climb is None:
+            self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
+                                                leg_geometry(self.p), heading, self._transition(), *self._brake())
+        else:
+            self.planner = GaitPlanner(climb.gait(), params, None, self._ramp(), loop, leg_geometry(self.p),
+                                       heading=heading, climb=climb)
+            self.get_logger().info(f"climbing {math.degrees(climb.incline):g} deg: the climb's stride feedback "
+                                   f"and the stance yaw hold (kp {climb.yaw_hold.kp:g}, kd {climb.yaw_hold.kd:g})")
         self.clamping = False
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
@@ -213,6 +230,18 @@ class LegAnglePlannerNode(Node):
                 legs_ahead_below=p['transition_legs_ahead_below'], enabled=p['transition'])
         except ValueError as exc:
             raise ParameterError(f'parameters transition_*: {exc}') from None
+
+    def _climb(self):
+        """The climb feedback the parameters name, or None (ParameterError naming them if there is none)."""
+        source = self.p['climb_feedback']
+        if not source:
+            return None
+        try:
+            feedbacks = read_feedbacks(None if source == 'packaged' else source)
+            return feedback_for(self.p['climb_incline'], self.p['crank_length'], feedbacks)
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'climb_incline', 'crank_length': "
+                                 f"{exc}") from None
 
     def _brake(self) -> tuple:
         """(brake plans, brake parameters); no plans when the brake is off."""

@@ -19,6 +19,7 @@ from __future__ import annotations
 import collections
 from typing import Optional, Tuple
 
+from lls_control.climb_feedback import ClimbFeedback
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner, initial_gait
 from lls_control.gait_table import GaitTable
@@ -38,16 +39,28 @@ class MujocoBackend(Backend):
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
-                 sample_decimation: int = 5, truth_decimation: int = 1, terrain: TerrainParams = TerrainParams()):
+                 sample_decimation: int = 5, truth_decimation: int = 1, terrain: TerrainParams = TerrainParams(),
+                 climb: Optional[ClimbFeedback] = None):
         """``terrain``: the running plane of a robot built here (``sim`` None); the gaits then come from
-        its table (runner.gait_table_for) unless ``gait_table`` is given."""
+        its table (runner.gait_table_for) unless ``gait_table`` is given. ``climb``: the robot is the
+        climbing design (lls_sim.mujoco_model.climb_identification) and starts on that feedback's gait,
+        with its yaw hold in the board's first plans."""
         for name, value in (('sample_decimation', sample_decimation), ('truth_decimation', truth_decimation)):
             if int(value) < 1:
                 raise ValueError(f'{name} must be >= 1, got {value!r}')
-        self.sim = sim if sim is not None else RobotSim(RobotDesign(terrain=terrain), seed=seed)
+        if sim is None:
+            design = RobotDesign(terrain=terrain)
+            if climb is not None:
+                from lls_sim.mujoco_model.climb_identification import ClimbDesign
+                design = ClimbDesign(crank_length=climb.crank_length).robot(design, terrain.incline)
+            sim = RobotSim(design, seed=seed)
+        self.sim = sim
         design = self.sim.design
-        table = gait_table if gait_table is not None else gait_table_for(design.terrain, design.casters.gravity)
-        self.gait = initial_gait(table, speed, controllers.speed_loop)     # ValueError outside the table
+        if climb is not None:
+            self.gait = climb.gait()
+        else:
+            table = gait_table if gait_table is not None else gait_table_for(design.terrain, design.casters.gravity)
+            self.gait = initial_gait(table, speed, controllers.speed_loop)     # ValueError outside the table
         self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
         self.sim.motors_enabled = False
         self._armed = False
@@ -55,8 +68,8 @@ class MujocoBackend(Backend):
         self.truth_decimation = int(truth_decimation)     # ground truth with every N-th sample (else None)
         self._samples_taken = 0
         # The board's default plans: what the host's gait controller starts with (step 0).
-        host = GaitController(GaitPlanner(self.gait, controllers.planner), controllers.stance_plan_gains(),
-                              controllers.swing_plan_gains())
+        host = GaitController(GaitPlanner(self.gait, controllers.planner, climb=climb),
+                              controllers.stance_plan_gains(), controllers.swing_plan_gains())
         s0 = self.sim.sensors()
         self.servo = GaitServo(controllers.servo_config(self.sim.design, self.gait), s0.time, s0.position,
                                s0.contacts, host.initial_plans())

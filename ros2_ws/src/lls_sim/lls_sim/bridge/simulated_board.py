@@ -55,10 +55,14 @@ class SimulatedBoardParams:
     #: the running plane's incline and heading [rad] (lls_sim.mujoco_model.robot_params.TerrainParams)
     incline: float = 0.0
     heading: float = 0.0
+    #: the climbing design's feedback (lls_control.climb_feedback, as a dict: it crosses to the child
+    #: process), or None
+    climb: Optional[dict] = None
 
 
 def serve(conn, params: SimulatedBoardParams) -> None:
     """The child: build the backend, then step it in real time while armed; report over ``conn``."""
+    from lls_control.climb_feedback import ClimbFeedback
     from lls_sim.bridge.mujoco_backend import MujocoBackend
     from lls_sim.bridge.realtime_pacer import RealtimePacer
     from lls_sim.mujoco_model.robot_params import TerrainParams
@@ -68,9 +72,10 @@ def serve(conn, params: SimulatedBoardParams) -> None:
     name_os_thread('lls_sim_physics')
     scheduling = set_priority(params.priority)
     try:
+        climb = None if params.climb is None else ClimbFeedback.from_dict(params.climb)
         backend = MujocoBackend(params.speed, params.seed, sample_decimation=params.sample_decimation,
                                 truth_decimation=params.truth_decimation,
-                                terrain=TerrainParams(params.incline, params.heading))
+                                terrain=TerrainParams(params.incline, params.heading), climb=climb)
     except Exception as err:          # noqa: BLE001 (reported to the parent, which raises it)
         conn.send(('error', f'{type(err).__name__}: {err}'))
         return

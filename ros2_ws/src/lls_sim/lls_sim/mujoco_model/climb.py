@@ -143,6 +143,8 @@ class ClimbRow:
     #: the largest in-plane force a planted foot took [N], and the claws' grip (RobotDesign.claws) [N]
     grip_peak: float = math.nan
     grip_force: float = math.inf
+    #: the design run (:data:`DESIGNS`)
+    design: str = "robot"
 
     @classmethod
     def of(cls, row: dict) -> "ClimbRow":
@@ -150,7 +152,13 @@ class ClimbRow:
                    float(row["t_end"]), int(row["strides"]), float(row["mean_speed"]), float(row["course_deg"]),
                    float(row["height"]), float(row["loop_ratio"]), tuple(float(row[c]) for c in MOTOR_COLUMNS),
                    bool(int(row["motors_suffice"])), float(row["heading_deg"]), float(row["grip_peak"]),
-                   float(row["grip_force"]))
+                   float(row["grip_force"]), row.get("design") or "robot")
+
+    @property
+    def rigid_speed(self) -> float:
+        """The rigid-body model's speed for the robot's gait [m/s]: the table gait's (command x the loop's
+        ratio) for the robot design, the gait's speed of progress for the climbing design."""
+        return (self.speed if self.design == "robot" else self.mean_speed) * self.loop_ratio
 
     @property
     def has_gait(self) -> bool:
@@ -166,7 +174,8 @@ class ClimbRow:
             return f"{self.incline_deg:+.1f} deg: {self.failure}"
         state = f"FELL at {self.t_end:.1f} s ({self.failure})" if self.failed else f"{self.t_end:.0f} s, no fall"
         crank_rms, crank_peak, crank_rpm = self.motors[:3]
-        return (f"{self.incline_deg:+.1f} deg at {self.speed:.2f} m/s: {self.strides} strides, {state}; mean "
+        at = f"at {self.speed:.2f} m/s" if self.design == "robot" else "(climbing design)"
+        return (f"{self.incline_deg:+.1f} deg {at}: {self.strides} strides, {state}; mean "
                 f"{self.mean_speed:.3f} m/s, course {self.course_deg:+.1f} deg off the start direction, height "
                 f"{self.height:+.2f} m; robot / rigid-body speed {100 * self.model_agreement:+.1f} %; crank motor "
                 f"{1e3 * crank_rms:.1f} mN m rms, {1e3 * crank_peak:.0f} peak, {crank_rpm:.0f} rpm peak: motors "

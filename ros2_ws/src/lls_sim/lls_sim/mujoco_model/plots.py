@@ -378,15 +378,18 @@ def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
     none = [r.incline_deg for r in rows if not r.has_gait]
     deg = [r.incline_deg for r in run]
     top = ax[0]
+    climbing = any(r.design == "climbing" for r in rows)
     top[0].plot([r.incline_deg for r in ok], [r.mean_speed for r in ok], "o-", color="C0",
-                label="MuJoCo robot (speed loop, ground truth)")
-    top[0].plot(deg, [r.speed * r.loop_ratio for r in run], "s--", color="C1",
-                label="rigid-body model, the same gait")
-    if fell:
-        top[0].plot([r.incline_deg for r in fell], [r.speed for r in fell], "x", color="C3", ms=10, mew=2,
-                    label="fell")
+                label=f"MuJoCo robot ({'climb feedback' if climbing else 'speed loop'}, ground truth)")
+    top[0].plot(deg, [r.rigid_speed for r in run], "s--", color="C1", label="rigid-body model, the same gait")
+    marked = [r for r in fell if math.isfinite(r.rigid_speed) or r.design == "robot"]
+    if marked:
+        top[0].plot([r.incline_deg for r in marked],
+                    [r.rigid_speed if math.isfinite(r.rigid_speed) else r.speed for r in marked], "x", color="C3",
+                    ms=10, mew=2, label="fell")
     top[0].set_ylabel("speed [m/s]")
     top[1].bar(deg, [r.strides for r in run], width=0.35, color=["C3" if r.failed else "C0" for r in run])
+    top[1].plot([r.incline_deg for r in fell], [r.strides for r in fell], "x", color="C3", ms=10, mew=2)
     top[1].axhline(bar_strides, color="0.4", ls=":", label=f"{bar_strides} strides")
     top[1].set_ylabel("strides run (red: fell)")
     top[2].plot(deg, [r.course_deg for r in run], "o-", color="C2")
@@ -422,6 +425,7 @@ def climb_figure(rows, motors: MotorSet, path, bar_strides: int = 60) -> Path:
     headings = sorted({r.heading_deg for r in rows})
     where = ("up the fall line" if headings == [0.0] else
              f"{', '.join(f'{h:g}' for h in headings)} deg from the uphill fall line")
-    fig.suptitle(f"Climb test: {duration:.0f} s runs {where} (grey: no rigid-body gait at that incline)")
+    what = "the climbing design (30 mm crank, stance yaw hold, climb feedback)" if climbing else "the robot"
+    fig.suptitle(f"Climb test of {what}: {duration:.0f} s runs {where} (grey: no rigid-body gait at that incline)")
     fig.tight_layout()
     return _save(fig, path)

@@ -97,6 +97,9 @@ PARAMETERS = (
               -math.pi / 2, math.pi / 2),
     ParamSpec('incline_heading', 0.0, 'MuJoCo: the robot\'s start direction from the uphill fall line [rad] '
               '(0 uphill, pi downhill)', -2 * math.pi, 2 * math.pi),
+    ParamSpec('climb_feedback', '', 'MuJoCo: \'\' (the robot of config/robot.yaml), or the climbing design '
+              '(30 mm crank, stance yaw hold) started on the climb feedback of its incline: \'packaged\' or a '
+              'JSON file of lls_sim_run identify-climb (docs/slopes.md)'),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
     ParamSpec('baudrate', 3000000, 'serial: baud rate of the board link', 9600, 12000000),
     ParamSpec('link_timeout', 0.25, 'serial: silence after which the link is down, a safe stop '
@@ -129,6 +132,24 @@ def gyro_imu_message() -> Imu:
     return msg
 
 
+def _climb_feedback(p: dict):
+    """The climb feedback of the 'climb_feedback' parameter for the bridge's incline, or None."""
+    source = p['climb_feedback']
+    if not source:
+        return None
+    from lls_control.climb_feedback import feedback_for, read_feedbacks
+    from lls_sim.mujoco_model.climb_identification import ClimbDesign
+
+    if p['incline_heading'] != 0.0:
+        raise ParameterError("parameter 'climb_feedback': the climbing design runs up the fall line only "
+                             f"('incline_heading' = {p['incline_heading']!r}, allowed 0)")
+    try:
+        return feedback_for(p['incline'], ClimbDesign().crank_length,
+                            read_feedbacks(None if source == 'packaged' else source))
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'incline': {exc}") from None
+
+
 def make_backend(p: dict, logger):
     """The backend named by the parameters (raises BackendError or ParameterError)."""
     decimation = max(1, int(round(1.0 / (p['joint_state_rate'] * CONTROL_PERIOD))))
@@ -138,13 +159,14 @@ def make_backend(p: dict, logger):
         if not lo <= p['speed'] <= hi:
             raise ParameterError(f"parameter 'speed' = {p['speed']!r} is out of range: allowed "
                                  f"[{lo:g}, {hi:g}] (the speed range)")
+        climb = _climb_feedback(p)
         if p['stepping'] == 'lockstep':
             from lls_sim.bridge.mujoco_backend import MujocoBackend
             from lls_sim.mujoco_model.robot_params import TerrainParams
             try:
                 return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
                                      truth_decimation=p['ground_truth_decimation'],
-                                     terrain=TerrainParams(p['incline'], p['incline_heading']))
+                                     terrain=TerrainParams(p['incline'], p['incline_heading']), climb=climb)
             except ValueError as exc:       # no gait at this incline, or not at this speed there
                 raise ParameterError(f"parameters 'incline', 'speed': {exc}") from None
         # Real time: the servo and the physics on a "board" of their own (a child process).
@@ -152,7 +174,8 @@ def make_backend(p: dict, logger):
         board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
                                                            priority=p['board_priority'],
                                                            truth_decimation=p['ground_truth_decimation'],
-                                                           incline=p['incline'], heading=p['incline_heading']))
+                                                           incline=p['incline'], heading=p['incline_heading'],
+                                                           climb=None if climb is None else climb.to_dict()))
         logger.info(f'simulated board (servo + physics) in process {board.pid}: {board.scheduling}')
         return board
     try:
