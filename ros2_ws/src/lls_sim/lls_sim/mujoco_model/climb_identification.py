@@ -31,14 +31,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Optional
-
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from lls_control.climb_feedback import MEASUREMENTS, ClimbFeedback, measurement
 from lls_control.contact_events import EventKind
-from lls_control.gait_table import GaitPoint
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, turn_model
 from lls_control.stance_yaw_hold import StanceYawReference, YawHoldGains
 
@@ -114,43 +111,41 @@ class StanceMap:
         self.sim.reset(seed=self.seed)        # the same gyro noise in every run: a smooth map to differentiate
         return ClosedLoop(self.sim, feedback.gait(), ControllerConfig(climb=feedback))
 
-    def _run(self, x, u, stances: int):
-        """Run ``stances`` stances from (x, u); the touch-down events and the ground-truth state at the last."""
+    def _run(self, x, u, stances: int) -> tuple[list, list]:
+        """Run ``stances`` stances from (x, u): the contact events, ending with the last touch-down, and the
+        ground-truth state at each touch-down."""
         loop = self._loop(x, u)
-        touchdowns = []
         limit = int(stances * MAX_STANCE_TIME / self.robot.numerics.control_dt)
-        events = []
+        events, states = [], []
         for _ in range(limit):
             if self.sim.grip_loss is not None:
                 break
             for e in loop.tick():
                 events.append(e)
                 if e.kind == EventKind.TOUCHDOWN:
-                    touchdowns.append(e)
-                    if len(touchdowns) == 1:
-                        self._first_touchdown_state = touchdown_state(self.sim, e.side)
-                    if len(touchdowns) == stances:
-                        return events, touchdown_state(self.sim, e.side)
+                    states.append(touchdown_state(self.sim, e.side))
+                    if len(states) == stances:
+                        return events, states
         why = self.sim.grip_loss or "no touch-down in time"
         raise RuntimeError(f"the robot did not take {stances} stances from x = {np.round(x, 4)}, "
                            f"u = {np.round(u, 4)}: {why}")
 
     def __call__(self, x, u) -> np.ndarray:
         """x_{n+1} from x_n and u_n."""
-        return self._run(x, u, 1)[1]
+        return self._run(x, u, 1)[1][0]
 
     def observer_sample(self, x, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(m_2, x_1, x_2): two stances from (x, u) (both run u: the initial plans serve stances 0 and 1); the
         measurement at the second touch-down (the first stance with odometry), and the true states at the
         two touch-downs."""
-        events, x2 = self._run(x, u, 2)
+        events, (x1, x2) = self._run(x, u, 2)
         odometry = LegOdometry(self.geometry, turn_model(MUJOCO_STANCE_TURN))
         stance = None
         for e in events[:-1]:
             stance = odometry.on_event(e) or stance
         last = events[-1]
         course = -x[2]                       # the gyro's zero is the start yaw, theta = x[2] (a left stance)
-        return measurement(stance, last.yaw, last.side, course, u), self._first_touchdown_state, x2
+        return measurement(stance, last.yaw, last.side, course, u), x1, x2
 
 
 def touchdown_state(sim: RobotSim, side: str) -> np.ndarray:
