@@ -29,13 +29,13 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 from typing import Optional, Sequence
 
 import numpy as np
 
 from lls_control.conventions import side_sign
+from lls_control.csv_tables import packaged
 from lls_control.gait_table import GaitPoint
 from lls_control.leg_odometry import StanceOdometry
 from lls_control.stance_yaw_hold import StanceYawReference, YawHoldGains
@@ -129,8 +129,9 @@ class ClimbFeedback:
             return cls(float(d["incline"]), float(d["crank_length"]), tuple(d["x_star"]), tuple(d["u_star"]),
                        tuple(tuple(r) for r in d["gain"]), tuple(tuple(r) for r in d["observer"]),
                        YawHoldGains(**d["yaw_hold"]), StanceYawReference(**d["reference"]), float(d["beta_lo"]),
-                       float(d.get("crank_phase_td", 0.0)), tuple(d.get("beta_range", (0.6, 1.45))),
-                       tuple(d.get("omega_range", (10.0, 45.0))), dict(d.get("notes", {})))
+                       float(d.get("crank_phase_td", cls.crank_phase_td)),
+                       tuple(d.get("beta_range", cls.beta_range)), tuple(d.get("omega_range", cls.omega_range)),
+                       dict(d.get("notes", {})))
         except (KeyError, TypeError) as exc:
             raise ValueError(f"{where}: not a climb feedback entry ({type(exc).__name__}: {exc})") from None
 
@@ -144,8 +145,8 @@ def read_feedbacks(path=None) -> list[ClimbFeedback]:
     """The feedbacks in ``path`` (default: the package's ``data/climb_feedback.json``); ValueError naming the
     file for a bad one."""
     if path is None:
-        with resources.as_file(resources.files("lls_control").joinpath("data", FILE_NAME)) as packaged:
-            return read_feedbacks(packaged)
+        with packaged(FILE_NAME) as shipped:
+            return read_feedbacks(shipped)
     path = Path(path)
     try:
         entries = json.loads(path.read_text())
@@ -165,6 +166,13 @@ def feedback_for(incline: float, crank_length: float, feedbacks: Sequence[ClimbF
     have = ", ".join(f"{math.degrees(f.incline):g} deg / {f.crank_length * 1e3:g} mm" for f in feedbacks)
     raise ValueError(f"no climb feedback for {math.degrees(incline):g} deg with a {crank_length * 1e3:g} mm crank "
                      f"(identified: {have or 'none'}; lls_sim_run identify-climb makes one)")
+
+
+def load_feedback(source: str, incline: float, crank_length: float) -> ClimbFeedback:
+    """The feedback for ``incline`` [rad] and ``crank_length`` [m] from ``source``: ``packaged`` (the
+    package's file) or a JSON file's path (what the nodes' ``climb_feedback`` parameter names); OSError
+    or ValueError saying what is wrong."""
+    return feedback_for(incline, crank_length, read_feedbacks(None if source == "packaged" else source))
 
 
 def measurement(stance: StanceOdometry, touchdown_yaw: float, touchdown_side: str, course: float,

@@ -44,7 +44,7 @@ from geometry_msgs.msg import Twist
 from rclpy.node import Node
 
 from lls_control.brake_plan import BrakeParams, BrakePlanTable
-from lls_control.climb_feedback import feedback_for, read_feedbacks
+from lls_control.climb_feedback import load_feedback
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.heading_hold import HeadingHoldParams
@@ -237,8 +237,7 @@ class LegAnglePlannerNode(Node):
         if not source:
             return None
         try:
-            feedbacks = read_feedbacks(None if source == 'packaged' else source)
-            return feedback_for(self.p['climb_incline'], self.p['crank_length'], feedbacks)
+            return load_feedback(source, self.p['climb_incline'], self.p['crank_length'])
         except (OSError, ValueError) as exc:
             raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'climb_incline', 'crank_length': "
                                  f"{exc}") from None

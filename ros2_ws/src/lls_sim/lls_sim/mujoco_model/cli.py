@@ -207,12 +207,13 @@ def cmd_climb(args) -> int:
 
 
 def cmd_identify_climb(args) -> int:
-    from lls_control.climb_feedback import write_feedbacks
+    from lls_control.climb_feedback import FILE_NAME, write_feedbacks
 
+    from ..rigid_body.cli import packaged_data_path
     from .climb_identification import ClimbDesign, identify
 
     climb, design = ClimbDesign(), load_design(args.robot)
-    out = Path(args.out) if args.out else packaged_feedback_path()
+    out = Path(args.out) if args.out else packaged_data_path(FILE_NAME)
     feedbacks = []
     for deg in args.inclines:
         fb = identify(math.radians(deg), design, climb, progress=lambda text: print(f"{deg:g} deg: {text}",
@@ -225,13 +226,6 @@ def cmd_identify_climb(args) -> int:
     write_feedbacks(out, feedbacks)
     print(f"wrote {out}")
     return 0
-
-
-def packaged_feedback_path() -> Path:
-    """lls_control/data/climb_feedback.json in the source tree (the file the package ships)."""
-    import lls_control
-
-    return Path(lls_control.__file__).resolve().parent / "data" / "climb_feedback.json"
 
 
 def cmd_steps(args) -> int:

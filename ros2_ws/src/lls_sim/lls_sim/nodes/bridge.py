@@ -137,15 +137,14 @@ def _climb_feedback(p: dict):
     source = p['climb_feedback']
     if not source:
         return None
-    from lls_control.climb_feedback import feedback_for, read_feedbacks
+    from lls_control.climb_feedback import load_feedback
     from lls_sim.mujoco_model.climb_identification import ClimbDesign
 
     if p['incline_heading'] != 0.0:
         raise ParameterError("parameter 'climb_feedback': the climbing design runs up the fall line only "
                              f"('incline_heading' = {p['incline_heading']!r}, allowed 0)")
     try:
-        return feedback_for(p['incline'], ClimbDesign().crank_length,
-                            read_feedbacks(None if source == 'packaged' else source))
+        return load_feedback(source, p['incline'], ClimbDesign().crank_length)
     except (OSError, ValueError) as exc:
         raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'incline': {exc}") from None
 
