@@ -7,7 +7,8 @@ setpoints, clips the currents and says what to send (:meth:`BoardFirmware.contro
 
 The 1 kHz loop is the board's (paper V-D: the boards "implement the feedback
 control laws" at "a 1 kHz update rate"): a :class:`lls_control.leg_servo.GaitServo`
-built from the CONFIG and the plans the host loaded, at the first ARM. Each
+(the C firmware's servo, lls_board.leg_servo) built from the CONFIG and the plans the
+host loaded, at the first ARM. Each
 period: encoder counts -> joint angles q [rad] and rates qd [rad/s], raw
 switches -> ``GaitServo.sense`` and ``command_into`` -> four impedance setpoints ->
 ``impedance_torque`` -> winding currents, clipped to the limits. The host only
@@ -40,10 +41,11 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from lls_board.leg_servo import GaitServo
 from lls_control.contact_events import LegEvent
 from lls_control.impedance import ImpedanceBatch, impedance_torque
 from lls_control.leg_plans import Plan, StancePlan, plan_problem, PlanReject
-from lls_control.leg_servo import SIDES, GaitServo, ServoConfig
+from lls_control.leg_servo import SIDES, ServoConfig
 
 from .protocol import (MOTOR_NAMES, NUM_MOTORS, PLAN_KIND_STANCE, PLAN_KIND_SWING, SIDE_CODES, Arm, ArmAction,
                        BoardInfo, Config, ContactEvent, Current, Fault, Heartbeat, Hello, Impedance, Message,

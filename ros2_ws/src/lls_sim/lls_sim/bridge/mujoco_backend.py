@@ -1,7 +1,8 @@
 """The MuJoCo distributed-mass robot as a bridge backend, with the board's leg servo beside it.
 
 The sim does what the board does, with the same code: each control period
-the :class:`~lls_control.leg_servo.GaitServo` senses the foot switches and
+the board firmware's servo (:class:`lls_board.leg_servo.GaitServo`, the C
+firmware's ``servo.c``) senses the foot switches and
 the encoders (RobotSim.sensors), switches the legs, and its setpoints go to
 the impedance law that RobotSim evaluates at every physics substep.
 
@@ -19,12 +20,12 @@ from __future__ import annotations
 import collections
 from typing import Optional, Tuple
 
+from lls_board.leg_servo import GaitServo
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner, initial_gait
 from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import Plan
-from lls_control.leg_servo import GaitServo
 from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
