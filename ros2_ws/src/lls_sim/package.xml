@@ -14,6 +14,8 @@
   <buildtool_depend>python3-setuptools</buildtool_depend>
 
   <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>lls_board</exec_depend>
+  <exec_depend>lls_plant</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>lls_control</exec_depend>

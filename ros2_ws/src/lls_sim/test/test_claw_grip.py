@@ -28,7 +28,7 @@ def test_the_pin_holds_the_leg_force_along_the_leg():
     pin_force, leg_force, off_axis = [], [], []
     for sim in _closed_loop(RobotDesign(), 2.0):
         side = sim.stance_switch.stance
-        fx, fy = sim._pins[side].force(sim.data)
+        fx, fy = sim.pin_force(side)
         f = sim._leg_forces()[side]
         if sim.time < 0.3 or f < 1.0:
             continue

@@ -8,6 +8,7 @@
 - mirror: a right-stance start is the exact mirror image of a left-stance start;
 - sensors: encoders within half a count of the truth, contact switches = pinned feet.
 """
+import copy
 import math
 
 import mujoco
@@ -242,12 +243,17 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
     drives = MotorArray([sim.motors.for_joint(n) for n in sim.joint_names])
     qadr, dadr = sim._qadr, sim._dadr
     lo, hi = drives.torque_limits(sim.data.qvel[dadr].copy())
-    sim._actuate()                                   # what step() does at the start of a period
-    mujoco.mj_step(sim.model, sim.data)              # first substep
-    mujoco.mj_forward(sim.model, sim.data)           # forces on the second substep's state
-    q, qd = sim.data.qpos[qadr].copy(), sim.data.qvel[dadr].copy()
+    before = copy.copy(sim.data)
+    sim.step(1)                                      # one period (two substeps), in the plant's C
+    # The state of the period's second substep, from the state before it: its first substep with the
+    # period's actuator inputs and body forces, then the forces on that state.
+    before.ctrl[:], before.xfrc_applied[:] = sim.data.ctrl, sim.data.xfrc_applied
+    mujoco.mj_step(sim.model, before)
+    mujoco.mj_forward(sim.model, before)
+    q, qd = before.qpos[qadr].copy(), before.qvel[dadr].copy()
     law = np.array([impedance_torque(c, q[i], qd[i]) for i, c in enumerate(cmds)])
     expected = np.minimum(np.maximum(law, lo), hi)
+    assert sim.substeps == 2
     assert np.allclose(sim.data.actuator_force, expected, rtol=1e-12, atol=1e-15)
     assert law[1] > hi[1] and expected[1] == hi[1]                        # the crank saturates
     assert np.all(np.abs(law[[0, 2, 3]] - expected[[0, 2, 3]]) < 1e-15)   # the others do not
@@ -289,13 +295,15 @@ def test_a_late_setpoint_is_executed_advanced_along_its_velocity_by_its_age():
         sim.reset(state=InitialState.from_gait(FIG7_GAIT))
         sim.step(2)
         sim.apply_impedance([cmd], stamp=sim.time - age)
-        sim._actuate()
-        mujoco.mj_forward(sim.model, sim.data)
+        before = copy.copy(sim.data)
+        sim.step(1)                      # the plant sets the actuators at the period's start, then steps
+        before.ctrl[:] = sim.data.ctrl
+        mujoco.mj_forward(sim.model, before)             # the forces on the period's first state
         i = sim.joint_names.index("left_crank")
-        q, qd = sim.data.qpos[sim._qadr[i]], sim.data.qvel[sim._dadr[i]]
-        assert sim.data.actuator_force[i] == pytest.approx(impedance_torque(cmd, q, qd, expected_age), abs=1e-12)
+        q, qd = before.qpos[sim._qadr[i]], before.qvel[sim._dadr[i]]
+        assert before.actuator_force[i] == pytest.approx(impedance_torque(cmd, q, qd, expected_age), abs=1e-12)
         if expected_age:
-            assert sim.data.actuator_force[i] == pytest.approx(
+            assert before.actuator_force[i] == pytest.approx(
                 impedance_torque(cmd, q, qd) + cmd.kp * cmd.velocity * expected_age, abs=1e-12)
     with pytest.raises(ValueError, match="max_setpoint_age"):
         RobotSim(max_setpoint_age=-1.0)

@@ -15,10 +15,15 @@ from dataclasses import dataclass
 from lls_control.contact_events import EventKind
 from lls_control.gait_planner import initial_gait
 from lls_control.gait_table import GaitTable
+from lls_plant import plant_library as pl
 
 from ..mujoco_model.robot_sim import RobotSim
 from ..mujoco_model.runner import ClosedLoop, ControllerConfig, check_physical
 from .perturbation import PUSH_DURATION, Perturbation
+
+#: the fall checks' period [control periods]
+CHECK_EVERY = 50
+NO_PERIOD_LIMIT = 2**62
 
 
 @dataclass(frozen=True)
@@ -70,10 +75,13 @@ def run_trial(spec: TrialSpec) -> TrialResult:
     push_at = end = math.inf
     pushed_mark = None
     last_event = 0.0
-    k = 0
     while sim.time < end:
-        events = loop.tick()
-        k += 1
+        # Whole periods in C until the host is needed (an event, a plan due) or the push or the end;
+        # then what a period of this loop does in Python, in the same order.
+        stop_time = min(end, push_at if pushed_mark is None else math.inf)
+        status = loop.advance(NO_PERIOD_LIMIT, stop_time, CHECK_EVERY, 0)
+        handover = status == pl.STOP and sim.time < stop_time
+        events = loop.tick() if status == pl.EVENTS or handover else []
         if events:
             last_event = sim.time
             for e in events:
@@ -87,7 +95,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         if pushed_mark is None and sim.time >= push_at:
             _push(sim, spec.perturbation)
             pushed_mark = len(marks)
-        if k % 50 == 0:
+        if loop.period % CHECK_EVERY == 0:
             failure = check_physical(sim, last_event)
             if failure:
                 return TrialResult(False, failure, math.nan, math.nan)

@@ -2,12 +2,15 @@
 
 A foot is held by a MuJoCo ``connect`` equality between the foot body and the
 world.  Switching ``eq_active`` alone pins the foot to the anchor stored at
-compile time (see docs/mujoco-notes), so :meth:`FootPin.pin` first moves the
-world anchor to where the foot is *now*, then activates the constraint.
+compile time (see docs/mujoco-notes), so the plant (lls_plant's ``plant.c``,
+``pin``) first moves the world anchor to where the foot is *now*, then
+activates the constraint.
 
 :class:`StanceSwitch` is the release mechanism of the paper (II, III): the
 stance foot is released when its leg force returns to zero, and at the same
-instant the other foot is pinned (no flight phase, as in the LLS).  The
+instant the other foot is pinned (no flight phase, as in the LLS). It runs in
+C after every physics step (``update_stance_switch``); the classes here hold
+its parameters and read its state.  The
 foot's torsional spring is not modelled: the connect constraint is a pin
 joint, and the foot's orientation does not enter the planar model.
 
@@ -15,18 +18,18 @@ joint, and the foot's orientation does not enter the planar model.
 prevent foot slip during stance, the feet were designed with directional
 claws"): the pin's constraint force, which MuJoCo solves each step, against
 the grip force of :class:`.robot_params.ClawParams`. Beyond it the foot
-slips and the stance is lost.
+slips and the stance is lost (in C: ``check_grip``).
 """
 from __future__ import annotations
 
-import math
+import ctypes
 from dataclasses import dataclass
 from typing import Optional
 
 import mujoco
 import numpy as np
 
-_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)     # an int: comparing with the enum costs ~4 us
+SIDES = ("left", "right")
 
 
 class FootPin:
@@ -50,40 +53,6 @@ class FootPin:
         """World position the foot is pinned to (valid while pinned)."""
         return self._model.eq_data[self.eq_id, 3:6].copy()
 
-    def pin(self, data: mujoco.MjData) -> np.ndarray:
-        """Pin the foot where it is now; returns the world anchor.
-
-        After ``mj_step`` the body poses in ``data.xpos`` are those of the
-        previous step, so the kinematics are refreshed first.
-        """
-        mujoco.mj_kinematics(self._model, data)
-        self._model.eq_data[self.eq_id, 3:6] = data.xpos[self.body_id]
-        data.eq_active[self.eq_id] = 1
-        return self.anchor()
-
-    def release(self, data: mujoco.MjData) -> None:
-        data.eq_active[self.eq_id] = 0
-
-    def constraint_row(self, data: mujoco.MjData) -> int:
-        """Index of the pin's first constraint row in MuJoCo's ``efc_*`` arrays, or -1 if the last step
-        did not hold it (not pinned, or pinned since). Equality rows come first, in equality order,
-        three per active ``connect``. (Plain ints: this runs after every physics step.)"""
-        row = 3 * sum(data.eq_active[:self.eq_id].tolist())
-        if row + 2 < data.nefc and data.efc_type[row] == _EQUALITY and data.efc_id[row] == self.eq_id:
-            return row
-        return -1
-
-    def force(self, data: mujoco.MjData) -> tuple[float, float]:
-        """In-plane force (x, y) [N] the pin took in the last step, world frame; (0, 0) if it held none.
-
-        The sign is MuJoCo's, of the constraint on the foot; its magnitude is what the claws must hold.
-        """
-        row = self.constraint_row(data)
-        if row < 0:
-            return 0.0, 0.0
-        fx, fy = data.efc_force[row:row + 2].tolist()
-        return fx, fy
-
 
 @dataclass(frozen=True)
 class GripLoss:
@@ -102,27 +71,28 @@ class GripLoss:
 class ClawGrip:
     """The claws' hold on the ground: the planted foot's in-plane force against ``grip_force`` [N].
 
-    :meth:`check` after each physics step keeps the peak force over the stances (the grip the gait
-    demands) and returns a :class:`GripLoss` where the force passes the limit.
+    The plant checks it after each physics step (C), keeps the peak force over the stances (the grip
+    the gait demands, :attr:`peak`) and, past the limit, frees both feet and records the loss
+    (:meth:`loss`).
     """
 
-    def __init__(self, grip_force: float):
+    def __init__(self, grip_force: float, plant):
         if not grip_force > 0.0:
             raise ValueError(f"ClawGrip grip_force = {grip_force!r} is invalid: must be > 0 N")
         self.grip_force = float(grip_force)
-        self.peak = 0.0
+        self._plant = plant
 
-    def reset(self) -> None:
-        self.peak = 0.0
+    @property
+    def peak(self) -> float:
+        """The largest in-plane force a planted foot took so far [N]."""
+        return float(self._plant.grip_peak)
 
-    def check(self, time: float, data: mujoco.MjData, pin: FootPin) -> Optional[GripLoss]:
-        fx, fy = pin.force(data)
-        force = math.hypot(fx, fy)
-        if force > self.peak:
-            self.peak = force
-        if force > self.grip_force:
-            return GripLoss(time, pin.side, force, self.grip_force)
-        return None
+    def loss(self) -> Optional[GripLoss]:
+        """The first slip since the reset, or None."""
+        p = self._plant
+        if not p.grip_lost:
+            return None
+        return GripLoss(p.grip_loss_time, SIDES[p.grip_loss_side], p.grip_loss_force, self.grip_force)
 
 
 @dataclass(frozen=True)
@@ -154,40 +124,35 @@ class StanceTransition:
 
 
 class StanceSwitch:
-    """Alternating stance: one foot pinned at a time, swapped when the leg force returns to zero."""
+    """Alternating stance: one foot pinned at a time, swapped when the leg force returns to zero (in C)."""
 
-    def __init__(self, pins: dict, params: StanceSwitchParams = StanceSwitchParams()):
-        self.pins = pins
+    def __init__(self, lib, plant, params: StanceSwitchParams = StanceSwitchParams()):
         self.params = params
-        self.stance: Optional[str] = None
-        self._armed = False
+        self._lib, self._plant = lib, plant
 
-    def start(self, data: mujoco.MjData, side: str, armed: bool = False) -> None:
-        for pin in self.pins.values():
-            pin.release(data)
-        self.pins[side].pin(data)
-        self.stance = side
-        self._armed = armed
+    @property
+    def stance(self) -> Optional[str]:
+        """The pinned foot, or None."""
+        side = self._plant.stance
+        return None if side < 0 else SIDES[side]
 
-    def release_all(self, data: mujoco.MjData) -> None:
-        for pin in self.pins.values():
-            pin.release(data)
-        self.stance = None
+    def start(self, side: str, armed: bool = False) -> None:
+        """Pin ``side``'s foot where it is now (the other free), the switch armed or not."""
+        self._lib.lls_plant_start_stance(ctypes.byref(self._plant), SIDES.index(side), int(armed))
 
-    def update(self, time: float, data: mujoco.MjData, leg_force: dict) -> Optional[StanceTransition]:
-        """Check the stance leg's force; swap feet at lift-off.  Call after every physics step."""
-        if self.stance is None:
-            return None
-        force = leg_force[self.stance]
-        if not self._armed:
-            self._armed = force > self.params.arming_force
-            return None
-        if force > self.params.liftoff_force:
-            return None
-        lifted = self.stance
-        planted = "right" if lifted == "left" else "left"
-        self.pins[lifted].release(data)
-        anchor = self.pins[planted].pin(data)
-        self.stance = planted
-        self._armed = False
-        return StanceTransition(time, lifted, planted, anchor)
+    def release_all(self) -> None:
+        self._lib.lls_plant_release_all(ctypes.byref(self._plant))
+
+    def drain(self) -> list:
+        """The transitions since the last drain (StanceTransition), oldest first."""
+        p = self._plant
+        n = p.n_transitions
+        if not n:
+            return []
+        if p.transitions_dropped:
+            raise RuntimeError(f"the plant dropped {p.transitions_dropped} stance transitions: drain every "
+                               f"{len(p.transitions)} periods at least")
+        out = [StanceTransition(t.time, SIDES[t.lifted], SIDES[t.planted], np.array(t.anchor[:]))
+               for t in p.transitions[:n]]
+        p.n_transitions = 0
+        return out

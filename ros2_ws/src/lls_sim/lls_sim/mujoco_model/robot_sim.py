@@ -1,7 +1,9 @@
 """RobotSim: the distributed-mass robot as the sim bridge (and the standalone runner) sees it.
 
 One call of :meth:`RobotSim.step` advances one 1 ms control period made of
-several physics substeps.  At the start of the period the latest impedance
+several physics substeps, in C (the lls_plant package, ``plant.c``: this
+module builds the model, resets it and reads its ground truth; the plant's
+period runs without Python).  At the start of the period the latest impedance
 setpoints go to MuJoCo's affine actuators in the form of
 :func:`lls_control.impedance.impedance_affine` (its :func:`~lls_control.impedance.affine_terms`), so the law
 tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff is evaluated on the state of
@@ -18,16 +20,18 @@ foot contacts ``left``, ``right``.  World frame REP-103.
 """
 from __future__ import annotations
 
+import ctypes
 import math
-import operator
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Optional, Sequence
 
 import mujoco
 import numpy as np
 
+from lls_board import firmware_library as fw
 from lls_control.conventions import CRANK_ANGLE_AT_TD, leg_angle_to_hip_angle
-from lls_control.impedance import ImpedanceBatch, JointImpedance, affine_terms
+from lls_control.impedance import ImpedanceBatch, JointImpedance
+from lls_plant import plant_library as pl
 
 from .crank_slider import CrankSlider
 from .foot_pin import ClawGrip, FootPin, GripLoss, StanceSwitch, StanceSwitchParams, StanceTransition
@@ -91,40 +95,34 @@ class RobotSim:
                  encoder: EncoderParams = EncoderParams(), max_setpoint_age: float = 0.02):
         self.design = design if design is not None else RobotDesign()
         self.motors = motors if motors is not None else load_motors()
-        self.motors_enabled = motors_enabled
         self.model = build_model(self.design, self.motors)
         self.data = mujoco.MjData(self.model)
         self.kinematics = CrankSlider(self.design.leg.crank_length, self.design.leg.rod_length)
         self._substeps = int(round(self.design.numerics.control_dt / self.design.numerics.physics_dt))
         self._index_model()
+        self._motors_enabled_at_start = motors_enabled
         self.setpoints = ImpedanceBatch(JOINT_NAMES)
-        self.setpoint_time = [0.0] * len(JOINT_NAMES)   # time of the sample each setpoint answers [s]
         if not max_setpoint_age >= 0.0:
             raise ValueError(f"RobotSim max_setpoint_age must be >= 0 s, got {max_setpoint_age!r}")
         self.max_setpoint_age = float(max_setpoint_age)
-        self._on_time_age = 0.5 * self.design.numerics.physics_dt   # younger: on time (lockstep), age 0
         self._gear_motors = [self.motors.for_joint(n) for n in JOINT_NAMES]
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
         self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
-        self._left_eq, self._right_eq = self._pins["left"].eq_id, self._pins["right"].eq_id
-        self.stance_switch = StanceSwitch(self._pins, stance_switch)
-        self.claws = ClawGrip(self.design.claws.grip_force)
-        #: the first slip of a foot (its claws let go: the stance is lost), or None
-        self.grip_loss: Optional[GripLoss] = None
         self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
         self.gyro = (YawRateGyro(self.design.gyro, self.design.numerics.control_dt, seed)
                      if self.design.gyro.enabled else None)
+        self._build_plant(stance_switch)
+        self.stance_switch = StanceSwitch(self._lib, self.plant, stance_switch)
+        self.claws = ClawGrip(self.design.claws.grip_force, self.plant)
+        #: the first slip of a foot (its claws let go: the stance is lost), or None
+        self.grip_loss: Optional[GripLoss] = None
         self.transitions: list[StanceTransition] = []
-        self._push_force = np.zeros(2)
-        self._push_torque = 0.0
-        self._push_until = -1.0
         self._torque = np.zeros(len(JOINT_NAMES))
         self._torque_stale = False      # True after a step: _torque is read from actuator_force when asked
         self._rng = np.random.default_rng(seed)
         self._sensor_cache: Optional[SensorReading] = None
-        self._gyro_time = math.nan
-        self._gyro_value = 0.0
+        self.motors_enabled = self._motors_enabled_at_start
         self.reset(seed)
 
     # --- model bookkeeping ------------------------------------------------------------
@@ -151,10 +149,7 @@ class RobotSim:
         if actuators != JOINT_NAMES:
             raise ValueError(f"actuators {actuators} must be the joints {JOINT_NAMES} in that order")
         # Views into MuJoCo's buffers, made once (each attribute access builds a new view).
-        self._actuator_views = (self.data.ctrl, m.actuator_biasprm, m.actuator_forcerange)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
-        self._eq_active = self.data.eq_active
-        self._joint_angles = operator.itemgetter(*self._qadr_list)   # JOINT_NAMES' entries of a qpos list
         self._actuator_force = self.data.actuator_force
         self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self._torso_force = self.data.xfrc_applied[self._torso]       # a view of the torso's row
@@ -170,6 +165,56 @@ class RobotSim:
         self._caster_force = cas.friction_coefficient * self.design.total_mass * normal
         self._caster_v_reg = cas.regularisation_speed
         self._caster_yaw_torque = self._caster_force * cas.yaw_radius
+
+    def _build_plant(self, switch: StanceSwitchParams) -> None:
+        """The plant's period in C (lls_plant), bound to this model and data, with the robot's constants."""
+        m, numerics = self.model, self.design.numerics
+        c = pl.PlantConfig()
+        c.qpos_adr[:], c.dof_adr[:] = self._qadr_list, self._dadr_list
+        c.root_qpos_adr[:], c.root_dof_adr[:] = self._root, self._root_dof
+        c.pin_eq[:] = [self._pins[s].eq_id for s in SIDES]
+        c.foot_body[:] = [self._foot_body[s] for s in SIDES]
+        c.piston_qpos_adr[:] = [self._piston[s][0] for s in SIDES]
+        c.damper_tendon[:] = [self._tendon[s] for s in SIDES]
+        c.torso_body, c.substeps, c.damper_on_stance_only = self._torso, self._substeps, self._damper_total
+        c.stiffness, c.damping = self._k, self._c
+        c.caster_force, c.caster_speed_reg, c.caster_yaw_torque = (
+            self._caster_force, self._caster_v_reg, self._caster_yaw_torque)
+        c.on_time_age = 0.5 * numerics.physics_dt        # younger: on time (lockstep), age 0
+        c.max_setpoint_age = self.max_setpoint_age
+        c.arming_force, c.liftoff_force = switch.arming_force, switch.liftoff_force
+        c.grip_force = self.design.claws.grip_force
+        c.encoder_resolution[:] = self.encoders.resolution.tolist()
+        for i, motor in enumerate(self._gear_motors):
+            c.drive[i] = pl.Drive(motor.ratio, motor.motor.torque_constant, motor.motor.terminal_resistance,
+                                  motor.drive.voltage, motor.drive.current, motor.torque_gain)
+        self._lib = pl.load()
+        self.plant = pl.PlantC()
+        self._plant_ref = ctypes.byref(self.plant)
+        self._lib.lls_plant_init(self._plant_ref, ctypes.byref(c), m._address, self.data._address,
+                                 int(self.gyro is not None))
+        #: the time of the sample each setpoint answers [s] (the plant's memory)
+        self.setpoint_time = np.frombuffer(self.plant.setpoint_time, dtype=np.float64)
+        #: the plant's setpoints, joint-major (position, velocity, effort, kp, kd per joint)
+        self._plant_setpoints = np.frombuffer(self.plant.setpoint, dtype=np.float64).reshape(len(JOINT_NAMES), 5)
+        self._gyro_block: Optional[np.ndarray] = None
+        self._servo_input = fw.ServoInputC()
+        self._gyro_value = ctypes.c_double()
+
+    @property
+    def motors_enabled(self) -> bool:
+        """False: every joint gets zero torque (the board disarmed)."""
+        return bool(self.plant.motors_enabled)
+
+    @motors_enabled.setter
+    def motors_enabled(self, enabled: bool) -> None:
+        self.plant.motors_enabled = int(bool(enabled))
+
+    def refill_gyro(self) -> None:
+        """Give the plant the gyro's next block of errors (bias + noise, one per period)."""
+        self._gyro_block = self.gyro.next_block()
+        self._lib.lls_plant_set_gyro_errors(self._plant_ref, self._gyro_block.ctypes.data_as(
+            ctypes.POINTER(ctypes.c_double)), len(self._gyro_block))
 
     # --- state --------------------------------------------------------------------------
     @property
@@ -199,15 +244,14 @@ class RobotSim:
             self._rng = np.random.default_rng(seed)
             if self.gyro is not None:
                 self.gyro.reseed(seed)
+                self._lib.lls_plant_set_gyro_errors(self._plant_ref, None, 0)    # the next read draws anew
         state = state if state is not None else InitialState()
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         self.setpoints.clear()
-        self.setpoint_time[:] = [0.0] * len(JOINT_NAMES)
+        self._lib.lls_plant_reset(self._plant_ref)     # setpoints, their times, pushes, claws, gyro reading
         self.transitions = []
-        self.claws.reset()
         self.grip_loss = None
-        self._push_until = -1.0
         self._torque[:] = 0.0
         self._torque_stale = False
         qa = self._root
@@ -224,12 +268,10 @@ class RobotSim:
             self._set_crank_rate(side, state.crank_angle[side], state.crank_rate[side])
         self._zero_foot_velocity(state.stance)
         mujoco.mj_forward(m, d)
-        self.stance_switch.start(d, state.stance)
-        self._set_stance_damper(state.stance)
+        self.stance_switch.start(state.stance)          # pins the foot and sets the stance damper
         mujoco.mj_forward(m, d)
         self.encoders.reset(d.qpos[self._qadr], 0.0)
         self._sensor_cache = None
-        self._gyro_time = math.nan
 
     def _set_leg_configuration(self, side: str, hip: float, crank: float) -> None:
         d, q = self.data, self._leg_q[side]
@@ -273,6 +315,7 @@ class RobotSim:
         t = self.time if stamp is None else float(stamp)
         for c in commands:
             self.setpoint_time[self.setpoints.index(c.name)] = t
+        self._plant_setpoints[:] = self.setpoints.values.T
 
     def apply_batch(self, batch: ImpedanceBatch, stamp: Optional[float] = None) -> None:
         """Set every joint's setpoint from an ImpedanceBatch in JOINT_NAMES order (the servo's fast path).
@@ -282,11 +325,9 @@ class RobotSim:
         """
         sp = self.setpoints
         if batch is not sp:
-            sp.position[:], sp.velocity[:], sp.effort[:], sp.kp[:], sp.kd[:] = (
-                batch.position, batch.velocity, batch.effort, batch.kp, batch.kd)
-        when = self.time if stamp is None else float(stamp)
-        st = self.setpoint_time                # four joints (JOINT_NAMES): no list built per period
-        st[0] = st[1] = st[2] = st[3] = when
+            sp.values[:] = batch.values
+        self._plant_setpoints[:] = sp.values.T
+        self.setpoint_time[:] = self.time if stamp is None else float(stamp)
 
     def apply_torques(self, torques: Mapping[str, float]) -> None:
         """Pure feed-forward torques (kp = kd = 0) for the named joints."""
@@ -294,92 +335,34 @@ class RobotSim:
 
     def push(self, force_xy: Sequence[float], duration: float, torque: float = 0.0) -> None:
         """Apply a world-frame force (Fx, Fy) [N] at the COM and a yaw torque [N m] for ``duration`` [s] from now."""
-        self._push_force = np.asarray(force_xy, float).copy()
-        self._push_torque = float(torque)
-        self._push_until = self.time + float(duration)
+        p = self.plant
+        p.push_force[0], p.push_force[1] = (float(f) for f in force_xy)
+        p.push_torque = float(torque)
+        p.push_until = self.time + float(duration)
 
     # --- stepping -------------------------------------------------------------------------
     def step(self, n: int = 1) -> list[StanceTransition]:
-        """Advance ``n`` control periods; returns the stance transitions that happened."""
-        events = []
-        m, d = self.model, self.data
+        """Advance ``n`` control periods (in C: lls_plant_step); returns the stance transitions that happened."""
         for _ in range(int(n)):
-            self._actuate()
-            self._apply_body_forces()
-            for _ in range(self._substeps):
-                mujoco.mj_step(m, d)
-                if self.stance_switch.stance is not None:
-                    self._check_grip()
-                event = self.stance_switch.update(d.time, d, self._spring_forces())
-                if event is not None:
-                    self._set_stance_damper(event.planted)
-                    events.append(event)
+            self._lib.lls_plant_step(self._plant_ref)
+        return self.after_steps()
+
+    def after_steps(self) -> list[StanceTransition]:
+        """Collect what the plant's periods did (stance transitions, a lost grip); call after stepping in C."""
+        events = self.stance_switch.drain()
+        if self.grip_loss is None:
+            self.grip_loss = self.claws.loss()
         self._torque_stale = True       # the last substep's actuator_force, copied when asked for
         self.transitions.extend(events)
         self._sensor_cache = None
         return events
 
-    def _check_grip(self) -> None:
-        """The stance foot's claws against the force its pin took in this step: past the grip the foot
-        slips, both feet are free (the stance is lost) and :attr:`grip_loss` says when and how much."""
-        d = self.data
-        loss = self.claws.check(d.time, d, self._pins[self.stance_switch.stance])
-        if loss is not None:
-            self.stance_switch.release_all(d)
-            self.grip_loss = loss
-
-    def _actuate(self) -> None:
-        """The latest setpoints and the drive envelope into MuJoCo's actuators, for one period.
-
-        Plain floats over the four joints: numpy's per-call cost on 4-element arrays was most of
-        a period's Python (60-90 us of 160 here, about 25 us now).
-        """
-        ctrl, bias, limits = self._actuator_views
-        if not self.motors_enabled:
-            ctrl[:] = bias[:, 1] = bias[:, 2] = limits[:, 0] = limits[:, 1] = 0.0
-            return
-        now, sp, n = self.data.time, self.setpoints.buffer, self.setpoints.size
-        qvel, drives = self._qvel.tolist(), self._motor_array
-        on_time, max_age = self._on_time_age, self.max_setpoint_age
-        offset, slope_q, slope_qd, lo, hi = [], [], [], [], []
-        for i, (stamp, dof) in enumerate(zip(self.setpoint_time, self._dadr_list)):
-            age = now - stamp
-            age = 0.0 if age < on_time else min(age, max_age)     # on time (lockstep): the law as written
-            terms = affine_terms(sp[i], sp[n + i], sp[2 * n + i], sp[3 * n + i], sp[4 * n + i], age)
-            offset.append(terms[0])
-            slope_q.append(terms[1])
-            slope_qd.append(terms[2])
-            low, high = drives.joint_torque_limits(i, qvel[dof])
-            lo.append(low)
-            hi.append(high)
-        ctrl[:], bias[:, 1], bias[:, 2], limits[:, 0], limits[:, 1] = offset, slope_q, slope_qd, lo, hi
-
-    def _set_stance_damper(self, stance: str) -> None:
-        """With damper_on = 'total' the hip-to-foot damper acts on the stance leg only."""
-        if self._damper_total:
-            for side, tid in self._tendon.items():
-                self.model.tendon_damping[tid] = self._c if side == stance else 0.0
-
-    def _apply_body_forces(self) -> None:
-        """Caster friction (regularised Coulomb, force and yaw torque) and any external push."""
-        d = self.data
-        qvel = self._qvel
-        vx, vy, wz = float(qvel[self._root_dof[0]]), float(qvel[self._root_dof[1]]), float(qvel[self._root_dof[2]])
-        speed = math.hypot(vx, vy)
-        scale = self._caster_force / max(speed, self._caster_v_reg)
-        fx, fy = -scale * vx, -scale * vy
-        tz = -self._caster_yaw_torque * wz / max(abs(wz), self._caster_v_reg / 0.05)
-        if d.time < self._push_until:
-            fx += self._push_force[0]
-            fy += self._push_force[1]
-            tz += self._push_torque
-        xf = self._torso_force
-        xf[0], xf[1], xf[5] = fx, fy, tz
-
-    def _spring_forces(self) -> dict:
-        """Compressive spring force of each leg [N]; lift-off is at its zero (rigid-body convention)."""
-        qpos, k = self._qpos, self._k
-        return {side: -k * float(qpos[qa]) for side, (qa, _) in self._piston.items()}
+    def pin_force(self, side: str) -> tuple[float, float]:
+        """In-plane force (x, y) [N] ``side``'s pin took in the last physics step, world frame (MuJoCo's sign,
+        of the constraint on the foot); (0, 0) if it held none. Its magnitude is what the claws hold."""
+        out = (ctypes.c_double * 2)()
+        self._lib.lls_plant_pin_force(self._plant_ref, SIDES.index(side), out)
+        return out[0], out[1]
 
     def _leg_forces(self) -> dict:
         """Compressive leg force, spring + damper [N]."""
@@ -406,22 +389,22 @@ class RobotSim:
 
     def servo_inputs(self) -> tuple:
         """(time [s], encoder angles [rad] in JOINT_NAMES order, {side: contact switch}, gyro yaw rate
-        [rad/s] or None): what the leg servo reads each period (GaitServo.sense's arguments); cheaper
-        than :meth:`sensors` (no rates, no SensorReading)."""
-        eq = self._eq_active.tolist()     # plain floats and ints: cheaper than numpy indexing
-        now = self.data.time
-        return (now, self.encoders.angles(self._joint_angles(self._qpos.tolist())),
-                {"left": eq[self._left_eq] != 0, "right": eq[self._right_eq] != 0}, self._gyro_reading(now))
+        [rad/s] or None): what the leg servo reads each period (GaitServo.sense's arguments), from the
+        plant (lls_plant_servo_input); cheaper than :meth:`sensors` (no rates, no SensorReading)."""
+        inp = self._servo_input
+        while not self._lib.lls_plant_servo_input(self._plant_ref, ctypes.byref(inp)):
+            self.refill_gyro()
+        return (inp.time, inp.position[:], {"left": bool(inp.contact[0]), "right": bool(inp.contact[1])},
+                inp.yaw_rate if inp.has_yaw_rate else None)
 
     def _gyro_reading(self, now: float) -> Optional[float]:
-        """The gyro's sample of this period (MuJoCo time ``now``; one noise draw per period, whoever asks
-        first), or None."""
+        """The gyro's sample of this period (one noise draw per period, whoever asks first: the plant's
+        lls_plant_gyro_reading), or None."""
         if self.gyro is None:
             return None
-        if self._gyro_time != now:
-            self._gyro_time = now
-            self._gyro_value = self.gyro.read(self._qvel.item(self._root_dof[2]))
-        return self._gyro_value
+        while not self._lib.lls_plant_gyro_reading(self._plant_ref, ctypes.byref(self._gyro_value)):
+            self.refill_gyro()
+        return self._gyro_value.value
 
     @property
     def applied_torque(self) -> np.ndarray:

@@ -2,13 +2,11 @@
 
 :class:`ClosedLoop` wires, at 1 kHz like the robot::
 
-    RobotSim.sensors() --encoders, contacts--> ContactEventDetector --events--> LegAnglePlanner
-                                                        |                              | targets
-                                                        +--> CrankController x2        v
-                                                        +--> SwingController x2 <------+
-    RobotSim.apply_impedance(<- JointImpedance x4) ; RobotSim.step(1)
+    RobotSim.servo_inputs() --encoders, switches, gyro--> GaitServo (the board firmware's C servo)
+        --events--> GaitController (the host's planner) --plans--> GaitServo
+    GaitServo.command_into(setpoints) ; RobotSim.apply_batch ; RobotSim.step(1)
 
-The node graph later is a thin rewiring of the same objects.  The gait
+The node graph is a thin rewiring of the same objects.  The gait
 (beta_des, omega, phase, step period, touch-down state) comes from the
 rigid-body gait table (:class:`lls_control.gait_table.GaitTable`); if the
 table file is not there, :data:`FIG7_GAIT` (the rigid-body model's periodic
@@ -23,6 +21,9 @@ from typing import Optional
 
 import numpy as np
 
+import ctypes
+
+from lls_board.leg_servo import GaitServo, leg_events
 from lls_control.brake_plan import BrakeParams, BrakePlanTable
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.contact_events import DebounceParams, LegEvent
@@ -35,10 +36,11 @@ from lls_control.heading_hold import HeadingHoldParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.speed_transition import TransitionParams
-from lls_control.leg_servo import GaitServo, ServoConfig
+from lls_control.leg_servo import ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.swing_controller import SwingGains
+from lls_plant import plant_library as pl
 
 from .motors import MotorSet
 from .robot_params import RobotDesign, TerrainParams
@@ -189,6 +191,11 @@ class ClosedLoop:
     later (lls_control.plan_handover, as the lockstep bridge does), the servo
     commands the joints, the physics steps. This is the lockstep bridge's
     hand-over without ROS.
+
+    The periods run in C (lls_plant's closed loop: the plant and the firmware's
+    servo): :meth:`tick` is one period with the host called from Python;
+    :meth:`advance` runs whole periods in C until the host is needed (an event,
+    a hand-over due) or the caller's stop, with no Python per period.
     """
 
     def __init__(self, sim: RobotSim, gait: GaitPoint, config: ControllerConfig = ControllerConfig(),
@@ -197,7 +204,6 @@ class ClosedLoop:
                  brake_plans: Optional[BrakePlanTable] = None):
         self.sim = sim
         self.handover = PlanHandover(plan_delay)
-        self.period = 0
         self.gait = gait
         self.config = config
         sim.reset(state=InitialState.from_gait(gait, stance))
@@ -210,14 +216,26 @@ class ClosedLoop:
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
                                self.host.initial_plans())
         self.events: list[LegEvent] = []
+        self._lib = pl.load()
+        self._loop = pl.LoopC()
+        self._loop_ref = ctypes.byref(self._loop)
+        self._lib.lls_loop_init(self._loop_ref, sim._plant_ref, self.servo.state_address, 0)
+
+    @property
+    def period(self) -> int:
+        """Control periods finished."""
+        return int(self._loop.period)
 
     def tick(self) -> list[LegEvent]:
-        """One 1 ms control period."""
-        sim = self.sim
-        t, angles, contacts, yaw_rate = sim.servo_inputs()
-        events = self.servo.sense(t, angles, contacts, yaw_rate)
+        """One 1 ms control period (or the rest of one :meth:`advance` stopped at its events)."""
+        loop, lib = self._loop, self._lib
+        if not loop.begun:
+            while lib.lls_loop_begin(self._loop_ref) == pl.GYRO:
+                self.sim.refill_gyro()
+        t, period = loop.begun_time, self.period
+        events = leg_events(loop.events, loop.n_events)
         if events:
-            self.handover.expect(self.period, events)
+            self.handover.expect(period, events)
             for e in events:
                 for plan in self.host.on_event(e):
                     plan = self.handover.offer(plan)
@@ -225,13 +243,26 @@ class ClosedLoop:
                         self.servo.load(plan, t)
             self.events.extend(events)
         if self.handover.due:
-            for plan in self.handover.release(self.period)[0]:    # all made at once: none missing
+            for plan in self.handover.release(period)[0]:    # all made at once: none missing
                 self.servo.load(plan, t)
-        self.period += 1
-        self.servo.command_into(t, sim.setpoints)     # written in place
-        sim.apply_batch(sim.setpoints, t)
-        sim.step(1)
+        lib.lls_loop_finish(self._loop_ref)
+        self.sim.after_steps()
         return list(events)
+
+    def advance(self, stop_period: int, stop_time: float = math.inf, check_every: int = 50,
+                check_phase: int = 1) -> int:
+        """Whole periods in C until the host is needed or a stop: the loop's status (lls_plant's STOP:
+        ``stop_period``, ``stop_time`` or a hand-over due reached, no period begun; EVENTS: a period is
+        begun with events, finish it with :meth:`tick`; CHECK: a period ended after which
+        period % check_every == check_phase, for the caller's fall checks)."""
+        while True:
+            due = min(self.handover.due.values()) if self.handover.due else stop_period
+            status = self._lib.lls_loop_run(self._loop_ref, min(stop_period, due), stop_time, check_every,
+                                            check_phase)
+            self.sim.after_steps()
+            if status != pl.GYRO:
+                return status
+            self.sim.refill_gyro()
 
     def references(self) -> np.ndarray:
         return np.array(self.servo.references(self.sim.time))
@@ -330,7 +361,9 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
     frame_every = int(round(1.0 / (config.video_fps * sim.design.numerics.control_dt))) if config.video_fps else 0
     start = _time.perf_counter()
     steps = sorted(config.speed_steps)
-    for k in range(n):
+    fast = rec is None and not frame_every      # nothing to record per period: the periods run in C
+    while loop.period < n:
+        k = loop.period
         while steps and sim.time >= steps[0][0]:
             loop.host.planner.command_speed(steps.pop(0)[1])
         if config.push is not None and not pushed and sim.time >= config.push.time:
@@ -338,6 +371,17 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
             f = config.push.impulse / config.push.duration
             sim.push((-f * math.sin(yaw), f * math.cos(yaw)), config.push.duration)
             pushed = True
+        if fast:
+            stop_time = min(steps[0][0] if steps else math.inf,
+                            config.push.time if config.push is not None and not pushed else math.inf)
+            status = loop.advance(n, stop_time)
+            if status == pl.CHECK:
+                failure = check_physical(sim, last_event)
+                if failure:
+                    break
+            if status != pl.EVENTS and (status != pl.STOP or loop.period >= n or sim.time >= stop_time):
+                continue        # the periods ran; the next is the caller's (or the run is over)
+            k = loop.period     # a period begun with events, or a hand-over due: one period here
         if loop.tick():
             last_event = sim.time
         if rec is not None:

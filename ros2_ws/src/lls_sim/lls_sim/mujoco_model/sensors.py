@@ -92,7 +92,7 @@ class GyroParams:
 class YawRateGyro:
     """The gyro's reading of a true yaw rate: rate + bias + white noise of std noise_density / sqrt(dt).
 
-    The noise is drawn ``block`` samples at a time (one numpy call instead of one draw per 1 kHz period).
+    The noise is drawn ``block`` samples at a time (:meth:`next_block`); the plant reads them one per period.
     """
 
     def __init__(self, params: GyroParams, sample_period: float, seed: int = 0, block: int = 4096):
@@ -103,17 +103,11 @@ class YawRateGyro:
 
     def reseed(self, seed: int) -> None:
         self._rng = np.random.default_rng(seed)
-        self._errors: list = []
-        self._next = 0
 
-    def read(self, true_rate: float) -> float:
-        """One sample [rad/s]."""
-        if self._next == len(self._errors):
-            self._errors = (self.params.bias + self._sigma * self._rng.standard_normal(self._block)).tolist()
-            self._next = 0
-        error = self._errors[self._next]
-        self._next += 1
-        return true_rate + error
+    def next_block(self) -> np.ndarray:
+        """The errors [rad/s] of the next ``block`` samples: bias + white noise, one per period (the plant
+        adds each to the true rate: lls_plant_gyro_reading)."""
+        return np.ascontiguousarray(self.params.bias + self._sigma * self._rng.standard_normal(self._block))
 
 
 @dataclass(frozen=True)
