@@ -16,10 +16,27 @@ Files under ``test/`` are test code (``test_depend``, or an ``exec_depend``),
 else runs (``exec_depend``/``depend``). The test fails on an import with no
 declared key and on a declared key that no code uses.
 
-An interface package (``ament_cmake``) is checked against its ``.msg``/``.srv``
-files and ``CMakeLists.txt``: every package whose types the interfaces use is a
+A test may also import a helper module of another workspace package's tests
+(``board_strategies`` of lls_sim's): it needs that package. And it may import a
+workspace package that itself depends on the tested one (a test of the two
+together, e.g. lls_board's C codec against lls_sim's Python reference): that
+one is *not* declared, since colcon orders packages by every kind of
+dependency, test ones included, and could not order the cycle.
+
+An interface package (``ament_cmake``, a member of ``rosidl_interface_packages``
+or with ``.msg``/``.srv``/``.action`` files) is checked against its interfaces and
+``CMakeLists.txt``: every package whose types the interfaces use is a
 ``<depend>``, listed in ``rosidl_generate_interfaces(... DEPENDENCIES ...)`` and
 ``find_package``'d; every build dependency is ``find_package``'d.
+
+Any other ``ament_cmake`` package is C built by CMake with a Python package
+installed beside it (``ament_cmake_python``; lls_board, lls_plant): its Python
+code is checked by the Python rules above (run-time and test code; there is no
+``setup.py``), its ``CMakeLists.txt`` by the CMake one: every buildtool
+dependency is ``find_package``'d and every ``find_package`` is declared (a
+buildtool dependency, or a ``<depend>``/``build_depend`` for a library; CMake's
+own Find modules need nothing). A ``<depend>`` (built against, needed at run
+time: a library the C links) need not be imported by the Python code.
 
 A new third-party import needs one line in ``IMPORT_TO_ROSDEP`` (look the key
 up in rosdistro's ``rosdep/python.yaml``) and one in the package.xml.
@@ -71,6 +88,13 @@ OPTIONAL_RUNTIME_IMPORTS = {
     'distributed': 'Dask distributed, for sweeps on a cluster (--scheduler): no rosdep key in rosdistro',
 }
 
+#: find_package() names that are CMake's own Find modules (no package to declare).
+CMAKE_FIND_MODULES = {
+    'Python3': "CMake's FindPython3 (the interpreter a CMakeLists.txt asks for a wheel's path)",
+    'Threads': "CMake's FindThreads",
+    'PkgConfig': "CMake's FindPkgConfig",
+}
+
 PYTHON_EXEC_TAGS = ('exec_depends',)          # <depend> counts as exec too
 PYTHON_TEST_TAGS = ('test_depends', 'exec_depends')
 PYTHON_BUILD_TAGS = ('buildtool_depends', 'build_depends')
@@ -86,6 +110,29 @@ def workspace_packages():
 
 
 WORKSPACE = workspace_packages()
+
+NON_TEST_TAGS = ('build_depends', 'buildtool_depends', 'build_export_depends', 'buildtool_export_depends',
+                 'exec_depends')
+
+
+def workspace_test_helpers(workspace):
+    """{module: package} of the helper modules in each package's test/ (not test files, not conftest)."""
+    helpers = {}
+    for name, (package_dir, _) in workspace.items():
+        for path in sorted((package_dir / 'test').glob('*.py')):
+            if not path.stem.startswith('test_') and path.stem != 'conftest':
+                helpers.setdefault(path.stem, name)
+    return helpers
+
+
+def dependents(name, workspace):
+    """The workspace packages that depend on ``name`` by any kind but test, directly or through others."""
+    deps = {other: names(package, NON_TEST_TAGS) & set(workspace) for other, (_, package) in workspace.items()}
+    found, frontier = set(), {name}
+    while frontier:
+        frontier = {other for other, d in deps.items() if d & frontier} - found - {name}
+        found |= frontier
+    return found
 
 
 def ament_index_packages():
@@ -148,9 +195,13 @@ def kind_of(parts):
     return 'exec'
 
 
-def python_package_problems(name, package_dir, package, ros_packages):
-    """Problems (one line each) between the imports and the package.xml of an ament_python package."""
+def python_package_problems(name, package_dir, package, ros_packages, cmake=False, workspace=None):
+    """Problems (one line each) between the imports and the package.xml of an ament_python package, or
+    of the Python code of an ament_cmake one (``cmake``: CMake builds it; see cmake_package_problems)."""
+    workspace = WORKSPACE if workspace is None else workspace
     own = own_modules(package_dir) | {name}
+    helpers = workspace_test_helpers(workspace)
+    cyclic = dependents(name, workspace)
     needed = {'exec': {}, 'test': {}, 'build': {}}   # kind -> {key: first file}
     problems = []
     for path, parts in python_files(package_dir):
@@ -170,14 +221,22 @@ def python_package_problems(name, package_dir, package, ros_packages):
                 continue
             if top in IMPORT_TO_ROSDEP:
                 key = IMPORT_TO_ROSDEP[top]
-            elif top in WORKSPACE or top in ros_packages:
+            elif top in workspace or top in ros_packages:
                 key = top
+            elif kind == 'test' and top in helpers:
+                key = helpers[top]                       # another package's test helper: that package
             else:
                 problems.append(
                     f'{name}: {where} imports {top!r}, which is neither stdlib, the package '
                     "itself, a ROS package nor in IMPORT_TO_ROSDEP: add its rosdep key (rosdistro's "
                     'rosdep/python.yaml) to IMPORT_TO_ROSDEP in tests/test_package_deps.py and to package.xml')
                 continue
+            if key in cyclic:
+                if kind != 'test':
+                    problems.append(f'{name}: {where} imports {top!r}, which depends on {name}: run-time code '
+                                    'cannot import a package built on this one (package.xml cannot declare the '
+                                    f'cycle); move it to {key} or to a test')
+                continue                                 # a test of the two together: not declared (a cycle)
             needed[kind].setdefault(key, where)
 
     allowed = {'exec': PYTHON_EXEC_TAGS, 'test': PYTHON_TEST_TAGS, 'build': PYTHON_BUILD_TAGS}
@@ -188,14 +247,39 @@ def python_package_problems(name, package_dir, package, ros_packages):
             if key not in declared:
                 problems.append(f'{name}: {where} imports what <{tag_hint[kind]}>{key}</{tag_hint[kind]}> '
                                 'provides, and package.xml does not declare it')
-    for tags, kind_keys, what in (
-            (('exec_depends',), set(needed['exec']), 'run-time code'),
-            (('test_depends',), set(needed['test']), 'test code'),
-            (('build_depends', 'buildtool_depends'), set(needed['build']), 'setup.py'),
-            (('build_export_depends',), set(), 'anything (an ament_python package exports nothing)')):
+    # An ament_cmake package's <depend>s (a library its C links: built against, loaded at run time) need no
+    # Python import; its build side is cmake_package_problems'.
+    linked = names(package, ('build_depends',)) if cmake else set()
+    unused = [(('exec_depends',), set(needed['exec']) | linked, 'run-time code'),
+              (('test_depends',), set(needed['test']) | cyclic, 'test code')]   # cyclic: told below
+    if not cmake:
+        unused += [(('build_depends', 'buildtool_depends'), set(needed['build']), 'setup.py'),
+                   (('build_export_depends',), set(), 'anything (an ament_python package exports nothing)')]
+    for tags, kind_keys, what in unused:
         for key in sorted(names(package, tags) - kind_keys):
             problems.append(f'{name}: package.xml declares {key} ({"/".join(t[:-1] for t in tags)}), '
                             f'and no {what} imports it')
+    for key in sorted(names(package, ('test_depends',)) & cyclic):
+        problems.append(f'{name}: package.xml declares test_depend {key}, which depends on {name}: colcon '
+                        'cannot order the cycle (a test of the two together declares neither)')
+    return problems
+
+
+def find_packages(package_dir):
+    """The find_package() names of a CMakeLists.txt (comments left out)."""
+    cmake = re.sub(r'#[^\n]*', '', (package_dir / 'CMakeLists.txt').read_text())
+    return set(re.findall(r'find_package\(\s*([A-Za-z0-9_]+)', cmake))
+
+
+def cmake_package_problems(name, package_dir, package):
+    """Problems between the CMakeLists.txt and the package.xml of an ament_cmake package (not interfaces):
+    every buildtool dependency is find_package()d, and every find_package() is declared."""
+    found = find_packages(package_dir) - set(CMAKE_FIND_MODULES)
+    buildtool, build = names(package, ('buildtool_depends',)), names(package, ('build_depends',))
+    problems = [f'{name}: buildtool dependency {dep} is not find_package()d in CMakeLists.txt'
+                for dep in sorted(buildtool - found)]
+    problems += [f'{name}: CMakeLists.txt find_package({dep}) is not declared in package.xml '
+                 '(<buildtool_depend>, or <depend> for a library)' for dep in sorted(found - buildtool - build)]
     return problems
 
 
@@ -262,13 +346,25 @@ def test_package_xml_is_format_3_and_valid(name):
     assert build_type(package) in ('ament_python', 'ament_cmake'), build_type(package)
 
 
+def is_interface_package(package_dir, package):
+    return ('rosidl_interface_packages' in {g.name for g in package.member_of_groups}
+            or any(any(package_dir.glob(f'*/*.{ext}')) for ext in ('msg', 'srv', 'action')))
+
+
+def package_problems(name, package_dir, package, ros_packages, workspace=None):
+    """Every problem of a package, by its kind (see the module's docstring)."""
+    if build_type(package) == 'ament_python':
+        return python_package_problems(name, package_dir, package, ros_packages, workspace=workspace)
+    if is_interface_package(package_dir, package):
+        return interface_package_problems(name, package_dir, package)
+    return (python_package_problems(name, package_dir, package, ros_packages, cmake=True, workspace=workspace)
+            + cmake_package_problems(name, package_dir, package))
+
+
 @pytest.mark.parametrize('name', sorted(WORKSPACE))
 def test_package_xml_declares_exactly_what_the_code_uses(name):
     package_dir, package = WORKSPACE[name]
-    if build_type(package) == 'ament_python':
-        problems = python_package_problems(name, package_dir, package, ament_index_packages())
-    else:
-        problems = interface_package_problems(name, package_dir, package)
+    problems = package_problems(name, package_dir, package, ament_index_packages())
     assert not problems, '\n' + '\n'.join(problems)
 
 
@@ -344,3 +440,116 @@ def test_checker_of_interfaces_reports_a_missing_and_an_unused_dependency(tmp_pa
     assert 'geometry_msgs types; missing from rosidl_generate_interfaces DEPENDENCIES' in text
     assert 'builtin_interfaces is declared' in text
     assert 'fake_msgs types' not in text and 'Nothing' not in text
+
+
+def _fake_cmake_python_package(tmp_path, find, buildtool, deps, imports=(), test_imports=(), helper=False):
+    """An ament_cmake package with a Python package (ament_cmake_python): ``find``: CMake's find_package()s;
+    ``deps``: package.xml lines as (tag, key)."""
+    pkg = tmp_path / 'fake_board'
+    (pkg / 'fake_board').mkdir(parents=True)
+    (pkg / 'src').mkdir()
+    (pkg / 'src' / 'servo.c').write_text('int x;\n')
+    (pkg / 'fake_board' / '__init__.py').write_text('')
+    (pkg / 'fake_board' / 'binding.py').write_text(
+        'import ctypes\nfrom . import sibling\n' + ''.join(f'import {m}\n' for m in imports))
+    (pkg / 'test').mkdir()
+    (pkg / 'test' / 'rig.py').write_text('import fake_board\n')
+    (pkg / 'test' / 'test_servo.py').write_text(
+        'import rig\nimport fake_board.binding\n' + ''.join(f'import {m}\n' for m in test_imports))
+    (pkg / 'CMakeLists.txt').write_text(
+        'cmake_minimum_required(VERSION 3.16)\nproject(fake_board C)\n# find_package(commented_out REQUIRED)\n'
+        + ''.join(f'find_package({f} REQUIRED)\n' for f in find)
+        + 'add_library(fake SHARED src/servo.c)\nament_python_install_package(${PROJECT_NAME})\nament_package()\n')
+    lines = ''.join(f'<buildtool_depend>{d}</buildtool_depend>' for d in buildtool)
+    lines += ''.join(f'<{tag}>{key}</{tag}>' for tag, key in deps)
+    (pkg / 'package.xml').write_text(
+        '<?xml version="1.0"?><package format="3"><name>fake_board</name><version>0.0.0</version>'
+        '<description>d</description><maintainer email="m@example.com">m</maintainer><license>MIT</license>'
+        f'{lines}<export><build_type>ament_cmake</build_type></export></package>')
+    package = parse_package(str(pkg / 'package.xml'))
+    workspace = {'fake_board': (pkg, package)}
+    if helper:                                   # a package built on fake_board, with a test helper module
+        other = tmp_path / 'fake_sim'
+        (other / 'test').mkdir(parents=True)
+        (other / 'test' / 'sim_strategies.py').write_text('')
+        (other / 'package.xml').write_text(
+            '<?xml version="1.0"?><package format="3"><name>fake_sim</name><version>0.0.0</version>'
+            '<description>d</description><maintainer email="m@example.com">m</maintainer><license>MIT</license>'
+            '<exec_depend>fake_board</exec_depend><export><build_type>ament_python</build_type></export></package>')
+        workspace['fake_sim'] = (other, parse_package(str(other / 'package.xml')))
+    return pkg, package, workspace
+
+
+def _mixed_problems(pkg, package, workspace, ros_packages=('ament_index_python', 'lls_tool')):
+    assert not is_interface_package(pkg, package)
+    return package_problems('fake_board', pkg, package, set(ros_packages), workspace=workspace)
+
+
+def test_checker_of_a_cmake_package_with_python_reports_each_side(tmp_path):
+    pkg, package, workspace = _fake_cmake_python_package(
+        tmp_path, find=['ament_cmake', 'ament_cmake_python', 'lls_tool', 'Python3'],
+        buildtool=['ament_cmake', 'ament_cmake_cppcheck'],
+        deps=[('exec_depend', 'ament_index_python'), ('exec_depend', 'python3-scipy'),
+              ('test_depend', 'python3-pytest'), ('test_depend', 'python3-yaml')],
+        imports=['numpy', 'ament_index_python'], test_imports=['pytest', 'hypothesis'])
+    problems = _mixed_problems(pkg, package, workspace)
+    text = '\n'.join(problems)
+    assert sorted(problems) == sorted([
+        'fake_board: fake_board/binding.py imports what <exec_depend>python3-numpy</exec_depend> provides, '
+        'and package.xml does not declare it',
+        'fake_board: test/test_servo.py imports what <test_depend>python3-hypothesis</test_depend> provides, '
+        'and package.xml does not declare it',
+        'fake_board: package.xml declares python3-scipy (exec_depend), and no run-time code imports it',
+        'fake_board: package.xml declares python3-yaml (test_depend), and no test code imports it',
+        'fake_board: buildtool dependency ament_cmake_cppcheck is not find_package()d in CMakeLists.txt',
+        'fake_board: CMakeLists.txt find_package(ament_cmake_python) is not declared in package.xml '
+        '(<buildtool_depend>, or <depend> for a library)',
+        'fake_board: CMakeLists.txt find_package(lls_tool) is not declared in package.xml '
+        '(<buildtool_depend>, or <depend> for a library)']), text
+    assert 'commented_out' not in text and 'Python3' not in text and 'setup.py' not in text
+
+
+def test_checker_accepts_a_complete_cmake_package_with_python(tmp_path):
+    """A linked <depend> the Python does not import, a Find module, a sibling test helper, and a test that
+    imports a package built on this one (and its test helper), undeclared."""
+    pkg, package, workspace = _fake_cmake_python_package(
+        tmp_path, find=['ament_cmake', 'ament_cmake_python', 'lls_tool', 'Python3'],
+        buildtool=['ament_cmake', 'ament_cmake_python'],
+        deps=[('depend', 'lls_tool'), ('exec_depend', 'ament_index_python'), ('exec_depend', 'python3-numpy'),
+              ('test_depend', 'python3-pytest')],
+        imports=['numpy', 'ament_index_python'], test_imports=['pytest', 'numpy', 'fake_sim', 'sim_strategies'],
+        helper=True)
+    assert _mixed_problems(pkg, package, workspace) == []
+
+
+def test_checker_refuses_a_test_dependency_that_makes_a_cycle(tmp_path):
+    pkg, package, workspace = _fake_cmake_python_package(
+        tmp_path, find=['ament_cmake', 'ament_cmake_python'], buildtool=['ament_cmake', 'ament_cmake_python'],
+        deps=[('test_depend', 'fake_sim'), ('test_depend', 'python3-pytest')],
+        test_imports=['pytest', 'sim_strategies'], helper=True)
+    problems = _mixed_problems(pkg, package, workspace)
+    assert problems == ['fake_board: package.xml declares test_depend fake_sim, which depends on fake_board: '
+                        'colcon cannot order the cycle (a test of the two together declares neither)'], problems
+
+
+def test_checker_refuses_run_time_code_that_imports_a_package_built_on_it(tmp_path):
+    pkg, package, workspace = _fake_cmake_python_package(
+        tmp_path, find=['ament_cmake', 'ament_cmake_python'], buildtool=['ament_cmake', 'ament_cmake_python'],
+        deps=[], imports=['fake_sim'], helper=True)
+    assert _mixed_problems(pkg, package, workspace) == [
+        "fake_board: fake_board/binding.py imports 'fake_sim', which depends on fake_board: run-time code cannot "
+        'import a package built on this one (package.xml cannot declare the cycle); move it to fake_sim or to a test']
+
+
+def test_checker_maps_a_test_helper_of_another_package_to_that_package(tmp_path):
+    pkg, package, workspace = _fake_cmake_python_package(
+        tmp_path, find=['ament_cmake', 'ament_cmake_python'], buildtool=['ament_cmake', 'ament_cmake_python'],
+        deps=[('test_depend', 'python3-pytest')], test_imports=['pytest', 'sim_strategies'], helper=True)
+    # fake_sim no longer depends on fake_board: its helper is an ordinary test dependency
+    sim_dir, _ = workspace['fake_sim']
+    (sim_dir / 'package.xml').write_text((sim_dir / 'package.xml').read_text().replace(
+        '<exec_depend>fake_board</exec_depend>', ''))
+    workspace['fake_sim'] = (sim_dir, parse_package(str(sim_dir / 'package.xml')))
+    assert _mixed_problems(pkg, package, workspace) == [
+        'fake_board: test/test_servo.py imports what <test_depend>fake_sim</test_depend> provides, and '
+        'package.xml does not declare it']

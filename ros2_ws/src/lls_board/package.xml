@@ -13,8 +13,13 @@
   <buildtool_depend>ament_cmake_python</buildtool_depend>
 
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>lls_control</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
 
-  <test_depend>lls_control</test_depend>
+  <!-- The tests also import lls_sim (test_c_protocol.py: the C codec against lls_sim's
+       Python reference): lls_sim depends on lls_board, so it cannot be declared here
+       (colcon would find a cycle); the repo's pytest runs them with both built. -->
+  <test_depend>python-cobs-pip</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 

@@ -102,9 +102,8 @@ class ImpedanceBatch:
 
     The five arrays (:data:`FIELDS`) are rows of one block of memory,
     :attr:`buffer` (a flat ``array('d')``): entry ``buffer[k * size + i]`` is
-    field k of joint i. A 1 kHz writer (``GaitServo.command_into``) sets the
-    20 floats there one by one, which costs a tenth of assigning numpy slices;
-    the numpy rows see the new values at once.
+    field k of joint i; the numpy rows (:attr:`values`) are views of it, so a
+    1 kHz writer (``lls_board.leg_servo.GaitServo.command_into``) fills both at once.
     """
 
     FIELDS = ("position", "velocity", "effort", "kp", "kd")

@@ -22,13 +22,18 @@ rigid-body gait it stays within 0.02 rad of the model's own yaw. Past T the
 reference holds its end.
 
 kp = kd = 0 is the free hip of the LLS model (the default).
+
+The board runs the hold (the firmware's servo, ``ros2_ws/src/lls_board/firmware/src/servo.c``;
+:class:`lls_board.leg_servo.GaitServo` from Python) from the gains and the
+reference of each stance's :class:`lls_control.leg_plans.StancePlan`, fixed at
+the touch-down, with the time since that touch-down. Here are the host's
+:class:`YawHoldGains` and :class:`StanceYawReference`, which the climb's
+feedback (lls_control.climb_feedback) uses to make those plans.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-from lls_control.conventions import side_sign
 
 
 @dataclass(frozen=True)
@@ -77,29 +82,3 @@ class StanceYawReference:
         d_h00_h01 = -12.0 * s * (1.0 - s) / T
         d_h10_h11 = 1.0 - 2.0 * s
         return theta, th0 * d_h00_h01 + w0 * d_h10_h11
-
-
-def yaw_hold_torque(side: str, gains: YawHoldGains, reference: StanceYawReference, t: float,
-                    yaw: float, yaw_rate: float, course: float) -> float:
-    """The stance hip's torque [N m] on its leg, ``t`` [s] after the touch-down, from the gyro's yaw [rad]
-    and yaw rate [rad/s] (the body takes the reaction, which turns it back to the reference)."""
-    s = side_sign(side)
-    theta_ref, rate_ref = reference.at(t)
-    return s * (gains.kp * (s * (yaw - course) - theta_ref) + gains.kd * (s * yaw_rate - rate_ref))
-
-
-@dataclass(frozen=True)
-class StanceYawHold:
-    """One stance's yaw hold, as the board runs it: the leg, its gains and reference, the course [rad] in
-    the gyro's frame and the touch-down time [s] the reference runs from."""
-
-    side: str
-    gains: YawHoldGains
-    reference: StanceYawReference
-    course: float
-    touchdown_time: float
-
-    def torque(self, time: float, yaw: float, yaw_rate: float) -> float:
-        """The hip torque [N m] at ``time`` [s] (:func:`yaw_hold_torque`)."""
-        return yaw_hold_torque(self.side, self.gains, self.reference, time - self.touchdown_time, yaw, yaw_rate,
-                               self.course)

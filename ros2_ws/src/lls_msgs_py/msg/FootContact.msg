@@ -1,5 +1,5 @@
 # A debounced foot-contact change, as the board's leg servo detected it on its
-# own contact switch (lls_control/leg_servo.py), published by the bridge at
+# own contact switch (lls_board/firmware/src/servo.c), published by the bridge at
 # once, one message per change (a lift-off and a touch-down in the same
 # sample: the lift-off first).
 

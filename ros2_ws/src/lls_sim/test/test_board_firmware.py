@@ -4,10 +4,11 @@ import math
 import numpy as np
 import pytest
 
+from lls_board.leg_servo import GaitServo
 from lls_control.conventions import CRANK_ANGLE_AT_TD
 from lls_control.impedance import ImpedanceBatch, impedance_torque
 from lls_control.leg_plans import PlanReject, StancePlan, SwingPlan
-from lls_control.leg_servo import GaitServo, ServoConfig, initial_plans
+from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_sim.board import protocol as p
 from lls_sim.board.board_firmware import BoardFirmware, FirmwareParams
 
@@ -151,7 +152,8 @@ def test_configured_watchdog_time():
 
 
 def test_each_period_is_the_servo_on_the_encoders_and_switches_through_the_one_impedance_law():
-    """Against an independent GaitServo fed the same samples (joint angles from the counts)."""
+    """The board's wiring of its servo: against a second one (the same C servo, lls_board.leg_servo) fed the
+    samples the board should give it (joint angles from the counts), through the one impedance law."""
     b = armed_board()
     step = np.array([3, 20, -2, 21])
     counts = np.array(COUNTS0) + step

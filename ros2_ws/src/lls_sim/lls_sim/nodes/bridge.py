@@ -3,7 +3,7 @@
 ``ros2 run lls_sim bridge --ros-args -p backend:=mujoco``
 
 The 1 kHz servo is in the backend: on the board, or the same
-:class:`lls_control.leg_servo.GaitServo` beside the MuJoCo physics. This
+:class:`lls_board.leg_servo.GaitServo` (the firmware's C servo) beside the MuJoCo physics. This
 node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
 
 - subscribes to ``/<stance_source>/stance_plan`` (lls_msgs_py/StancePlan) and
