@@ -3,9 +3,10 @@
 
 All in one run, so the ratios compare like with like on this noisy machine:
 
-1. **Physics alone**: RobotSim stepped under constant commands (the floor).
-2. **Standalone closed loop**: the servo and the host's gait controller in
-   one loop (lls_sim.mujoco_model.runner), and its ratio to 1.
+1. **Raw mj_step**: MuJoCo alone on the robot's model (the floor).
+2. **Standalone closed loop**: the plant and the firmware's servo in C, the
+   host's gait controller at its events (lls_sim.mujoco_model.runner), and its
+   ratio to 1 (bar >= 0.7).
 3. **Lockstep graph**, one process per node (and the other layouts): the
    real-time factor from the supervisor's summary, and its ratio to 2,
    measured again just before and just after each run (the machine's speed
@@ -64,28 +65,34 @@ def lockstep_run(duration: float, layout: str, loop_before: float) -> LockstepRu
 
 
 def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
-    """(RobotSim alone, standalone closed loop) real-time factors over the same robot time.
+    """(raw mj_step, standalone closed loop) real-time factors over the same robot time.
 
+    Raw: ``mujoco.mj_step`` alone on the robot's model, from the running gait's state, under the
+    actuator inputs it had (the floor any loop on this model has). The loop: lls_sim's ClosedLoop,
+    its periods in C (the plant and the firmware's servo), the host's gait controller at its events.
     The two are stepped in alternating chunks of ``chunk`` periods, so both see the same load of
     this shared machine and their ratio is fair.
     """
-    from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
+    import copy
+
+    import mujoco
+
+    from lls_sim.mujoco_model.robot_sim import RobotSim
     from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
 
     gait, _ = gait_for_speed(1.0)
     n = int(round(duration * 1000))
-    sim = RobotSim()
-    sim.reset(state=InitialState.from_gait(gait))
     loop = ClosedLoop(RobotSim(), gait)
-    sim.apply_impedance(loop.servo.command(0.0))           # constant commands: the servo's first ones
-    sim.motors_enabled = True
+    loop.run_until(1)                           # the plant has set the actuators once
+    model, raw = loop.sim.model, copy.copy(loop.sim.data)
+    substeps = loop.sim.substeps
     wall_physics = wall_loop = 0.0
-    for _ in range(n // chunk):
+    for k in range(n // chunk):
         t0 = time.perf_counter()
-        sim.step(chunk)
+        for _ in range(chunk * substeps):
+            mujoco.mj_step(model, raw)
         t1 = time.perf_counter()
-        for _ in range(chunk):
-            loop.tick()
+        loop.run_until(1 + (k + 1) * chunk)
         wall_physics += t1 - t0
         wall_loop += time.perf_counter() - t1
     robot = (n // chunk) * chunk / 1000.0
@@ -102,9 +109,9 @@ def main() -> int:
     print(f'node graph benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, '
           f'{args.duration:g} s of robot time per run')
     physics, standalone = physics_and_standalone(args.duration)
-    print(f'physics alone (RobotSim, constant commands): {physics:.2f}x real time')
-    print(f'standalone closed loop (servo + gait controller): {standalone:.2f}x real time, '
-          f'{standalone / physics:.2f} of physics alone (bar >= 0.7)')
+    print(f'raw mujoco.mj_step on the robot\'s model: {physics:.2f}x real time')
+    print(f'standalone closed loop (the plant and the firmware\'s servo in C, the host at its events): '
+          f'{standalone:.2f}x real time, {standalone / physics:.2f} of raw mj_step (bar >= 0.7)')
     lockstep_speed = None
     loop_speed = standalone                     # the standalone loop's latest figure
     for layout in args.layouts.split(','):

@@ -20,12 +20,15 @@ from __future__ import annotations
 import collections
 from typing import Optional, Tuple
 
-from lls_board.leg_servo import GaitServo
+import ctypes
+
+from lls_board.leg_servo import GaitServo, leg_events
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner, initial_gait
 from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import Plan
+from lls_plant import plant_library as pl
 from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
@@ -81,7 +84,11 @@ class MujocoBackend(Backend):
         self._truths: collections.deque = collections.deque(maxlen=1000)
         self._latest: Optional[SensorSample] = None
         self._periods = 0
-        self._reading = None
+        # The periods run in C (lls_plant's closed loop: the plant and this servo), sensed and stepped here.
+        self._lib = pl.load()
+        self._loop = pl.LoopC()
+        self._loop_ref = ctypes.byref(self._loop)
+        self._lib.lls_loop_init(self._loop_ref, self.sim._plant_ref, self.servo.state_address, 0)
         self._sample(s0)
 
     # ------------------------------------------------------------------ plans and outputs
@@ -138,22 +145,20 @@ class MujocoBackend(Backend):
     # ------------------------------------------------------------------ one period
     def begin_period(self) -> Tuple:
         """Sense this period's switches and encoders; the servo's events (lift-offs first)."""
-        self._reading = self.sim.servo_inputs()
-        events = self.servo.sense(*self._reading)
+        while self._lib.lls_loop_begin(self._loop_ref) == pl.GYRO:
+            self.sim.refill_gyro()
+        events = leg_events(self._loop.events, self._loop.n_events)
         self._events.extend(events)
         return events
 
     def end_period(self) -> None:
         """Load the plans that came, command the joints from the servo, step the physics one period."""
-        if self._reading is None:
+        if not self._loop.begun:
             self.begin_period()
-        t = self._reading[0]
         if self._inbox:
-            self._load_queued(t)
-        self.servo.command_into(t, self.sim.setpoints)     # written in place
-        self.sim.apply_batch(self.sim.setpoints, t)
-        self.sim.step(1)
-        self._reading = None
+            self._load_queued(self._loop.begun_time)
+        self._lib.lls_loop_finish(self._loop_ref)          # the servo's setpoints, then the plant's period
+        self.sim.after_steps()
         self._periods += 1
         if self._periods % self.sample_decimation == 0:
             self._sample(self.sim.sensors())

@@ -47,6 +47,8 @@ from .robot_params import RobotDesign, TerrainParams
 from .robot_sim import JOINT_NAMES, InitialState, RobotSim
 
 SIDES = ("left", "right")
+#: a check period no run reaches (ClosedLoop.advance without fall checks)
+NEVER = 2**62
 
 #: Periodic gait of the rigid-body model at (beta_des^TD, delta) = (1.04, 0.16), Section IV-A
 #: parameters: lls_sim.rigid_body.periodic_gait.find_periodic_gait(ReturnMap(), 1.04, 0.16).
@@ -263,6 +265,14 @@ class ClosedLoop:
             if status != pl.GYRO:
                 return status
             self.sim.refill_gyro()
+
+    def run_until(self, stop_period: int) -> None:
+        """Periods until ``stop_period`` is finished: in C, the host answering at events and hand-overs
+        (no fall checks: :func:`run` makes those)."""
+        while self.period < stop_period:
+            status = self.advance(stop_period, check_every=NEVER, check_phase=NEVER - 1)
+            if status == pl.EVENTS or (status == pl.STOP and self.period < stop_period):
+                self.tick()
 
     def references(self) -> np.ndarray:
         return np.array(self.servo.references(self.sim.time))
