@@ -4,5 +4,7 @@
 validation, the serial protocol and the board's state machine; it is built for
 this host (``liblls_firmware.so``, by colcon) and for the Cortex-M7
 (``scripts/build_firmware.sh``). :mod:`lls_board.leg_servo` is the servo for
-Python callers (the simulated board, the emulator, the standalone loop).
+Python callers (the simulated board, the emulator, the standalone loop);
+:mod:`lls_board.board` is the whole board (its state machine: host frames in,
+the 1 kHz period, frames out) for them.
 """

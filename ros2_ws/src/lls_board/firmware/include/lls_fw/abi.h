@@ -19,7 +19,12 @@ typedef enum {
     LLS_ABI_JOINT_SETPOINT = 5,
     LLS_ABI_SERVO_COUNTERS = 6,
     LLS_ABI_SERVO = 7,
-    LLS_ABI_COUNT = 8
+    LLS_ABI_BOARD_PARAMS = 8,
+    LLS_ABI_BOARD_COUNTERS = 9,
+    LLS_ABI_BOARD_STATUS = 10,
+    LLS_ABI_BOARD = 11,
+    LLS_ABI_CONFIG_MSG = 12,
+    LLS_ABI_COUNT = 13
 } lls_abi_struct;
 
 /* sizeof the structure, 0 for an unknown index. */
