@@ -3,8 +3,8 @@
 # with nothing changed is a no-op build):
 #   1. host: the portable core as liblls_firmware.so (ros2_ws/src/lls_board/firmware,
 #      the same CMakeLists colcon uses)                -> ros2_ws/build_firmware/host
-#      and the test programs of firmware/test/qemu as host executables
-#                                                      -> ros2_ws/build_firmware/host_tests
+#      and the test programs of firmware/test/qemu as host executables, with the
+#      QEMU instruction-count plugin (libinsn_count_plugin.so) -> ros2_ws/build_firmware/host_tests
 #   2. board (needs arm-none-eabi-gcc + newlib): the firmware ELF for QEMU's
 #      mps2-an500 (Cortex-M7) and the QEMU test ELFs   -> ros2_ws/build_firmware/mps2_an500
 #      then prints the firmware's flash and RAM use against the board's budget
@@ -113,5 +113,7 @@ arm-none-eabi-size "$ELF" | awk -v fb=$FLASH_BUDGET -v rb=$RAM_BUDGET -v stack="
 for t in "$OUT"/mps2_an500/qemu_tests/*.elf; do
     [ -e "$t" ] && echo "    QEMU test: ${t#"$ROOT"/}   (run: scripts/run_qemu_test.sh ${t#"$ROOT"/})"
 done
+plugin="$OUT/host_tests/libinsn_count_plugin.so"
+[ -e "$plugin" ] && echo "    QEMU instruction-count plugin: ${plugin#"$ROOT"/}   (benchmarks/bench_firmware.py)"
 command -v qemu-system-arm >/dev/null || { echo "    qemu-system-arm not found: to run the QEMU tests, run (as root):"; echo "$APT_LINE"; }
 exit 0

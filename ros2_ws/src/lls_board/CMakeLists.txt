@@ -1,6 +1,10 @@
 cmake_minimum_required(VERSION 3.16)
 project(lls_board C)
 
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)   # -O2 (firmware/CMakeLists.txt), as on the board; empty would be -O0
+endif()
+
 find_package(ament_cmake REQUIRED)
 find_package(ament_cmake_python REQUIRED)
 

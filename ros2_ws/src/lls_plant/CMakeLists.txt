@@ -1,6 +1,11 @@
 cmake_minimum_required(VERSION 3.16)
 project(lls_plant C)
 
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)   # -O2 below; an empty build type would be -O0
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O2")
+
 find_package(ament_cmake REQUIRED)
 find_package(ament_cmake_python REQUIRED)
 find_package(lls_board REQUIRED)

@@ -7,6 +7,12 @@
 cmake_minimum_required(VERSION 3.16)
 project(lls_firmware C)
 
+# Optimised by default, as the board build is (-O2 there): a build type left empty would be -O0.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CROSSCOMPILING)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O2")
+
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)

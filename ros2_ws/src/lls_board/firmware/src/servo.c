@@ -83,7 +83,7 @@ static void hermite_reset(double q0, double q1, double rate, double duration, do
     }
     {
         const double s = (0.0 > t ? 0.0 : t) / duration;
-        const double s2 = pow(s, 2.0), s3 = pow(s, 3.0);
+        const double s2 = s * s, s3 = s2 * s;   /* products, not pow(): exact and the same on every libm */
         const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0, h10 = s3 - 2.0 * s2 + s;
         const double h01 = -2.0 * s3 + 3.0 * s2, h11 = s3 - s2;
         const double d00 = 6.0 * s2 - 6.0 * s, d10 = 3.0 * s2 - 4.0 * s + 1.0;

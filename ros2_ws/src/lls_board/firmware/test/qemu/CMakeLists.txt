@@ -41,3 +41,11 @@ foreach(src ${LLS_QEMU_TESTS})
   target_include_directories(${exe} PRIVATE "${LLS_FW_DIR}/include")
   target_link_libraries(${exe} PRIVATE lls_firmware_core m)
 endforeach()
+
+# The instruction counter of benchmarks/bench_firmware.py: a QEMU TCG plugin
+# (insn_count_plugin.c), a host shared object QEMU loads (-plugin), built with
+# the host tests: libinsn_count_plugin.so.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_library(insn_count_plugin MODULE insn_count_plugin.c)
+  target_compile_options(insn_count_plugin PRIVATE ${LLS_TEST_WARNINGS} -O2 -fvisibility=hidden)
+endif()
