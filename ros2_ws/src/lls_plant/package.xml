@@ -16,6 +16,9 @@
 
   <exec_depend>ament_index_python</exec_depend>
 
+  <!-- The tests also drive lls_sim's RobotSim and ClosedLoop, which depend on this package. -->
+  <test_depend>python3-pytest</test_depend>
+
   <export>
     <build_type>ament_cmake</build_type>
   </export>
