@@ -259,4 +259,5 @@ def load_motors(path=None) -> MotorSet:
     """Motor set from ``path`` (default: the package's config/motors.yaml)."""
     path = Path(path) if path is not None else default_motors_path()
     with path.open() as fh:
-        return motors_from_dict(yaml.safe_load(fh))
+        # libyaml's safe loader where PyYAML has it: the same data, a tenth of the time (each RobotSim loads it)
+        return motors_from_dict(yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)))

@@ -347,7 +347,7 @@ class RobotDesign:
     @classmethod
     def from_yaml(cls, path) -> "RobotDesign":
         with Path(path).open() as fh:
-            data = yaml.safe_load(fh) or {}
+            data = yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)) or {}
         return cls.from_dict(data.get("robot", data))
 
     def to_yaml(self, path) -> None:
