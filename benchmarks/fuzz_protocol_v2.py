@@ -5,8 +5,9 @@
 Properties (the same as the small-count unit tests in test_board_fuzz_v2.py):
 * decoder: on random bytes it never raises and decodes nothing; a frame with bit flips is never
   accepted (the next good frame still decodes); every valid frame embedded in garbage decodes;
-* board: every valid plan is accepted (LOADED) by a fresh firmware; every plan off the wire that
-  plan_problem calls invalid is refused with that reason, and the leg keeps its last plan.
+* board (the C firmware's, lls_board.board.BoardFirmware, each plan sent to it as a frame): every
+  valid plan is accepted (LOADED) by a fresh board; every plan off the wire that plan_problem calls
+  invalid is refused with that reason, and the leg keeps its last plan.
 Prints the case count of each property.
 """
 import argparse
@@ -20,9 +21,9 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'ros2_ws' / 'src' / 'lls_sim' / 'test'))
 from board_strategies import messages, valid_plans, wire_plans  # noqa: E402
 
+from lls_board.board import BoardFirmware  # noqa: E402
 from lls_control.leg_plans import plan_problem  # noqa: E402
 from lls_sim.board import framing, protocol as p  # noqa: E402
-from lls_sim.board.board_firmware import BoardFirmware  # noqa: E402
 
 COUNTS = {}
 
@@ -54,19 +55,26 @@ def in_garbage(items, trailer):
     assert [(k.seq, k.message) for k in packets] == [(s, m) for _, m, s in items]
 
 
+def offer(body):
+    """A fresh board's PLAN_ACK of the plan frame of ``body`` (header and payload), and the board."""
+    fw = BoardFirmware()
+    fw.tx_take()                                     # its BOARD_INFO
+    fw.receive_bytes(framing.frame_body(body), 0.0)
+    (ack,) = [pk.message for pk in framing.FrameDecoder().feed(fw.tx_take())]
+    return ack, fw
+
+
 def valid_plan_accepted(plan):
     count('valid_plans')
-    fw = BoardFirmware()
-    (ack,) = fw.receive(p.Packet(1, p.plan_message(plan)), 0.0)
+    ack, _ = offer(p.pack_body(p.plan_message(plan), 1))
     assert ack.result == p.PlanResult.LOADED, (plan, ack)
 
 
 def wire_plan_judged(plan):
     count('wire_plans')
-    fw = BoardFirmware()
     body = p.pack_body(p.plan_message(plan), 1)
     decoded = p.parse_body(body).packet.message.plan
-    (ack,) = fw.receive(p.Packet(1, p.plan_message(decoded)), 0.0)
+    ack, fw = offer(body)
     reason = plan_problem(decoded)
     assert ack.result == p.PlanResult.of(reason), (decoded, ack)
     kind = 'stance' if isinstance(decoded, p.StancePlan) else 'swing'

@@ -121,7 +121,7 @@ def default_params() -> BoardParamsC:
 
 
 class BoardFirmware:
-    """One motor board (the firmware's lls_board), booted at time 0 like the Python model.
+    """One motor board (the firmware's lls_board), booted at ``boot_time`` (its BOARD_INFO queued).
 
     Keyword arguments override the firmware's default parameters (``watchdog`` [s], ``control_dt`` [s],
     ``state_decimation``, ``stream_timeout`` [s], ``event_repeats``, ``firmware_version``, ``board_id``).
@@ -245,7 +245,7 @@ class BoardFirmware:
         return out
 
     def health(self) -> Dict[str, int]:
-        """Counters, with the Python model's keys: plans loaded / repeated / refused (by reason), bad frames,
+        """Counters since boot: plans loaded / repeated / refused (by reason), bad frames,
         late plans once the servo runs; and the link's: bytes and frames in and out, bad frames by cause,
         TX frames dropped, event repeats dropped."""
         c = self.counters()

@@ -4,13 +4,14 @@ Host frames are made by the Python host side (lls_sim.board.framing.encode_frame
 message classes) and fed to the board as bytes; what the board sends is decoded with
 lls_sim.board.framing.FrameDecoder. Two kinds of checks:
 
-* against the Python model it replaces (lls_sim.board.board_firmware.BoardFirmware, behind the same
-  wire as the emulator puts it: its own frame decoder, rx_error per bad frame, frames numbered per
-  direction): the same bytes out and the same currents and torques, to the bit, over a scripted
-  session and over random byte streams;
-* behaviours with their expectations written out here (the ports of lls_sim/test/test_board_firmware.py
-  and more): arming rules, the watchdog, plan rules, bench streams, the current limit, time stamps.
+* against the Python model it replaced (lls_sim/board/board_firmware.py, removed: the emulator and the
+  host tests run this board now): over a scripted session, random byte streams and edge times, the
+  bytes out, the bits of the currents and torques and the counters are the model's, through the
+  digests of its output recorded while both ran side by side (MODEL_DIGESTS);
+* behaviours with their expectations written out here (the model's own tests, ported, and more):
+  arming rules, the watchdog, plan rules, bench streams, the current limit, time stamps.
 """
+import hashlib
 import math
 import random
 import struct
@@ -26,8 +27,6 @@ from lls_control.impedance import impedance_torque
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
 from lls_sim.board import protocol as p
-from lls_sim.board.board_firmware import BoardFirmware as ModelFirmware
-from lls_sim.board.board_firmware import FirmwareParams
 from lls_sim.board.framing import FrameDecoder, encode_frame, frame_body
 
 DT = 0.001
@@ -159,46 +158,24 @@ def armed_board(**kw) -> Board:
     return b
 
 
-# ============================================================== against the Python model
+# ============================================================== the Python model's output, recorded
 
-class ModelBoard:
-    """The Python model behind the emulator's wire (lls_sim.board.emulator): a frame decoder whose bad
-    frames go to rx_error, the replies and the period's messages numbered and encoded."""
-
-    def __init__(self, **params):
-        self.fw = ModelFirmware(FirmwareParams(**params))
-        self.decoder = FrameDecoder()
-        self.seq = 0
-        self.out = bytearray()
-        self._send(self.fw.info())
-
-    def _send(self, message) -> None:
-        self.seq = (self.seq + 1) & 0xFFFF
-        self.out += encode_frame(message, self.seq)
-
-    def boot(self, now: float) -> None:
-        self.seq = 0
-        self._send(self.fw.boot(now))
-
-    def receive_bytes(self, data: bytes, now: float) -> None:
-        bad_before = self.decoder.stats.bad_total
-        packets = self.decoder.feed(data)
-        for _ in range(self.decoder.stats.bad_total - bad_before):
-            self.fw.rx_error()
-        for packet in packets:
-            for reply in self.fw.receive(packet, now):
-                self._send(reply)
-
-    def control(self, now, counts, contacts, yaw_rate=None):
-        out = self.fw.control(now, counts, contacts, yaw_rate)
-        for message in out.messages:
-            self._send(message)
-        return tuple(float(i) for i in out.current), tuple(float(t) for t in out.torque)
-
-    def tx_take(self) -> bytes:
-        data = bytes(self.out)
-        self.out.clear()
-        return data
+#: What the Python model the C board replaced (lls_sim/board/board_firmware.py, removed after commit ea6bb2e)
+#: gave on each scripted run below: SHA-256 over every byte it sent, the bits of every period's currents
+#: and torques, and its counters. The C board was checked frame for frame and bit for bit against the
+#: model itself on these runs (the Twin of that commit); the digests keep that proof now the model is
+#: gone. A digest that changes means the board's behaviour changed: if that was meant, say so and record
+#: the new one; to see what changed, run the same script against the model at that commit.
+MODEL_DIGESTS = {
+    'session': '5c016d20a40b443313e37f7da7b35baadf8fbb6a6c636dde777596a65d311dc9',
+    'random_1': '04e249d8cbd22c69742c20ca0b0b49402e60deb1484af7112f2bba9b414fd7f4',
+    'random_2': '917b56445a664d8f75e2e2941d4168edcfa3280b377c476e9528b7df47ece4bb',
+    'edges_1': '2ef3636e256bf1e0cb50dfcb15b237d8eb5d896f0af991c211d4a34483313902',
+    'edges_3': '1ea2816a5cadde12b4245ca3ae65679d35f8d4e7e2e5a0310ca85a0f581e2f26',
+}
+#: The counters the model kept (its health()), folded into the digests.
+MODEL_COUNTERS = ('plans_loaded', 'plans_repeated', 'plans_rejected', 'rx_bad_frames', 'stance_plans_late',
+                  'swing_plans_late')
 
 
 def crc_corrupted(frame: bytes) -> bytes:
@@ -217,52 +194,55 @@ def bits(values) -> bytes:
     return struct.pack(f'<{len(values)}d', *values)
 
 
-class Twin:
-    """The C board and the Python model fed the same bytes and samples; every output compared."""
+class Recorded:
+    """The C board fed a script of bytes and samples, its whole output folded into a SHA-256 as the
+    model's was (:data:`MODEL_DIGESTS`)."""
 
     def __init__(self, **params):
         self.c = BoardFirmware(**params)
-        self.model = ModelBoard(**params)
+        self.hash = hashlib.sha256()
         self.decoder = FrameDecoder()
         self.seq = 0
         self.messages: List[object] = []
         self.periods = 0
-        self.compare()
+        self.take()
 
-    def compare(self) -> List[object]:
-        sent, expected = self.c.tx_take(), self.model.tx_take()
-        assert sent == expected, (f'period {self.periods}: the C board sent\n{self.decoder.feed(sent)}\n'
-                                  f'the model\n{FrameDecoder().feed(expected)}')
+    def take(self) -> List[object]:
+        sent = self.c.tx_take()
+        self.hash.update(sent)
         messages = [pk.message for pk in self.decoder.feed(sent)]
         self.messages += messages
         return messages
 
     def raw(self, data: bytes, now: float) -> List[object]:
         self.c.receive_bytes(data, now)
-        self.model.receive_bytes(data, now)
-        return self.compare()
+        return self.take()
 
     def send(self, msg, now: float, version=p.PROTOCOL_VERSION) -> List[object]:
         self.seq += 1
         return self.raw(encode_frame(msg, self.seq, version), now)
 
     def step(self, now, counts, contacts, yaw_rate=None) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
-        c = self.c.control(now, counts, contacts, yaw_rate)
-        m = self.model.control(now, counts, contacts, yaw_rate)
-        assert bits(c[0]) == bits(m[0]), f'period {self.periods}: currents {c[0]} != {m[0]}'
-        assert bits(c[1]) == bits(m[1]), f'period {self.periods}: torques {c[1]} != {m[1]}'
-        self.compare()
+        out = self.c.control(now, counts, contacts, yaw_rate)
+        self.hash.update(bits(out[0]) + bits(out[1]))
+        self.take()
         self.periods += 1
-        return c
+        return out
 
     def boot(self, now: float) -> None:
         self.c.boot(now)
-        self.model.boot(now)
-        self.compare()
+        self.take()
 
-    def compare_health(self) -> None:
-        c, m = self.c.health(), self.model.fw.health()
-        assert {k: c[k] for k in m} == m
+    def fold_counters(self) -> None:
+        health = self.c.health()
+        kept = sorted((k, v) for k, v in health.items() if k in MODEL_COUNTERS or k.startswith('rejected_'))
+        self.hash.update(repr(kept).encode())
+
+    def check(self, name: str) -> None:
+        digest = self.hash.hexdigest()
+        assert digest == MODEL_DIGESTS[name], (
+            f'{name}: the C board\'s output digest is {digest}, the Python model\'s was {MODEL_DIGESTS[name]}: '
+            'the board does something else now (see MODEL_DIGESTS)')
 
 
 def session_counts(k: int) -> Tuple[int, ...]:
@@ -289,8 +269,8 @@ def left_contact(k: int) -> bool:
     return phase >= 80
 
 
-def test_a_session_gives_the_same_frames_currents_and_torques_as_the_python_model():
-    tw = Twin()
+def test_a_session_gives_the_frames_currents_and_torques_of_the_python_model():
+    tw = Recorded()
     t = 0.0
     k = 0
 
@@ -379,7 +359,7 @@ def test_a_session_gives_the_same_frames_currents_and_torques_as_the_python_mode
         if j % 20 == 0:
             host(p.Heartbeat(j))
         period(yaw=0.1)
-    tw.compare_health()
+    tw.fold_counters()
     counters = tw.c.counters()
     assert (counters.rx_bad_cause[2], counters.rx_bad_cause[3], counters.rx_bad_cause[6]) == (1, 1, 1)
     tw.boot(t - 0.0002)                              # a reset
@@ -387,7 +367,7 @@ def test_a_session_gives_the_same_frames_currents_and_torques_as_the_python_mode
     for _ in range(10):
         period()
 
-    # What the session went through (so the comparison covered it).
+    # What the session went through (so the digest covers it).
     acks = {m.result for m in tw.messages if isinstance(m, p.PlanAck)}
     assert acks >= {p.PlanResult.LOADED, p.PlanResult.REPEATED, p.PlanResult.NOT_FINITE, p.PlanResult.BAD_SIDE,
                     p.PlanResult.STEP_PAST}
@@ -404,13 +384,14 @@ def test_a_session_gives_the_same_frames_currents_and_torques_as_the_python_mode
     assert any(not math.isnan(e.yaw) for e in events) and any(math.isnan(e.yaw) for e in events)
     assert sum(isinstance(m, p.BoardInfo) for m in tw.messages) == 4
     assert max(s.plans_late for s in states) > 0
+    tw.check('session')
 
 
 @pytest.mark.parametrize('seed', [1, 2])
-def test_random_byte_streams_give_the_same_frames_as_the_python_model(seed):
+def test_random_byte_streams_give_the_frames_of_the_python_model(seed):
     """Valid frames of every host type, cut, corrupted, concatenated with garbage, at random times."""
     rng = random.Random(seed)
-    tw = Twin(state_decimation=rng.choice([1, 3, 5]), event_repeats=rng.choice([0, 1, 2]))
+    tw = Recorded(state_decimation=rng.choice([1, 3, 5]), event_repeats=rng.choice([0, 1, 2]))
     left, right = plans()['left'], plans()['right']
     pool = [p.Hello(7), p.Heartbeat(3), p.Heartbeat(4), p.Arm(p.ArmAction.ARM), p.Arm(p.ArmAction.ARM),
             p.Arm(p.ArmAction.DISARM), config(), config(decimation=2), config(watchdog_ms=30, limit=0.5),
@@ -438,14 +419,15 @@ def test_random_byte_streams_give_the_same_frames_as_the_python_model(seed):
         if rng.random() < 0.03:
             contacts[rng.randrange(2)] ^= True
         tw.step(t, session_counts(k), tuple(contacts), rng.choice([None, rng.uniform(-1, 1)]))
-    tw.compare_health()
+    tw.fold_counters()
+    tw.check(f'random_{seed}')
 
 
 @pytest.mark.parametrize('event_repeats', [1, 3])
-def test_edge_times_and_values_give_the_same_frames_as_the_python_model(event_repeats):
+def test_edge_times_and_values_give_the_frames_of_the_python_model(event_repeats):
     """Ties of the microsecond rounding, the watchdog and the stream timeout at their boundaries,
     a zero current limit (the sign of a clipped zero), a NaN gyro sample, several event repeats."""
-    tw = Twin(state_decimation=1, event_repeats=event_repeats, watchdog=0.05)
+    tw = Recorded(state_decimation=1, event_repeats=event_repeats, watchdog=0.05)
     zero_limit = p.Config(50, tuple(p.MotorConfig(CPR, r, limit, g)          # the hips: a zero limit
                                     for r, g, limit in zip(RATIOS, GAINS, (0.0, LIMIT, 0.0, LIMIT))), SERVO, 1)
     for now in (2.5e-6, 3.5e-6, 1001.5e-6):                        # STATE times on exact ties
@@ -472,9 +454,10 @@ def test_edge_times_and_values_give_the_same_frames_as_the_python_model(event_re
     tw.step(beat + 0.05 + 2e-9, COUNTS0, (True, True), 0.1)
     assert not tw.c.armed                                           # past it (and its 1 ns slack): off
     tw.step(0.3, COUNTS0, (False, True), 0.1)
-    tw.compare_health()
+    tw.fold_counters()
     events = [m for m in tw.messages if isinstance(m, p.ContactEvent)]
     assert len(events) == 1 + event_repeats                         # the right touch-down and its repeats
+    tw.check(f'edges_{event_repeats}')
 
 
 # ============================================================== behaviours (the model's tests, ported)

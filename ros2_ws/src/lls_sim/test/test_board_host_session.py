@@ -1,11 +1,14 @@
-"""The host's protocol session against the board firmware, byte for byte, on a simulated clock (no port, no thread).
+"""The host's protocol session against the board's C firmware, byte for byte, on a simulated clock (no port, no thread).
 
-Each test wires a HostSession to a BoardFirmware through framing (the bytes
-each writes are decoded by the other), steps the board's 1 ms periods and
-the host's ticks on one fake clock, and damages or drops bytes where a test
-says so. Nothing here depends on wall-clock time.
+Each test wires a HostSession to the board (lls_board.board.BoardFirmware:
+firmware/src/board.c) through bytes: what the host writes goes into the
+board's frame decoder, what the board queues is what the host reads. It
+steps the board's 1 ms periods and the host's ticks on one fake clock, and
+damages or drops bytes where a test says so. Nothing here depends on
+wall-clock time.
 """
 import math
+import struct
 
 import numpy as np
 import pytest
@@ -14,9 +17,10 @@ from lls_control.contact_events import EventKind
 from lls_control.conventions import CRANK_ANGLE_AT_TD
 from lls_control.leg_plans import PlanReject, StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig, initial_plans
+from lls_board.board import BoardFirmware
+from lls_board.leg_servo import stance_plan_of, swing_plan_of
 from lls_sim.board import protocol as p
-from lls_sim.board.board_firmware import BoardFirmware, FirmwareParams
-from lls_sim.board.framing import FrameDecoder, encode_frame
+from lls_sim.board.emulator import VersionSwap
 from lls_sim.board.host_session import HostSession, SessionParams, board_config
 
 SERVO = ServoConfig(step_period=0.16)
@@ -24,40 +28,59 @@ HIP_TD = {'left': 1.04, 'right': -1.04}
 DT = 0.001
 
 
+def f32(x):
+    return struct.unpack('<f', struct.pack('<f', x))[0]
+
+
+def held_plan(board, kind, side):
+    """The plan a leg of the board holds, as the host's plan (None if none)."""
+    held = board.held_plan(kind, side)
+    if held is None:
+        return None
+    return stance_plan_of(held) if kind == 'stance' else swing_plan_of(held)
+
+
+def has_all_plans(board):
+    return all(board.held_plan(k, s) is not None for k in ('stance', 'swing') for s in ('left', 'right'))
+
+
+def configured_as(board, config):
+    """The board's CONFIG in force is ``config`` (its float32 fields as the wire carries them)."""
+    c = board.config()
+    return c is not None and (c.watchdog_ms, c.state_decimation, c.servo.step_period) == (
+        config.watchdog_ms, config.state_decimation, config.servo.step_period) and all(
+        (mc.counts_per_rev, mc.gear_ratio, mc.current_limit, mc.torque_gain)
+        == (m.counts_per_rev, f32(m.gear_ratio), f32(m.current_limit), f32(m.torque_gain))
+        for mc, m in zip(c.motors, config.motors))
+
+
 class Rig:
-    """Host session <-> bytes <-> board firmware, one fake clock [s]."""
+    """Host session <-> bytes <-> the board, one fake clock [s]."""
 
     def __init__(self, session_params=SessionParams(), board_version=p.PROTOCOL_VERSION, damage=None):
         self.session = HostSession('/dev/fake', board_config(SERVO, session_params), session_params)
-        self.board = BoardFirmware(FirmwareParams())
-        self.board_version = board_version
-        self.board_decoder = FrameDecoder(version=board_version)
-        self.board_seq = 0
+        self.board = BoardFirmware()                 # booted at 0: its BOARD_INFO queued
+        # A board of another version: the emulator's, the C board behind a swap of the version byte.
+        self.version = VersionSwap(board_version) if board_version != p.PROTOCOL_VERSION else None
         self.t = 0.0
         self.damage = damage or (lambda data, direction: data)
         rad = np.array([m.rad_per_count for m in self.session.config.motors])
         self.q = np.array([1.04, CRANK_ANGLE_AT_TD, -2.1, CRANK_ANGLE_AT_TD])
-        self.counts = np.rint(self.q / rad).astype(int)
+        self.counts = np.rint(self.q / rad).astype(int).tolist()
         self.contacts = (True, False)
-        self.to_host = b''
         self.session.start(self.t)
-        self._send_board(self.board.info())
-
-    def _send_board(self, msg):
-        self.board_seq = (self.board_seq + 1) & 0xFFFF
-        self.to_host += encode_frame(msg, self.board_seq, version=self.board_version)
 
     def period(self):
         """One board period, then the host reads and ticks."""
-        bad = self.board_decoder.stats.bad_total
-        for packet in self.board_decoder.feed(self.damage(self.session.take_output(), 'to_board')):
-            for reply in self.board.receive(packet, self.t):
-                self._send_board(reply)
-        for _ in range(self.board_decoder.stats.bad_total - bad):
-            self.board.rx_error()
-        for msg in self.board.control(self.t, self.counts, self.contacts).messages:
-            self._send_board(msg)
-        data, self.to_host = self.damage(self.to_host, 'to_host'), b''
+        data = self.damage(self.session.take_output(), 'to_board')
+        if self.version is not None:
+            data = self.version.to_board(data)
+        self.board.receive_bytes(data, self.t)
+        self.board.control(self.t, self.counts, self.contacts)
+        sent = self.board.tx_take()
+        if self.version is not None:
+            sent = self.version.from_board(sent)
+        data = self.damage(sent, 'to_host')
         self.t = round(self.t + DT, 9)
         self.session.listened(self.t)
         self.session.receive(data, self.t)
@@ -95,7 +118,7 @@ def test_handshake_configures_the_board_and_samples_arrive_decimated_with_joint_
     rig = Rig()
     rig.run(0.1)
     assert rig.session.handshake_done and not rig.session.failure
-    assert rig.board.config == rig.session.config and rig.board.decimation == 5
+    assert configured_as(rig.board, rig.session.config) and rig.board.decimation == 5
     update = rig.session.poll()
     assert 15 <= len(update.samples) <= 21                     # 100 periods, one STATE per 5
     s = update.samples[-1]
@@ -117,13 +140,13 @@ def test_arm_without_plans_is_refused_naming_no_plan_and_arms_once_the_plans_are
 
 def test_a_refused_plan_comes_back_with_the_boards_reason_and_the_leg_keeps_its_plan():
     rig = armed_rig()
-    held = rig.board.held_plan('stance', 'right')
+    held = held_plan(rig.board, 'stance', 'right')
     bad = StancePlan('right', 5, math.nan)
     rig.session.load_plan(bad, rig.t)
     rig.run(0.01)
     update = rig.session.poll()
     assert [(r.plan, r.reason) for r in update.refusals] == [(bad, PlanReject.NOT_FINITE)]
-    assert rig.board.held_plan('stance', 'right') == held
+    assert held_plan(rig.board, 'stance', 'right') == held
     assert rig.session.health(rig.t)['plan_not_finite'] == '1'
 
 
@@ -182,7 +205,7 @@ def test_corrupt_frames_both_ways_are_counted_and_dropped_and_the_session_carrie
     rig = armed_rig(damage=damage)
     rig.run(2.0)
     h = rig.session.health(rig.t)
-    assert int(h['bad_frames']) > 0 and rig.board.rx_bad_frames > 0
+    assert int(h['bad_frames']) > 0 and rig.board.counters().rx_bad_frames > 0
     assert rig.board.armed and rig.session.driving(rig.t)
     # 1 % of the bytes damaged loses about half the 85-byte STATE frames: the rest still come.
     assert int(h['frames_rx']) > 100 and int(h['frames_dropped']) > 0
@@ -201,7 +224,7 @@ def test_a_lost_plan_frame_is_re_sent_until_the_board_acknowledges_it():
     rig.session.load_plan(plan, rig.t)
     rig.run(0.2)
     assert not state['drop']                                  # the first frame was lost
-    assert rig.board.held_plan('swing', 'left') == plan
+    assert held_plan(rig.board, 'swing', 'left') == plan
     assert rig.session.health(rig.t)['plans_unacked'] == '0'
     assert int(rig.session.health(rig.t)['plans_resent']) >= 1
 
@@ -223,24 +246,24 @@ def test_a_board_of_version_1_gets_one_line_naming_both_versions():
     rig = Rig(board_version=1)
     rig.run(1.2)
     assert rig.session.failure == 'the board on /dev/fake speaks protocol version 1, expected 4'
-    assert rig.board.rx_bad_frames > 0                        # and the board refuses the v2 host's frames
+    assert rig.board.counters().rx_bad_cause[3] > 0            # and the board refuses the host's frames (version)
 
 
 def test_a_host_of_version_1_gets_one_line_naming_both_versions():
     rig = Rig(session_params=SessionParams(version=1))
     rig.run(1.2)
     assert rig.session.failure == 'the board on /dev/fake speaks protocol version 4, expected 1'
-    assert rig.board.config is None and rig.board.rx_bad_frames > 0
+    assert rig.board.config() is None and rig.board.counters().rx_bad_cause[3] > 0
 
 
 def test_a_board_reset_while_armed_is_a_fault_and_the_plans_go_again():
     rig = armed_rig()
     rig.run(0.05)
-    rig._send_board(rig.board.boot(rig.t))                    # the board reboots and announces it
+    rig.board.boot(rig.t)                                     # the board reboots and announces it
     rig.run(0.3)
     assert rig.session.fault.startswith('the board reset')
-    assert rig.board.config is not None                       # CONFIG sent again
-    assert rig.board.has_all_plans()                          # and every plan, re-sent
+    assert configured_as(rig.board, rig.session.config)       # CONFIG sent again
+    assert has_all_plans(rig.board)                           # and every plan, re-sent
     assert not rig.board.armed                                # re-armed only on request
     rig.session.disarm()
     assert rig.arm() == '' and rig.board.armed

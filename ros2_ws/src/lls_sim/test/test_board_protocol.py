@@ -61,13 +61,6 @@ def test_impedance_layout_by_offset():
             msg.position[i], msg.velocity[i], msg.effort[i], msg.kp[i], msg.kd[i])
 
 
-def test_sample_time_age_wraps_at_32_bits_and_is_never_negative():
-    assert p.age_us(5_000, 2_000) == 3_000
-    assert p.age_us(100, (1 << 32) - 900) == 1_000          # the 32-bit board time wrapped in between
-    assert p.age_us(2_000, 5_000) == 0                      # a sample time ahead of the board: no age
-    assert p.age_us((1 << 32) + 7, 7) == 0
-
-
 def test_header_and_sequence_wrap():
     body = p.pack_body(p.Arm(1), 65536 + 3)
     assert body[:4] == bytes([p.PROTOCOL_VERSION, 0x03, 3, 0])

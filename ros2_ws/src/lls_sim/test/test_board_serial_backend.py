@@ -1,6 +1,7 @@
-"""SerialBackend (the thin transport around HostSession) against the v2 board firmware on a pty (no physics).
+"""SerialBackend (the thin transport around HostSession) against the board's C firmware on a pty (no physics).
 
-The board is the real firmware state machine answering at 1 kHz in a thread,
+The board is the firmware's state machine (lls_board.board.BoardFirmware)
+answering at 1 kHz in a thread, the pty's bytes in and its TX bytes out,
 with fixed encoder counts and settable foot switches. The tests check
 behaviour (what arrives, what the board does, which error line), never how
 long anything took: every wait is a poll for a condition with a generous
@@ -19,8 +20,7 @@ import serial
 from lls_control.contact_events import EventKind
 from lls_control.leg_plans import PlanReject, StancePlan
 from lls_control.leg_servo import ServoConfig, initial_plans
-from lls_sim.board.board_firmware import BoardFirmware
-from lls_sim.board.framing import FrameDecoder, encode_frame
+from lls_board.board import BoardFirmware
 from lls_sim.board.protocol import Fault
 from lls_sim.board.pty_port import PtyPort
 from lls_sim.bridge.backend import BackendError
@@ -36,18 +36,12 @@ class StubBoard:
     def __init__(self):
         self.port = PtyPort()
         self.port.open()
-        self.firmware = BoardFirmware()
-        self.decoder = FrameDecoder()
-        self.seq = 0
+        self.firmware = BoardFirmware()           # booted at 0: its BOARD_INFO queued
         self.contacts = (True, False)
         self.lock = threading.Lock()
         self._running = True
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
-
-    def _send(self, msg):
-        self.seq = (self.seq + 1) & 0xFFFF
-        self.port.write(encode_frame(msg, self.seq))
 
     def _run(self):
         k = 0
@@ -55,11 +49,9 @@ class StubBoard:
         while self._running:
             now = k * 0.001
             with self.lock:
-                for packet in self.decoder.feed(self.port.read()):
-                    for reply in self.firmware.receive(packet, now):
-                        self._send(reply)
-                for msg in self.firmware.control(now, (0, 0, 0, 0), self.contacts).messages:
-                    self._send(msg)
+                self.firmware.receive_bytes(self.port.read(), now)
+                self.firmware.control(now, (0, 0, 0, 0), self.contacts)
+                self.port.write(self.firmware.tx_take())
             k += 1
             time.sleep(max(0.0, start + k * 0.001 - time.monotonic()))
 
@@ -120,7 +112,7 @@ def test_arm_without_plans_raises_the_boards_reason_then_arms_with_them(board, b
     load_initial(backend)
     backend.arm()
     assert backend.armed and board.firmware.armed
-    assert board.firmware.servo is not None
+    assert board.firmware.servo_running
 
 
 def test_plans_events_and_refusals_through_poll(board, backend):

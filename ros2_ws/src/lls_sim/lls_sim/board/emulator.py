@@ -1,14 +1,20 @@
-"""The board emulator: the firmware on a pty, driving the MuJoCo robot in real time.
+"""The board emulator: the board's C firmware on a pty, driving the MuJoCo robot in real time.
 
-Every 1 ms of wall time :class:`BoardEmulator` reads what the host wrote,
-hands the valid frames to :class:`.board_firmware.BoardFirmware` (protocol
-v2: plans, heartbeats, arming), samples the robot's encoders and foot
-switches (:class:`RobotSim`), runs the firmware's period (the leg servo and
-the impedance law), applies its torques to the robot for the next period
-(zero-order hold, as the board's current loop does), steps the physics one
-period and sends what the firmware says (CONTACT_EVENTs at once, a STATE
-every ``state_decimation`` periods, PLAN_ACKs). Faults (:class:`FaultSpec`)
-are injected on the wire and in the board.
+Every 1 ms of wall time :class:`BoardEmulator` reads what the host wrote and
+feeds those bytes to the board (:class:`lls_board.board.BoardFirmware`: the
+firmware's own state machine, ``firmware/src/board.c``, through ctypes; its
+frame decoder, HELLO / CONFIG / plans / ARM / heartbeats), samples the
+robot's encoders and foot switches (:class:`RobotSim`), runs the board's
+control period (the leg servo and the impedance law), applies its torques to
+the robot for the next period (zero-order hold, as the board's current loop
+does), steps the physics one period and puts on the wire the bytes the board
+queued (CONTACT_EVENTs at once, a STATE every ``state_decimation`` periods,
+PLAN_ACKs, BOARD_INFO), frame by frame. The board is the firmware's: nothing
+of it is written again here. Faults (:class:`FaultSpec`) are the emulator's:
+on the wire's bytes (:class:`WireFaults`: corruption both ways, drops,
+latency), on the port (unplug), on the board (a reset is a reboot of the
+firmware, ``lls_board_boot``) and around it (another protocol version,
+:class:`VersionSwap`; garbage instead of a board).
 
 ``time_scale`` < 1 runs the board clock (and so the physics, the 1 kHz loop
 and the watchdog) slower than the wall clock, for a host that cannot keep a
@@ -30,6 +36,10 @@ firmware, watchdog and wire as usual, the encoders and foot switches frozen
 at the start pose and no MuJoCo step. It costs the emulator's processor a
 fraction of the physics run, for link benchmarks where the board should not
 take the host's cores (on the robot it has its own processor).
+
+What the host sent is also read by a wire monitor (the host's decoder,
+:class:`.framing.FrameDecoder`, on the same bytes the board gets) for the exit
+summary's counts by message type; it decides nothing.
 """
 from __future__ import annotations
 
@@ -41,14 +51,15 @@ from dataclasses import dataclass
 from typing import Callable, List, Optional
 
 import numpy as np
+from cobs import cobs
 
+from lls_board.board import BoardFirmware
 from lls_control.gait_table import GaitTable
 from lls_control.impedance import JointImpedance
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 
-from .board_firmware import BoardFirmware, FirmwareParams
-from .framing import FrameDecoder, encode_frame
-from .protocol import MOTOR_NAMES, PROTOCOL_VERSION, Fault, Message
+from .framing import CRC, DELIMITER, MAX_ENCODED, FrameDecoder, crc32
+from .protocol import HEADER, MOTOR_NAMES, PROTOCOL_VERSION, Fault
 from .pty_port import PtyPort
 
 
@@ -69,7 +80,7 @@ class FaultSpec:
     disconnect_at: Optional[float] = None
     disconnect_for: float = 1.0          # unplugged for this long [s]
     reset_at: Optional[float] = None     # the board reboots at this time
-    version: int = PROTOCOL_VERSION      # protocol version the board speaks
+    version: int = PROTOCOL_VERSION      # protocol version the board speaks (VersionSwap)
     garbage: bool = False                # not the board: random bytes, ignores input
 
     def __post_init__(self) -> None:
@@ -144,6 +155,77 @@ class WireFaults:
         return out
 
 
+def board_frames(data: bytes) -> List[bytes]:
+    """The frames (0x00, COBS, 0x00) in the board's TX bytes, which are whole frames back to back."""
+    return [DELIMITER + chunk + DELIMITER for chunk in data.split(DELIMITER) if chunk]
+
+
+class VersionSwap:
+    """A board of protocol ``version``, made of the C board, which speaks only :data:`PROTOCOL_VERSION`.
+
+    The firmware's frame decoder expects, and its encoder writes, LLS_PROTOCOL_VERSION (a constant of
+    firmware/src/board.c). Between it and the wire this swaps the version byte ``version`` <->
+    PROTOCOL_VERSION in every intact frame (COBS decodes, CRC matches; the CRC is recomputed):
+    every frame the board sends carries ``version``, a host frame of ``version`` reaches the board as
+    its own, and a host frame of PROTOCOL_VERSION reaches it as a foreign version (refused and counted
+    by the board under 'version', as a board of another version does). A damaged frame, or one of a
+    third version, passes unchanged. Host bytes are held only while their frame is incomplete.
+    """
+
+    def __init__(self, version: int):
+        self.version = version
+        self._partial = bytearray()     # the host's frame under way, until its delimiter
+        self._passing = False           # an over-long run: passed on as it comes, to the next delimiter
+
+    def swap(self, chunk: bytes) -> bytes:
+        """One encoded frame (between delimiters) with its version byte swapped, if it is intact."""
+        if len(chunk) > MAX_ENCODED:
+            return chunk
+        try:
+            raw = cobs.decode(chunk)
+        except cobs.DecodeError:
+            return chunk
+        if len(raw) < HEADER.size + CRC.size:
+            return chunk
+        body, (crc_value,) = raw[:-CRC.size], CRC.unpack(raw[-CRC.size:])
+        if crc32(body) != crc_value or body[0] not in (self.version, PROTOCOL_VERSION):
+            return chunk
+        body = bytes([PROTOCOL_VERSION if body[0] == self.version else self.version]) + body[1:]
+        return cobs.encode(body + CRC.pack(crc32(body)))
+
+    def from_board(self, frames: bytes) -> bytes:
+        """Whole frames the board sends, in ``version``."""
+        return DELIMITER.join(self.swap(chunk) for chunk in frames.split(DELIMITER))
+
+    def to_board(self, data: bytes) -> bytes:
+        """What the host sent, as the board gets it (the tail of an unfinished frame held back)."""
+        out = bytearray()
+        chunks = bytes(data).split(DELIMITER)
+        tail = chunks.pop()
+        for chunk in chunks:
+            if self._passing:
+                self._passing = False
+                out += chunk
+            else:
+                out += self.swap(bytes(self._partial) + chunk)
+                self._partial.clear()
+            out += DELIMITER
+        if self._passing:
+            out += tail
+        else:
+            self._partial += tail
+            if len(self._partial) > MAX_ENCODED:        # no frame: the board's decoder skips it
+                out += self._partial
+                self._partial.clear()
+                self._passing = True
+        return bytes(out)
+
+    def reset(self) -> None:
+        """Drop a held partial frame (the port was closed)."""
+        self._partial.clear()
+        self._passing = False
+
+
 class TruthLog:
     """Ground truth of the emulated robot as CSV (the HIL test's speed reference).
 
@@ -216,8 +298,10 @@ class BoardEmulator:
         self.rng = np.random.default_rng(config.seed)
         self.wire = WireFaults(faults, self.rng)
         self.port = PtyPort(config.link)
-        self.decoder = FrameDecoder(version=faults.version)   # a board of another version rejects our frames
-        self.firmware = BoardFirmware(FirmwareParams(watchdog=config.watchdog, control_dt=config.control_dt))
+        # The board, booted at board time 0 (its BOARD_INFO queued); ValueError for parameters it refuses.
+        self.firmware = BoardFirmware(watchdog=config.watchdog, control_dt=config.control_dt)
+        self.version = VersionSwap(faults.version) if faults.version != PROTOCOL_VERSION else None
+        self.monitor = FrameDecoder(version=faults.version)   # the summary's counts of what the host sent
         self.sim = RobotSim(seed=config.seed)
         gait = GaitTable.default().lookup(config.speed)
         self.sim.reset(config.seed, InitialState.from_gait(gait, stance='left'))
@@ -225,11 +309,9 @@ class BoardEmulator:
         self._frozen = None if config.physics else self.sim.sensors()
         self.truth = TruthLog(config.truth_log, config.truth_period)
         self.held = config.hold_until_armed
-        self.seq = 0
         self.ticks = 0
         self.overruns = 0
-        self.frames_rx = 0
-        self.received = Counter()            # valid host frames by message type
+        self.received = Counter()            # valid host frames by message type (the wire monitor's)
         self._was_armed = False
         self._reconnect_at: Optional[float] = None
         self._reset_done = False
@@ -246,7 +328,6 @@ class BoardEmulator:
         self.port.open()
         where = f'{self.port.slave_path}' + (f' (link {self.config.link})' if self.config.link else '')
         self.log(f'board emulator: serving on {where}')
-        self.send(self.firmware.info())
         dt = self.config.control_dt
         wall_dt = dt / self.config.time_scale
         start = time.monotonic()
@@ -282,10 +363,12 @@ class BoardEmulator:
     def close(self) -> None:
         self.port.close()
         self.truth.close()
+        stats = self.monitor.stats
         self.log(f'board emulator: stopped after {self.ticks} ticks ({self.overruns} pauses of the board clock), '
-                 f'{self.frames_rx} frames received, {self.decoder.stats.bad_total} bad, '
+                 f'{stats.frames} frames received, {stats.bad_total} bad, '
                  f'{self.wire.frames_dropped} sent frames dropped, {self.wire.bytes_corrupted} bytes corrupted')
-        self.log('board emulator: servo ' + ', '.join(f'{k} {v}' for k, v in self.firmware.health().items()))
+        self.log('board emulator: board counters since boot: '
+                 + ', '.join(f'{k} {v}' for k, v in self.firmware.health().items()))
         self.log('board emulator: received ' + (', '.join(f'{k} {v}' for k, v in sorted(self.received.items()))
                                                  or 'nothing'))
         if self.disarmed_commands_wall:
@@ -304,52 +387,56 @@ class BoardEmulator:
             return
         self.receive(now)
         reading = self._frozen if self._frozen is not None else self.sim.sensors()
-        counts = np.rint(reading.position / self.resolution).astype(np.int64)
-        out = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']),
-                                    reading.yaw_rate)
-        if self.firmware.armed != self._was_armed:
-            self.log_arming(now, int(self.firmware.faults))
-        if self.firmware.armed:
+        counts = np.rint(reading.position / self.resolution).astype(np.int64).tolist()
+        _, torque = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']),
+                                          reading.yaw_rate)
+        status = self.firmware.status()
+        armed = bool(status.armed)
+        if armed != self._was_armed:
+            self.log_arming(now, status)
+        if armed:
             self.held = False
-        self.sim.motors_enabled = self.firmware.armed
+        self.sim.motors_enabled = armed
         if self.config.physics:
-            self.sim.apply_impedance(JointImpedance(n, effort=float(t)) for n, t in zip(MOTOR_NAMES, out.torque))
-        for message in out.messages:
-            self.send(message)
+            self.sim.apply_impedance(JointImpedance(n, effort=t) for n, t in zip(MOTOR_NAMES, torque))
+        self.send(self.firmware.tx_take())
         self.port.write(self.wire.due(self.wire_time))
         if self.config.physics and not self.held:
             self.sim.step(1)
-        self.truth.maybe_write(now, self.sim, self.firmware.armed)
+        self.truth.maybe_write(now, self.sim, armed)
 
     def receive(self, now: float) -> None:
+        """The host's bytes since the last period, through the wire's damage, to the board."""
         data = self.port.read()
         if not data:
             return
-        bad_before = self.decoder.stats.bad_total
-        packets = self.decoder.feed(self.wire.corrupt(data, self.faults.corrupt_rx_rate))
-        for _ in range(self.decoder.stats.bad_total - bad_before):
-            self.firmware.rx_error()
-        for packet in packets:
-            self.frames_rx += 1
-            name = type(packet.message).__name__
-            self.received[name] += 1
-            if name in ('Impedance', 'Current') and not self.firmware.armed:
-                self.received[f'{name}(disarmed)'] += 1
-                self.disarmed_commands_wall[1:] = [time.time()]
-            for reply in self.firmware.receive(packet, now):
-                self.send(reply)
+        data = self.wire.corrupt(data, self.faults.corrupt_rx_rate)
+        packets = self.monitor.feed(data)
+        if packets:
+            armed = self.firmware.armed
+            for packet in packets:
+                name = type(packet.message).__name__
+                self.received[name] += 1
+                if name in ('Impedance', 'Current') and not armed:
+                    self.received[f'{name}(disarmed)'] += 1
+                    self.disarmed_commands_wall[1:] = [time.time()]
+        if self.version is not None:
+            data = self.version.to_board(data)
+        self.firmware.receive_bytes(data, now)
 
-    def log_arming(self, now: float, faults: int) -> None:
+    def log_arming(self, now: float, status) -> None:
         """Say when the motors go on or off (board time, and wall time for the tests)."""
-        self._was_armed = self.firmware.armed
-        names = ','.join(f.name for f in Fault if f and faults & f) or 'none'
-        last = self.firmware.last_heartbeat_at
+        self._was_armed = bool(status.armed)
+        names = ','.join(f.name for f in Fault if f and status.faults & f) or 'none'
         self.log(f'board emulator: {"ARMED" if self._was_armed else "DISARMED"} at t={now:.4f} s '
-                 f'(wall {time.time():.4f}; faults {names}; last heartbeat at t={last:.4f} s)')
+                 f'(wall {time.time():.4f}; faults {names}; last heartbeat at t={status.last_heartbeat_at:.4f} s)')
 
-    def send(self, message: Message) -> None:
-        self.seq = (self.seq + 1) & 0xFFFF
-        self.wire.outgoing(encode_frame(message, self.seq, version=self.faults.version), self.wire_time)
+    def send(self, data: bytes) -> None:
+        """The board's TX bytes onto the wire, frame by frame (each may be dropped, damaged, delayed)."""
+        for frame in board_frames(data):
+            if self.version is not None:
+                frame = self.version.from_board(frame)
+            self.wire.outgoing(frame, self.wire_time)
 
     def scheduled_faults(self, now: float) -> None:
         """Reset and disconnect at their emulator times; ``now`` is the board clock."""
@@ -357,14 +444,15 @@ class BoardEmulator:
         if f.reset_at is not None and not self._reset_done and t >= f.reset_at:
             self._reset_done = True
             self.log(f'board emulator: board reset at t={now:.3f} s (wall {time.time():.4f})')
-            self.seq = 0
-            self.send(self.firmware.boot(now))
+            self.firmware.boot(now)          # the firmware reboots: its state gone, a BOARD_INFO queued
         if f.disconnect_at is not None and not self._disconnect_done and t >= f.disconnect_at:
             self._disconnect_done = True
             self._reconnect_at = t + f.disconnect_for
             self.log(f'board emulator: disconnected at t={t:.3f} s (wall {time.time():.4f}) for {f.disconnect_for:g} s')
             self.port.close()
-            self.decoder.reset()
+            self.monitor.reset()
+            if self.version is not None:
+                self.version.reset()
         if self._reconnect_at is not None and t >= self._reconnect_at:
             self._reconnect_at = None
             self.port.open()

@@ -1,4 +1,4 @@
-"""``board_emulator``: the motor board on a pty, backed by the MuJoCo robot.
+"""``board_emulator``: the motor board (its C firmware) on a pty, backed by the MuJoCo robot.
 
     board_emulator --link /tmp/lls_board [--speed 1.0] [--truth-log truth.csv]
                    [--corrupt 0.01] [--corrupt-rx 0.005] [--drop 0.001] [--latency 0.002]
@@ -52,7 +52,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     f.add_argument('--disconnect-for', type=float, default=1.0, help='... for this long [s]')
     f.add_argument('--reset-at', type=float, help='the board reboots at this time [s]')
     f.add_argument('--protocol-version', type=int, default=PROTOCOL_VERSION,
-                   help=f'speak this protocol version (the host expects {PROTOCOL_VERSION})')
+                   help=f'speak this protocol version (the host expects {PROTOCOL_VERSION}; the frames\' '
+                        'version byte is swapped between the firmware and the wire)')
     f.add_argument('--garbage', action='store_true', help='not the board: send random bytes')
     return ap.parse_args(argv)
 
@@ -104,7 +105,11 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     print(f'board_emulator: {set_priority(args.priority)}', flush=True)
-    emulator = BoardEmulator(config, faults, log=lambda text: print(text, flush=True))
+    try:
+        emulator = BoardEmulator(config, faults, log=lambda text: print(text, flush=True))
+    except ValueError as err:           # board parameters the firmware refuses (e.g. --watchdog 0)
+        print(f'board_emulator: {err}', file=sys.stderr)
+        return 2
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: emulator.stop())
     emulator.run()

@@ -1,7 +1,8 @@
 """The host's end of the board protocol v2 as a pure state machine (docs/serial_protocol.md, section 4).
 
-:class:`HostSession` is to the host what :class:`.board_firmware.BoardFirmware`
-is to the board: no port, no thread, no clock of its own. The transport
+:class:`HostSession` is to the host what the firmware's state machine
+(``lls_board/firmware/src/board.c``) is to the board: no port, no thread, no
+clock of its own. The transport
 (:class:`lls_sim.bridge.serial_backend.SerialBackend`) feeds it what it read
 (:meth:`HostSession.receive`, with ``now`` [s, monotonic]), tells it about the
 port (:meth:`on_port_open`, :meth:`on_port_lost`), lets it act on time

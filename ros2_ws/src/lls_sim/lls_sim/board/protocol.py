@@ -323,12 +323,6 @@ class Impedance:
         return cls(v[0], v[1], *cols)
 
 
-def age_us(now_us: int, sample_time_us: int) -> int:
-    """How long before ``now_us`` the (32-bit, wrapping) ``sample_time_us`` was [us]; 0 if it is ahead."""
-    age = (now_us - sample_time_us) & TIME_US_MASK
-    return 0 if age >= 1 << 31 else age
-
-
 @dataclass(frozen=True)
 class Current:
     """Host -> board: winding current setpoints [A] of the channels in ``mask`` (no feedback law)."""
