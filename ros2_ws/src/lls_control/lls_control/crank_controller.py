@@ -35,6 +35,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from lls_control.leg_plans import MIN_MOVE_TIME
+
 
 @dataclass(frozen=True)
 class CrankGains:
@@ -67,5 +69,6 @@ class CrankGains:
             raise ValueError(f"CrankGains.reset_profile must be 'hermite' or 'ramp_hold', got {self.reset_profile!r}")
         if not (0.0 < self.stance_time_weight <= 1.0):
             raise ValueError(f"CrankGains.stance_time_weight must be in (0, 1], got {self.stance_time_weight!r}")
-        if not (self.min_reset_time > 0.0):
-            raise ValueError(f"CrankGains.min_reset_time must be > 0 s, got {self.min_reset_time!r}")
+        if not (MIN_MOVE_TIME[0] <= self.min_reset_time <= MIN_MOVE_TIME[1]):
+            raise ValueError(f"CrankGains.min_reset_time must be in [{MIN_MOVE_TIME[0]}, {MIN_MOVE_TIME[1]}] s "
+                             f"(the board's range), got {self.min_reset_time!r}")

@@ -38,6 +38,10 @@ YAW_TD_MAX = math.pi / 2.0       # |the yaw hold's touch-down yaw| [rad] (gaits:
 YAW_RATE_TD_MAX = 50.0           # |its touch-down yaw rate| [rad/s] (gaits: about 1 rad/s)
 STANCE_TIME_MAX = 2.0            # its stance time [s] (gaits: 0.1-0.4 s)
 STEP_INDEX_MAX = 2**32 - 1
+#: The board's configured times [s] (servo.h: LLS_MIN_MOVE_TIME_*, LLS_STEP_PERIOD_MAX): the shortest crank
+#: reset and hip recirculation, and the first prediction of a stance's duration.
+MIN_MOVE_TIME = (1.0e-3, 1.0)
+STEP_PERIOD_MAX = 10.0
 
 
 class PlanReject(str, Enum):

@@ -43,7 +43,7 @@ from lls_control.contact_events import DebounceParams, LegEvent
 from lls_control.crank_controller import CrankGains
 from lls_control.crank_trajectory import CrankProfile
 from lls_control.impedance import JointImpedance
-from lls_control.leg_plans import StancePlan, SwingPlan
+from lls_control.leg_plans import STEP_PERIOD_MAX, StancePlan, SwingPlan
 from lls_control.swing_controller import SwingGains
 
 SIDES = ("left", "right")
@@ -71,8 +71,9 @@ class ServoConfig:
 
     def __post_init__(self) -> None:
         CrankProfile(self.l0, self.l_dev, 1.0)   # validates l0, l_dev
-        if not (math.isfinite(self.step_period) and self.step_period > 0.0):
-            raise ValueError(f"ServoConfig.step_period must be > 0 s, got {self.step_period!r}")
+        if not (0.0 < self.step_period <= STEP_PERIOD_MAX):
+            raise ValueError(f"ServoConfig.step_period must be in (0, {STEP_PERIOD_MAX}] s (the board's range), "
+                             f"got {self.step_period!r}")
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from lls_control.leg_plans import MIN_MOVE_TIME
+
 
 @dataclass(frozen=True)
 class SwingGains:
@@ -57,5 +59,6 @@ class SwingGains:
             raise ValueError(f"SwingGains.kp must be > 0 N m/rad, got {self.kp!r}")
         if not (0.0 < self.recirculation_fraction <= 1.0):
             raise ValueError(f"SwingGains.recirculation_fraction must be in (0, 1], got {self.recirculation_fraction!r}")
-        if not self.min_recirculation_time > 0.0:
-            raise ValueError(f"SwingGains.min_recirculation_time must be > 0 s, got {self.min_recirculation_time!r}")
+        if not (MIN_MOVE_TIME[0] <= self.min_recirculation_time <= MIN_MOVE_TIME[1]):
+            raise ValueError(f"SwingGains.min_recirculation_time must be in [{MIN_MOVE_TIME[0]}, {MIN_MOVE_TIME[1]}] s "
+                             f"(the board's range), got {self.min_recirculation_time!r}")

@@ -111,6 +111,7 @@ lls_frame_status lls_frame_decoder_push(lls_frame_decoder *decoder, uint8_t byte
         if (d->discarding) {           /* the over-long run ends here (already counted) */
             d->discarding = 0u;
             d->length = 0u;
+            d->body_length = 0u;       /* another chunk has ended: no body (framing.h) */
             return LLS_FRAME_NONE;
         }
         if (d->length == 0u) {

@@ -42,14 +42,16 @@ lls_config_result lls_servo_config_check(const lls_servo_config *c)
     if (!(isfinite(c->l_dev) && c->l_dev >= 0.0 && c->l_dev < c->l0)) {
         return LLS_CONFIG_L_DEV;
     }
-    if (!(isfinite(c->step_period) && c->step_period > 0.0)) {
+    if (!(c->step_period > 0.0 && c->step_period <= LLS_STEP_PERIOD_MAX)) {
         return LLS_CONFIG_STEP_PERIOD;
     }
-    if (!(c->crank.min_reset_time > 0.0 && c->crank.stance_time_weight > 0.0 && c->crank.stance_time_weight <= 1.0
+    if (!(c->crank.min_reset_time >= LLS_MIN_MOVE_TIME_LOWER && c->crank.min_reset_time <= LLS_MIN_MOVE_TIME_UPPER
+          && c->crank.stance_time_weight > 0.0 && c->crank.stance_time_weight <= 1.0
           && c->crank.reset_profile <= LLS_RESET_HERMITE)) {
         return LLS_CONFIG_CRANK_TIMING;
     }
-    if (!(c->swing.min_recirculation_time > 0.0 && c->swing.stance_time_weight > 0.0
+    if (!(c->swing.min_recirculation_time >= LLS_MIN_MOVE_TIME_LOWER
+          && c->swing.min_recirculation_time <= LLS_MIN_MOVE_TIME_UPPER && c->swing.stance_time_weight > 0.0
           && c->swing.stance_time_weight <= 1.0)) {
         return LLS_CONFIG_SWING_TIMING;
     }

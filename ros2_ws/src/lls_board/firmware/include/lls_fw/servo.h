@@ -47,23 +47,29 @@ extern "C" {
 #define LLS_RESET_HERMITE 1u     /* cubic with rate omega at both ends */
 
 typedef struct {
-    double min_reset_time;        /* [s] > 0: bounds the reset speed */
+    double min_reset_time;        /* [s], [LLS_MIN_MOVE_TIME_LOWER, _UPPER]: bounds the reset speed */
     uint8_t reset_profile;        /* LLS_RESET_RAMP_HOLD / LLS_RESET_HERMITE */
     uint8_t adapt_stance_time;    /* predict the swing from the measured stances */
     double stance_time_weight;    /* that prediction's exponential weight, (0, 1] */
 } lls_crank_timing;
 
 typedef struct {
-    double min_recirculation_time; /* [s] > 0 */
+    double min_recirculation_time; /* [s], [LLS_MIN_MOVE_TIME_LOWER, _UPPER] */
     uint8_t adapt_stance_time;
     double stance_time_weight;     /* (0, 1] */
 } lls_swing_timing;
+
+/* Bounds of the configured times [s]: a stance's first prediction, and the shortest crank reset
+ * and hip recirculation (outside them the servo's references would overflow or divide by ~0). */
+#define LLS_STEP_PERIOD_MAX 10.0
+#define LLS_MIN_MOVE_TIME_LOWER 1.0e-3
+#define LLS_MIN_MOVE_TIME_UPPER 1.0
 
 /* What the board is configured with once (the plans bring the gains). */
 typedef struct {
     double l0;                 /* eq. (1) rest length [m] > 0 */
     double l_dev;              /* eq. (1) crank length [m], [0, l0) */
-    double step_period;        /* first prediction of a stance's duration [s] > 0 */
+    double step_period;        /* first prediction of a stance's duration [s], (0, LLS_STEP_PERIOD_MAX] */
     lls_crank_timing crank;
     lls_swing_timing swing;
     uint32_t debounce_samples; /* consecutive samples a new switch state must persist, >= 1 */
