@@ -103,9 +103,12 @@ def main() -> int:
     ap.add_argument("--vector", nargs="+", choices=sorted(sv.VECTORS), help="these stored vectors only")
     args = ap.parse_args()
     report = build()
+    elf = "lls_mps2_an500.elf"
     for line in report.splitlines():
-        if "flash" in line or "RAM" in line:
-            print(f"firmware ELF (lls_mps2_an500.elf) {line.strip()}")
+        if line.strip().endswith(".elf") and "QEMU test" not in line:
+            elf = line.strip().rsplit("/", 1)[-1]          # build_firmware.sh names each ELF before its sizes
+        elif "flash" in line or "RAM" in line:
+            print(f"firmware ELF ({elf}) {line.strip()}")
     print(servo_code_size())
     WORK.mkdir(parents=True, exist_ok=True)
     names = ["level_1.0"] if args.smoke else (args.vector or sorted(sv.VECTORS))

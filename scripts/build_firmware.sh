@@ -5,9 +5,11 @@
 #      the same CMakeLists colcon uses)                -> ros2_ws/build_firmware/host
 #      and the test programs of firmware/test/qemu as host executables, with the
 #      QEMU instruction-count plugin (libinsn_count_plugin.so) -> ros2_ws/build_firmware/host_tests
-#   2. board (needs arm-none-eabi-gcc + newlib): the firmware ELF for QEMU's
-#      mps2-an500 (Cortex-M7) and the QEMU test ELFs   -> ros2_ws/build_firmware/mps2_an500
-#      then prints the firmware's flash and RAM use against the board's budget
+#   2. board (needs arm-none-eabi-gcc + newlib): the firmware ELFs for QEMU's
+#      mps2-an500 (Cortex-M7: lls_mps2_an500.elf, and lls_mps2_an500_pil.elf for the
+#      processor in the loop, scripts/board_pil.py) and the QEMU test ELFs
+#                                                      -> ros2_ws/build_firmware/mps2_an500
+#      then prints each firmware's flash and RAM use against the board's budget
 #      (64 KiB / 16 KiB; the link itself fails past it).
 # Without the cross compiler only the host part is built and the apt line to run
 # is printed; that is a failure only with --require-arm.
@@ -101,15 +103,18 @@ configure "$FW/port/mps2_an500" "$OUT/mps2_an500" \
     -DCMAKE_TOOLCHAIN_FILE="$FW/cmake/arm-none-eabi.cmake" -DCMAKE_BUILD_TYPE=Release
 run cmake --build "$OUT/mps2_an500" --parallel "$JOBS"
 
-ELF="$OUT/mps2_an500/lls_mps2_an500.elf"
-echo "    ${ELF#"$ROOT"/}"
-arm-none-eabi-size "$ELF" | sed 's/^/    /'
-arm-none-eabi-size "$ELF" | awk -v fb=$FLASH_BUDGET -v rb=$RAM_BUDGET -v stack="$(arm-none-eabi-size -A "$ELF" | awk '$1 == ".stack" {print $2}')" '
-    NR == 2 {
-        flash = $1 + $2; ram = $2 + $3
-        printf "    flash (text + data):        %6d B of %d B (64 KiB) = %5.1f %%\n", flash, fb, 100 * flash / fb
-        printf "    RAM   (data + bss + stack): %6d B of %d B (16 KiB) = %5.1f %%  (stack %d B)\n", ram, rb, 100 * ram / rb, stack
-    }'
+# The plain port (SysTick ticks) and the processor-in-the-loop build (the plant's frames are the tick:
+# scripts/board_pil.py runs it), each with the board linked in.
+for ELF in "$OUT/mps2_an500/lls_mps2_an500.elf" "$OUT/mps2_an500/lls_mps2_an500_pil.elf"; do
+    echo "    ${ELF#"$ROOT"/}"
+    arm-none-eabi-size "$ELF" | sed 's/^/    /'
+    arm-none-eabi-size "$ELF" | awk -v fb=$FLASH_BUDGET -v rb=$RAM_BUDGET -v stack="$(arm-none-eabi-size -A "$ELF" | awk '$1 == ".stack" {print $2}')" '
+        NR == 2 {
+            flash = $1 + $2; ram = $2 + $3
+            printf "    flash (text + data):        %6d B of %d B (64 KiB) = %5.1f %%\n", flash, fb, 100 * flash / fb
+            printf "    RAM   (data + bss + stack): %6d B of %d B (16 KiB) = %5.1f %%  (stack %d B)\n", ram, rb, 100 * ram / rb, stack
+        }'
+done
 for t in "$OUT"/mps2_an500/qemu_tests/*.elf; do
     [ -e "$t" ] && echo "    QEMU test: ${t#"$ROOT"/}   (run: scripts/run_qemu_test.sh ${t#"$ROOT"/})"
 done

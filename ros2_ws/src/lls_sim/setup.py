@@ -28,6 +28,7 @@ setup(
             'supervisor = lls_sim.nodes.supervisor:main',
             'recorder = lls_sim.nodes.recorder:main',
             'board_emulator = lls_sim.board.emulator_cli:main',
+            'board_pil = lls_sim.board.pil_cli:main',
             'plot_recording = lls_sim.recording.plot_recording:main',
             'lls_analysis = lls_sim.rigid_body.cli:main',
             'lls_sim_run = lls_sim.mujoco_model.cli:main',

@@ -3,9 +3,11 @@
  *
  * All hardware access goes through lls_fw/hal.h; the board's work per tick
  * (read the sensors, step the servo, write the currents, serve the host link)
- * is lls_board_tick(). Until the board state machine provides it, the weak
- * placeholder below does nothing (the core is linked whole, so a strong
- * lls_board_tick anywhere in the core (src/) replaces it without touching this file).
+ * is lls_board_tick(), which board_main.c defines (the board state machine,
+ * lls_fw/board.h). The weak placeholder below, which does nothing, is what a
+ * link without board_main.c gets (a strong lls_board_tick anywhere replaces it
+ * without touching this file). The tick is SysTick's on the plain build and the
+ * plant's SENSOR frame on the processor-in-the-loop build (hal_mps2.c).
  */
 #include <stdint.h>
 

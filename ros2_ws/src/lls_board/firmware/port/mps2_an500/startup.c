@@ -54,6 +54,7 @@ void UART0TX_Handler(void) LLS_WEAK_FAULT;
 void UART1RX_Handler(void) LLS_WEAK_FAULT;
 void UART1TX_Handler(void) LLS_WEAK_FAULT;
 void UARTOVF_Handler(void) LLS_WEAK_FAULT;
+void ETHERNET_Handler(void) LLS_WEAK_FAULT;
 
 /* Cortex-M7 system registers. */
 #define LLS_SCB_CPACR (*(volatile uint32_t *)0xE000ED88u)
@@ -64,7 +65,8 @@ void UARTOVF_Handler(void) LLS_WEAK_FAULT;
 
 /* 16 system exceptions + the AN500's 32 interrupts (QEMU hw/arm/mps2.c: num-irq 32).
  * IRQ numbers on mps2-an385/386/500: UART0 RX 0 / TX 1, UART1 RX 2 / TX 3,
- * UART2 RX 4 / TX 5, timers 8, 9, dual timer 10, UART0-2 overflow (ORed) 12. */
+ * UART2 RX 4 / TX 5, timers 8, 9, dual timer 10, UART0-2 overflow (ORed) 12,
+ * the LAN9118 Ethernet controller 13. */
 #define LLS_NUM_IRQ 32u
 typedef void (*lls_vector)(void);
 __attribute__((section(".isr_vector"), used)) const lls_vector lls_vector_table[16u + LLS_NUM_IRQ] = {
@@ -85,7 +87,7 @@ __attribute__((section(".isr_vector"), used)) const lls_vector lls_vector_table[
     UART0RX_Handler, UART0TX_Handler, UART1RX_Handler, UART1TX_Handler,   /* 0-3 */
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,           /* 4-7 */
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,           /* 8-11 */
-    UARTOVF_Handler, Fault_Handler, Fault_Handler, Fault_Handler,         /* 12-15 */
+    UARTOVF_Handler, ETHERNET_Handler, Fault_Handler, Fault_Handler,      /* 12-15 */
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,           /* 16-19 */
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,           /* 20-23 */
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,           /* 24-27 */
