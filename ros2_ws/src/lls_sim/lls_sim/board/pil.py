@@ -488,6 +488,11 @@ class PilHarness:
     def stop(self) -> None:
         self._running = False
 
+    @property
+    def last_reply(self) -> Optional[Actuator]:
+        """The board's latest ACTUATOR frame of a period (None before the first): its outputs now."""
+        return self._last_reply
+
     # ------------------------------------------------------------ program
     def run(self) -> None:
         """Start QEMU, meet the board, serve until :meth:`stop` or the duration; QEMU is stopped at the end."""
