@@ -16,7 +16,6 @@ import os
 import shutil
 import sys
 import time
-import tty
 from pathlib import Path
 
 import pytest
@@ -25,6 +24,7 @@ from lls_sim.board.emulator import TruthLog
 from lls_sim.board.framing import FrameDecoder, encode_frame
 from lls_sim.board.pil import CHANNELS, QemuBoard, decode_actuator, default_elf, encode_sensor
 from lls_sim.board.protocol import BoardInfo, Hello, State
+from lls_sim.board.pty_port import open_host_end, read_available
 from ros_processes import read_text, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent
@@ -45,24 +45,6 @@ def qemu_and_firmware():
     for elf in (default_elf(), PLAIN_ELF):
         if not elf.exists():
             pytest.fail(f'{elf} not found: run scripts/build_firmware.sh (needs gcc-arm-none-eabi)', pytrace=False)
-
-
-def open_host_pty(path):
-    fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
-    tty.setraw(fd)
-    return fd
-
-
-def read_all(fd) -> bytes:
-    out = b''
-    while True:
-        try:
-            chunk = os.read(fd, 65536)
-        except BlockingIOError:
-            return out
-        if not chunk:
-            return out
-        out += chunk
 
 
 def meet(board) -> int:
@@ -96,8 +78,8 @@ def test_each_sensor_frame_is_one_period_answered_by_its_actuator_frame(channel)
     board.start()
     try:
         seq = meet(board)
-        host = open_host_pty(board.pty_path)
-        read_all(host)                                            # BOARD_INFO of the boot, early STATEs
+        host = open_host_end(board.pty_path)
+        read_available(host)                                            # BOARD_INFO of the boot, early STATEs
         counts = (123, -4567, 89, 1 << 20)
         replies = [period(board, seq + k, 500 + k, counts) for k in range(20)]
         assert [r.seq for r in replies] == [seq + k for k in range(20)]
@@ -111,7 +93,7 @@ def test_each_sensor_frame_is_one_period_answered_by_its_actuator_frame(channel)
         assert period(board, seq + 21, 521, counts).bad_frames == bad_before + 1
         # The board's time is the frames' clock: the STATEs of those periods carry it, and the counts.
         decoder = FrameDecoder()
-        states = [p.message for p in decoder.feed(read_all(host)) if isinstance(p.message, State)]
+        states = [p.message for p in decoder.feed(read_available(host)) if isinstance(p.message, State)]
         assert states, 'no STATE on UART0'
         assert {s.board_time_us for s in states} <= {1000 * (500 + k) for k in range(22)}
         assert all(tuple(s.counts) == counts for s in states)
@@ -123,7 +105,7 @@ def test_each_sensor_frame_is_one_period_answered_by_its_actuator_frame(channel)
             time.sleep(0.001)
             period(board, seq + 22 + k, 522 + k, counts)
             k += 1
-            infos = [p.message for p in decoder.feed(read_all(host)) if isinstance(p.message, BoardInfo)]
+            infos = [p.message for p in decoder.feed(read_available(host)) if isinstance(p.message, BoardInfo)]
         assert len(infos) == 1 and infos[0].boot_count == 1, infos
         seq, clock = seq + 22 + k, 522 + k
         # More host bytes between two ticks than UART0's 256-byte ring: held back, none lost.
@@ -134,7 +116,7 @@ def test_each_sensor_frame_is_one_period_answered_by_its_actuator_frame(channel)
         for k in range(60):
             time.sleep(0.02)                                        # a slow tick: 20 ms
             period(board, seq + k, clock + k, counts)
-            out += read_all(host)
+            out += read_available(host)
         infos = [p.message for p in decoder.feed(out) if isinstance(p.message, BoardInfo)]
         assert len(infos) == 60, f'{len(infos)} BOARD_INFOs for 60 HELLOs'
         os.close(host)
@@ -148,17 +130,17 @@ def test_the_plain_firmware_is_a_board_on_its_uart0():
     board = QemuBoard(elf=PLAIN_ELF, channel='uart1-pty')       # UART1 unused by this build
     board.start()
     try:
-        host = open_host_pty(board.pty_path)
+        host = open_host_end(board.pty_path)
         decoder = FrameDecoder()
         deadline = time.monotonic() + 20
         infos = []
         while not infos and time.monotonic() < deadline:
             os.write(host, encode_frame(Hello(1), 1))
             time.sleep(0.2)
-            infos = [p.message for p in decoder.feed(read_all(host)) if isinstance(p.message, BoardInfo)]
+            infos = [p.message for p in decoder.feed(read_available(host)) if isinstance(p.message, BoardInfo)]
         assert infos, board.qemu_output()
         time.sleep(0.5)
-        states = [p.message for p in decoder.feed(read_all(host)) if isinstance(p.message, State)]
+        states = [p.message for p in decoder.feed(read_available(host)) if isinstance(p.message, State)]
         assert len(states) > 20, f'{len(states)} STATEs in 0.5 s (one every 5 ms expected)'
         times = [s.board_time_us for s in states]
         assert times == sorted(times) and times[-1] > times[0]

@@ -28,7 +28,6 @@ import select
 import shutil
 import threading
 import time
-import tty
 
 import numpy as np
 import pytest
@@ -43,6 +42,7 @@ from lls_sim.board.host_session import HostSession, SessionParams, board_config
 from lls_sim.board.pil import PilConfig, PilHarness, default_elf
 from lls_sim.board.protocol import (BoardInfo, Fault, Heartbeat, PlanAck, PlanResult, State, Status,
                                     SEQ_MODULO, plan_message, seq_delta)
+from lls_sim.board.pty_port import open_host_end, read_available
 
 #: Board seconds per wall second: the margin a host on a shared 2-core machine needs (the board's
 #: watchdog counts board time; a host stalled in wall time looks half as long to it).
@@ -108,24 +108,6 @@ def board(tmp_path):
     assert not failed, f'the PIL harness stopped: {failed[0]} ({lines[-3:]})'
 
 
-def open_host_pty(path):
-    fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
-    tty.setraw(fd)
-    return fd
-
-
-def read_all(fd) -> bytes:
-    out = b''
-    while True:
-        try:
-            chunk = os.read(fd, 65536)
-        except BlockingIOError:
-            return out
-        if not chunk:
-            return out
-        out += chunk
-
-
 def write_all(fd, data: bytes) -> None:
     while data:
         try:
@@ -141,8 +123,8 @@ class Host:
     def __init__(self, harness, params=PARAMS):
         self.harness = harness
         self.port = harness.board.host_port
-        self.fd = open_host_pty(self.port)
-        read_all(self.fd)                         # the boot's BOARD_INFO and STATEs: before this host
+        self.fd = open_host_end(self.port)
+        read_available(self.fd)                         # the boot's BOARD_INFO and STATEs: before this host
         self.session = HostSession(self.port, board_config(SERVO, params), params)
         self.tap = FrameDecoder()
         self.states, self.acks, self.infos = [], [], []
@@ -169,7 +151,7 @@ class Host:
     def pump(self, tick=True) -> None:
         """Read what the board sent; then (``tick``) let the session act: heartbeats, re-sends; write its output."""
         now = time.monotonic()
-        data = read_all(self.fd)
+        data = read_available(self.fd)
         if data:
             self.session.receive(data, now)
             for packet in self.tap.feed(data):

@@ -35,22 +35,35 @@ static int fraction_valid(double fraction)
     return fraction > 0.0 && fraction <= 1.0;
 }
 
+/* The checks both kinds of plan start with, in order: the side, every field finite, the step's
+ * range, the PD gains. */
+static lls_plan_result common_problem(uint8_t side, const double *values, unsigned n, int64_t step, double kp,
+                                      double kd)
+{
+    if (!side_valid(side)) {
+        return LLS_PLAN_BAD_SIDE;
+    }
+    if (!all_finite(values, n)) {
+        return LLS_PLAN_NOT_FINITE;
+    }
+    if (!step_in_range(step)) {
+        return LLS_PLAN_STEP_PAST;
+    }
+    if (!gains_valid(kp, kd)) {
+        return LLS_PLAN_GAIN_RANGE;
+    }
+    return LLS_PLAN_LOADED;
+}
+
 lls_plan_result lls_stance_plan_check(const lls_stance_plan *plan, int64_t current_step)
 {
     const double values[] = {plan->omega, plan->crank_phase_td, plan->kp, plan->kd, plan->reset_fraction,
                              plan->yaw_kp, plan->yaw_kd, plan->yaw_td, plan->yaw_rate_td, plan->stance_time,
                              plan->course};
-    if (!side_valid(plan->side)) {
-        return LLS_PLAN_BAD_SIDE;
-    }
-    if (!all_finite(values, sizeof values / sizeof values[0])) {
-        return LLS_PLAN_NOT_FINITE;
-    }
-    if (!step_in_range(plan->step_index)) {
-        return LLS_PLAN_STEP_PAST;
-    }
-    if (!gains_valid(plan->kp, plan->kd)) {
-        return LLS_PLAN_GAIN_RANGE;
+    const lls_plan_result common = common_problem(plan->side, values, sizeof values / sizeof values[0],
+                                                  plan->step_index, plan->kp, plan->kd);
+    if (common != LLS_PLAN_LOADED) {
+        return common;
     }
     if (!(plan->omega > 0.0 && plan->omega <= LLS_OMEGA_MAX)) {
         return LLS_PLAN_OMEGA_RANGE;
@@ -79,17 +92,10 @@ lls_plan_result lls_swing_plan_check(const lls_swing_plan *plan, int64_t current
 {
     const double values[] = {plan->hip_target, plan->kp, plan->kd, plan->inertia_feedforward,
                              plan->recirculation_fraction};
-    if (!side_valid(plan->side)) {
-        return LLS_PLAN_BAD_SIDE;
-    }
-    if (!all_finite(values, sizeof values / sizeof values[0])) {
-        return LLS_PLAN_NOT_FINITE;
-    }
-    if (!step_in_range(plan->step_index)) {
-        return LLS_PLAN_STEP_PAST;
-    }
-    if (!gains_valid(plan->kp, plan->kd)) {
-        return LLS_PLAN_GAIN_RANGE;
+    const lls_plan_result common = common_problem(plan->side, values, sizeof values / sizeof values[0],
+                                                  plan->step_index, plan->kp, plan->kd);
+    if (common != LLS_PLAN_LOADED) {
+        return common;
     }
     {
         /* The hip target on the leg's own side: + for the left leg, - for the right. */

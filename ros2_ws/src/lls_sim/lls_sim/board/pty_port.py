@@ -15,6 +15,26 @@ import tty
 from typing import Optional
 
 
+def open_host_end(path: str) -> int:
+    """Open the slave end (``path``) as a host opens a serial port: raw, non-blocking; the descriptor."""
+    fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+    tty.setraw(fd)
+    return fd
+
+
+def read_available(fd: int) -> bytes:
+    """Every byte that can be read from a non-blocking descriptor now (b'' if none, or at its end)."""
+    out = b''
+    while True:
+        try:
+            chunk = os.read(fd, 65536)
+        except BlockingIOError:
+            return out
+        if not chunk:
+            return out
+        out += chunk
+
+
 class PtyPort:
     """Non-blocking master side of a pty pair, with an optional symlink to the slave."""
 
