@@ -4,9 +4,11 @@
 
 Prints three layers so the cost is attributable:
   physics   mujoco.mj_step alone, 2 substeps per 1 ms control period (the floor);
-  RobotSim  + setpoints and drive envelope into MuJoCo's affine actuators and the casters once
-            per period, the stance switch every substep;
-  closed    + sensors, contact events, planner and the four controllers at 1 kHz (the runner).
+  RobotSim  + the plant's period in C (lls_plant: setpoints and drive envelope into MuJoCo's affine
+            actuators and the casters once per period, the stance switch and claws every substep);
+  closed    + the firmware's servo in C each period, the host's planner at the events (the runner).
+The bar (issue 28): the closed loop at >= 0.7 of raw mj_step (benchmarks/bench_graph.py measures it
+in alternating chunks, fairer on this machine).
 """
 from __future__ import annotations
 
@@ -62,7 +64,8 @@ def main() -> None:
     result = run(RunConfig(speed=1.0, duration=args.duration, record=False), design=coarse)
     print(f"closed loop, 1 ms physics step:      {_rtf(args.duration, result.wall_time)}"
           f"  [{len(result.events) // 4} strides, {'FAILED ' + result.failure if result.failed else 'ok'}]")
-    print(f"target: >= 200x real time (load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+    print(f"bar: the closed loop at >= 0.7 of raw mj_step (benchmarks/bench_graph.py); load average now "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
 
 if __name__ == "__main__":
