@@ -63,6 +63,12 @@ PARAMETERS = (
 )
 
 
+#: The recorder's node name (run_stack.sh --record) and what a run's recording must hold from its start.
+RECORDER_NODE = 'recorder'
+RECORDED_TOPICS = ('/joint_states', '/diagnostics', '/gait_events', '/foot_contact')
+RECORDED_SIM_TOPICS = ('/ground_truth/odom', '/ground_truth/leg_forces', '/clock')
+
+
 def parse_speed_step(text: str):
     """'T:V' -> (T, V) or None; ParameterError naming the parameter otherwise."""
     if not text:
@@ -223,10 +229,15 @@ class Supervisor(Node):
                  and self.count_subscribers('/touchdown_targets') >= 2)
         if chain and self.p['wait_for_recorder']:
             sim = self.diag.get('backend') == 'mujoco'
-            return (self.count_subscribers('/joint_states') >= 1 and self.count_subscribers('/diagnostics') >= 2
-                    and (not sim or (self.count_subscribers('/ground_truth/odom') >= 2
-                                     and self.count_subscribers('/clock') >= 1)))
+            topics = RECORDED_TOPICS + (RECORDED_SIM_TOPICS if sim else ())
+            return all(self.recorder_takes(topic) for topic in topics)
         return chain
+
+    def recorder_takes(self, topic: str) -> bool:
+        """Whether the recorder node subscribes to ``topic`` (by its name: a count of subscribers cannot
+        tell the recorder from the graph's own nodes, and a short lockstep run ends in well under the
+        recorder's discovery period)."""
+        return any(info.node_name == RECORDER_NODE for info in self.get_subscriptions_info_by_topic(topic))
 
     def on_arm_reply(self, future) -> None:
         self.arm_call = None
