@@ -101,15 +101,8 @@ def load() -> ctypes.CDLL:
         "lls_board_servo": (ctypes.c_void_p, [board]),
         "lls_board_config": (_P(ConfigMsgC), [board]),
     }
-    for name, (restype, argtypes) in signatures.items():
-        function = getattr(lib, name)
-        function.restype, function.argtypes = restype, argtypes
-    for index, mirror in MIRRORS:
-        size = lib.lls_abi_size(index)
-        if size != ctypes.sizeof(mirror):
-            raise ImportError(f"{fw.library_path()}: {mirror.__name__} is {ctypes.sizeof(mirror)} bytes here and "
-                              f"{size} in the library: lls_board/board.py and firmware/include/lls_fw disagree "
-                              "(rebuild, or update the mirror)")
+    fw.declare(lib, signatures)
+    fw.check_mirrors(fw.library_path(), MIRRORS, lib.lls_abi_size, "lls_board/board.py")
     return lib
 
 

@@ -114,18 +114,25 @@ def _declare(lib: ctypes.CDLL) -> None:
         "lls_servo_get_counters": (_P(ServoCountersC), [servo]),
         "lls_impedance_torque": (c_double, [_P(JointSetpointC), c_double, c_double, c_double]),
     }
+    declare(lib, signatures)
+
+
+def declare(lib: ctypes.CDLL, signatures: dict) -> None:
+    """Set each named function's (restype, argtypes) from ``signatures`` (the bindings of this package and
+    of lls_plant)."""
     for name, (restype, argtypes) in signatures.items():
         function = getattr(lib, name)
         function.restype, function.argtypes = restype, argtypes
 
 
-def _check_layouts(lib: ctypes.CDLL, path: Path) -> None:
-    for index, mirror in MIRRORS:
-        size = lib.lls_abi_size(index)
+def check_mirrors(path: Path, mirrors, size_of, binding: str) -> None:
+    """ImportError naming the first mirror (abi index, ctypes.Structure) whose size differs from the
+    library's ``size_of(index)``: ``binding`` and the C headers disagree."""
+    for index, mirror in mirrors:
+        size = size_of(index)
         if size != ctypes.sizeof(mirror):
             raise ImportError(f"{path}: {mirror.__name__} is {ctypes.sizeof(mirror)} bytes here and {size} in the "
-                              "library: the binding and firmware/include/lls_fw disagree (rebuild, or update the "
-                              "mirror in lls_board/firmware_library.py)")
+                              f"library: {binding} and the C headers disagree (rebuild, or update the mirror)")
 
 
 @functools.lru_cache(maxsize=None)
@@ -136,7 +143,7 @@ def load() -> ctypes.CDLL:
         raise FileNotFoundError(f"no firmware library at {path}: run scripts/setup.sh (it builds lls_board)")
     lib = ctypes.CDLL(str(path))
     _declare(lib)
-    _check_layouts(lib, path)
+    check_mirrors(path, MIRRORS, lib.lls_abi_size, "lls_board/firmware_library.py")
     return lib
 
 

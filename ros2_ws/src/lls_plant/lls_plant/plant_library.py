@@ -106,12 +106,6 @@ def load() -> ctypes.CDLL:
         "lls_loop_finish": (None, [loop]),
         "lls_loop_run": (ctypes.c_int, [loop, c_int64, c_double, c_int64, c_int64]),
     }
-    for name, (restype, argtypes) in signatures.items():
-        function = getattr(lib, name)
-        function.restype, function.argtypes = restype, argtypes
-    for index, mirror in MIRRORS:
-        size = lib.lls_plant_abi_size(index)
-        if size != ctypes.sizeof(mirror):
-            raise ImportError(f"{path}: {mirror.__name__} is {ctypes.sizeof(mirror)} bytes here and {size} in the "
-                              "library (update lls_plant/plant_library.py)")
+    fw.declare(lib, signatures)
+    fw.check_mirrors(path, MIRRORS, lib.lls_plant_abi_size, "lls_plant/plant_library.py")
     return lib
