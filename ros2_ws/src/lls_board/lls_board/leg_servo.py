@@ -156,6 +156,16 @@ class GaitServo:
         """The address of the firmware's lls_servo state (for C code that runs this servo's periods)."""
         return ctypes.addressof(self._state)
 
+    def snapshot(self) -> bytes:
+        """The firmware's whole servo state now (it holds no pointers), for :meth:`restore`."""
+        return self._state.raw
+
+    def restore(self, state: bytes) -> None:
+        """Back to a :meth:`snapshot` of a servo of the same configuration."""
+        if len(state) != len(self._state):
+            raise ValueError(f"a servo snapshot is {len(self._state)} bytes, got {len(state)}")
+        ctypes.memmove(self._state, state, len(state))
+
     # ---------------------------------------------------------------- plans
     def offer(self, plan: Plan, time: float) -> int:
         """Load a plan; the firmware's verdict (lls_plan_result: 0 loaded, 1 a re-send, else the reason)."""

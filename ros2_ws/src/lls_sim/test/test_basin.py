@@ -6,6 +6,7 @@ import pytest
 
 from lls_control.conventions import velocity_from_heading
 from lls_sim.basin.monte_carlo import Row, fit_logistic, limit_95, monte_carlo, tasks
+from lls_sim.basin import mujoco_trial
 from lls_sim.basin.mujoco_trial import TrialSpec, run_trial
 from lls_sim.basin.perturbation import KINDS, MAX_SIZE, Perturbation, sample
 from lls_sim.basin.rigid_trial import RigidTrialSpec, perturbed_state, rigid_trial
@@ -34,6 +35,61 @@ def test_the_robot_recovers_from_nothing_and_not_from_a_large_push():
     assert calm.recovered and calm.speed_after == pytest.approx(calm.speed_before, rel=0.05)
     hard = run_trial(TrialSpec(1.0, Perturbation("lateral", MAX_SIZE["lateral"], 0.5), settle=2.0, recovery=2.0))
     assert not hard.recovered and hard.reason
+
+
+def _trial_from_t0(spec: TrialSpec) -> tuple:
+    """The trial of mujoco_trial's docstring run in one pass from t = 0, written out here (no snapshot):
+    settle, push at the phase of the stride after the first left touch-down at or after ``settle`` with
+    two strides before it, recover; (recovered, reason, speed before, speed after)."""
+    from lls_control.contact_events import EventKind
+    from lls_control.gait_planner import initial_gait
+    from lls_control.gait_table import GaitTable
+    from lls_plant import plant_library as pl
+    from lls_sim.mujoco_model.robot_sim import RobotSim
+    from lls_sim.mujoco_model.runner import ClosedLoop, ControllerConfig, check_physical
+
+    table, config = GaitTable.default(), ControllerConfig()
+    sim = RobotSim(seed=spec.seed)
+    loop = ClosedLoop(sim, initial_gait(table, spec.speed, config.speed_loop), config, table=table,
+                      commanded=spec.speed)
+    marks, push_at, end, pushed_mark, last_event = [], math.inf, math.inf, None, 0.0
+    while sim.time < end:
+        stop_time = min(end, push_at if pushed_mark is None else math.inf)
+        status = loop.advance(2**62, stop_time, 50, 0)
+        events = loop.tick() if status == pl.EVENTS or (status == pl.STOP and sim.time < stop_time) else []
+        for e in events:
+            last_event = sim.time
+            if e.kind == EventKind.TOUCHDOWN and e.side == "left":
+                marks.append((e.time, float(sim.data.qpos[0]), float(sim.data.qpos[1])))
+                if math.isinf(push_at) and e.time >= spec.settle and len(marks) >= 3:
+                    push_at = e.time + spec.perturbation.phase * (marks[-1][0] - marks[-2][0])
+                    end = push_at + spec.recovery
+        if pushed_mark is None and sim.time >= push_at:
+            mujoco_trial._push(sim, spec.perturbation)
+            pushed_mark = len(marks)
+        if loop.period % 50 == 0 and check_physical(sim, last_event):
+            return False, check_physical(sim, last_event), math.nan, math.nan
+    speed = [math.hypot(b[1] - a[1], b[2] - a[2]) / (b[0] - a[0])
+             for a, b in ((marks[pushed_mark - 3], marks[pushed_mark - 1]), (marks[-3], marks[-1]))]
+    if abs(speed[1] / speed[0] - 1.0) > spec.tolerance:
+        return False, f"speed {speed[1]:.3f} m/s after, {speed[0]:.3f} before", speed[0], speed[1]
+    return True, "", speed[0], speed[1]
+
+
+def test_trials_from_the_shared_settled_start_are_the_trials_from_t0_to_the_bit():
+    """run_trial restores one settled start per speed: after other trials ran on it, each result is
+    the one-pass run's (a fall, a recovery, one pushed at the very start of the stride)."""
+    mujoco_trial.settled_gait.cache_clear()
+    specs = [TrialSpec(1.0, Perturbation("lateral", 0.55, 0.3), settle=2.0, recovery=1.5),
+             TrialSpec(1.0, Perturbation("yaw", 0.01, 0.9), settle=2.0, recovery=1.5),
+             TrialSpec(1.0, Perturbation("speed", -0.2, 0.0), settle=2.0, recovery=1.5)]
+    got = [run_trial(s) for s in specs] + [run_trial(specs[0])]
+    assert mujoco_trial.settled_gait.cache_info().misses == 1
+    want = [_trial_from_t0(s) for s in specs] + [_trial_from_t0(specs[0])]
+    for r, w in zip(got, want):
+        assert (r.recovered, r.reason) == w[:2]
+        assert [repr(r.speed_before), repr(r.speed_after)] == [repr(w[2]), repr(w[3])]
+    assert {w[0] for w in want} == {True, False}
 
 
 def test_the_logistic_fit_recovers_a_known_curve():

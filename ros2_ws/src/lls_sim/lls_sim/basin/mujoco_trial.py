@@ -6,9 +6,16 @@ robot's gains), is pushed at the requested phase of the next stride, and runs
 and its speed over the last two strides is within ``tolerance`` of its speed over the
 two strides before the push. Its heading may have changed: nothing the robot senses
 without a gyro holds it, and the gait does not try to.
+
+Every trial at one speed starts the same way: the settling run and the touch-down the push
+is timed from do not depend on the push. So that start is run once per process and speed
+(:func:`settled_gait`, a :meth:`ClosedLoop.snapshot`), and each trial restores it and runs on:
+the same result, to the bit, as a trial run from t = 0 (test_basin.py), for 4 s of robot time
+per trial instead of 7.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -18,7 +25,7 @@ from lls_control.gait_table import GaitTable
 from lls_plant import plant_library as pl
 
 from ..mujoco_model.robot_sim import RobotSim
-from ..mujoco_model.runner import ClosedLoop, ControllerConfig, check_physical
+from ..mujoco_model.runner import ClosedLoop, ControllerConfig, LoopSnapshot, check_physical
 from .perturbation import PUSH_DURATION, Perturbation
 
 #: the fall checks' period [control periods]
@@ -65,33 +72,82 @@ def _speed(marks: list) -> float:
     return math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
 
 
-def run_trial(spec: TrialSpec) -> TrialResult:
+@dataclass(frozen=True)
+class SettledGait:
+    """The shared start of a speed's trials: the loop just after the left touch-down the push is
+    timed from (the first at or after ``settle`` s with two strides before it), or the fall before."""
+
+    loop: ClosedLoop
+    snapshot: LoopSnapshot
+    marks: tuple            # (t, x, y) at each left touch-down so far
+    last_event: float       # [s] the last leg event's period
+    failure: str            # '' or why the robot fell while settling
+
+    @property
+    def touchdown(self) -> float:
+        return self.marks[-1][0]
+
+    @property
+    def stride(self) -> float:
+        return self.marks[-1][0] - self.marks[-2][0]
+
+
+def _host_turn(loop: ClosedLoop, stop_time: float) -> list:
+    """Whole periods in C until the host is needed (an event, a plan due) or ``stop_time``, then
+    the period the host answers in Python: its events (none if the loop stopped otherwise)."""
+    status = loop.advance(NO_PERIOD_LIMIT, stop_time, CHECK_EVERY, 0)
+    handover = status == pl.STOP and loop.sim.time < stop_time
+    return loop.tick() if status == pl.EVENTS or handover else []
+
+
+def _mark_left_touchdowns(events: list, loop: ClosedLoop, marks: list) -> bool:
+    """Add (t, x, y) of each left touch-down in ``events`` to ``marks``; whether there was one."""
+    found = False
+    for e in events:
+        if e.kind == EventKind.TOUCHDOWN and e.side == "left":
+            x, y = (float(v) for v in loop.sim.data.qpos[:2])
+            marks.append((e.time, x, y))
+            found = True
+    return found
+
+
+def _settle(speed: float, seed: int, settle: float) -> SettledGait:
+    """Run the closed loop at ``speed`` until the touch-down the push is timed from."""
     table = GaitTable.default()
     config = ControllerConfig()
-    sim = RobotSim(seed=spec.seed)
-    loop = ClosedLoop(sim, initial_gait(table, spec.speed, config.speed_loop), config, table=table,
-                      commanded=spec.speed)
-    marks = []                  # (t, x, y) at each left touch-down
-    push_at = end = math.inf
-    pushed_mark = None
-    last_event = 0.0
-    while sim.time < end:
-        # Whole periods in C until the host is needed (an event, a plan due) or the push or the end;
-        # then what a period of this loop does in Python, in the same order.
-        stop_time = min(end, push_at if pushed_mark is None else math.inf)
-        status = loop.advance(NO_PERIOD_LIMIT, stop_time, CHECK_EVERY, 0)
-        handover = status == pl.STOP and sim.time < stop_time
-        events = loop.tick() if status == pl.EVENTS or handover else []
+    loop = ClosedLoop(RobotSim(seed=seed), initial_gait(table, speed, config.speed_loop), config, table=table,
+                      commanded=speed)
+    marks, last_event = [], 0.0
+    while True:
+        events = _host_turn(loop, math.inf)
         if events:
-            last_event = sim.time
-            for e in events:
-                if e.kind == EventKind.TOUCHDOWN and e.side == "left":
-                    x, y = (float(v) for v in sim.data.qpos[:2])
-                    marks.append((e.time, x, y))
-                    if math.isinf(push_at) and e.time >= spec.settle and len(marks) >= 3:
-                        stride = marks[-1][0] - marks[-2][0]
-                        push_at = e.time + spec.perturbation.phase * stride
-                        end = push_at + spec.recovery
+            last_event = loop.sim.time
+            if _mark_left_touchdowns(events, loop, marks) and marks[-1][0] >= settle and len(marks) >= 3:
+                return SettledGait(loop, loop.snapshot(), tuple(marks), last_event, "")
+        if loop.period % CHECK_EVERY == 0:
+            failure = check_physical(loop.sim, last_event)
+            if failure:
+                return SettledGait(loop, loop.snapshot(), tuple(marks), last_event, failure)
+
+
+@functools.lru_cache(maxsize=8)
+def settled_gait(speed: float, seed: int, settle: float) -> SettledGait:
+    """:func:`_settle`, once per process and arguments (a trial restores its snapshot and runs on)."""
+    return _settle(speed, seed, settle)
+
+
+def recover(spec: TrialSpec, start: SettledGait) -> TrialResult:
+    """From ``start`` (restored), the push at its phase of the stride, and ``spec.recovery`` s more."""
+    if start.failure:
+        return TrialResult(False, start.failure, math.nan, math.nan)
+    loop = start.loop
+    loop.restore(start.snapshot)
+    sim, marks, last_event = loop.sim, list(start.marks), start.last_event
+    push_at = start.touchdown + spec.perturbation.phase * start.stride
+    end = push_at + spec.recovery
+    pushed_mark = None
+    while True:
+        # the rest of the period the host answered: the push when due, the fall checks
         if pushed_mark is None and sim.time >= push_at:
             _push(sim, spec.perturbation)
             pushed_mark = len(marks)
@@ -99,8 +155,19 @@ def run_trial(spec: TrialSpec) -> TrialResult:
             failure = check_physical(sim, last_event)
             if failure:
                 return TrialResult(False, failure, math.nan, math.nan)
+        if sim.time >= end:
+            break
+        events = _host_turn(loop, min(end, push_at if pushed_mark is None else math.inf))
+        if events:
+            last_event = sim.time
+            _mark_left_touchdowns(events, loop, marks)
     before = _speed(marks[pushed_mark - 3:pushed_mark])
     after = _speed(marks[-3:])
     if abs(after / before - 1.0) > spec.tolerance:
         return TrialResult(False, f"speed {after:.3f} m/s after, {before:.3f} before", before, after)
     return TrialResult(True, "", before, after)
+
+
+def run_trial(spec: TrialSpec) -> TrialResult:
+    """One trial: the speed's settled start (run once per process), then :func:`recover`."""
+    return recover(spec, settled_gait(spec.speed, spec.seed, spec.settle))

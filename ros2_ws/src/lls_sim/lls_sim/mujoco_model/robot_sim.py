@@ -20,6 +20,7 @@ foot contacts ``left``, ``right``.  World frame REP-103.
 """
 from __future__ import annotations
 
+import copy
 import ctypes
 import math
 from dataclasses import dataclass, field
@@ -41,6 +42,12 @@ from .robot_params import RobotDesign
 from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading, TruthSample, YawRateGyro
 
 JOINT_NAMES = ("left_hip", "left_crank", "right_hip", "right_crank")
+#: What of the model the plant changes as it runs (the pins' anchors, the stance damper, the actuators'
+#: affine terms and drive envelope): a snapshot keeps it with the data.
+MUTABLE_MODEL_FIELDS = ("eq_data", "tendon_damping", "actuator_biasprm", "actuator_forcerange")
+#: RobotSim's own Python state as it runs (deep-copied into a snapshot)
+MUTABLE_SIM_FIELDS = ("setpoints", "encoders", "gyro", "_rng", "transitions", "grip_loss", "_torque",
+                      "_torque_stale")
 
 
 @dataclass(frozen=True)
@@ -84,6 +91,18 @@ class InitialState:
                          other: gait.phase_td + math.pi / 2.0 + gait.omega * gait.step_period},
             crank_rate={stance: gait.omega, other: gait.omega},
         )
+
+
+@dataclass(frozen=True)
+class SimSnapshot:
+    """A RobotSim's state at one instant (:meth:`RobotSim.snapshot`); it restores into that RobotSim only."""
+
+    owner: int                       # id() of the RobotSim
+    data: mujoco.MjData
+    model: dict                      # MUTABLE_MODEL_FIELDS: copies
+    plant: bytes                     # the lls_plant struct
+    python: dict                     # MUTABLE_SIM_FIELDS: deep copies
+    gyro_block: Optional[np.ndarray]
 
 
 class RobotSim:
@@ -300,6 +319,30 @@ class RobotSim:
         rest = [i for i in range(m.nv) if i not in cols]
         rhs = -jacp[:2, rest] @ d.qvel[rest]
         d.qvel[cols] = np.linalg.solve(jacp[:2, cols], rhs)
+
+    # --- snapshots ------------------------------------------------------------------------
+    def snapshot(self) -> "SimSnapshot":
+        """This sim's whole state now (MuJoCo's data, what the plant changed in the model, the plant, the
+        sensors' and commands' Python state), to :meth:`restore` into this same sim later."""
+        return SimSnapshot(owner=id(self), data=copy.copy(self.data),
+                           model={f: getattr(self.model, f).copy() for f in MUTABLE_MODEL_FIELDS},
+                           plant=bytes(self.plant),
+                           python=copy.deepcopy({f: getattr(self, f) for f in MUTABLE_SIM_FIELDS}),
+                           gyro_block=self._gyro_block)
+
+    def restore(self, snap: "SimSnapshot") -> None:
+        """Back to the state of :meth:`snapshot` ``snap``, taken of this sim: the run goes on as it
+        would have from there, to the bit."""
+        if snap.owner != id(self):
+            raise ValueError("a RobotSim snapshot restores only into the RobotSim it was taken of")
+        mujoco.mj_copyData(self.data, self.model, snap.data)
+        for f, values in snap.model.items():
+            getattr(self.model, f)[:] = values
+        ctypes.memmove(ctypes.addressof(self.plant), snap.plant, len(snap.plant))   # its pointers: this model and data
+        for f, value in copy.deepcopy(snap.python).items():
+            setattr(self, f, value)
+        self._gyro_block = snap.gyro_block     # the block the plant points into (never written after)
+        self._sensor_cache = None
 
     # --- commands -------------------------------------------------------------------------
     def apply_impedance(self, commands: Iterable[JointImpedance], stamp: Optional[float] = None) -> None:

@@ -14,6 +14,7 @@ gait of the paper's Fig. 7, computed with lls_sim.rigid_body) is used.
 """
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -276,6 +277,31 @@ class ClosedLoop:
 
     def references(self) -> np.ndarray:
         return np.array(self.servo.references(self.sim.time))
+
+    def snapshot(self) -> "LoopSnapshot":
+        """The whole loop's state now, between periods (the robot, the board's servo, the host's planner
+        and hand-over, the C loop): :meth:`restore` makes this loop go on from here as it would have,
+        to the bit. Sweeps that share a start run it once (lls_sim.basin.mujoco_trial)."""
+        host = copy.deepcopy({"host": self.host, "handover": self.handover, "events": self.events})
+        return LoopSnapshot(self.sim.snapshot(), self.servo.snapshot(), bytes(self._loop), host)
+
+    def restore(self, snap: "LoopSnapshot") -> None:
+        """Back to :meth:`snapshot` ``snap`` of this loop."""
+        self.sim.restore(snap.sim)
+        self.servo.restore(snap.servo)
+        ctypes.memmove(ctypes.addressof(self._loop), snap.loop, len(snap.loop))  # its pointers: this plant, servo
+        host = copy.deepcopy(snap.host)
+        self.host, self.handover, self.events = host["host"], host["handover"], host["events"]
+
+
+@dataclass(frozen=True)
+class LoopSnapshot:
+    """A ClosedLoop's state between two periods (:meth:`ClosedLoop.snapshot`); restores into that loop."""
+
+    sim: object              # robot_sim.SimSnapshot
+    servo: bytes             # the firmware's lls_servo
+    loop: bytes              # the C loop (lls_loop)
+    host: dict               # deep copies of the host's planner, the hand-over and the events so far
 
 
 @dataclass(frozen=True)
