@@ -245,3 +245,104 @@ def test_the_sim_backend_takes_the_ground_truth_with_every_nth_sample_only():
             assert truth.time == sample.time
     with pytest.raises(ValueError, match='truth_decimation'):
         MujocoBackend(1.0, truth_decimation=0)
+
+
+def _period_by_period(backend, host, periods):
+    """The expectation of the lockstep fast path: ``periods`` periods stepped one at a time
+    (begin_period, the hand-over due, end_period), each event answered by ``host`` after its
+    period, its plans handed over ``DEFAULT_DELAY_PERIODS`` later (lls_control.plan_handover)."""
+    from lls_control.plan_handover import PlanHandover
+
+    handover = PlanHandover()
+    for stance, swing in host.initial_plans().values():
+        backend.load_plan(stance)
+        backend.load_plan(swing)
+    backend.arm()
+    for period in range(periods):
+        events = backend.begin_period()
+        handover.expect(period, events)
+        plans, missing = handover.release(period)
+        assert not missing
+        for plan in plans:
+            backend.load_plan(plan)
+        backend.end_period()
+        for e in events:
+            for plan in host.on_event(e):
+                plan = handover.offer(plan)
+                if plan is not None:
+                    backend.load_plan(plan)
+    return backend.poll()
+
+
+def _sample_fields(sample):
+    return (sample.time, sample.position.tolist(), sample.velocity.tolist(), sample.effort.tolist(),
+            dict(sample.contacts), sample.step_index, sample.yaw_rate)
+
+
+@pytest.mark.parametrize('plans_come', ['at_once', 'when_waited_for'])
+def test_lockstep_runs_periods_in_c_with_the_samples_and_events_of_period_by_period_stepping(plans_come):
+    """2 s of the bridge core over the MuJoCo backend (its periods in C between the hand-overs and the
+    events, chunks of 1 to 1000 periods; the plans given at once or only once the stepping waits for
+    them) give exactly the samples, ground truth and events of the same backend stepped period by
+    period."""
+    periods = 2000
+    reference = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)
+    expected = _period_by_period(reference, gait_controller(reference.gait), periods)
+    backend = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)
+    core = BridgeCore(backend, BridgeParams(lockstep=True))
+    host = gait_controller(backend.gait)
+    for stance, swing in host.initial_plans().values():
+        core.on_plan(stance)
+        core.on_plan(swing)
+    core.arm(0.0)
+    samples, truths, events, refusals, pending = [], [], [], [], []
+    chunks = (1, 7, 20, 1000, 3, 5)         # chunk ends off and on the samples' periods
+    calls = 0
+    while core.periods < periods:
+        core.step_lockstep(0.0, max_periods=min(chunks[calls % len(chunks)], periods - core.periods))
+        calls += 1
+        update = backend.poll()
+        samples += update.samples
+        truths += update.truths
+        events += update.events
+        refusals += update.refusals
+        pending += [plan for e in update.events for plan in host.on_event(e)]
+        if plans_come == 'at_once' or core.waiting is not None:
+            for plan in pending:
+                core.on_plan(plan)
+            pending = []
+    assert core.periods == periods and (core.waits == 0) == (plans_come == 'at_once')
+    assert len(expected.events) > 20 and len(expected.samples) == 1 + periods // 5
+    assert events == list(expected.events)
+    assert [_sample_fields(s) for s in samples] == [_sample_fields(s) for s in expected.samples]
+    assert truths == list(expected.truths)
+    assert backend.servo.stance_plans_late == 0 and backend.servo.swing_plans_late == 0
+    assert refusals == [] and expected.refusals == ()
+
+
+def test_the_sim_backends_run_periods_loads_a_queued_plan_in_its_first_period_as_end_period_does():
+    """A plan queued between two runs (not held for a hand-over: a swing plan re-targeting the swing
+    leg's hip at once) reaches the servo in the first period run_periods steps, as with begin_period +
+    end_period: the same samples after it, which differ from those without the plan."""
+    import dataclasses
+
+    def run(fast, plan):
+        backend = MujocoBackend(1.0, seed=0)
+        backend.arm()
+        for chunk in (50, 100):
+            if fast:
+                assert backend.run_periods(chunk) == (chunk, ())
+            else:
+                for _ in range(chunk):
+                    assert backend.begin_period() == ()
+                    backend.end_period()
+            if plan is not None:
+                backend.load_plan(plan)
+                plan = None
+        return [_sample_fields(s) for s in backend.poll().samples]
+
+    swing = gait_controller(MujocoBackend(1.0).gait).initial_plans()['right'][1]
+    retarget = dataclasses.replace(swing, step_index=1, hip_target=swing.hip_target + 0.1)
+    expected = run(False, retarget)
+    assert run(True, retarget) == expected
+    assert run(False, None) != expected

@@ -17,7 +17,8 @@ control period. It only:
 A simulated backend also advances time (:meth:`Backend.begin_period` senses
 the switches and returns the events, :meth:`Backend.end_period` commands the
 joints and steps the physics), so a lockstep host can answer an event's
-plans within that event's own period.
+plans within that event's own period; :meth:`Backend.run_periods` steps
+whole periods up to the next one with events (the MuJoCo backend: in C).
 """
 from __future__ import annotations
 
@@ -142,6 +143,18 @@ class Backend(abc.ABC):
     def end_period(self) -> None:
         """Simulation: command the joints from the servo and step the physics one period."""
         raise NotImplementedError(f'{type(self).__name__} is not simulated: its periods run on the board')
+
+    def run_periods(self, count: int) -> Tuple[int, Tuple[LegEvent, ...]]:
+        """Simulation: up to ``count`` whole periods, each as begin_period + end_period would step it;
+        (periods finished, events). Stops early at a period whose sensing gives events: that period is
+        then begun (its events returned), for the caller to finish with end_period. Call it with no
+        period begun. This default steps period by period; a backend may run them faster."""
+        for finished in range(count):
+            events = self.begin_period()
+            if events:
+                return finished, events
+            self.end_period()
+        return count, ()
 
     def ground_truth(self):
         """Simulation ground truth, or None where there is none (hardware)."""

@@ -169,35 +169,60 @@ class BridgeCore:
 
         Stops early to wait for plans that are due, and after a period with events, so that the
         caller publishes them at once: the graph makes their plans while the next periods, up to
-        the hand-over, are stepped.
+        the hand-over, are stepped. The periods before the next hand-over run in the backend
+        (:meth:`Backend.run_periods`: in C for MuJoCo); the hand-over's period and an event's are
+        finished here.
         """
         stepped = 0
         events = ()
         while stepped < max_periods and self.state == 'armed' and not events:
             if not self.period_begun:
-                events = self.backend.begin_period()
+                free = self._periods_before_handover(max_periods - stepped)
+                if free > 0:
+                    ran, events = self.backend.run_periods(free)
+                    self._count_periods(ran)
+                    stepped += ran
+                    if not events:
+                        continue        # at the hand-over's period or at max_periods
+                else:
+                    events = self.backend.begin_period()
                 self.handover.expect(self.period, events)
                 self.period_begun = True
-            plans, missing = self.handover.release(self.period) if self.handover.due else ((), ())
-            for plan in plans:
-                self.backend.load_plan(plan)
-            if missing:
-                waiting = {(self._source_of_kind(kind), side, step) for kind, side, step in missing}
-                if self.waiting is None:
-                    self.waiting, self.wait_started, self.wait_reported = waiting, now, now
-                    self.waits += 1
-                self.waiting = waiting
-                self._report_wait(now)
+            if not self._hand_over(now):
                 return stepped
-            if self.waiting is not None:
-                self.waited += now - self.wait_started
-                self.waiting = None
             self.backend.end_period()
             self.period_begun = False
-            self.period += 1
-            self.periods += 1
+            self._count_periods(1)
             stepped += 1
         return stepped
+
+    def _periods_before_handover(self, limit: int) -> int:
+        """How many of the next ``limit`` periods can run before the period a hand-over is due in."""
+        if not self.handover.due:
+            return limit
+        return max(0, min(limit, min(self.handover.due.values()) - self.period))
+
+    def _count_periods(self, n: int) -> None:
+        self.period += n
+        self.periods += n
+
+    def _hand_over(self, now: float) -> bool:
+        """The plans due in the period begun to the backend; False (waiting) if some have not come."""
+        plans, missing = self.handover.release(self.period) if self.handover.due else ((), ())
+        for plan in plans:
+            self.backend.load_plan(plan)
+        if missing:
+            waiting = {(self._source_of_kind(kind), side, step) for kind, side, step in missing}
+            if self.waiting is None:
+                self.waiting, self.wait_started, self.wait_reported = waiting, now, now
+                self.waits += 1
+            self.waiting = waiting
+            self._report_wait(now)
+            return False
+        if self.waiting is not None:
+            self.waited += now - self.wait_started
+            self.waiting = None
+        return True
 
     def _report_wait(self, now: float) -> None:
         if now - self.wait_reported < self.params.lockstep_timeout:

@@ -13,11 +13,15 @@ gains (:meth:`ControllerConfig.servo_config`); the host's plans replace them.
 Plans are queued by :meth:`MujocoBackend.load_plan` (any thread) and loaded
 between :meth:`begin_period` (sense) and :meth:`end_period` (command, step):
 in lockstep within the period of the event they answer, in real time in the
-first period after they arrive, as on the board.
+first period after they arrive, as on the board. :meth:`run_periods` steps
+the periods between in C (lls_plant's ``lls_loop_run``), returning to Python
+only where a sample is due, a period senses events or the caller's count is
+reached: the same periods, samples and events as period-by-period stepping.
 """
 from __future__ import annotations
 
 import collections
+import math
 from typing import Optional, Tuple
 
 import ctypes
@@ -83,7 +87,6 @@ class MujocoBackend(Backend):
         self._refusals: collections.deque = collections.deque(maxlen=1000)
         self._truths: collections.deque = collections.deque(maxlen=1000)
         self._latest: Optional[SensorSample] = None
-        self._periods = 0
         # The periods run in C (lls_plant's closed loop: the plant and this servo), sensed and stepped here.
         self._lib = pl.load()
         self._loop = pl.LoopC()
@@ -159,9 +162,43 @@ class MujocoBackend(Backend):
             self._load_queued(self._loop.begun_time)
         self._lib.lls_loop_finish(self._loop_ref)          # the servo's setpoints, then the plant's period
         self.sim.after_steps()
-        self._periods += 1
-        if self._periods % self.sample_decimation == 0:
+        if self._loop.period % self.sample_decimation == 0:
             self._sample(self.sim.sensors())
+
+    def run_periods(self, count: int) -> Tuple[int, Tuple]:
+        """Up to ``count`` whole periods in C (lls_loop_run), with no Python per period; (periods
+        finished, events). Stops early at a period whose sensing gives events: that period stays begun
+        (its events queued for poll and returned) for end_period to finish. The samples are taken as
+        end_period takes them; plans queued (load_plan) go to the servo in the first period, stepped
+        here as end_period steps it."""
+        if self._loop.begun:
+            raise RuntimeError('run_periods: a period is begun; finish it with end_period first')
+        start = int(self._loop.period)
+        if self._inbox and count > 0:       # the queued plans are loaded within a period begun here
+            events = self.begin_period()
+            if events:
+                return 0, events
+            self.end_period()
+        events = self._run_in_c(start + count)
+        return int(self._loop.period) - start, events
+
+    def _run_in_c(self, stop: int) -> Tuple:
+        """Periods in C until period ``stop`` (()) or one that senses events (begun; its events). C
+        returns after each period that ends on a sample, which is taken here, and when the gyro's
+        errors run out."""
+        while True:
+            status = self._lib.lls_loop_run(self._loop_ref, stop, math.inf, self.sample_decimation, 0)
+            self.sim.after_steps()
+            if status == pl.GYRO:
+                self.sim.refill_gyro()
+            elif status == pl.CHECK:
+                self._sample(self.sim.sensors())
+            elif status == pl.STOP:
+                return ()
+            else:
+                events = leg_events(self._loop.events, self._loop.n_events)
+                self._events.extend(events)
+                return events
 
     def ground_truth(self):
         return self.sim.ground_truth()

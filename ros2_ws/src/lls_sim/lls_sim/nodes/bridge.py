@@ -317,28 +317,41 @@ class Bridge(Node):
         for refusal in update.refusals:
             self.get_logger().error(f'the servo refused {refusal.plan}: {refusal.reason.value}; '
                                     'the leg keeps its last plan', throttle_duration_sec=1.0)
-        truths = update.truths or (None,) * len(update.samples)
-        for sample, truth in zip(update.samples, truths):
-            self.publish_sample(sample, truth)
+        if update.samples:
+            self.publish_samples(update.samples, update.truths or (None,) * len(update.samples))
 
-    def publish_sample(self, sample, truth) -> None:
-        """One sample for observers: built and sent only where somebody subscribes."""
+    def publish_samples(self, samples, truths) -> None:
+        """Samples for observers, oldest first; whether /joint_states and /imu have subscribers is asked
+        once for the batch (a lockstep chunk: 4 samples), not per sample."""
+        joint_states = self.pub_js.get_subscription_count() > 0
+        imu = self.pub_imu.get_subscription_count() > 0
+        for sample, truth in zip(samples, truths):
+            self.publish_sample(sample, truth, joint_states, imu)
+
+    def publish_sample(self, sample, truth, joint_states: bool, imu: bool) -> None:
+        """One sample for observers: each stream built and sent only where it is due and somebody
+        subscribes (``joint_states``, ``imu``); its stamp only made if one is."""
+        n = self.samples_published
+        self.samples_published += 1
+        clock = self.pub_clock is not None and n % self.p['clock_decimation'] == 0
+        truth = truth if self.pub_odom is not None else None     # the backend took it every N-th sample
+        imu = imu and sample.yaw_rate is not None
+        if not (joint_states or imu or clock or truth is not None):
+            return
         stamp = stamp_of(sample.time)
-        if self.pub_js.get_subscription_count() > 0:
+        if joint_states:
             js = JointState(name=list(self.backend.joint_names), position=sample.position.tolist(),
                             velocity=sample.velocity.tolist(),
                             effort=sample.effort.tolist() if sample.effort is not None else [])
             js.header.stamp = stamp
             self.pub_js.publish(js)
-        if sample.yaw_rate is not None and self.pub_imu.get_subscription_count() > 0:
+        if imu:
             self._imu.header.stamp = stamp
             self._imu.angular_velocity.z = sample.yaw_rate
             self.pub_imu.publish(self._imu)
-        n = self.samples_published
-        self.samples_published += 1
-        if self.pub_clock is not None and n % self.p['clock_decimation'] == 0:
+        if clock:
             self.pub_clock.publish(ClockMsg(clock=stamp))
-        if truth is not None and self.pub_odom is not None:     # the backend took it every N-th sample
+        if truth is not None:
             self.publish_ground_truth(truth, stamp)
 
     def publish_ground_truth(self, truth, stamp: Time) -> None:
