@@ -86,6 +86,10 @@ leg_angle_planner:
     heading_integral_limit: 0.1
     # heading hold: steady steer, left + and right -, the traverse stride's (lls_analysis steer; 0 on level ground) [rad]; allowed: [-0.5, 0.5]
     heading_feedforward: 0.0
+    # commanded yaw rate until /cmd_vel says otherwise [rad/s], + counter-clockwise (clamped to the robot's range at the speed); allowed: [-5, 5]
+    yaw_rate: 0.0
+    # the yaw rate followed moves towards the command by at most this [rad/s^2] (a step of the steer unloads the claws); allowed: [0.01, 20]
+    max_yaw_acceleration: 0.5
     # the climb's stride feedback: '' (none: eq. 2 and the speed loop), 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
     climb_feedback: ''
     # the incline whose climb feedback runs [rad], uphill; allowed: [-1.5708, 1.5708]

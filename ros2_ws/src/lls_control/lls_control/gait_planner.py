@@ -23,6 +23,12 @@ contact events: the loop is causal and every layout of the graph plans the
 same stances. Without a gait table (a fixed gait) the speed command is
 ignored.
 
+Yaw rate (lls_control.yaw_rate_command): the commanded yaw rate is latched at
+each touch-down; the heading hold's reference moves at it, and the touch-down
+angles get the turn's feed-forward steer (the rigid-body model's turning gaits,
+lls_control.turning_feedforward). Without a gyro the feed-forward alone turns
+the robot, open loop.
+
 Climbing (a :class:`~lls_control.climb_feedback.ClimbFeedback` given): the
 gait is the feedback's, and each touch-down's plan for the next stance takes
 both inputs, the touch-down angle and eq. (1)'s omega, from the climb's
@@ -48,6 +54,7 @@ from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometr
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
 from lls_control.speed_transition import HANDOVER, SpeedTransition, TransitionParams
+from lls_control.yaw_rate_command import YawRateCommand
 
 
 @dataclass(frozen=True)
@@ -100,7 +107,8 @@ class GaitPlanner:
                  speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
                  commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams(),
                  transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
-                 brake: BrakeParams = BrakeParams(), climb: Optional[ClimbFeedback] = None):
+                 brake: BrakeParams = BrakeParams(), climb: Optional[ClimbFeedback] = None,
+                 yaw_rate: Optional[YawRateCommand] = None):
         #: The climb's stride feedback in a run (None: eq. 2 and the speed loop).
         self.climb = ClimbController(climb) if climb is not None else None
         if climb is not None:
@@ -120,6 +128,7 @@ class GaitPlanner:
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
         self.transition = SpeedTransition(self.regulator.commanded, transition)
         self.heading = HeadingHold(heading)
+        self.yaw_rate = yaw_rate if yaw_rate is not None else YawRateCommand()
         self._schedule_gains()
         for step in (0, 1):                       # the initial plans serve stances 0 and 1
             self.regulator.planned(step, gait.speed)
@@ -149,6 +158,24 @@ class GaitPlanner:
         Clamped to the speed loop's range (CLAMPED), or REJECTED if not finite (the last one is kept).
         """
         return self.regulator.command(speed)
+
+    def command_yaw_rate(self, yaw_rate: float) -> CommandOutcome:
+        """New commanded yaw rate [rad/s] (+ counter-clockwise), followed from the next touch-down.
+
+        Clamped to the robot's range at the commanded speed (CLAMPED), or REJECTED if not finite (the last
+        one is kept)."""
+        return self.yaw_rate.command(yaw_rate, self.regulator.commanded)
+
+    def _steer(self, event: LegEvent) -> None:
+        """The touch-down's steer: the heading hold on the gyro (its reference moving at the yaw rate) with
+        the turn's feed-forward, or without a gyro the feed-forward alone."""
+        rate = self.yaw_rate.on_touchdown(event.time)
+        turn = self.yaw_rate.steer(self.gait.speed)
+        if event.yaw is not None and math.isfinite(event.yaw):
+            self.heading.command_yaw_rate(rate)
+            self.law.steering = self.heading.on_touchdown(event.side, event.yaw, event.time, turn)
+        else:
+            self.law.steering = turn
 
     def _in_table(self, table_speed: float) -> float:
         """``table_speed`` [m/s] clamped to the gait table's range."""
@@ -268,8 +295,7 @@ class GaitPlanner:
         if event.kind == EventKind.TOUCHDOWN:
             self._follow_command()
             self._schedule_gains()
-            if event.yaw is not None and math.isfinite(event.yaw):
-                self.law.steering = self.heading.on_touchdown(event.side, event.yaw)
+            self._steer(event)
         if not self.started:
             # The first stance (step 0) began before the host did: no touch-down event for it.
             self.started = True

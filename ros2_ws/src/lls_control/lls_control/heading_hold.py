@@ -24,6 +24,15 @@ against gravity's pull (lls_sim.rigid_body.traverse: 0.032 rad at 1 deg and
 up what the robot needs beyond the model's. Both are zero by default: on
 level ground and up the fall line the proportional hold is what was measured.
 With gain 0 the hold is off, the feed-forward and the integral with it.
+
+**Turning** (a commanded yaw rate r [rad/s], + counter-clockwise, REP-103):
+the reference moves, ref(t) = ref(t_0) + r (t - t_0), and the error is the
+stride's heading against the reference at the stride heading's own time (the
+mean of the two touch-downs' times). A new rate is taken at the next
+touch-down (:meth:`HeadingHold.command_yaw_rate`), from the reference where it
+then is. The planner adds the turn's feed-forward (``turn`` of
+:meth:`HeadingHold.on_touchdown`: lls_control.turning_feedforward); with the
+hold off that feed-forward alone steers (open loop).
 """
 from __future__ import annotations
 
@@ -67,10 +76,15 @@ class HeadingHold:
 
     def __init__(self, params: HeadingHoldParams = HeadingHoldParams()):
         self.params = params
+        #: the reference heading [rad] at ``reference_time`` [s], moving at ``yaw_rate`` [rad/s]
         self.reference: Optional[float] = None
+        self.reference_time = 0.0
+        self.yaw_rate = 0.0
         self.offset = 0.0
         self.integral = 0.0
+        self._next_yaw_rate = 0.0
         self._yaw: dict = {}
+        self._time: dict = {}
 
     def heading(self) -> Optional[float]:
         """The last stride's heading [rad]: the mean yaw of the last left and right touch-downs."""
@@ -78,19 +92,42 @@ class HeadingHold:
             return None
         return 0.5 * (self._yaw["left"] + self._yaw["right"])
 
-    def on_touchdown(self, side: str, yaw: float) -> float:
-        """A touch-down with the gyro yaw [rad] (the board's integral, unwrapped); the new offset u."""
-        self._yaw[side] = float(yaw)
+    def heading_time(self) -> Optional[float]:
+        """The time [s] the stride's heading is of: the mean of the last left and right touch-downs'."""
+        if len(self._time) < 2:
+            return None
+        return 0.5 * (self._time["left"] + self._time["right"])
+
+    def command_yaw_rate(self, yaw_rate: float) -> None:
+        """The reference's rate [rad/s] (+ counter-clockwise) from the next touch-down on (a finite number:
+        the planner clamps and refuses)."""
+        if not math.isfinite(yaw_rate):
+            raise ValueError(f"HeadingHold yaw rate must be finite, got {yaw_rate!r}")
+        self._next_yaw_rate = float(yaw_rate)
+
+    def reference_at(self, time: float) -> float:
+        """The reference heading [rad] at ``time`` [s] (the hold must have its reference)."""
+        return self.reference + self.yaw_rate * (time - self.reference_time)
+
+    def on_touchdown(self, side: str, yaw: float, time: float = 0.0, turn: float = 0.0) -> float:
+        """A touch-down at ``time`` [s] with the gyro yaw [rad] (the board's integral, unwrapped) and the
+        turn's feed-forward steer ``turn`` [rad]; the new offset u."""
+        self._yaw[side], self._time[side] = float(yaw), float(time)
         p = self.params
-        if p.gain == 0.0:
-            return self.offset                       # off, feed-forward and integral too
-        heading = self.heading()
-        if heading is None:                          # the first touch-down: the steady steer only
-            self.offset = p.feedforward
+        if p.gain == 0.0:                            # off, feed-forward and integral too: the turn open loop
+            self.offset = turn
             return self.offset
+        heading = self.heading()
+        if heading is None:                          # the first touch-down: the steady steers only
+            self.offset = p.feedforward + turn
+            return self.offset
+        now = self.heading_time()
         if self.reference is None:
-            self.reference = heading
-        error = heading - self.reference
+            self.reference, self.reference_time = heading, now
+        if self._next_yaw_rate != self.yaw_rate:     # the new rate from where the reference is
+            self.reference, self.reference_time = self.reference_at(now), now
+            self.yaw_rate = self._next_yaw_rate
+        error = heading - self.reference_at(now)
         self.integral = min(max(self.integral + p.integral_gain * error, -p.integral_limit), p.integral_limit)
-        self.offset = p.feedforward + self.integral + min(max(p.gain * error, -p.limit), p.limit)
+        self.offset = p.feedforward + turn + self.integral + min(max(p.gain * error, -p.limit), p.limit)
         return self.offset

@@ -134,3 +134,30 @@ def test_gait_planner_steers_only_with_a_gyro():
     for (a, b), turn in zip(zip(turned, straight), (0.05, 0.1)):
         sign = 1.0 if a.side == "left" else -1.0
         assert a.beta - b.beta == pytest.approx(sign * 0.2 * turn, abs=1e-9)
+
+
+def test_a_yaw_rate_moves_the_reference_from_the_next_touch_down_at_the_stride_headings_time():
+    hold = HeadingHold(HeadingHoldParams(gain=0.2, limit=0.05))
+    hold.on_touchdown("left", 0.0, time=0.0)
+    hold.on_touchdown("right", 0.0, time=0.2)                 # reference 0 at t = 0.1 (the mean time)
+    hold.command_yaw_rate(0.5)
+    # heading 0.05 at t = 0.3 (touch-downs at 0.4 and 0.2): the reference starts moving there, from 0
+    assert hold.on_touchdown("left", 0.1, time=0.4) == pytest.approx(0.2 * 0.05)
+    assert (hold.reference, hold.reference_time, hold.yaw_rate) == pytest.approx((0.0, 0.3, 0.5))
+    # heading (0.1 + 0.3) / 2 = 0.2 at t = 0.5; the reference there: 0.5 * (0.5 - 0.3) = 0.1
+    assert hold.on_touchdown("right", 0.3, time=0.6) == pytest.approx(0.2 * (0.2 - 0.1))
+    assert hold.reference_at(0.5) == pytest.approx(0.1)
+
+
+def test_the_turns_feedforward_adds_to_the_steer_and_steers_alone_with_the_hold_off():
+    hold = HeadingHold(HeadingHoldParams(gain=0.2, limit=0.05, feedforward=0.01))
+    assert hold.on_touchdown("left", 0.0, 0.0, turn=-0.03) == pytest.approx(0.01 - 0.03)
+    hold.on_touchdown("right", 0.0, 0.2, turn=-0.03)
+    assert hold.on_touchdown("left", 0.04, 0.4, turn=-0.03) == pytest.approx(0.01 - 0.03 + 0.2 * 0.02)
+    off = HeadingHold(HeadingHoldParams(gain=0.0, feedforward=0.01))
+    assert off.on_touchdown("left", 1.0, 0.0, turn=-0.03) == pytest.approx(-0.03)     # open loop: the turn only
+
+
+def test_a_non_finite_yaw_rate_is_refused_by_the_hold():
+    with pytest.raises(ValueError, match="yaw rate"):
+        HeadingHold().command_yaw_rate(math.nan)

@@ -3,7 +3,8 @@
 ``ros2 run lls_control leg_angle_planner --ros-args -p speed:=1.0``
 
 Subscribes to ``/gait_events`` (lls_msgs_py/GaitEvent) and ``/cmd_vel``
-(geometry_msgs/Twist, linear.x = commanded forward speed [m/s]). At every
+(geometry_msgs/Twist, linear.x = commanded forward speed [m/s], angular.z =
+commanded yaw rate [rad/s], + counter-clockwise, REP-103). At every
 event it feeds its pure core, :class:`lls_control.gait_planner.GaitPlanner`
 (the leg-angle law of :mod:`lls_control.leg_angle_planner`); each
 new target goes out on ``/touchdown_targets`` (lls_msgs_py/TouchdownTarget,
@@ -26,6 +27,15 @@ command times a ratio learnt per stance from the planner's own leg odometry
 board's gyro yaw). A command outside [speed_min, speed_max] is clamped, with
 one warning per episode that names the range; a NaN or infinite one is
 rejected, counted and logged, and the last speed kept.
+
+Yaw rate (lls_control.yaw_rate_command): latched at each touch-down like the
+speed, followed at most ``max_yaw_acceleration``; the heading hold's reference
+moves at it and the legs get the turn's feed-forward steer (the rigid-body
+model's turning gaits). It is clamped to the range the robot tracked at the
+commanded speed (lls_control/data/turning_limits.csv), with one warning per
+episode. A Twist with a NaN or infinite field is refused whole, counted and
+logged: both commands keep their last value. Without a gyro the turn runs
+open loop on the feed-forward.
 
 Which beta^LO feeds which touch-down: see lls_control.leg_angle_planner
 (parameter ``lo_source``).
@@ -53,6 +63,7 @@ from lls_control.leg_angle_planner import GainSchedule, LoSource, PlannerParams
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams
 from lls_control.speed_transition import TransitionParams
+from lls_control.yaw_rate_command import YawRateCommand
 from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
@@ -143,6 +154,10 @@ PARAMETERS = (
               'term [rad]', 0.001, 0.5),
     ParamSpec('heading_feedforward', HeadingHoldParams.feedforward, 'heading hold: steady steer, left + and '
               'right -, the traverse stride\'s (lls_analysis steer; 0 on level ground) [rad]', -0.5, 0.5),
+    ParamSpec('yaw_rate', 0.0, 'commanded yaw rate until /cmd_vel says otherwise [rad/s], + counter-clockwise '
+              '(clamped to the robot\'s range at the speed)', -5.0, 5.0),
+    ParamSpec('max_yaw_acceleration', 0.5, 'the yaw rate followed moves towards the command by at most this '
+              '[rad/s^2] (a step of the steer unloads the claws)', 0.01, 20.0),
     ParamSpec('climb_feedback', '', 'the climb\'s stride feedback: \'\' (none: eq. 2 and the speed loop), '
               '\'packaged\' or a JSON file of lls_sim_run identify-climb (docs/slopes.md)'),
     ParamSpec('climb_incline', 0.0, 'the incline whose climb feedback runs [rad], uphill', -math.pi / 2,
@@ -181,12 +196,16 @@ class LegAnglePlannerNode(Node):
         if climb is None:
             self.planner = GaitPlanner.at_speed(table, self.p['speed'], params, self._ramp(), loop,
                                                 leg_geometry(self.p), heading, self._transition(), *self._brake())
+            self.planner.yaw_rate = YawRateCommand(max_yaw_acceleration=self.p['max_yaw_acceleration'])
+            self.planner.command_yaw_rate(self.p['yaw_rate'])
         else:
             self.planner = GaitPlanner(climb.gait(), params, None, self._ramp(), loop, leg_geometry(self.p),
                                        heading=heading, climb=climb)
             self.get_logger().info(f"climbing {math.degrees(climb.incline):g} deg: the climb's stride feedback "
                                    f"and the stance yaw hold (kp {climb.yaw_hold.kp:g}, kd {climb.yaw_hold.kd:g})")
         self.clamping = False
+        self.clamping_yaw_rate = False
+        self.twists_refused = 0
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.create_subscription(Twist, '/cmd_vel', self.on_cmd_vel, 10)
@@ -274,14 +293,32 @@ class LegAnglePlannerNode(Node):
         return SpeedLoopParams(p['speed_min'], p['speed_max'], p['speed_loop_gain'])
 
     def on_cmd_vel(self, msg: Twist) -> None:
-        speed = float(msg.linear.x)
+        speed, yaw_rate = float(msg.linear.x), float(msg.angular.z)
+        if not (math.isfinite(speed) and math.isfinite(yaw_rate)):
+            self.twists_refused += 1
+            self.get_logger().warning(f'/cmd_vel (linear.x {speed}, angular.z {yaw_rate}) refused '
+                                      f'({self.twists_refused} so far): keeping {self.planner.commanded:.3f} m/s, '
+                                      f'{self.planner.yaw_rate.value:+.3f} rad/s')
+            return
+        self._command_speed(speed)
+        self._command_yaw_rate(yaw_rate)
+
+    def _command_yaw_rate(self, yaw_rate: float) -> None:
+        before = self.planner.yaw_rate.value
+        outcome = self.planner.command_yaw_rate(yaw_rate)
+        if outcome == CommandOutcome.CLAMPED and not self.clamping_yaw_rate:
+            limit = self.planner.yaw_rate.limits.max_yaw_rate(self.planner.commanded)
+            self.get_logger().warning(f'/cmd_vel angular.z = {yaw_rate:+.3f} rad/s is beyond the robot\'s range '
+                                      f'+-{limit:.3f} rad/s at {self.planner.commanded:.3f} m/s: clamped')
+        self.clamping_yaw_rate = outcome == CommandOutcome.CLAMPED
+        if self.planner.yaw_rate.value != before:
+            self.get_logger().info(f'commanded yaw rate {self.planner.yaw_rate.value:+.3f} rad/s '
+                                   '(from the next touch-down)')
+
+    def _command_speed(self, speed: float) -> None:
         before = self.planner.commanded
         outcome = self.planner.command_speed(speed)
         loop = self.planner.regulator.params
-        if outcome == CommandOutcome.REJECTED:
-            self.get_logger().warning(f'/cmd_vel linear.x = {speed} rejected ({self.planner.regulator.rejected} '
-                                      f'so far): keeping {before:.3f} m/s')
-            return
         if outcome == CommandOutcome.CLAMPED and not self.clamping:
             self.get_logger().warning(f'/cmd_vel linear.x = {speed:.3f} m/s is outside the speed range '
                                       f'[{loop.low:g}, {loop.high:g}] m/s: clamped to {self.planner.commanded:g}')

@@ -572,6 +572,39 @@ def cmd_steer(args) -> int:
     return 0
 
 
+def cmd_turn(args) -> int:
+    """The rigid-body model's steady turns per speed (figure), and the planner's feed-forward (--table)."""
+    from lls_control.gait_table import GaitTable
+    from lls_control.turning_feedforward import write_turning_csv
+
+    from .traverse import traverse_map
+    from .turning import straight_guess, turning_branch, turning_gain_rows
+
+    rm, table = traverse_map(), GaitTable.default()
+    branches, ends = {}, {}
+    for v in args.speeds:
+        g = table.lookup(v)
+        both = [turning_branch(rm, g.beta_des_td, g.speed, s * 0.01, max_yaw=args.max_yaw_rate * 2 * g.step_period,
+                               straight=straight_guess(g)) for s in (1.0, -1.0)]
+        branches[v] = list(reversed(both[1].gaits[1:])) + list(both[0].gaits)
+        ends[v] = {"left": both[0].tightest.yaw_rate, "right": both[1].tightest.yaw_rate,
+                   "why": [b.end_reason for b in both]}
+    text = "\n".join(f"{v:.2f} m/s: steady turns up to {e['left']:+.3f} / {e['right']:+.3f} rad/s ({e['why'][0]})"
+                     for v, e in ends.items())
+    if args.table:
+        rows, skipped = turning_gain_rows(rm, table.points)
+        write_turning_csv(args.table, rows, "d steer / d yaw rate [rad per rad/s] of the rigid-body model's steady "
+                          "turns about each gait of\ngait_table.csv (lls_sim.rigid_body.turning). Written by: "
+                          "ros2 run lls_sim lls_analysis turn --table FILE")
+        text += f"\nwrote {args.table} ({len(rows)} speeds; none next to the straight gait at {skipped} m/s)"
+    if args.out:
+        from .figures import turning_figure
+
+        text += f"\nwrote {turning_figure(branches, Path(args.out) / 'turning.png')}"
+    _emit(args, {"ends": ends}, text)
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
@@ -685,6 +718,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="running direction from the uphill fall line [deg] (90: uphill on the right)")
     s.add_argument("--speed", type=float, default=1.0, help="commanded robot speed [m/s]")
     s.set_defaults(func=cmd_steer)
+    s = sub.add_parser("turn", parents=[common], help="steady turns per speed (figure) and the planner's turning "
+                       "feed-forward (--table)")
+    s.add_argument("--speeds", type=_positive_float, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4],
+                   help="gait-table speeds [m/s]")
+    s.add_argument("--max-yaw-rate", type=_positive_float, default=3.0, help="continue the turns up to [rad/s]")
+    s.add_argument("--table", default=None, metavar="CSV",
+                   help="write the feed-forward slopes (lls_control/data/turning_gains.csv)")
+    s.set_defaults(func=cmd_turn)
     return p
 
 

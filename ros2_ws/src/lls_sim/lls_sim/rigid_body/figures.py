@@ -270,3 +270,25 @@ def plot_speed_step_plans(plans, path, title: str) -> Path:
     fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def turning_figure(branches: dict, path) -> Path:
+    """Steady turns of the rigid-body model: steer against yaw rate per speed ({speed: [TurningGait]}),
+    with the radius on a second panel."""
+    fig, (ax, ax_r) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for speed, gaits in sorted(branches.items()):
+        rates = np.array([g.yaw_rate for g in gaits])
+        line, = ax.plot(rates, [g.steer for g in gaits], label=f"{speed:.2f} m/s")
+        turning = np.abs(rates) > 1e-9
+        ax_r.plot(rates[turning], [abs(g.radius) for g, t in zip(gaits, turning) if t], color=line.get_color())
+    ax.set_xlabel("yaw rate [rad/s] (+ counter-clockwise)")
+    ax.set_ylabel("steer [rad] (left leg beta + steer, right beta - steer)")
+    ax.set_title("Steady turns of the rigid-body LLS")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax_r.set_xlabel("yaw rate [rad/s]")
+    ax_r.set_ylabel("radius [m]")
+    ax_r.set_yscale("log")
+    ax_r.set_title("Turn radius (the branch ends where Newton finds no turn)")
+    ax_r.grid(True, alpha=0.3)
+    return _save(fig, path)
