@@ -3,7 +3,8 @@
 #
 #   scripts/run_stack.sh [--backend mujoco|serial] [--port DEV] [--speed V]
 #                        [--duration S] [--mode lockstep|realtime]
-#                        [--speed-step T:V] [--record FILE.mcap]
+#                        [--speed-step T:V] [--yaw-rate R] [--yaw-rate-step T:R]
+#                        [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
 #                        [--incline DEG [--heading DEG | --climb]]
@@ -14,6 +15,10 @@
 #   --duration  robot time to run after arming [s] (default 20)
 #   --mode      lockstep (default; deterministic) or realtime
 #   --speed-step T:V   command V m/s at robot time T s
+#   --yaw-rate  commanded yaw rate [rad/s], + counter-clockwise (a left turn),
+#               on /cmd_vel angular.z (default 0: straight)
+#   --yaw-rate-step T:R   command the yaw rate R rad/s at robot time T s; the
+#               summary then gives the mean yaw rate after it (docs/turning.md)
 #   --incline   run up a plane tilted by DEG degrees in [-90, 90] (negative:
 #               down it): the bridge's MuJoCo plane, and the planner's gait
 #               table from the rigid-body model on that incline, written to
@@ -64,6 +69,8 @@ speed=""
 duration=20
 mode=lockstep
 speed_step=""
+yaw_rate=""
+yaw_rate_step=""
 record=""
 log_dir=""
 summary_json=""
@@ -86,6 +93,8 @@ while [ $# -gt 0 ]; do
         --duration) duration="${2:-}"; shift 2 ;;
         --mode) mode="${2:-}"; shift 2 ;;
         --speed-step) speed_step="${2:-}"; shift 2 ;;
+        --yaw-rate) yaw_rate="${2:-}"; shift 2 ;;
+        --yaw-rate-step) yaw_rate_step="${2:-}"; shift 2 ;;
         --record) record="${2:-}"; shift 2 ;;
         --log-dir) log_dir="${2:-}"; shift 2 ;;
         --summary-json) summary_json="${2:-}"; shift 2 ;;
@@ -288,6 +297,8 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
           -p "stepping:=$mode")
 [ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
+[ -n "$yaw_rate" ] && sup_args+=(-p "yaw_rate:=$yaw_rate")
+[ -n "$yaw_rate_step" ] && sup_args+=(-p "yaw_rate_step:=$yaw_rate_step")
 [ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
 # The supervisor's progress lines (every 5 s of robot time) on the console, one per line.

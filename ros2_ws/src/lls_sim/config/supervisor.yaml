@@ -8,6 +8,10 @@ supervisor:
     speed: 1.0
     # "T:V": command V m/s at robot time T s (empty: none); allowed: a str
     speed_step: ''
+    # commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise; allowed: [-5, 5]
+    yaw_rate: 0.0
+    # "T:R": command the yaw rate R rad/s at robot time T s (empty: none); allowed: a str
+    yaw_rate_step: ''
     # write the summary here as JSON (empty: do not); allowed: a str
     summary_json: ''
     # write the per-step metrics here as CSV (empty: do not); allowed: a str

@@ -42,12 +42,19 @@ class RunSummary:
     #: Robot time [s] from which the speed figures are measured when the command changed during the run
     #: (``settle_strides`` after the change); None: the whole run after the start transient.
     measured_from: Optional[float] = None
+    #: The yaw rate commanded last [rad/s] and the mean yaw rate over the stances measured [rad/s], from
+    #: ground truth where there is one, else from the leg odometry's heading (/odom); None when no yaw
+    #: rate was commanded (a straight run). Turning, the mean speed is along the arc.
+    commanded_yaw_rate: Optional[float] = None
+    mean_yaw_rate: Optional[float] = None
+    yaw_rate_source: str = ''
 
     def as_dict(self) -> dict:
         return asdict(self)
 
     def _window(self) -> str:
-        return '' if self.measured_from is None else f'; from t={self.measured_from:.1f} s, after the speed step'
+        what = 'speed' if self.commanded_yaw_rate is None else 'command'
+        return '' if self.measured_from is None else f'; from t={self.measured_from:.1f} s, after the {what} step'
 
     def text(self) -> str:
         return '\n'.join([
@@ -63,7 +70,10 @@ class RunSummary:
             f'({math.degrees(self.heading_drift_rate):.3f} deg/s)',
             f'servo periods     {self.periods:8d}     ({self.periods_late} late in real time)',
             f'plans             {self.plans_late:8d} late, {self.plans_rejected} refused by the servo',
-        ])
+        ] + ([] if self.commanded_yaw_rate is None else [
+            f'mean yaw rate     {self.mean_yaw_rate:+8.3f} rad/s (commanded {self.commanded_yaw_rate:+.3f}, '
+            f'{100 * (self.mean_yaw_rate / self.commanded_yaw_rate - 1) if self.commanded_yaw_rate else 0.0:+.1f}%'
+            f', {self.yaw_rate_source})']))
 
 
 def cut_at_duration(robot_time: float, wall_time: float, duration: float) -> tuple:
@@ -83,7 +93,8 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
               sim_time: float, periods: int = 0, periods_late: int = 0, plans_late: int = 0,
               plans_rejected: int = 0,
               skip_strides: int = 2, odometry: Sequence = (), command_changed: Optional[float] = None,
-              settle_strides: int = 10, start_time: float = 0.0) -> RunSummary:
+              settle_strides: int = 10, start_time: float = 0.0, commanded_yaw_rate: float = 0.0,
+              yaw_rate_changed: Optional[float] = None) -> RunSummary:
     """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
 
     The first ``skip_strides`` strides (the start transient) are left out of
@@ -94,16 +105,22 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
     ``settle_strides`` after it (the speed-step bar, docs/speed_range.md), so
     that they compare with the command in force. ``start_time``: the robot
     time of the run's start (``measured_from`` is counted from it).
+    ``commanded_yaw_rate`` [rad/s] (non-zero: a turning run) and ``yaw_rate_changed`` (the robot time it
+    was last changed) likewise: the figures are then of the stances ``settle_strides`` after the later of
+    the two changes, the speed along the arc, and the mean yaw rate is given; ``odometry`` poses are then
+    (t, x, y, yaw).
     """
     steps = step_metrics(SimpleNamespace(log=log, events=list(events)))
     steady = _after(steps, 2 * skip_strides)
     window, odometry_skip, measured_from = steady, 4 * skip_strides, None
-    if command_changed is not None:
-        window = _after([s for s in steps if s.t_td > command_changed], 2 * settle_strides)
-        odometry = [o for o in odometry if o[0] > command_changed]
+    turning = commanded_yaw_rate != 0.0
+    changed = max((c for c in (command_changed, yaw_rate_changed) if c is not None), default=None)
+    if changed is not None:
+        window = _after([s for s in steps if s.t_td > changed], 2 * settle_strides)
+        odometry = [o for o in odometry if o[0] > changed]
         odometry_skip = 2 * settle_strides        # one pose per stance
         measured_from = window[0].t_td - start_time if window else None
-    mean_speed, stride_frequency = _mean_speed(log, window), _stride_frequency(window)
+    mean_speed, stride_frequency = _mean_speed(log, window, turning), _stride_frequency(window)
     drift, drift_rate = _drift(log, steady)
     n_steps = len(steps)
     if len(log.get('t', ())) == 0:
@@ -118,7 +135,39 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         heading_drift=drift, heading_drift_rate=drift_rate, periods=periods, periods_late=periods_late,
         plans_late=plans_late, plans_rejected=plans_rejected,
         odometry_speed=odometry_speed(odometry, odometry_skip),
-        measured_from=measured_from)
+        measured_from=measured_from, **_yaw_rate_figures(log, window, odometry, odometry_skip, commanded_yaw_rate,
+                                                         turning))
+
+
+def _yaw_rate_figures(log: dict, stances: list, odometry: Sequence, skip: int, commanded: float,
+                      turning: bool) -> dict:
+    """The summary's yaw-rate fields: none for a straight run; else the mean yaw rate over ``stances``
+    from ground truth, or from the odometry's poses (t, x, y, yaw) where there is none."""
+    if not turning:
+        return {}
+    if len(log.get('t', ())) and len(stances) >= 4:
+        rate, source = yaw_rate_between(log, stances[0].t_td, stances[-1].t_lo), 'ground truth'
+    else:
+        rate, source = odometry_yaw_rate(odometry, skip), 'the leg odometry, /odom'
+    return dict(commanded_yaw_rate=commanded, mean_yaw_rate=rate, yaw_rate_source=source)
+
+
+def yaw_rate_between(log: dict, t0: float, t1: float) -> float:
+    """The body's mean yaw rate between two times of the log [rad/s] (its yaw unwrapped)."""
+    i0 = int(np.searchsorted(log['t'], t0))
+    i1 = min(int(np.searchsorted(log['t'], t1)), len(log['t']) - 1)
+    yaw = np.unwrap(np.asarray(log['yaw'][i0:i1 + 1], float))
+    dt = log['t'][i1] - log['t'][i0]
+    return float(yaw[-1] - yaw[0]) / dt if dt > 0 and len(yaw) else float('nan')
+
+
+def odometry_yaw_rate(poses: Sequence, skip: int) -> float:
+    """Heading change / time along the odometry's poses (t, x, y, yaw), after the first ``skip``."""
+    poses = [p for p in list(poses)[skip:] if len(p) >= 4]
+    if len(poses) < 3:
+        return float('nan')
+    yaw = np.unwrap([p[3] for p in poses])
+    return float(yaw[-1] - yaw[0]) / (poses[-1][0] - poses[0][0])
 
 
 def _after(steps: list, skip: int) -> list:
@@ -126,12 +175,29 @@ def _after(steps: list, skip: int) -> list:
     return steps[skip:] if len(steps) > skip + 4 else steps
 
 
-def _mean_speed(log: dict, stances: list) -> float:
-    """Net COM displacement / time from the first stance's touch-down to the last one's lift-off [m/s]."""
+def _mean_speed(log: dict, stances: list, turning: bool = False) -> float:
+    """Net COM displacement / time from the first stance's touch-down to the last one's lift-off [m/s];
+    turning, along the path (:func:`path_speed`)."""
     if len(stances) < 4:
         return float('nan')
+    if turning:
+        return path_speed(log, [s.t_td for s in stances[::2]])
     speed = speed_between(log, stances[0].t_td, stances[-1].t_lo)
     return float('nan') if speed is None else speed
+
+
+def path_speed(log: dict, strides: Sequence[float]) -> float:
+    """Path length / time over the strides that start at ``strides`` [s] (touch-downs of one leg): each
+    stride's chord times (psi / 2) / sin(psi / 2), psi the yaw it turned (a steady turn's path is a
+    circle, and the chords between one leg's touch-downs skip the stride's own sway)."""
+    if len(strides) < 2 or len(log.get('t', ())) < 2:
+        return float('nan')
+    t = np.asarray(strides, float)
+    x, y = np.interp(t, log['t'], log['x']), np.interp(t, log['t'], log['y'])
+    yaw = np.interp(t, log['t'], np.unwrap(np.asarray(log['yaw'], float)))
+    half = 0.5 * np.abs(np.diff(yaw))
+    arc = np.where(half > 1e-9, half / np.sin(np.maximum(half, 1e-9)), 1.0)
+    return float(np.sum(np.hypot(np.diff(x), np.diff(y)) * arc)) / (t[-1] - t[0])
 
 
 def _stride_frequency(stances: list) -> float:

@@ -121,3 +121,13 @@ def test_a_restored_snapshot_goes_on_as_the_run_would_have_to_the_bit():
     assert loop.period == 3600 and loop.sim.time == pytest.approx(3.6, abs=1e-9)
     loop.run_until(4400)
     assert state(loop) == straight
+
+
+@pytest.mark.parametrize("yaw_rate", [0.5, -0.5])
+def test_the_robot_turns_at_the_commanded_yaw_rate(yaw_rate):
+    """Issue 29's bar at 1.0 m/s (10 %): the steady yaw rate from ground truth, no fall, the speed kept."""
+    result = run(RunConfig(speed=1.0, duration=15.0, record=True, yaw_rate=yaw_rate))
+    assert not result.failed, result.failure
+    sg = steady_gait(result)
+    assert sg.yaw_rate == pytest.approx(yaw_rate, rel=0.10)
+    assert sg.path_speed == pytest.approx(1.0, rel=0.03)

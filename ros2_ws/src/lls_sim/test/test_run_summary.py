@@ -55,3 +55,28 @@ def test_without_the_step_time_the_speed_mixes_both_commands(step_run):
     summary = summarise(step_run.events, step_run.log, 1.3, 1.0, 18.0)
     assert summary.measured_from is None
     assert summary.mean_speed < 1.3 * 0.95 and "after the speed step" not in summary.text()
+
+
+def test_a_turning_runs_summary_gives_the_yaw_rate_and_the_speed_along_the_circle():
+    """A COM on a circle of radius 2 m at 1 m/s (0.5 rad/s) for 20 s: 1.6 turns, the chord says nothing."""
+    import math
+
+    from lls_control.contact_events import EventKind, LegEvent
+    from lls_sim.run_summary import summarise
+
+    t = np.arange(0.0, 20.0, 0.02)
+    yaw = 0.5 * t
+    log = {'t': t, 'x': 2.0 * np.sin(yaw), 'y': 2.0 * (1.0 - np.cos(yaw)),
+           'yaw': (yaw + math.pi) % (2 * math.pi) - math.pi,          # as /ground_truth/odom gives it: wrapped
+           'vx': np.cos(yaw), 'vy': np.sin(yaw), 'yaw_rate': np.full_like(t, 0.5)}
+    events = []
+    for n, t_td in enumerate(np.arange(0.1, 19.8, 0.165)):
+        side = ("left", "right")[n % 2]
+        events += [LegEvent(EventKind.TOUCHDOWN, side, float(t_td), 1.0, n),
+                   LegEvent(EventKind.LIFTOFF, side, float(t_td + 0.16), 1.0, n)]
+    summary = summarise(events, log, 1.0, 1.0, 20.0, commanded_yaw_rate=0.5, yaw_rate_changed=2.0)
+    assert summary.mean_yaw_rate == pytest.approx(0.5, rel=1e-3) and summary.yaw_rate_source == 'ground truth'
+    assert summary.mean_speed == pytest.approx(1.0, rel=1e-3)
+    assert 'mean yaw rate' in summary.text() and 'after the command step' in summary.text()
+    straight = summarise(events, log, 1.0, 1.0, 20.0)
+    assert straight.mean_yaw_rate is None and 'mean yaw rate' not in straight.text()

@@ -82,7 +82,7 @@ def cmd_run(args) -> int:
               file=sys.stderr)
         return 2
     config = RunConfig(speed=args.speed, duration=args.duration, seed=args.seed, push=push,
-                       video_fps=args.fps if (args.video or args.gif) else 0)
+                       video_fps=args.fps if (args.video or args.gif) else 0, yaw_rate=args.yaw_rate)
     if not design.terrain.level:
         print(f"terrain: incline {math.degrees(design.terrain.incline):+.2f} deg, heading "
               f"{math.degrees(design.terrain.heading):.1f} deg from the uphill fall line")
@@ -103,6 +103,10 @@ def cmd_run(args) -> int:
         print(f"steady gait (last {sg.n_steps} steps): mean speed {sg.mean_speed:.3f} m/s, stance "
               f"{sg.step_period:.4f} s, stride {sg.stride_period:.4f} s, beta_td {sg.beta_td:.3f}, "
               f"beta_lo {sg.beta_lo:.3f} rad, course {math.degrees(sg.course):.1f} deg")
+        if config.yaw_rate:
+            print(f"turning (last {sg.n_steps} steps): mean yaw rate {sg.yaw_rate:+.4f} rad/s against "
+                  f"{config.yaw_rate:+g} commanded ({sg.yaw_rate / config.yaw_rate - 1.0:+.1%}), path speed "
+                  f"{sg.path_speed:.3f} m/s, radius {sg.path_speed / abs(sg.yaw_rate):.2f} m")
     out = Path(args.plot) if args.plot else None
     if out is not None:
         from .plots import figure8, figure9, figure10, motor_verdict, verdict_text
@@ -187,6 +191,24 @@ def cmd_speeds(args) -> int:
         print(line)
     path = speed_range_figure(rows, out / "speed_range.png")
     print(f"wrote {out / 'speed_range.csv'} and {path}")
+    return 0
+
+
+def cmd_turn_range(args) -> int:
+    from .turn_range import largest_tracked, rigid_tightest, turn_range_figure, turn_sweep, write_limits
+
+    out = Path(args.out)
+    rows = turn_sweep(args.speeds, args.yaw_rates, out, args.duration, args.workers, args.scheduler, sys.stderr)
+    rigid = {v: (left, right) for v, left, right in rigid_tightest(sorted(set(args.speeds)))}
+    for v in sorted(rigid):
+        left, right = largest_tracked(rows, v, 1.0), largest_tracked(rows, v, -1.0)
+        print(f"{v:.2f} m/s: the robot tracks up to +{left:g} / -{right:g} rad/s; the rigid-body model turns up "
+              f"to +{rigid[v][0]:.2f} / -{rigid[v][1]:.2f} rad/s")
+    path = turn_range_figure(rows, [(v, *rigid[v]) for v in sorted(rigid)], out / "turn_range.png")
+    if args.write_limits:
+        write_limits(args.write_limits, rows)
+        print(f"wrote {args.write_limits}")
+    print(f"wrote {out / 'turn_range.csv'} and {path}")
     return 0
 
 
@@ -302,6 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--speed", type=float, default=1.0, help="desired speed [m/s] (gait-table lookup)")
     r.add_argument("--beta-des", type=float, default=None,
                    help="run at the speed command whose gait has this beta_des^TD [rad] (instead of --speed)")
+    r.add_argument("--yaw-rate", type=float, default=0.0,
+                   help="commanded yaw rate [rad/s], + counter-clockwise (a left turn), REP-103")
     r.add_argument("--duration", type=float, default=20.0, help="robot time [s]")
     r.add_argument("--plot", default=None, help="output directory for steps.csv, figures, verdict")
     r.add_argument("--video", default=None, help="video file (.mp4 or .gif)")
@@ -334,6 +358,15 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--after", type=_positive, default=14.0, help="robot time after the step [s]")
     _sweep_arguments(t, "out/steps", "speed_steps.csv (resumed) and .png")
     t.set_defaults(func=cmd_steps)
+    u = sub.add_parser("turn-range", help="the largest yaw rate the robot tracks per speed (figure + CSV)")
+    u.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
+    u.add_argument("--yaw-rates", type=_positive, nargs="+", default=[0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0],
+                   help="|yaw rate| grid [rad/s], run both ways")
+    u.add_argument("--duration", type=_positive, default=25.0, help="robot time per run [s] (the step at 5 s)")
+    u.add_argument("--write-limits", default=None, metavar="CSV",
+                   help="write the range as the command's clamp (lls_control/data/turning_limits.csv)")
+    _sweep_arguments(u, "out/turn_range", "turn_range.csv (resumed) and .png")
+    u.set_defaults(func=cmd_turn_range)
     c = sub.add_parser("climb", help="the climb test: runs up the fall line of tilted planes (figure + CSV)")
     c.add_argument("--inclines", type=incline_deg_argument, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
                    help="inclines [deg] in [-90, 90], positive uphill")

@@ -106,6 +106,8 @@ class SteadyGait:
     theta_td_right: float
     theta_dot_td_left: float
     theta_dot_td_right: float
+    yaw_rate: float = float("nan")     # the body's yaw change / time over those steps [rad/s], + CCW
+    path_speed: float = float("nan")   # the COM's path length / time over those steps [m/s] (turning)
 
 
 def steady_gait(result, n_steps: int = 20) -> SteadyGait:
@@ -129,4 +131,6 @@ def steady_gait(result, n_steps: int = 20) -> SteadyGait:
         theta_td_right=float(np.mean([s.theta_td for s in right])),
         theta_dot_td_left=float(np.mean([s.theta_dot_td for s in left])),
         theta_dot_td_right=float(np.mean([s.theta_dot_td for s in right])),
+        yaw_rate=float(log["yaw"][i1] - log["yaw"][i0]) / dt,
+        path_speed=float(np.sum(np.hypot(np.diff(log["x"][i0:i1 + 1]), np.diff(log["y"][i0:i1 + 1])))) / dt,
     )

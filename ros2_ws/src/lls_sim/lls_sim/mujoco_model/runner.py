@@ -41,6 +41,7 @@ from lls_control.leg_servo import ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.swing_controller import SwingGains
+from lls_control.yaw_rate_command import YawRateCommand, YawRateLimits
 from lls_plant import plant_library as pl
 
 from .motors import MotorSet
@@ -129,6 +130,8 @@ class ControllerConfig:
     #: the climb's stride feedback and stance yaw hold (lls_control.climb_feedback; None: eq. 2 and the
     #: speed loop). Its gait replaces the table's; it is identified for one incline and crank.
     climb: Optional[ClimbFeedback] = None
+    #: the yaw-rate command's clamp (lls_control.yaw_rate_command; None: the robot's measured range)
+    yaw_rate_limits: Optional[YawRateLimits] = None
 
     def servo_config(self, design: RobotDesign, gait: GaitPoint) -> ServoConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
@@ -213,7 +216,7 @@ class ClosedLoop:
         planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
                               geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading,
                               transition=config.transition, brake_plans=brake_plans, brake=config.brake,
-                              climb=config.climb)
+                              climb=config.climb, yaw_rate=YawRateCommand(config.yaw_rate_limits))
         self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
         s0 = sim.sensors()
         self.servo = GaitServo(config.servo_config(sim.design, gait), s0.time, s0.position, s0.contacts,
@@ -322,6 +325,10 @@ class RunConfig:
     push: Optional[PushSpec] = None
     #: Speed commands during the run: ((time [s], speed [m/s]), ...), sent to the planner at those times.
     speed_steps: tuple = ()
+    #: The commanded yaw rate [rad/s] (+ counter-clockwise) from the start, and its steps
+    #: ((time [s], yaw rate [rad/s]), ...), sent to the planner at those times (lls_control.yaw_rate_command).
+    yaw_rate: float = 0.0
+    yaw_rate_steps: tuple = ()
     #: Store qpos snapshots for a video at this rate [frames/s] (0: none).
     video_fps: int = 0
 
@@ -367,6 +374,14 @@ def check_physical(sim: RobotSim, last_event_time: float) -> str:
     return ""
 
 
+def _command(planner: GaitPlanner, kind: str, value: float) -> None:
+    """Send a speed or yaw-rate command to the planner; warn once where it is clamped or refused."""
+    outcome = planner.command_speed(value) if kind == "speed" else planner.command_yaw_rate(value)
+    if outcome.value != "accepted":
+        in_force = planner.commanded if kind == "speed" else planner.yaw_rate.value
+        warnings.warn(f"{kind} command {value!r} {outcome.value}: {in_force:g} in force", stacklevel=3)
+
+
 def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
         motors: Optional[MotorSet] = None, controllers: ControllerConfig = ControllerConfig(),
         gait: Optional[GaitPoint] = None, table: Optional[GaitTable] = None) -> RunResult:
@@ -396,12 +411,14 @@ def run(config: RunConfig = RunConfig(), design: Optional[RobotDesign] = None,
     frames = []
     frame_every = int(round(1.0 / (config.video_fps * sim.design.numerics.control_dt))) if config.video_fps else 0
     start = _time.perf_counter()
-    steps = sorted(config.speed_steps)
+    steps = sorted([(t, "speed", v) for t, v in config.speed_steps] +
+                   [(t, "yaw_rate", r) for t, r in config.yaw_rate_steps])
+    _command(loop.host.planner, "yaw_rate", config.yaw_rate)
     fast = rec is None and not frame_every      # nothing to record per period: the periods run in C
     while loop.period < n:
         k = loop.period
         while steps and sim.time >= steps[0][0]:
-            loop.host.planner.command_speed(steps.pop(0)[1])
+            _command(loop.host.planner, *steps.pop(0)[1:])
         if config.push is not None and not pushed and sim.time >= config.push.time:
             yaw = sim.data.qpos[2]
             f = config.push.impulse / config.push.duration

@@ -6,8 +6,9 @@ Used by scripts/run_stack.sh. It
 
 1. calls the bridge's ``/bridge/arm`` (std_srvs/Trigger) until the bridge
    accepts (every controller has been heard), at most ``arm_timeout`` s;
-2. publishes the commanded speed on ``/cmd_vel`` (geometry_msgs/Twist), and
-   ``speed_step`` = "T:V" publishes V at robot time T;
+2. publishes the commanded speed and yaw rate on ``/cmd_vel`` (geometry_msgs/Twist
+   linear.x, angular.z), and ``speed_step`` = "T:V" publishes V at robot time T,
+   ``yaw_rate_step`` = "T:R" the yaw rate R;
 3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
    summary (lls_sim.run_summary), writes it to ``summary_json`` (and the
@@ -47,6 +48,9 @@ PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
     ParamSpec('speed', 1.0, 'commanded forward speed published on /cmd_vel [m/s]', 0.0, 10.0),
     ParamSpec('speed_step', '', '"T:V": command V m/s at robot time T s (empty: none)'),
+    ParamSpec('yaw_rate', 0.0, 'commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise',
+              -5.0, 5.0),
+    ParamSpec('yaw_rate_step', '', '"T:R": command the yaw rate R rad/s at robot time T s (empty: none)'),
     ParamSpec('summary_json', '', 'write the summary here as JSON (empty: do not)'),
     ParamSpec('steps_csv', '', 'write the per-step metrics here as CSV (empty: do not)'),
     ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
@@ -69,16 +73,17 @@ RECORDED_TOPICS = ('/joint_states', '/diagnostics', '/gait_events', '/foot_conta
 RECORDED_SIM_TOPICS = ('/ground_truth/odom', '/ground_truth/leg_forces', '/clock')
 
 
-def parse_speed_step(text: str):
-    """'T:V' -> (T, V) or None; ParameterError naming the parameter otherwise."""
+def parse_speed_step(text: str, name: str = 'speed_step', low: float = 0.0, high: float = 10.0,
+                     unit: str = 'm/s'):
+    """'T:V' -> (T, V) or None; ParameterError naming the parameter ``name`` otherwise (V in [low, high])."""
     if not text:
         return None
     try:
         t, v = (float(x) for x in text.split(':'))
     except ValueError:
-        raise ParameterError(f"parameter 'speed_step' = {text!r} is not 'T:V' (seconds:metres per second)")
-    if t < 0 or not 0 <= v <= 10:
-        raise ParameterError(f"parameter 'speed_step' = {text!r}: allowed T >= 0 s, V in [0, 10] m/s")
+        raise ParameterError(f"parameter '{name}' = {text!r} is not 'T:V' (seconds:{unit})") from None
+    if not (t >= 0 and low <= v <= high):
+        raise ParameterError(f"parameter '{name}' = {text!r}: allowed T >= 0 s, V in [{low:g}, {high:g}] {unit}")
     return t, v
 
 
@@ -87,8 +92,11 @@ class Supervisor(Node):
         super().__init__('supervisor')
         self.p = declare_parameters(self, PARAMETERS)
         self.step_change = parse_speed_step(self.p['speed_step'])
-        #: Robot time [s] the speed step was published (None: no step yet).
+        self.yaw_step = parse_speed_step(self.p['yaw_rate_step'], 'yaw_rate_step', -5.0, 5.0, 'rad/s')
+        #: Robot time [s] the speed (yaw-rate) step was published (None: no step yet).
         self.command_changed = None
+        self.yaw_rate_changed = None
+        self.yaw_rate = self.p['yaw_rate']
         self.exit_code = 0
         self.commanded = self.p['speed']
         self.events = []
@@ -127,8 +135,9 @@ class Supervisor(Node):
         self.robot_time = row[0]
 
     def on_leg_odometry(self, msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y))
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -175,6 +184,12 @@ class Supervisor(Node):
             self.publish_speed()
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
+        if self.yaw_step and elapsed >= self.yaw_step[0]:
+            self.yaw_rate = self.yaw_step[1]
+            self.yaw_rate_changed = t
+            self.publish_speed()
+            self.get_logger().info(f'yaw-rate step: {self.yaw_rate:+.3f} rad/s at t={elapsed:.2f} s')
+            self.yaw_step = None
         # Before the first touch-down reaches us, the graph may still be matching its last DDS
         # endpoints (the robot runs on its servo's plans meanwhile): a longer grace then.
         last = self.last_td if self.last_td is not None else self.armed_robot + self.p['start_grace']
@@ -256,8 +271,10 @@ class Supervisor(Node):
         self.get_logger().info(f"bridge armed; running {self.p['duration']:g} s at {self.commanded:.3f} m/s")
 
     def publish_speed(self) -> None:
+        """The commands in force on /cmd_vel: the speed and the yaw rate."""
         msg = Twist()
         msg.linear.x = float(self.commanded)
+        msg.angular.z = float(self.yaw_rate)
         self.pub_cmd.publish(msg)
 
     def finish(self, code: int) -> None:
@@ -282,7 +299,8 @@ class Supervisor(Node):
                             + int(self.diag.get('swing_plans_late', 0)),
                             plans_rejected=int(self.diag.get('plans_rejected', 0)),
                             odometry=[o for o in self.leg_odometry if o[0] <= end + 1e-9],
-                            command_changed=self.command_changed, start_time=self.armed_robot)
+                            command_changed=self.command_changed, start_time=self.armed_robot,
+                            commanded_yaw_rate=self.yaw_rate, yaw_rate_changed=self.yaw_rate_changed)
         print(summary.text(), flush=True)
         if self.p['steps_csv']:
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
