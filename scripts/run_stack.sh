@@ -4,7 +4,7 @@
 #   scripts/run_stack.sh [--backend mujoco|serial] [--port DEV] [--speed V]
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--yaw-rate R] [--yaw-rate-step T:R]
-#                        [--record FILE.mcap]
+#                        [--course square|figure_eight[:SIZE]] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
 #                        [--incline DEG [--heading DEG | --climb]]
@@ -19,6 +19,11 @@
 #               on /cmd_vel angular.z (default 0: straight)
 #   --yaw-rate-step T:R   command the yaw rate R rad/s at robot time T s; the
 #               summary then gives the mean yaw rate after it (docs/turning.md)
+#   --course    the path follower (lls_control path_follower) drives the robot
+#               round a square of side SIZE m (default 2) or a figure eight of
+#               two SIZE m wide circles on its odometry, and the run ends
+#               where it says the course is done; the summary gives where the
+#               robot ended by ground truth against its start and its odometry
 #   --incline   run up a plane tilted by DEG degrees in [-90, 90] (negative:
 #               down it): the bridge's MuJoCo plane, and the planner's gait
 #               table from the rigid-body model on that incline, written to
@@ -71,6 +76,7 @@ mode=lockstep
 speed_step=""
 yaw_rate=""
 yaw_rate_step=""
+course=""
 record=""
 log_dir=""
 summary_json=""
@@ -95,6 +101,7 @@ while [ $# -gt 0 ]; do
         --speed-step) speed_step="${2:-}"; shift 2 ;;
         --yaw-rate) yaw_rate="${2:-}"; shift 2 ;;
         --yaw-rate-step) yaw_rate_step="${2:-}"; shift 2 ;;
+        --course) course="${2:-}"; shift 2 ;;
         --record) record="${2:-}"; shift 2 ;;
         --log-dir) log_dir="${2:-}"; shift 2 ;;
         --summary-json) summary_json="${2:-}"; shift 2 ;;
@@ -290,6 +297,15 @@ else
 fi
 # /odom from the leg encoders, switches and gyro (the planner runs its own copy for its speed loop).
 start_node leg_odometry lls_control leg_odometry "${odometry_args[@]}"
+if [ -n "$course" ]; then
+    course_name=${course%%:*}
+    course_size=2.0
+    [ "$course_name" != "$course" ] && course_size=${course#*:}
+    case "$course_name" in square|figure_eight) ;; *) die "--course $course: expected square or figure_eight[:SIZE]" ;; esac
+    course_length=$(python3 -c 'import math, sys
+n, s = sys.argv[1], float(sys.argv[2]); print(4 * s if n == "square" else 2 * math.pi * s)' "$course_name" "$course_size")         || die "--course $course: SIZE must be a number of metres"
+    start_node path_follower lls_control path_follower -p "course:=$course_name" -p "size:=$course_size" ${speed:+-p "speed:=$speed"}
+fi
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi
@@ -299,6 +315,7 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
 [ -n "$yaw_rate" ] && sup_args+=(-p "yaw_rate:=$yaw_rate")
 [ -n "$yaw_rate_step" ] && sup_args+=(-p "yaw_rate_step:=$yaw_rate_step")
+[ -n "$course" ] && sup_args+=(-p "course_length:=$course_length" -p "publish_commands:=false")
 [ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
 # The supervisor's progress lines (every 5 s of robot time) on the console, one per line.

@@ -23,6 +23,8 @@ NODES = {
         'crank_controller': 'lls_control.nodes.crank_controller_node',
         'swing_controller': 'lls_control.nodes.swing_controller_node',
         'leg_odometry': 'lls_control.nodes.leg_odometry_node',
+        'path_follower': 'lls_control.nodes.path_follower_node',
+        'teleop_keyboard': 'lls_control.nodes.teleop_keyboard_node',
     },
     'lls_sim': {
         'bridge': 'lls_sim.nodes.bridge',

@@ -134,6 +134,29 @@ def test_a_speed_step_settles_within_10_strides_through_the_graph(processes, ros
     assert summary['measured_from'] > 3.0 and abs(summary['mean_speed'] / 1.3 - 1.0) < 0.02, summary
 
 
+def test_a_yaw_rate_step_through_the_graph_turns_the_robot_at_that_rate(processes, ros_env, tmp_path):
+    """/cmd_vel angular.z 0 -> 0.5 rad/s at 3 s (issue 29's bar, 10 %): the summary's mean yaw rate by ground
+    truth from 10 strides after the step, and the speed along the arc."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--speed', '1.0', '--duration', '15',
+                              '--yaw-rate-step', '3:0.5')
+    assert code == 0
+    assert summary['commanded_yaw_rate'] == 0.5 and summary['yaw_rate_source'] == 'ground truth'
+    assert summary['mean_yaw_rate'] == pytest.approx(0.5, rel=0.10), summary
+    assert summary['mean_speed'] == pytest.approx(1.0, rel=0.03) and summary['measured_from'] > 3.0
+
+
+def test_the_path_follower_closes_a_2_m_square_through_the_graph(processes, ros_env, tmp_path):
+    """run_stack.sh --course square:2: pure pursuit on /odom; by ground truth the robot ends within 3 % of
+    the 8 m path of its start (issue 29's bar), and the run ends where the follower says so."""
+    code, summary = run_graph(processes, ros_env, tmp_path, '--course', 'square:2', '--speed', '0.8',
+                              '--duration', '40')
+    assert code == 0
+    course = summary['course']
+    assert course['done'] is True, course
+    assert course['path_length'] == 8.0 and course['closure'] < 0.03 * 8.0, course
+    assert summary['sim_time'] < 30.0                     # ended by the follower, not the duration
+
+
 def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):
     """--incline 3: the bridge's plane tilted, the planner on the incline's gait table (with the level
     table the robot falls within 20 s there: lls_sim/test/test_mujoco_slope.py)."""

@@ -30,6 +30,8 @@ setup(
             'swing_controller = lls_control.nodes.swing_controller_node:main',
             'controllers = lls_control.nodes.controllers_node:main',
             'leg_odometry = lls_control.nodes.leg_odometry_node:main',
+            'path_follower = lls_control.nodes.path_follower_node:main',
+            'teleop_keyboard = lls_control.nodes.teleop_keyboard_node:main',
         ],
     },
 )

@@ -12,6 +12,10 @@ supervisor:
     yaw_rate: 0.0
     # "T:R": command the yaw rate R rad/s at robot time T s (empty: none); allowed: a str
     yaw_rate_step: ''
+    # publish /cmd_vel (false: another node does, e.g. the path follower); allowed: a bool
+    publish_commands: true
+    # a course run (run_stack.sh --course): end when /path_follower/end comes and report the closure of a path this long [m] (0: no course); allowed: [0, 10000]
+    course_length: 0.0
     # write the summary here as JSON (empty: do not); allowed: a str
     summary_json: ''
     # write the per-step metrics here as CSV (empty: do not); allowed: a str

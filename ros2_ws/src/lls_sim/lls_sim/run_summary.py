@@ -94,7 +94,7 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
               plans_rejected: int = 0,
               skip_strides: int = 2, odometry: Sequence = (), command_changed: Optional[float] = None,
               settle_strides: int = 10, start_time: float = 0.0, commanded_yaw_rate: float = 0.0,
-              yaw_rate_changed: Optional[float] = None) -> RunSummary:
+              yaw_rate_changed: Optional[float] = None, along_path: bool = False) -> RunSummary:
     """Summary of a run from its LegEvents and ground-truth log (t, x, y, vx, vy, yaw, yaw_rate arrays).
 
     The first ``skip_strides`` strides (the start transient) are left out of
@@ -108,19 +108,20 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
     ``commanded_yaw_rate`` [rad/s] (non-zero: a turning run) and ``yaw_rate_changed`` (the robot time it
     was last changed) likewise: the figures are then of the stances ``settle_strides`` after the later of
     the two changes, the speed along the arc, and the mean yaw rate is given; ``odometry`` poses are then
-    (t, x, y, yaw).
+    (t, x, y, yaw). ``along_path``: the speed along the path even without a yaw rate commanded (a course).
     """
     steps = step_metrics(SimpleNamespace(log=log, events=list(events)))
     steady = _after(steps, 2 * skip_strides)
     window, odometry_skip, measured_from = steady, 4 * skip_strides, None
     turning = commanded_yaw_rate != 0.0
+    curved = turning or along_path
     changed = max((c for c in (command_changed, yaw_rate_changed) if c is not None), default=None)
     if changed is not None:
         window = _after([s for s in steps if s.t_td > changed], 2 * settle_strides)
         odometry = [o for o in odometry if o[0] > changed]
         odometry_skip = 2 * settle_strides        # one pose per stance
         measured_from = window[0].t_td - start_time if window else None
-    mean_speed, stride_frequency = _mean_speed(log, window, turning), _stride_frequency(window)
+    mean_speed, stride_frequency = _mean_speed(log, window, curved), _stride_frequency(window)
     drift, drift_rate = _drift(log, steady)
     n_steps = len(steps)
     if len(log.get('t', ())) == 0:
@@ -254,3 +255,41 @@ def speed_between(log: dict, t0: float, t1: float) -> Optional[float]:
     if dt <= 0:
         return None
     return math.hypot(log['x'][i1] - log['x'][i0], log['y'][i1] - log['y'][i0]) / dt
+
+
+@dataclass(frozen=True)
+class CourseClosure:
+    """Where a course run ended against where it started and where the robot's odometry thought it was [m]."""
+
+    path_length: float
+    closure: float          # |ground truth at the end - the start| (the odometry's origin, by ground truth)
+    odometry_error: float   # |ground truth at the end - the odometry's end pose, in the world|
+
+    def text(self) -> str:
+        return (f'course            {self.closure:8.3f} m from its start by ground truth '
+                f'({100 * self.closure / self.path_length:.1f} % of the {self.path_length:.2f} m path); '
+                f'the odometry {self.odometry_error:.3f} m off at the end')
+
+
+def course_closure(log: dict, odometry: Sequence, path_length: float, end: Optional[tuple] = None) -> CourseClosure:
+    """The course's closure from the ground-truth log (t, x, y, yaw) and the odometry's poses (t, x, y, yaw):
+    the odometry's frame is put in the world by ground truth at its first pose (its origin is the start of
+    the path); ``end`` is the odometry's pose where the course ended (default: the last pose)."""
+    t = np.asarray(log['t'], float)
+    yaw_gt = np.unwrap(np.asarray(log['yaw'], float))
+    first, last = odometry[0], (end if end is not None else odometry[-1])
+
+    def truth(time):
+        return np.array([np.interp(time, t, log['x']), np.interp(time, t, log['y'])]), np.interp(time, t, yaw_gt)
+
+    p0, psi0 = truth(first[0])
+    rot = psi0 - first[3]
+    c, s_ = math.cos(rot), math.sin(rot)
+
+    def world(x, y):
+        return np.array([c * x - s_ * y, s_ * x + c * y])
+
+    origin = p0 - world(first[1], first[2])
+    end, _ = truth(last[0])
+    return CourseClosure(path_length, float(np.linalg.norm(end - origin)),
+                         float(np.linalg.norm(end - (origin + world(last[1], last[2])))))

@@ -80,3 +80,21 @@ def test_a_turning_runs_summary_gives_the_yaw_rate_and_the_speed_along_the_circl
     assert 'mean yaw rate' in summary.text() and 'after the command step' in summary.text()
     straight = summarise(events, log, 1.0, 1.0, 20.0)
     assert straight.mean_yaw_rate is None and 'mean yaw rate' not in straight.text()
+
+
+def test_the_course_closure_puts_the_odometry_in_the_world_at_its_first_pose():
+    """The world start (1, 2) at yaw 0.5; the robot ends 0.1 m from it by ground truth, and the odometry,
+    rotated by -0.5 (its own frame), thinks it ends at its origin: 0.1 m off."""
+    import math
+
+    from lls_sim.run_summary import course_closure
+
+    t = np.array([0.0, 1.0, 2.0])
+    log = {'t': t, 'x': np.array([1.0, 3.0, 1.1]), 'y': np.array([2.0, 3.0, 2.0]), 'yaw': np.array([0.5, 2.0, 6.3])}
+    odometry = [(0.0, 0.0, 0.0, 0.0), (1.0, 2.0, 1.0, 1.5), (2.0, 0.0, 0.0, 0.0)]
+    closure = course_closure(log, odometry, 8.0)
+    assert closure.closure == pytest.approx(0.1) and closure.odometry_error == pytest.approx(0.1)
+    # an odometry that thinks it is 1 m ahead along its own x, i.e. along the world's 0.5 rad
+    off = course_closure(log, odometry[:2] + [(2.0, 1.0, 0.0, 0.0)], 8.0)
+    want = math.hypot(1.1 - (1.0 + math.cos(0.5)), 2.0 - (2.0 + math.sin(0.5)))
+    assert off.odometry_error == pytest.approx(want) and '1.3 % of the 8.00 m path' in closure.text()

@@ -23,12 +23,15 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import asdict
 from types import SimpleNamespace
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -42,7 +45,7 @@ from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_para
 from lls_msgs_py.msg import GaitEvent
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
 from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
-from lls_sim.run_summary import cut_at_duration, summarise
+from lls_sim.run_summary import course_closure, cut_at_duration, summarise
 
 PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
@@ -51,6 +54,9 @@ PARAMETERS = (
     ParamSpec('yaw_rate', 0.0, 'commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise',
               -5.0, 5.0),
     ParamSpec('yaw_rate_step', '', '"T:R": command the yaw rate R rad/s at robot time T s (empty: none)'),
+    ParamSpec('publish_commands', True, 'publish /cmd_vel (false: another node does, e.g. the path follower)'),
+    ParamSpec('course_length', 0.0, 'a course run (run_stack.sh --course): end when /path_follower/end comes and '
+              'report the closure of a path this long [m] (0: no course)', 0.0, 1.0e4),
     ParamSpec('summary_json', '', 'write the summary here as JSON (empty: do not)'),
     ParamSpec('steps_csv', '', 'write the per-step metrics here as CSV (empty: do not)'),
     ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
@@ -112,12 +118,16 @@ class Supervisor(Node):
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
-        self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10)
+        self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10) if self.p['publish_commands'] else None
         self.sub_events = self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
         self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
         self.create_subscription(Odometry, '/odom', self.on_leg_odometry, 10)
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
+        self.course_done = None
+        if self.p['course_length'] > 0.0:
+            self.create_subscription(PoseStamped, '/path_follower/end', self.on_course_done,
+                                     QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.create_timer(0.05, self.tick, clock=steady)
 
     # ------------------------------------------------------------ inputs
@@ -138,6 +148,13 @@ class Supervisor(Node):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
         self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw))
+
+    def on_course_done(self, msg: PoseStamped) -> None:
+        """The path follower's end: the /odom pose (t, x, y, yaw) it ended at."""
+        p, q = msg.pose.position, msg.pose.orientation
+        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        self.course_done = (ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw)
+        self.get_logger().info(f'path follower: the end of the course at t={self.course_done[0]:.3f} s')
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for st in msg.status:
@@ -196,7 +213,7 @@ class Supervisor(Node):
         if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
-        elif elapsed >= self.p['duration']:
+        elif elapsed >= self.p['duration'] or self.course_done is not None:
             self.finish(0)
         elif self.next_progress is not None and elapsed >= self.next_progress:
             self.next_progress += self.p['progress_period']
@@ -242,6 +259,10 @@ class Supervisor(Node):
         # controllers on /touchdown_targets.
         chain = (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
                  and self.count_subscribers('/touchdown_targets') >= 2)
+        if chain and self.p['course_length'] > 0.0:
+            # a course: the follower takes /odom and is heard on /cmd_vel, and we take /odom too
+            chain = (self.count_subscribers('/odom') >= 2 and self.count_publishers('/cmd_vel') >= 1
+                     and self.count_subscribers('/cmd_vel') >= 1 and self.count_publishers('/odom') >= 1)
         if chain and self.p['wait_for_recorder']:
             sim = self.diag.get('backend') == 'mujoco'
             topics = RECORDED_TOPICS + (RECORDED_SIM_TOPICS if sim else ())
@@ -272,6 +293,8 @@ class Supervisor(Node):
 
     def publish_speed(self) -> None:
         """The commands in force on /cmd_vel: the speed and the yaw rate."""
+        if not self.p['publish_commands']:
+            return
         msg = Twist()
         msg.linear.x = float(self.commanded)
         msg.angular.z = float(self.yaw_rate)
@@ -286,7 +309,7 @@ class Supervisor(Node):
         """
         wall = time.monotonic() - self.armed_wall
         robot = (self.now_robot() or 0.0) - self.armed_robot
-        if code == 0:
+        if code == 0 and self.course_done is None:
             robot, wall = cut_at_duration(robot, wall, self.p['duration'])
         end = self.armed_robot + robot
         keep = np.asarray(self.log['t']) <= end + 1e-9
@@ -300,13 +323,22 @@ class Supervisor(Node):
                             plans_rejected=int(self.diag.get('plans_rejected', 0)),
                             odometry=[o for o in self.leg_odometry if o[0] <= end + 1e-9],
                             command_changed=self.command_changed, start_time=self.armed_robot,
-                            commanded_yaw_rate=self.yaw_rate, yaw_rate_changed=self.yaw_rate_changed)
-        print(summary.text(), flush=True)
+                            commanded_yaw_rate=self.yaw_rate, yaw_rate_changed=self.yaw_rate_changed,
+                            along_path=self.p['course_length'] > 0.0)
+        text = summary.text()
+        closure = None
+        if self.p['course_length'] > 0.0 and len(self.leg_odometry) >= 2 and len(log['t']) >= 2:
+            end = self.course_done or self.leg_odometry[-1]
+            closure = course_closure(log, self.leg_odometry, self.p['course_length'], end)
+            text += '\n' + closure.text() + ('' if self.course_done else ' (the follower had not finished)')
+        print(text, flush=True)
         if self.p['steps_csv']:
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
         if self.p['summary_json']:
             with open(self.p['summary_json'], 'w') as fh:
                 json.dump({**summary.as_dict(), 'stepping': self.p['stepping'],
+                           'course': None if closure is None else {**asdict(closure),
+                                                                   'done': self.course_done is not None},
                            'exit_code': code, 'bridge': self.diag}, fh, indent=2)
         self.exit_code = code
         rclpy.try_shutdown()

@@ -1,0 +1,155 @@
+"""``path_follower`` node: pure pursuit of a path on ``/odom``, publishing ``/cmd_vel``.
+
+``ros2 run lls_control path_follower --ros-args -p course:=square -p size:=2.0``
+
+The path (in ``frame``, REP-105 ``odom``: the body frame at the robot's first
+stance) is ``course``: ``square`` (side ``size``, left turns) or
+``figure_eight`` (two circles of radius ``size / 2``, the left one first),
+both from the origin along +x and back to it; ``waypoints`` (the parameter:
+x0, y0, x1, y1, ... [m]); or ``topic``: the latest ``/path``
+(nav_msgs/Path). A path with fewer than two points, a non-finite
+coordinate or another frame is refused by name, and nothing is published
+until a good one comes. The core, :class:`lls_control.path_follower.PurePursuit`,
+gets each ``/odom`` pose; at each pose, and every ``1 / rate`` s of wall time,
+the node publishes its command (linear.x the speed, angular.z the yaw rate). At the path's end, or
+when ``/odom`` has been silent for ``odom_timeout``, it commands the stop
+(zero yaw rate at ``slowest_speed``), says why, and at the end stays there
+and publishes the /odom pose it ended at (its closest approach to the last point) on ``~/end``
+(geometry_msgs/PoseStamped, transient local; the stamp is that pose's).
+"""
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry, Path
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+
+from lls_control.nodes.node_main import run_node
+from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
+from lls_control.path_follower import PathError, PathFollowerParams, PurePursuit, figure_eight_path, square_path
+
+PARAMETERS = (
+    ParamSpec('course', 'square', 'the path: square, figure_eight, waypoints (the parameter) or topic '
+              '(nav_msgs/Path on /path)', choices=('square', 'figure_eight', 'waypoints', 'topic')),
+    ParamSpec('size', 2.0, 'square: its side; figure_eight: the width of each circle [m]', 0.1, 100.0),
+    ParamSpec('waypoints', [0.0, 0.0, 2.0, 0.0], 'course waypoints: x0, y0, x1, y1, ... in frame [m]'),
+    ParamSpec('frame', 'odom', 'the frame of the path and of /odom (REP-105)'),
+    ParamSpec('speed', PathFollowerParams.speed, 'commanded speed along the path [m/s]', 0.1, 10.0),
+    ParamSpec('lookahead', PathFollowerParams.lookahead, 'pure pursuit\'s distance to its goal point [m]',
+              0.05, 10.0),
+    ParamSpec('goal_tolerance', PathFollowerParams.goal_tolerance, 'the end is reached this close to the path\'s last point, or at the closest approach to it [m]',
+              0.01, 5.0),
+    ParamSpec('max_yaw_rate', PathFollowerParams.max_yaw_rate, 'largest yaw rate commanded [rad/s] (the '
+              'planner clamps to the robot\'s range as well)', 0.01, 5.0),
+    ParamSpec('odom_timeout', PathFollowerParams.odom_timeout, '/odom silent this long: command the stop [s]',
+              0.05, 60.0),
+    ParamSpec('slowest_speed', PathFollowerParams.slowest_speed, 'the stop: zero yaw rate at this speed [m/s] '
+              '(a running robot does not stand still)', 0.1, 10.0),
+    ParamSpec('rate', 20.0, 'how often the command is published [Hz]', 1.0, 1000.0),
+)
+
+
+class PathFollowerNode(Node):
+    def __init__(self):
+        super().__init__('path_follower')
+        self.p = declare_parameters(self, PARAMETERS)
+        try:
+            self.params = PathFollowerParams(self.p['speed'], self.p['lookahead'], self.p['goal_tolerance'],
+                                             self.p['max_yaw_rate'], self.p['odom_timeout'], self.p['slowest_speed'])
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        self.follower = None
+        self.reported = ''
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.pub = self.create_publisher(Twist, '/cmd_vel', 10)
+        self.pub_end = self.create_publisher(PoseStamped, '~/end', QoSProfile(
+            depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.odom_stamps: list = []             # (the follower's time, the /odom stamp) of its last two poses
+        self.create_subscription(Odometry, '/odom', self.on_odom, 10)
+        if self.p['course'] == 'topic':
+            self.create_subscription(Path, '/path', self.on_path, 10)
+        else:
+            self._start(self._course_points(), f"course {self.p['course']}")
+        self.create_timer(1.0 / self.p['rate'], self.tick, clock=self.steady)
+
+    def _course_points(self):
+        size, course = self.p['size'], self.p['course']
+        if course == 'square':
+            return square_path(size)
+        if course == 'figure_eight':
+            return figure_eight_path(0.5 * size)
+        values = self.p['waypoints']
+        if len(values) % 2:
+            raise ParameterError(f"parameter 'waypoints' has {len(values)} numbers: expected x, y pairs")
+        try:
+            return PurePursuit(list(zip(values[::2], values[1::2])), self.params).path
+        except PathError as exc:
+            raise ParameterError(f"parameter 'waypoints': {exc}") from None
+
+    def _start(self, points, what: str) -> bool:
+        try:
+            self.follower = PurePursuit(points, self.params)
+        except PathError as exc:
+            self.get_logger().error(f'{what} refused: {exc}; publishing nothing')
+            return False
+        self.get_logger().info(f'following {what}: {len(self.follower.path)} points, {self.follower.length:.2f} m '
+                               f'at {self.params.speed:g} m/s')
+        return True
+
+    def on_path(self, msg: Path) -> None:
+        if msg.header.frame_id != self.p['frame']:
+            self.get_logger().error(f"/path in frame {msg.header.frame_id!r} refused: the follower's frame is "
+                                    f"{self.p['frame']!r}; publishing nothing")
+            self.follower = None
+            return
+        self._start([(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses], '/path')
+
+    def now(self) -> float:
+        return self.steady.now().nanoseconds * 1e-9
+
+    def on_odom(self, msg: Odometry) -> None:
+        if self.follower is None:
+            return
+        q = msg.pose.pose.orientation
+        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        p = msg.pose.pose.position
+        # The timeout is on the node's steady clock: /odom's stamps are the robot's (sim time in lockstep).
+        now = self.now()
+        self.follower.on_odometry(now, p.x, p.y, yaw)
+        self.odom_stamps = (self.odom_stamps + [(now, msg.header.stamp)])[-2:]
+        self.tick()                 # a new pose: a new command at once (in lockstep the robot is ~10x fast)
+
+    def tick(self) -> None:
+        if self.follower is None:
+            return
+        cmd = self.follower.command(self.now())
+        msg = Twist()
+        msg.linear.x, msg.angular.z = float(cmd.speed), float(cmd.yaw_rate)
+        self.pub.publish(msg)
+        if cmd.done and cmd.reason != self.reported:
+            if self.follower.done:
+                self.get_logger().info(cmd.reason)
+                self.pub_end.publish(self._end_message())
+            else:
+                self.get_logger().warning(cmd.reason)
+            self.reported = cmd.reason
+        elif not cmd.done:
+            self.reported = ''
+
+
+    def _end_message(self) -> PoseStamped:
+        """The pose the follower ended at, stamped with its /odom stamp."""
+        t, x, y, yaw = self.follower.end_pose
+        msg = PoseStamped()
+        msg.header.frame_id = self.p['frame']
+        msg.header.stamp = next(stamp for when, stamp in self.odom_stamps if when == t)
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+        return msg
+
+
+def main(args=None) -> int:
+    return run_node(PathFollowerNode, 'path_follower', args)
