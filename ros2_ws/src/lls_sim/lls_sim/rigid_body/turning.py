@@ -44,7 +44,7 @@ from lls_control.conventions import check_leg_angle
 from .periodic_gait import NoPeriodicGait, newton_shooting
 from .return_map import ReturnMap, StanceFailure
 from .stability import eigenvalues_with_heading
-from .traverse import stride
+from .traverse import stride, stride_jacobian
 
 #: scale of the Newton unknowns (delta, theta_dot, omega, steer) for the finite differences
 _SCALE = np.array([1.0, 10.0, 20.0, 1.0])
@@ -129,19 +129,10 @@ def find_turning_gait(rm: ReturnMap, beta_td: float, speed: float, yaw_per_strid
 
 
 def turning_eigenvalues(rm: ReturnMap, gait: TurningGait, rel_step: float = 1e-6) -> tuple:
-    """The stride map's four eigenvalues about the turn (angles and omega held), and the heading one
-    (+1: a turn rotated is a turn)."""
-    z0 = gait.state
-    scale = np.array([max(gait.v, 0.1), 1.0, 1.0, 10.0])
-    bl, br = gait.touchdown_angles
-    J = np.empty((4, 4))
-    for j in range(4):
-        h = rel_step * scale[j]
-        zp, zm = z0.copy(), z0.copy()
-        zp[j] += h
-        zm[j] -= h
-        J[:, j] = (stride(rm, zp, bl, br, gait.omega).state - stride(rm, zm, bl, br, gait.omega).state) / (2 * h)
-    return eigenvalues_with_heading(J)
+    """The stride map's four eigenvalues about the turn (angles and omega held; the traverse's
+    :func:`.traverse.stride_jacobian`, which takes any gait with its state, angles and omega), and the
+    heading one (+1: a turn rotated is a turn)."""
+    return eigenvalues_with_heading(stride_jacobian(rm, gait, rel_step))
 
 
 @dataclass(frozen=True)
