@@ -98,3 +98,15 @@ def test_the_course_closure_puts_the_odometry_in_the_world_at_its_first_pose():
     off = course_closure(log, odometry[:2] + [(2.0, 1.0, 0.0, 0.0)], 8.0)
     want = math.hypot(1.1 - (1.0 + math.cos(0.5)), 2.0 - (2.0 + math.sin(0.5)))
     assert off.odometry_error == pytest.approx(want) and '1.3 % of the 8.00 m path' in closure.text()
+
+
+def test_without_ground_truth_the_yaw_rate_comes_from_the_odometrys_heading():
+    """On the robot (no /ground_truth): the poses of /odom, one per stance, turning at 0.4 rad/s (wrapped)."""
+    import math
+
+    from lls_sim.run_summary import summarise
+
+    poses = [(0.16 * k, 0.0, 0.0, (0.4 * 0.16 * k + math.pi) % (2 * math.pi) - math.pi) for k in range(200)]
+    summary = summarise([], {}, 1.0, 1.0, 32.0, odometry=poses, commanded_yaw_rate=0.4)
+    assert summary.yaw_rate_source == 'the leg odometry, /odom'
+    assert summary.mean_yaw_rate == pytest.approx(0.4, rel=1e-9)

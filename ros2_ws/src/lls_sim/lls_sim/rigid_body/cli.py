@@ -578,7 +578,7 @@ def cmd_turn(args) -> int:
     from lls_control.turning_feedforward import write_turning_csv
 
     from .traverse import traverse_map
-    from .turning import straight_guess, turning_branch, turning_gain_rows
+    from .turning import straight_guess, turning_branch, turning_eigenvalues, turning_gain_rows
 
     rm, table = traverse_map(), GaitTable.default()
     branches, ends = {}, {}
@@ -587,10 +587,15 @@ def cmd_turn(args) -> int:
         both = [turning_branch(rm, g.beta_des_td, g.speed, s * 0.01, max_yaw=args.max_yaw_rate * 2 * g.step_period,
                                straight=straight_guess(g)) for s in (1.0, -1.0)]
         branches[v] = list(reversed(both[1].gaits[1:])) + list(both[0].gaits)
+        half = min(both[0].gaits, key=lambda t: abs(t.yaw_rate - 0.5))      # the turn nearest 0.5 rad/s
+        lam = np.abs(turning_eigenvalues(rm, half)[0])
         ends[v] = {"left": both[0].tightest.yaw_rate, "right": both[1].tightest.yaw_rate,
-                   "why": [b.end_reason for b in both]}
-    text = "\n".join(f"{v:.2f} m/s: steady turns up to {e['left']:+.3f} / {e['right']:+.3f} rad/s ({e['why'][0]})"
-                     for v, e in ends.items())
+                   "why": [b.end_reason for b in both], "turn": {"yaw_rate": half.yaw_rate, "steer": half.steer,
+                                                                "omega": half.omega, "eigenvalues": sorted(lam)}}
+    text = "\n".join(f"{v:.2f} m/s: steady turns up to {e['left']:+.3f} / {e['right']:+.3f} rad/s ({e['why'][0]}); at "
+                     f"{e['turn']['yaw_rate']:+.3f} rad/s steer {e['turn']['steer']:+.4f} rad, omega "
+                     f"{e['turn']['omega']:.3f} rad/s, |eigenvalues| "
+                     + ", ".join(f"{x:.3f}" for x in e['turn']['eigenvalues']) for v, e in ends.items())
     if args.table:
         rows, skipped = turning_gain_rows(rm, table.points)
         write_turning_csv(args.table, rows, "d steer / d yaw rate [rad per rad/s] of the rigid-body model's steady "
