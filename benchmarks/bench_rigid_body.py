@@ -30,11 +30,18 @@ from lls_sim.rigid_body.sweeps import compute_gait_surface
 
 
 class ScipyReturnMap:
-    """The same left-stance map (adopted conventions) with solve_ivp DOP853, rtol 1e-10, terminal event."""
+    """The same left-stance map (adopted conventions) with solve_ivp DOP853, rtol 1e-10, terminal event.
+
+    Level ground, every stance a left one mirrored (the mirrored step map's, as ReturnMap's default)."""
+
+    mirrored = True
 
     def __init__(self, params: LLSParams = SECTION_IV_A, rtol: float = 1e-10, atol: float = 1e-12):
         self.params = params
         self.rtol, self.atol = rtol, atol
+
+    def require_mirrored(self, what: str) -> None:
+        """ReturnMap's check: this map always mirrors its stances."""
 
     def lift_off(self, v, delta, theta, theta_dot, beta_td, omega):
         p = self.params
