@@ -48,6 +48,8 @@ class RunSummary:
     commanded_yaw_rate: Optional[float] = None
     mean_yaw_rate: Optional[float] = None
     yaw_rate_source: str = ''
+    #: False on the robot (no /ground_truth): the speed and the heading drift printed are the odometry's
+    ground_truth: bool = True
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -56,18 +58,26 @@ class RunSummary:
         what = 'speed' if self.commanded_yaw_rate is None else 'command'
         return '' if self.measured_from is None else f'; from t={self.measured_from:.1f} s, after the {what} step'
 
+    def _speed_lines(self) -> list:
+        if not self.ground_truth:     # the robot: what it knows of itself, and no NaN
+            err = self.odometry_speed / self.commanded_speed - 1.0 if self.commanded_speed else float('nan')
+            return [f'mean speed        {self.odometry_speed:8.3f} m/s (the leg odometry, /odom: no ground truth on '
+                    f'the robot; commanded {self.commanded_speed:.3f}, {100 * err:+.1f}%{self._window()})']
+        return [f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
+                f'{100 * self.speed_error:+.1f}%{self._window()})',
+                f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)']
+
     def text(self) -> str:
         return '\n'.join([
             '==== summary',
             f'robot time        {self.sim_time:8.2f} s   (wall {self.wall_time:.2f} s, '
             f'real-time factor {self.real_time_factor:.2f})',
             f'strides           {self.strides:8d}     ({self.steps} steps)',
-            f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
-            f'{100 * self.speed_error:+.1f}%{self._window()})',
-            f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)',
+            *self._speed_lines(),
             f'stride frequency  {self.stride_frequency:8.3f} Hz',
             f'heading drift     {math.degrees(self.heading_drift):8.2f} deg '
-            f'({math.degrees(self.heading_drift_rate):.3f} deg/s)',
+            f'({math.degrees(self.heading_drift_rate):.3f} deg/s' + ('' if self.ground_truth else
+                                                                    ', the leg odometry\'s') + ')',
             f'servo periods     {self.periods:8d}     ({self.periods_late} late in real time)',
             f'plans             {self.plans_late:8d} late, {self.plans_rejected} refused by the servo',
         ] + ([] if self.commanded_yaw_rate is None else [
@@ -124,9 +134,12 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
     mean_speed, stride_frequency = _mean_speed(log, window, curved), _stride_frequency(window)
     drift, drift_rate = _drift(log, steady)
     n_steps = len(steps)
-    if len(log.get('t', ())) == 0:
-        # No ground truth (the robot): steps and stride frequency from the events alone.
+    truth = len(log.get('t', ())) > 0
+    if not truth:
+        # No ground truth (the robot): steps and stride frequency from the events alone, the drift from
+        # the odometry's poses.
         n_steps, stride_frequency = event_gait(events, skip_strides)
+        drift, drift_rate = odometry_drift(odometry, odometry_skip)
     err = (mean_speed - commanded_speed) / commanded_speed if commanded_speed else float('nan')
     return RunSummary(
         sim_time=sim_time, wall_time=wall_time,
@@ -136,7 +149,7 @@ def summarise(events: Sequence, log: dict, commanded_speed: float, wall_time: fl
         heading_drift=drift, heading_drift_rate=drift_rate, periods=periods, periods_late=periods_late,
         plans_late=plans_late, plans_rejected=plans_rejected,
         odometry_speed=odometry_speed(odometry, odometry_skip),
-        measured_from=measured_from, **_yaw_rate_figures(log, window, odometry, odometry_skip, commanded_yaw_rate,
+        measured_from=measured_from, ground_truth=truth, **_yaw_rate_figures(log, window, odometry, odometry_skip, commanded_yaw_rate,
                                                          turning))
 
 
@@ -226,6 +239,20 @@ def odometry_speed(poses: Sequence, skip: int) -> float:
     return dist / (poses[-1][0] - poses[0][0])
 
 
+def odometry_drift(poses: Sequence, skip: int) -> tuple:
+    """(change of the course [rad], its rate [rad/s]) along the odometry's poses (t, x, y, ...), one per
+    stance, after the first ``skip``: the direction of the first 4 stances' displacement against the last 4's."""
+    poses = list(poses)[skip:]
+    if len(poses) < 8:
+        return float('nan'), float('nan')
+
+    def course(a, b):
+        return math.atan2(b[2] - a[2], b[1] - a[1])
+
+    drift = (course(poses[-5], poses[-1]) - course(poses[0], poses[4]) + math.pi) % (2 * math.pi) - math.pi
+    return drift, drift / max(poses[-1][0] - poses[0][0], 1e-9)
+
+
 def event_gait(events: Sequence, skip_strides: int = 2) -> tuple:
     """(complete stances, stride frequency [Hz]) from gait events alone (no ground truth).
 
@@ -264,6 +291,15 @@ class CourseClosure:
     path_length: float
     closure: float          # |ground truth at the end - the start| (the odometry's origin, by ground truth)
     odometry_error: float   # |ground truth at the end - the odometry's end pose, in the world|
+
+    def _speed_lines(self) -> list:
+        if not self.ground_truth:     # the robot: what it knows of itself, and no NaN
+            err = self.odometry_speed / self.commanded_speed - 1.0 if self.commanded_speed else float('nan')
+            return [f'mean speed        {self.odometry_speed:8.3f} m/s (the leg odometry, /odom: no ground truth on '
+                    f'the robot; commanded {self.commanded_speed:.3f}, {100 * err:+.1f}%{self._window()})']
+        return [f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
+                f'{100 * self.speed_error:+.1f}%{self._window()})',
+                f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)']
 
     def text(self) -> str:
         return (f'course            {self.closure:8.3f} m from its start by ground truth '

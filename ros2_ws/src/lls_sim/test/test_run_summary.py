@@ -110,3 +110,26 @@ def test_without_ground_truth_the_yaw_rate_comes_from_the_odometrys_heading():
     summary = summarise([], {}, 1.0, 1.0, 32.0, odometry=poses, commanded_yaw_rate=0.4)
     assert summary.yaw_rate_source == 'the leg odometry, /odom'
     assert summary.mean_yaw_rate == pytest.approx(0.4, rel=1e-9)
+
+
+def test_on_the_robot_the_summary_prints_the_odometrys_speed_and_drift_and_no_nan():
+    """No ground truth (the serial backend): 0.98 m/s along a course turning by 0.1 rad over the run."""
+    import math
+
+    from lls_control.contact_events import EventKind, LegEvent
+    from lls_sim.run_summary import summarise
+
+    poses, x, y = [], 0.0, 0.0
+    for k in range(60):
+        heading = 0.1 * k / 59
+        x, y = x + 0.98 * 0.16 * math.cos(heading), y + 0.98 * 0.16 * math.sin(heading)
+        poses.append((0.16 * (k + 1), x, y, heading))
+    events = [LegEvent(kind, ("left", "right")[n % 2], 0.16 * n + dt, 1.0, n)
+              for n in range(60) for kind, dt in ((EventKind.TOUCHDOWN, 0.0), (EventKind.LIFTOFF, 0.15))]
+    summary = summarise(events, {}, 1.0, 1.0, 9.6, odometry=poses)
+    text = summary.text()
+    assert 'nan' not in text and 'no ground truth on the robot' in text and "the leg odometry's" in text
+    assert summary.odometry_speed == pytest.approx(0.98, rel=1e-3)
+    # after the 8 poses of the start left out, the first 4 stances' course is about 0.1 * 10/59, the last
+    # 4's about 0.1 * 57/59
+    assert summary.heading_drift == pytest.approx(0.1 * (57 - 10) / 59, rel=0.02)
