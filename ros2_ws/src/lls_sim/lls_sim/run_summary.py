@@ -292,15 +292,6 @@ class CourseClosure:
     closure: float          # |ground truth at the end - the start| (the odometry's origin, by ground truth)
     odometry_error: float   # |ground truth at the end - the odometry's end pose, in the world|
 
-    def _speed_lines(self) -> list:
-        if not self.ground_truth:     # the robot: what it knows of itself, and no NaN
-            err = self.odometry_speed / self.commanded_speed - 1.0 if self.commanded_speed else float('nan')
-            return [f'mean speed        {self.odometry_speed:8.3f} m/s (the leg odometry, /odom: no ground truth on '
-                    f'the robot; commanded {self.commanded_speed:.3f}, {100 * err:+.1f}%{self._window()})']
-        return [f'mean speed        {self.mean_speed:8.3f} m/s (commanded {self.commanded_speed:.3f}, '
-                f'{100 * self.speed_error:+.1f}%{self._window()})',
-                f'odometry speed    {self.odometry_speed:8.3f} m/s (the leg odometry, /odom)']
-
     def text(self) -> str:
         return (f'course            {self.closure:8.3f} m from its start by ground truth '
                 f'({100 * self.closure / self.path_length:.1f} % of the {self.path_length:.2f} m path); '

@@ -53,6 +53,16 @@ def ns_of(stamp: Time) -> int:
 
 
 # ---------------------------------------------------------------- events and plans
+def yaw_quaternion(yaw: float) -> tuple:
+    """(x, y, z, w) of a rotation by ``yaw`` [rad] about +z."""
+    return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+
+
+def yaw_of(q) -> float:
+    """The rotation about +z [rad] of a geometry_msgs/Quaternion (REP-103 yaw)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
 def nan_for_none(value) -> float:
     """A message's float64 of an optional reading: NaN stands for 'not measured'."""
     return math.nan if value is None else float(value)

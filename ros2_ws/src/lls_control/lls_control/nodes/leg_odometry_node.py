@@ -21,15 +21,13 @@ switch; otherwise an OK status with the counts goes out every
 """
 from __future__ import annotations
 
-import math
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from lls_control.gait_table import GaitTable
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, StanceOdometry, rigid_body_turn, turn_model
-from lls_control.nodes.conversions import leg_event_of, stamp_of
+from lls_control.nodes.conversions import leg_event_of, stamp_of, yaw_quaternion
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec, declare_parameters
@@ -50,11 +48,6 @@ PARAMETERS = (
               'gyro)', 1.0, 1.0e12),
     ParamSpec('diagnostics_period', 1.0, 'period of the OK status on /diagnostics [s]', 0.05, 60.0),
 ) + GEOMETRY_PARAMETERS
-
-
-def yaw_quaternion(yaw: float) -> tuple:
-    """(x, y, z, w) of a rotation by ``yaw`` [rad] about +z."""
-    return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
 
 
 class LegOdometryNode(Node):

@@ -19,17 +19,17 @@ and publishes the /odom pose it ended at (its closest approach to the last point
 """
 from __future__ import annotations
 
-import math
-
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
+from lls_control.nodes.conversions import yaw_of, yaw_quaternion
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
-from lls_control.path_follower import PathError, PathFollowerParams, PurePursuit, figure_eight_path, square_path
+from lls_control.path_follower import (PathError, PathFollowerParams, PurePursuit, check_path, figure_eight_path,
+                                       square_path)
 
 PARAMETERS = (
     ParamSpec('course', 'square', 'the path: square, figure_eight, waypoints (the parameter) or topic '
@@ -85,7 +85,7 @@ class PathFollowerNode(Node):
         if len(values) % 2:
             raise ParameterError(f"parameter 'waypoints' has {len(values)} numbers: expected x, y pairs")
         try:
-            return PurePursuit(list(zip(values[::2], values[1::2])), self.params).path
+            return check_path(list(zip(values[::2], values[1::2])))
         except PathError as exc:
             raise ParameterError(f"parameter 'waypoints': {exc}") from None
 
@@ -113,9 +113,7 @@ class PathFollowerNode(Node):
     def on_odom(self, msg: Odometry) -> None:
         if self.follower is None:
             return
-        q = msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        p = msg.pose.pose.position
+        yaw, p = yaw_of(msg.pose.pose.orientation), msg.pose.pose.position
         # The timeout is on the node's steady clock: /odom's stamps are the robot's (sim time in lockstep).
         now = self.now()
         self.follower.on_odometry(now, p.x, p.y, yaw)
@@ -147,7 +145,8 @@ class PathFollowerNode(Node):
         msg.header.frame_id = self.p['frame']
         msg.header.stamp = next(stamp for when, stamp in self.odom_stamps if when == t)
         msg.pose.position.x, msg.pose.position.y = x, y
-        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = yaw_quaternion(yaw)
         return msg
 
 

@@ -38,7 +38,7 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.nodes.conversions import SIDE_OF_LEG, armed_time, ns_of
+from lls_control.nodes.conversions import SIDE_OF_LEG, armed_time, ns_of, yaw_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
@@ -145,15 +145,13 @@ class Supervisor(Node):
         self.robot_time = row[0]
 
     def on_leg_odometry(self, msg: Odometry) -> None:
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw))
+        p = msg.pose.pose.position
+        self.leg_odometry.append((ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw_of(msg.pose.pose.orientation)))
 
     def on_course_done(self, msg: PoseStamped) -> None:
         """The path follower's end: the /odom pose (t, x, y, yaw) it ended at."""
-        p, q = msg.pose.position, msg.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        self.course_done = (ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw)
+        p = msg.pose.position
+        self.course_done = (ns_of(msg.header.stamp) * 1e-9, p.x, p.y, yaw_of(msg.pose.orientation))
         self.get_logger().info(f'path follower: the end of the course at t={self.course_done[0]:.3f} s')
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
