@@ -7,7 +7,7 @@ Used by scripts/run_stack.sh. It
 1. calls the bridge's ``/bridge/arm`` (std_srvs/Trigger) until the bridge
    accepts (every controller has been heard), at most ``arm_timeout`` s;
 2. publishes the commanded speed and yaw rate on ``/cmd_vel`` (geometry_msgs/Twist
-   linear.x, angular.z), and ``speed_step`` = "T:V" publishes V at robot time T,
+   linear.x, angular.z) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
    ``yaw_rate_step`` = "T:R" the yaw rate R;
 3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
@@ -196,15 +196,16 @@ class Supervisor(Node):
         if self.step_change and elapsed >= self.step_change[0]:
             self.commanded = self.step_change[1]
             self.command_changed = t
-            self.publish_speed()
             self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
             self.step_change = None
         if self.yaw_step and elapsed >= self.yaw_step[0]:
             self.yaw_rate = self.yaw_step[1]
             self.yaw_rate_changed = t
-            self.publish_speed()
             self.get_logger().info(f'yaw-rate step: {self.yaw_rate:+.3f} rad/s at t={elapsed:.2f} s')
             self.yaw_step = None
+        # The commands as a stream, the way a teleop sends them: one lost to a late match is
+        # made good at the next tick.
+        self.publish_speed()
         # Before the first touch-down reaches us, the graph may still be matching its last DDS
         # endpoints (the robot runs on its servo's plans meanwhile): a longer grace then.
         last = self.last_td if self.last_td is not None else self.armed_robot + self.p['start_grace']
@@ -257,6 +258,9 @@ class Supervisor(Node):
         # controllers on /touchdown_targets.
         chain = (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
                  and self.count_subscribers('/touchdown_targets') >= 2)
+        if chain and self.p['publish_commands']:
+            # our /cmd_vel reaches the planner (else a command step could be lost to discovery)
+            chain = self.pub_cmd.get_subscription_count() >= 1
         if chain and self.p['course_length'] > 0.0:
             # a course: the follower takes /odom and is heard on /cmd_vel, and we take /odom too
             chain = (self.count_subscribers('/odom') >= 2 and self.count_publishers('/cmd_vel') >= 1
