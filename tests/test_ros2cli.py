@@ -504,6 +504,13 @@ def test_interface_show_unknown_type_fails(ros_env):
     assert 'NoSuchType' in single_error_line(result)
 
 
+def test_interface_show_of_a_two_part_name_gives_the_real_tools_line(ros_env):
+    # ros2interface's _get_interface_lines checks the parts before it looks anything up.
+    result = ros2(ros_env, 'interface', 'show', 'std_msgs/Header')
+    assert result.returncode == 1
+    assert single_error_line(result) == "Invalid name 'std_msgs/Header'. Expected three parts separated by '/'"
+
+
 # ------------------------------------------------------------------ param (bonus)
 
 def test_param_get_and_set_on_the_talker(gait_graph):
@@ -605,6 +612,13 @@ def test_node_info_of_an_unknown_node(gait_graph):
     result = ros2(gait_graph.env, 'node', 'info', '/no_such_node')
     assert result.returncode != 0
     assert single_error_line(result) == "Unable to find node '/no_such_node'"
+
+
+def test_node_info_wants_the_full_name(gait_graph):
+    # ros2node counts args.node_name among the full names as given: 'gait_talker' is not '/gait_talker'.
+    result = ros2(gait_graph.env, 'node', 'info', 'gait_talker')
+    assert result.returncode != 0
+    assert single_error_line(result) == "Unable to find node 'gait_talker'"
 
 
 def test_topic_info_verbose_layout(gait_graph):

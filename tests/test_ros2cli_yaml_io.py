@@ -200,3 +200,14 @@ def test_csv_line_flattens_nested_fields_and_arrays(ros_imports, msgs):
     assert message_to_csv(command) == '3,7,base_link,left_hip,right_hip,0.5,-1.0,,,10.0,20.0,'
     assert message_to_csv(command, truncate_length=1) == (
         '3,7,b...,l...,...,0.5,...,,,10.0,...,')
+
+
+def test_csv_line_adds_no_column_for_an_empty_first_field(ros_imports):
+    # rosidl_runtime_py.message_to_csv writes ',' only after a non-empty text ("if result:"): the
+    # layout's empty dim gives nothing, so data_offset is the first column and the data follow.
+    from lls_ros2cli.csv_text import message_to_csv
+    from std_msgs.msg import Float64MultiArray
+    assert message_to_csv(Float64MultiArray(data=[1.5, -2.0])) == '0,1.5,-2.0'
+    # An empty string first in a sequence shifts the same way.
+    from sensor_msgs.msg import JointState
+    assert message_to_csv(JointState(name=['', 'hip'])) == '0,0,,hip,,,'

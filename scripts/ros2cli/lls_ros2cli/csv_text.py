@@ -2,7 +2,9 @@
 
 As rosidl_runtime_py.message_to_csv: every field in .msg order, nested
 messages and arrays flattened, strings and arrays cut at ``truncate_length``
-with ``...``.
+with ``...``. Like it, a separator goes only after a non-empty text: an empty
+first field (an empty sequence or string) adds no column, so the columns after
+it shift left by one, as scripts reading the real tool's output expect.
 """
 import array
 
@@ -17,7 +19,17 @@ def message_to_csv(msg, *, truncate_length=None, no_arr=False, no_str=False):
             parts.append(_abbreviated_array(value, slot_type))
         else:
             parts.append(_to_text(value, truncate_length, no_arr, no_str))
-    return ','.join(parts)
+    return _joined(parts)
+
+
+def _joined(parts):
+    """rosidl_runtime_py's joining: a ',' is added only once the text so far is not empty."""
+    text = ''
+    for part in parts:
+        if text:
+            text += ','
+        text += part
+    return text
 
 
 def _is_sequence(value):
@@ -32,7 +44,7 @@ def _to_text(value, truncate_length, no_arr, no_str):
                 items.append('...')
                 break
             items.append(_to_text(item, truncate_length, no_arr, no_str))
-        return ','.join(items)
+        return _joined(items)
     if isinstance(value, (bytes, str)):
         if no_str and isinstance(value, str):
             return f'<string length: <{len(value)}>>'

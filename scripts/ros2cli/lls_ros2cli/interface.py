@@ -97,9 +97,10 @@ class DefinitionLine:
 
 
 def definition_lines(identifier):
-    """The DefinitionLines of ``identifier``'s file."""
+    """The DefinitionLines of ``identifier``'s file (ValueError, LookupError: as rosidl_runtime_py's)."""
+    path = interface_path(identifier)      # checks the name's three parts first
     package, _, name = identifier.split('/')
-    with open(interface_path(identifier), encoding='utf-8') as handle:
+    with open(path, encoding='utf-8') as handle:
         return [DefinitionLine(package, name, line.rstrip()) for line in handle]
 
 

@@ -78,10 +78,11 @@ def info_main(args):
 
     As ros2node: the node's name as given, then each section's title and
     its entries indented by four spaces (an empty section prints an empty
-    line); a warning on stderr if several nodes share the name. A name
-    without the leading '/' is taken as absolute (ros2node wants the '/').
+    line); a warning on stderr if several nodes share the name. The name is
+    matched as given, against full names: without its leading '/' it is not
+    found, as in ros2node.
     """
-    full = '/' + args.node_name.lstrip('/')
+    full = args.node_name
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time, quiet=INFO_QUIET_PERIOD)
         count = graph.full_node_names(node, include_hidden=args.include_hidden).count(full)

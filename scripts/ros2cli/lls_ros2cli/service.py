@@ -101,14 +101,21 @@ def service_types(node, expanded_name):
 
 
 def type_main(args):
-    """``ros2 service type <service>``: one line per type; exit 1 (silently) if unknown."""
+    """``ros2 service type <service>``: one line per type; exit 1 (silently) if unknown.
+
+    "Unknown" is said only once discovery has settled, as for the listings: on a loaded machine a
+    participant can take seconds to be seen whole, and a fixed wait then answered wrong.
+    """
     import rclpy
     with graph.CliNode.for_args(args) as node:
         expanded = graph.expand_topic(node, args.service_name)
-        deadline = time.monotonic() + max(args.spin_time, graph.ANNOUNCEMENT_PERIOD)
+        deadline = time.monotonic() + args.spin_time
         types = service_types(node, expanded)
         while not types and time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=graph.POLL_PERIOD)
+            types = service_types(node, expanded)
+        if not types:
+            graph.settle(node, args.spin_time)
             types = service_types(node, expanded)
     if not types:
         return 1
