@@ -46,7 +46,8 @@ def render(node: str, specs) -> str:
              '# from the node\'s declarations; edit values here, keep the keys).',
              f'{node}:', '  ros__parameters:']
     for spec in specs:
-        lines.append(f'    # {spec.description}; allowed: {spec.allowed()}')
+        tunable = '' if spec.read_only else '; tunable while running (ros2 param set)'
+        lines.append(f'    # {spec.description}; allowed: {spec.allowed()}{tunable}')
         value = yaml.safe_dump({spec.name: spec.default}, default_flow_style=True).strip()[1:-1]
         lines.append(f'    {value}')
     return '\n'.join(lines) + '\n'

@@ -320,6 +320,52 @@ def realtime_run(processes, env, log_dir, pause=None, duration='12'):
     return proc.returncode, (json.loads(summary.read_text()) if summary.exists() else None)
 
 
+def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_refused(processes, ros_env,
+                                                                                      ros_env_factory, tmp_path):
+    """Issue 30's bar: ``ros2 param set /crank_controller kp 7.0`` during a real-time run succeeds and
+    the stance plans then carry it; ``c1 5.0`` on the planner is refused with the range."""
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--mode', 'realtime',
+                                         '--duration', '30'], ros_env)
+    wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
+
+    def ros2(*args):
+        return subprocess.run(['ros2', *args], env=ros_env, capture_output=True, text=True, timeout=60)
+
+    tuned = ros2('param', 'set', '/crank_controller', 'kp', '7.0')
+    assert tuned.returncode == 0 and tuned.stdout.strip() == 'Set parameter successful', tuned
+    kps = []
+    for _ in range(6):                  # the latest plan is re-sent every 0.1 s until the next stance's
+        echo = ros2('topic', 'echo', '/crank_controller/stance_plan', '--once')
+        kps.append(float(re.search(r'^kp: (\S+)$', echo.stdout, re.M).group(1)))
+        if kps[-1] == 7.0:
+            break
+    assert kps[-1] == 7.0, kps
+    assert ros2('param', 'get', '/crank_controller', 'kp').stdout.strip() == 'Double value is: 7.0'
+    dump = ros2('param', 'dump', '/crank_controller')
+    assert dump.returncode == 0, dump
+    refused = ros2('param', 'set', '/leg_angle_planner', 'c1', '5.0')
+    assert refused.returncode == 1
+    assert refused.stderr.strip() == 'Setting parameter failed: Parameter c1 out of range Min: -1.0, Max: 1.0, value: 5.0'
+    fixed = ros2('param', 'set', '/bridge', 'backend', 'serial')
+    assert fixed.returncode == 1 and 'read-only' in fixed.stderr, fixed
+    proc.wait(timeout=120)
+    assert proc.returncode == 0, processes.logs()['run_stack'][-2000:]
+    assert 'tuned kp = 7.0 (from the next plan)' in (tmp_path / 'crank_controller.log').read_text()
+    # The dump is a parameters file: a new crank_controller started on it (alone, on a domain of its
+    # own) has the tuned gain.
+    (tmp_path / 'tuned.yaml').write_text(dump.stdout)
+    alone = ros_env_factory.acquire()
+    try:
+        node = processes.start('tuned_crank', ['ros2', 'run', 'lls_control', 'crank_controller', '--ros-args',
+                                               '--params-file', str(tmp_path / 'tuned.yaml')], alone)
+        got = subprocess.run(['ros2', 'param', 'get', '/crank_controller', 'kp'], env=alone,
+                             capture_output=True, text=True, timeout=60)
+        processes.stop(node)
+    finally:
+        ros_env_factory.release(alone)
+    assert got.stdout.strip() == 'Double value is: 7.0', got
+
+
 @pytest.mark.parametrize('node', ['leg_angle_planner', 'swing_controller'])
 def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(processes, ros_env, tmp_path, node):
     code, summary = realtime_run(processes, ros_env, tmp_path, pause=(node, 3.0, 0.1))

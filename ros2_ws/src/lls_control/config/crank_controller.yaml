@@ -4,11 +4,11 @@ crank_controller:
   ros__parameters:
     # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
     resend_period: 0.1
-    # crank PD stiffness [N m/rad]; allowed: [0.001, 1000]
+    # crank PD stiffness [N m/rad]; allowed: [0.001, 1000]; tunable while running (ros2 param set)
     kp: 6.0
-    # crank PD damping [N m s/rad]; allowed: [0, 100]
+    # crank PD damping [N m s/rad]; allowed: [0, 100]; tunable while running (ros2 param set)
     kd: 0.12
-    # crank speed in stance [rad/s]; 0: from the gait table; allowed: [0, 200]
+    # crank speed in stance [rad/s]; 0: from the gait table; allowed: [0, 200]; tunable while running (ros2 param set)
     omega: 0.0
-    # part of the swing used to reset the crank; allowed: [0.01, 1]
+    # part of the swing used to reset the crank; allowed: [0.01, 1]; tunable while running (ros2 param set)
     reset_fraction: 0.95

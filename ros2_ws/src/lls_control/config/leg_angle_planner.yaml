@@ -4,9 +4,9 @@ leg_angle_planner:
   ros__parameters:
     # (c1, c2) scheduled by speed (c1_slow ... schedule_fast_speed); false: the fixed c1, c2; allowed: a bool
     gain_schedule: true
-    # fixed gain c1 of eq. (2) on the last touch-down angle (the paper's), used when gain_schedule is false; allowed: [-1, 1]
+    # fixed gain c1 of eq. (2) on the last touch-down angle (the paper's), used when gain_schedule is false; allowed: [-1, 1]; tunable while running (ros2 param set)
     c1: 0.18
-    # fixed gain c2 of eq. (2) on the last lift-off angle (the paper's); allowed: [-1, 1]
+    # fixed gain c2 of eq. (2) on the last lift-off angle (the paper's); allowed: [-1, 1]; tunable while running (ros2 param set)
     c2: -0.02
     # scheduled c1 up to schedule_slow_speed; allowed: [-1, 1]
     c1_slow: 0.6
@@ -26,7 +26,7 @@ leg_angle_planner:
     speed_min: 0.6
     # fastest speed command: /cmd_vel above is clamped [m/s]; allowed: [0.01, 10]
     speed_max: 1.4
-    # stride-level speed loop gain per stance on the odometry's speed; 0: open loop (the gait table alone); allowed: [0, 1]
+    # stride-level speed loop gain per stance on the odometry's speed; 0: open loop (the gait table alone); allowed: [0, 1]; tunable while running (ros2 param set)
     speed_loop_gain: 0.05
     # gait table CSV (speed -> gait); empty: the packaged one; allowed: a str
     gait_table: ''
@@ -76,11 +76,11 @@ leg_angle_planner:
     brake_min_step: 0.15
     # brake plan CSV (lls_analysis brake-table), for the gait table in use; empty: the packaged one (for the packaged table); allowed: a str
     brake_plans: ''
-    # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]
+    # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]; tunable while running (ros2 param set)
     heading_gain: 0.15
     # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]
     heading_limit: 0.03
-    # heading hold: integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]; allowed: [0, 1]
+    # heading hold: integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]; allowed: [0, 1]; tunable while running (ros2 param set)
     heading_integral_gain: 0.0
     # heading hold: largest integral term [rad]; allowed: [0.001, 0.5]
     heading_integral_limit: 0.1

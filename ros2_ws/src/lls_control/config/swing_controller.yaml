@@ -4,11 +4,11 @@ swing_controller:
   ros__parameters:
     # re-send the latest plan of each leg after this [s]; allowed: [0.005, 10]
     resend_period: 0.1
-    # hip PD stiffness in swing [N m/rad]; allowed: [0.001, 1000]
+    # hip PD stiffness in swing [N m/rad]; allowed: [0.001, 1000]; tunable while running (ros2 param set)
     kp: 1.6
-    # hip PD damping in swing [N m s/rad]; allowed: [0, 100]
+    # hip PD damping in swing [N m s/rad]; allowed: [0, 100]; tunable while running (ros2 param set)
     kd: 0.03
-    # hip inertia feed-forward on the profile's acceleration [kg m^2]; allowed: [0, 1]
+    # hip inertia feed-forward on the profile's acceleration [kg m^2]; allowed: [0, 1]; tunable while running (ros2 param set)
     inertia_feedforward: 0.0001
-    # part of the swing used to reach the touch-down angle; allowed: [0.01, 1]
+    # part of the swing used to reach the touch-down angle; allowed: [0.01, 1]; tunable while running (ros2 param set)
     recirculation_fraction: 0.7

@@ -48,7 +48,7 @@ from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, side_sign
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
-from lls_control.leg_angle_law import c3_coefficient
+from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
 from lls_control.speed_ramp import SpeedRamp
@@ -256,6 +256,27 @@ class GaitPlanner:
 
     def c3(self) -> float:
         return c3_coefficient(self.params.gains, self.gait.beta_des_td, self.gait.beta_des_lo)
+
+    def retune(self, gains: Optional[LegAngleGains] = None, speed_loop_gain: Optional[float] = None,
+               heading_gain: Optional[float] = None, heading_integral_gain: Optional[float] = None) -> None:
+        """New values of the gains people tune while the robot runs; each counts from the next touch-down.
+
+        ``gains``: the fixed (c1, c2) of eq. (2) (with a gain schedule the schedule keeps choosing them);
+        ``speed_loop_gain``: the speed loop's ki; ``heading_*``: the heading hold's proportional and
+        integral gains. ValueError (from the parameter sets' own checks) leaves everything as it was.
+        """
+        loop = self.regulator.params if speed_loop_gain is None else replace(self.regulator.params,
+                                                                              ki=speed_loop_gain)
+        heading = self.heading.params
+        if heading_gain is not None:
+            heading = replace(heading, gain=heading_gain)
+        if heading_integral_gain is not None:
+            heading = replace(heading, integral_gain=heading_integral_gain)
+        if gains is not None and self.params.schedule is None:
+            self.params = replace(self.params, gains=gains)
+            self.law.params = self.params
+        self.regulator.params = loop
+        self.heading.params = heading
 
     def _planned(self, target, omega: Optional[float] = None) -> PlannedTouchdown:
         g = self.gait

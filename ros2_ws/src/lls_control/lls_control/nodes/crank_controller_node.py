@@ -9,6 +9,8 @@ crank phase of eq. (1) from the gait table at the planned speed (or the
 ``omega`` parameter), with the crank PD and the reset fraction. The board
 turns the crank at omega from the leg's touch-down and resets it in the
 swing after (lls_control.crank_controller, run by lls_control.leg_servo).
+The gains are tunable while it runs (``ros2 param set /crank_controller kp 7.0``):
+the next stance plan carries them.
 """
 from __future__ import annotations
 
@@ -22,17 +24,22 @@ from lls_msgs_py.msg import StancePlan
 
 # Defaults are the core's (CrankGains), so the node and the standalone runner agree.
 PARAMETERS = (
-    ParamSpec('kp', CrankGains.kp, 'crank PD stiffness [N m/rad]', 0.001, 1000.0),
-    ParamSpec('kd', CrankGains.kd, 'crank PD damping [N m s/rad]', 0.0, 100.0),
-    ParamSpec('omega', 0.0, 'crank speed in stance [rad/s]; 0: from the gait table', 0.0, 200.0),
+    ParamSpec('kp', CrankGains.kp, 'crank PD stiffness [N m/rad]', 0.001, 1000.0, read_only=False),
+    ParamSpec('kd', CrankGains.kd, 'crank PD damping [N m s/rad]', 0.0, 100.0, read_only=False),
+    ParamSpec('omega', 0.0, 'crank speed in stance [rad/s]; 0: from the gait table', 0.0, 200.0,
+              read_only=False),
     ParamSpec('reset_fraction', CrankGains.reset_fraction, 'part of the swing used to reset the crank',
-              0.01, 1.0),
+              0.01, 1.0, read_only=False),
 )
 
 
 class CrankControllerNode(PlanSourceNode):
     def __init__(self):
         super().__init__('crank_controller', 'stance_plan', StancePlan, PARAMETERS)
+        self.retune()
+
+    def retune(self, _names=()) -> None:
+        """The gains of the plans from now on (at start, and after ``ros2 param set``)."""
         self.gains = StancePlanGains(self.p['kp'], self.p['kd'], self.p['reset_fraction'], self.p['omega'])
 
     def plan_msg(self, target, stamp):

@@ -45,6 +45,11 @@ identify-climb``): the planner runs the climb's stride feedback of
 ``climb_incline`` for the crank of ``crank_length`` (lls_control.climb_feedback):
 its gait, both inputs of each stance from the odometry and the gyro, and the
 stance hip's yaw hold in each plan; the speed command is then not used.
+
+Tunable while it runs (``ros2 param set /leg_angle_planner c1 0.1``): c1, c2
+(with ``gain_schedule`` false), ``speed_loop_gain``, ``heading_gain`` and
+``heading_integral_gain``, each checked against its range (and c1 + c2 against
+eq. (4)'s), from the next touch-down. The rest is read-only.
 """
 from __future__ import annotations
 
@@ -68,16 +73,17 @@ from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_targ
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
-from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
+from lls_control.nodes.parameters import (LiveTuning, ParameterError, ParamSpec, declare_parameters,
+                                          enable_live_tuning)
 from lls_msgs_py.msg import GaitEvent, TouchdownTarget
 
 PARAMETERS = (
     ParamSpec('gain_schedule', True, '(c1, c2) scheduled by speed (c1_slow ... schedule_fast_speed); '
               'false: the fixed c1, c2'),
     ParamSpec('c1', LegAngleGains.c1, 'fixed gain c1 of eq. (2) on the last touch-down angle (the paper\'s), '
-              'used when gain_schedule is false', -1.0, 1.0),
+              'used when gain_schedule is false', -1.0, 1.0, read_only=False),
     ParamSpec('c2', LegAngleGains.c2, 'fixed gain c2 of eq. (2) on the last lift-off angle (the paper\'s)',
-              -1.0, 1.0),
+              -1.0, 1.0, read_only=False),
     ParamSpec('c1_slow', GainSchedule.slow.c1, 'scheduled c1 up to schedule_slow_speed', -1.0, 1.0),
     ParamSpec('c2_slow', GainSchedule.slow.c2, 'scheduled c2 up to schedule_slow_speed', -1.0, 1.0),
     ParamSpec('c1_fast', GainSchedule.fast.c1, 'scheduled c1 from schedule_fast_speed', -1.0, 1.0),
@@ -93,7 +99,7 @@ PARAMETERS = (
     ParamSpec('speed_max', SpeedLoopParams.high, 'fastest speed command: /cmd_vel above is clamped [m/s]',
               0.01, 10.0),
     ParamSpec('speed_loop_gain', SpeedLoopParams.ki, 'stride-level speed loop gain per stance on the '
-              'odometry\'s speed; 0: open loop (the gait table alone)', 0.0, 1.0),
+              'odometry\'s speed; 0: open loop (the gait table alone)', 0.0, 1.0, read_only=False),
     ParamSpec('gait_table', '', 'gait table CSV (speed -> gait); empty: the packaged one'),
     ParamSpec('lo_source', PlannerParams.lo_source.value, 'which stance\'s beta^LO feeds the next touch-down',
               choices=tuple(s.value for s in LoSource)),
@@ -144,12 +150,12 @@ PARAMETERS = (
               'empty: the packaged one (for the packaged table)'),
     ParamSpec('heading_gain', HeadingHoldParams.gain, 'heading hold: touch-down angle offset per radian of '
               'heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]',
-              0.0, 2.0),
+              0.0, 2.0, read_only=False),
     ParamSpec('heading_limit', HeadingHoldParams.limit, 'heading hold: largest touch-down angle offset [rad]',
               0.001, 0.2),
     ParamSpec('heading_integral_gain', HeadingHoldParams.integral_gain, 'heading hold: integral term, added '
               'per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]',
-              0.0, 1.0),
+              0.0, 1.0, read_only=False),
     ParamSpec('heading_integral_limit', HeadingHoldParams.integral_limit, 'heading hold: largest integral '
               'term [rad]', 0.001, 0.5),
     ParamSpec('heading_feedforward', HeadingHoldParams.feedforward, 'heading hold: steady steer, left + and '
@@ -173,16 +179,21 @@ PARAMETERS = (
 C1_PLUS_C2_RANGE = (-0.99, 0.99)
 
 
+def check_gain_sums(p: dict) -> None:
+    """ParameterError unless each (c1, c2) pair sums within C1_PLUS_C2_RANGE (at start and when tuned)."""
+    lo, hi = C1_PLUS_C2_RANGE
+    for c1, c2 in (('c1', 'c2'), ('c1_slow', 'c2_slow'), ('c1_fast', 'c2_fast')):
+        if not lo <= p[c1] + p[c2] <= hi:
+            raise ParameterError(
+                f"parameters '{c1}' + '{c2}' = {p[c1] + p[c2]:g} is out of range: "
+                f"allowed [{lo:g}, {hi:g}] (where c3 of eq. (4) is defined and positive)")
+
+
 class LegAnglePlannerNode(Node):
     def __init__(self):
         super().__init__('leg_angle_planner')
         self.p = declare_parameters(self, PARAMETERS)
-        lo, hi = C1_PLUS_C2_RANGE
-        for c1, c2 in (('c1', 'c2'), ('c1_slow', 'c2_slow'), ('c1_fast', 'c2_fast')):
-            if not lo <= self.p[c1] + self.p[c2] <= hi:
-                raise ParameterError(
-                    f"parameters '{c1}' + '{c2}' = {self.p[c1] + self.p[c2]:g} is out of range: "
-                    f"allowed [{lo:g}, {hi:g}] (where c3 of eq. (4) is defined and positive)")
+        check_gain_sums(self.p)
         if self.p['beta_min'] >= self.p['beta_max']:
             raise ParameterError(f"parameter 'beta_min' = {self.p['beta_min']:g} must be below "
                                  f"'beta_max' = {self.p['beta_max']:g}")
@@ -209,6 +220,7 @@ class LegAnglePlannerNode(Node):
         self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
         self.create_subscription(Twist, '/cmd_vel', self.on_cmd_vel, 10)
+        enable_live_tuning(self, LiveTuning(PARAMETERS, self.p, self.retune, check_gain_sums))
         for target in self.planner.initial():
             self.pub.publish(touchdown_target_msg(target, stamp_of(0.0)))
         g = self.planner.gait
@@ -218,6 +230,16 @@ class LegAnglePlannerNode(Node):
         if self.p['heading_feedforward'] != 0.0 or self.p['heading_integral_gain'] != 0.0:
             self.get_logger().info(f"heading hold: feed-forward {self.p['heading_feedforward']:+.5f} rad "
                                    f"(left +, right -), integral gain {self.p['heading_integral_gain']:g}")
+
+    def retune(self, names) -> None:
+        """Tunables changed (``ros2 param set``; ``self.p`` holds them): to the planner, from the next
+        touch-down."""
+        p = self.p
+        self.planner.retune(
+            gains=LegAngleGains(p['c1'], p['c2']) if names & {'c1', 'c2'} else None,
+            speed_loop_gain=p['speed_loop_gain'] if 'speed_loop_gain' in names else None,
+            heading_gain=p['heading_gain'] if 'heading_gain' in names else None,
+            heading_integral_gain=p['heading_integral_gain'] if 'heading_integral_gain' in names else None)
 
     def _schedule(self):
         if not self.p['gain_schedule']:

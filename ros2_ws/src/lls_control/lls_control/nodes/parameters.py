@@ -11,12 +11,20 @@ Nodes catch it in ``main()``, log it and exit non-zero (see
 
 Integers are accepted where a float is expected (``-p omega:=3`` is 3.0), as
 users expect from the command line.
+
+A spec with ``read_only=False`` is a tunable: ``ros2 param set`` may change it
+while the node runs. :class:`LiveTuning` reviews such a change with the same
+check as at start (and a node's own check of several values together), so a
+bad value is refused with its range and the node keeps the old one; a good one
+goes to the node's ``apply``, which hands it to the node's core (it takes
+effect at the next plan). Everything else stays read-only, and its
+description says so.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any, Callable, Dict, Optional, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.parameter import Parameter
@@ -55,8 +63,9 @@ class ParamSpec:
 
     def descriptor(self) -> ParameterDescriptor:
         """The ROS descriptor: description, range, read-only flag."""
+        when = 'read-only: set at start' if self.read_only else 'tunable while running'
         desc = ParameterDescriptor(
-            description=f'{self.description} (allowed: {self.allowed()})',
+            description=f'{self.description} (allowed: {self.allowed()}; {when})',
             read_only=self.read_only,
             dynamic_typing=True,
         )
@@ -116,3 +125,75 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict:
                 node.set_parameters([Parameter(spec.name, value=values[spec.name])])
             node.set_descriptor(spec.name, full)
     return values
+
+
+class LiveTuning:
+    """Changes of a node's tunable parameters, reviewed and applied (no rclpy: the node wires it).
+
+    ``values`` is the node's {name: value} (what :func:`declare_parameters` returned); it is kept
+    current. ``check_together(values)`` may raise ParameterError for a combination (e.g. c1 + c2);
+    ``apply(names)`` is called after a change was accepted, with ``values`` already updated.
+    """
+
+    def __init__(self, specs: Sequence[ParamSpec], values: Dict[str, Any],
+                 apply: Callable[[set], None],
+                 check_together: Optional[Callable[[Dict[str, Any]], None]] = None):
+        self.specs = {spec.name: spec for spec in specs}
+        self.values = values
+        self.apply = apply
+        self.check_together = check_together
+
+    @property
+    def tunable(self) -> list:
+        return sorted(name for name, spec in self.specs.items() if not spec.read_only)
+
+    def review(self, changes: Dict[str, Any]) -> Dict[str, Any]:
+        """The checked values of ``changes`` (name -> value); ParameterError names the first bad one.
+
+        A name this node did not declare from a spec (rclpy's own, e.g. use_sim_time) passes
+        unchecked; a read-only one is refused (rclpy refuses it first, by its descriptor).
+        """
+        checked = {}
+        for name, value in changes.items():
+            spec = self.specs.get(name)
+            if spec is None:
+                continue
+            if spec.read_only:
+                raise ParameterError(f"parameter '{name}' is read-only: it is set at start "
+                                     f"(tunable: {', '.join(self.tunable) or 'none'})")
+            checked[name] = spec.check(value)
+        if checked and self.check_together is not None:
+            self.check_together({**self.values, **checked})
+        return checked
+
+    def commit(self, checked: Dict[str, Any]) -> None:
+        """Take reviewed values: the node's dict, then the node's core."""
+        if not checked:
+            return
+        self.values.update(checked)
+        self.apply(set(checked))
+
+
+def enable_live_tuning(node, tuning: LiveTuning) -> None:
+    """Wire ``tuning`` to ``node``: the on-set callback reviews, the post-set callback applies.
+
+    A refused set answers ``successful=False`` with the one-line reason (the range), and the
+    node keeps its old value.
+    """
+    from rcl_interfaces.msg import SetParametersResult
+
+    def on_set(params):
+        try:
+            tuning.review({p.name: p.value for p in params})
+        except ParameterError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def post_set(params):
+        tuning.commit(tuning.review({p.name: p.value for p in params}))
+        names = ', '.join(f'{p.name} = {p.value!r}' for p in params if p.name in tuning.specs)
+        if names:
+            node.get_logger().info(f'tuned {names} (from the next plan)')
+
+    node.add_on_set_parameters_callback(on_set)
+    node.add_post_set_parameters_callback(post_set)

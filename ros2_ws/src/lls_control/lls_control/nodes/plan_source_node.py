@@ -23,7 +23,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from lls_control.nodes.conversions import planned_touchdown_of
-from lls_control.nodes.parameters import ParamSpec, declare_parameters
+from lls_control.nodes.parameters import LiveTuning, ParamSpec, declare_parameters, enable_live_tuning
 from lls_control.nodes.qos import PLAN_QOS
 from lls_msgs_py.msg import TouchdownTarget
 
@@ -37,11 +37,17 @@ class PlanSourceNode(Node):
 
     def __init__(self, name: str, topic: str, msg_type, parameters):
         super().__init__(name)
-        self.p = declare_parameters(self, COMMON_PARAMETERS + tuple(parameters))
+        specs = COMMON_PARAMETERS + tuple(parameters)
+        self.p = declare_parameters(self, specs)
         self.latest: Dict[int, object] = {}
         self.pub = self.create_publisher(msg_type, f'/{name}/{topic}', PLAN_QOS)
         self.create_subscription(TouchdownTarget, '/touchdown_targets', self.on_target, PLAN_QOS)
         self.create_timer(self.p['resend_period'], self.resend, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        enable_live_tuning(self, LiveTuning(specs, self.p, self.retune))
+
+    def retune(self, names) -> None:
+        """Tunables changed (``names``, already in ``self.p``): rebuild what the plans are made with."""
+        raise NotImplementedError
 
     def plan_msg(self, target, stamp):
         """The plan message for one PlannedTouchdown (subclasses)."""

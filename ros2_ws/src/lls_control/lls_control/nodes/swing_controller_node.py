@@ -9,6 +9,8 @@ angle to reach (eqs. 2-4, from the leg-angle planner), the hip PD, its
 inertia feed-forward and the recirculation fraction. The board recirculates
 the hip from the leg's lift-off on a minimum-jerk profile and holds it until
 touch-down (lls_control.swing_controller, run by lls_control.leg_servo).
+The gains are tunable while it runs (``ros2 param set``): the next swing plan
+carries them.
 """
 from __future__ import annotations
 
@@ -21,18 +23,22 @@ from lls_control.swing_controller import SwingGains
 from lls_msgs_py.msg import SwingPlan
 
 PARAMETERS = (
-    ParamSpec('kp', SwingGains.kp, 'hip PD stiffness in swing [N m/rad]', 0.001, 1000.0),
-    ParamSpec('kd', SwingGains.kd, 'hip PD damping in swing [N m s/rad]', 0.0, 100.0),
+    ParamSpec('kp', SwingGains.kp, 'hip PD stiffness in swing [N m/rad]', 0.001, 1000.0, read_only=False),
+    ParamSpec('kd', SwingGains.kd, 'hip PD damping in swing [N m s/rad]', 0.0, 100.0, read_only=False),
     ParamSpec('inertia_feedforward', SwingGains.inertia_feedforward,
-              'hip inertia feed-forward on the profile\'s acceleration [kg m^2]', 0.0, 1.0),
+              'hip inertia feed-forward on the profile\'s acceleration [kg m^2]', 0.0, 1.0, read_only=False),
     ParamSpec('recirculation_fraction', SwingGains.recirculation_fraction,
-              'part of the swing used to reach the touch-down angle', 0.01, 1.0),
+              'part of the swing used to reach the touch-down angle', 0.01, 1.0, read_only=False),
 )
 
 
 class SwingControllerNode(PlanSourceNode):
     def __init__(self):
         super().__init__('swing_controller', 'swing_plan', SwingPlan, PARAMETERS)
+        self.retune()
+
+    def retune(self, _names=()) -> None:
+        """The gains of the plans from now on (at start, and after ``ros2 param set``)."""
         self.gains = SwingPlanGains(self.p['kp'], self.p['kd'], self.p['inertia_feedforward'],
                                     self.p['recirculation_fraction'])
 
