@@ -344,6 +344,21 @@ def test_topic_list_with_types(gait_graph):
     assert '[' not in plain.stdout
 
 
+def test_topic_list_verbose_counts_publishers_and_subscribers(gait_graph):
+    # ros2topic's show_topic_info: '\nPublished topics:', ' * name [types] N publisher(s)', the same for
+    # subscribers; topics without any are not listed in that section.
+    result = ros2(gait_graph.env, 'topic', 'list', '-v', *LISTING_SPIN)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[:2] == ['', 'Published topics:']
+    subscribed = lines.index('Subscribed topics:')
+    assert lines[subscribed - 1] == ''
+    assert f' * {GAIT_TOPIC} [lls_msgs_py/msg/GaitEvent] 1 publisher' in lines[2:subscribed]
+    assert not any(line.startswith(f' * {GAIT_TOPIC} ') for line in lines[subscribed:])
+    assert all(re.fullmatch(r' \* /\S+ \[[^]]+\] [1-9]\d* (publisher|subscriber)s?', line)
+               for line in lines[2:subscribed - 1] + lines[subscribed + 1:])
+
+
 def test_topic_info(gait_graph):
     result = ros2(gait_graph.env, 'topic', 'info', GAIT_TOPIC)
     assert result.returncode == 0, result.stderr
@@ -352,6 +367,19 @@ def test_topic_info(gait_graph):
 
 
 # ------------------------------------------------------------------ echo
+
+def test_echo_raw_prints_the_serialized_message(gait_graph, ros_imports):
+    # ros2topic echo --raw subscribes with raw=True and prints the bytes as Python prints them.
+    import ast
+    from lls_msgs_py.msg import GaitEvent
+    from rclpy.serialization import deserialize_message
+    result = ros2(gait_graph.env, 'topic', 'echo', '--once', '--raw', GAIT_TOPIC)
+    assert result.returncode == 0, result.stderr
+    text, end = result.stdout.rsplit('\n---\n', 1)
+    assert end == '' and text.startswith("b'")
+    msg = deserialize_message(ast.literal_eval(text), GaitEvent)
+    assert (msg.step_index, msg.hip_angle, msg.header.frame_id) == (42, -0.375, 'base_link')
+
 
 def test_echo_once_prints_the_published_message_as_yaml(gait_graph):
     result = ros2(gait_graph.env, 'topic', 'echo', '--once', GAIT_TOPIC)

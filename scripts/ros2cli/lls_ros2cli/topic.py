@@ -33,6 +33,8 @@ def _add_list(parser):
                         help='Only display the number of topics discovered')
     parser.add_argument('--include-hidden-topics', action='store_true',
                         help='Consider hidden topics as well')
+    parser.add_argument('-v', '--verbose', action='store_true',
+                        help='list full details about each topic')
     parser.set_defaults(_topic_main=list_main)
 
 
@@ -60,12 +62,29 @@ def main(args):
 
 
 def list_main(args):
-    """``ros2 topic list [-t] [-c]``."""
+    """``ros2 topic list [-t] [-c] [-v]``."""
     with graph.CliNode.for_args(args) as node:
         graph.settle(node, args.spin_time)
         topics = graph.topic_names_and_types(node, args.include_hidden_topics)
+        counts = [(node.count_publishers(name), node.count_subscribers(name)) for name, _ in topics]
+    if args.verbose and not args.count_topics and topics:
+        print(*verbose_listing(topics, counts), sep='\n')
+        return 0
     graph.print_names_and_types(topics, args.count_topics, args.show_types)
     return 0
+
+
+def verbose_listing(topics, counts):
+    """The lines of ``ros2 topic list -v``, as ros2topic's show_topic_info prints them: a blank line and
+    'Published topics:', then ' * /name [types] N publisher(s)' for each topic with publishers; the
+    same for subscribers."""
+    lines = []
+    for index, (title, noun) in enumerate((('Published', 'publisher'), ('Subscribed', 'subscriber'))):
+        lines += ['', f'{title} topics:']
+        for (name, types), count in zip(topics, (c[index] for c in counts)):
+            if count:
+                lines.append(f" * {name} [{', '.join(types)}] {count} {noun}{'s' if count > 1 else ''}")
+    return lines
 
 
 def type_main(args):

@@ -65,6 +65,8 @@ def add_arguments(parser):
         '--filter', dest='filter_expr',
         help='Python expression to filter messages that are printed. '
              'Expression can use Python builtins as well as m (the message).')
+    parser.add_argument('--raw', action='store_true',
+                        help='Echo the raw binary representation')
     parser.add_argument('--once', action='store_true',
                         help='Print the first message received and then exit.')
     parser.add_argument('--timeout', metavar='N', type=positive_float, default=None,
@@ -150,9 +152,12 @@ class Echoer:
         self.done = done
 
     def __call__(self, msg):
-        value = select_field(msg, self.field_path)
-        if self.filter_fn is not None and not self.filter_fn(value):
-            return
+        if self.args.raw:       # the serialized message (bytes): printed as Python prints bytes
+            value = msg
+        else:
+            value = select_field(msg, self.field_path)
+            if self.filter_fn is not None and not self.filter_fn(value):
+                return
         print(format_value(value, self.args), flush=True)
         if self.args.once and not self.done.done():
             self.done.set_result(True)
@@ -169,7 +174,7 @@ def main(args):
         topic = graph.expand_topic(node, args.topic_name)
         profile = qos.subscription_profile(node, topic, args)
         done = Future()
-        node.create_subscription(message_class, topic, Echoer(args, done), profile)
+        node.create_subscription(message_class, topic, Echoer(args, done), profile, raw=args.raw)
         if args.timeout is not None:
             node.create_timer(args.timeout, lambda: done.done() or done.set_result(True))
         try:
