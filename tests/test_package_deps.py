@@ -88,6 +88,13 @@ OPTIONAL_RUNTIME_IMPORTS = {
     'distributed': 'Dask distributed, for sweeps on a cluster (--scheduler): no rosdep key in rosdistro',
 }
 
+#: ROS packages that run-time code imports (their rosdep key is their name) but that the PyPI route's
+#: ament index lacks: the launch file is for apt Jazzy users, whose ROS has them.
+ROS_PACKAGES_NOT_ON_PYPI = {
+    'launch': 'ros2/launch, imported by lls_sim/launch/lls_stack.launch.py',
+    'launch_ros': 'ros2/launch_ros, imported by lls_sim/launch/lls_stack.launch.py',
+}
+
 #: find_package() names that are CMake's own Find modules (no package to declare).
 CMAKE_FIND_MODULES = {
     'Python3': "CMake's FindPython3 (the interpreter a CMakeLists.txt asks for a wheel's path)",
@@ -364,7 +371,7 @@ def package_problems(name, package_dir, package, ros_packages, workspace=None):
 @pytest.mark.parametrize('name', sorted(WORKSPACE))
 def test_package_xml_declares_exactly_what_the_code_uses(name):
     package_dir, package = WORKSPACE[name]
-    problems = package_problems(name, package_dir, package, ament_index_packages())
+    problems = package_problems(name, package_dir, package, ament_index_packages() | set(ROS_PACKAGES_NOT_ON_PYPI))
     assert not problems, '\n' + '\n'.join(problems)
 
 

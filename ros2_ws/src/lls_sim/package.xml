@@ -13,11 +13,14 @@
        has no rosdep key: requirements-python.txt pins it. -->
   <buildtool_depend>python3-setuptools</buildtool_depend>
 
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>lls_board</exec_depend>
   <exec_depend>lls_plant</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>lls_control</exec_depend>
   <exec_depend>lls_msgs_py</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
