@@ -7,7 +7,7 @@
 #                        [--course square|figure_eight[:SIZE]] [--record FILE.mcap]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
-#                        [--incline DEG [--heading DEG | --climb]]
+#                        [--incline DEG [--heading DEG | --climb]] [--namespace NS]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
 #               or the board emulator, on --port DEV; real time only)
@@ -38,9 +38,12 @@
 #               stride feedback, identified for that incline into the log
 #               directory (`lls_sim_run identify-climb`, ~4 s); it runs at
 #               its gait's speed (docs/slopes.md, "The climbing design")
+#   --namespace  run the whole graph under /NS (its topics, services and
+#               /clock): two robots run side by side on one domain, each
+#               with its own namespace (parameter files are keyed /**/<node>)
 #   --record    record every topic to this MCAP file (Foxglove)
 #   --log-dir   where each node's log, summary.json and steps.csv go
-#               (default out/run_<date>)
+#               (default out/run_<date>[_NS]_<unique>: one per run)
 #   --composed  the four lls_control nodes in one process (`controllers`):
 #               the same nodes, topics and gait; fewer processes
 #   --one-process  the bridge and the four lls_control nodes in one process
@@ -87,6 +90,7 @@ incline=""
 heading=""
 climb=0
 extra_bridge=()
+namespace=""
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; }
 die() { echo "run_stack.sh: $*" >&2; exit 2; }
@@ -113,12 +117,18 @@ while [ $# -gt 0 ]; do
         --heading) heading="${2:-}"; shift 2 ;;
         --climb) climb=1; shift ;;
         --bridge-arg) extra_bridge+=(-p "${2:-}"); shift 2 ;;
+        --namespace) namespace="${2:-}"; shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) die "unknown option '$1' (see --help)" ;;
     esac
 done
 
 case "$backend" in mujoco|serial) ;; *) die "--backend must be mujoco or serial, got '$backend'" ;; esac
+if [ -n "$namespace" ]; then   # a ROS namespace: tokens of letters, digits and '_', not starting with a digit
+    [[ "$namespace" =~ ^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$ && "$namespace" != *__* ]] \
+        || die "--namespace must be a ROS name (letters, digits, '_' and '/' between tokens, a token not starting with a digit, no '__'), got '$namespace'"
+    namespace="/${namespace#/}"
+fi
 if [ -n "$record" ]; then   # before anything starts: a recording that cannot be written is one line
     record_dir="$(dirname -- "$record")"
     mkdir -p -- "$record_dir" 2>/dev/null && [ -w "$record_dir" ] && [ ! -d "$record" ] \
@@ -171,7 +181,11 @@ set -u
 # other users or domains are untouched.
 if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 || true; fi
 
-log_dir="${log_dir:-$ROOT/out/run_$(date +%Y%m%d_%H%M%S)}"
+if [ -z "$log_dir" ]; then   # a directory of its own, also for two runs started in the same second
+    mkdir -p "$ROOT/out"
+    ns_tag="${namespace//\//_}"
+    log_dir="$(mktemp -d "$ROOT/out/run_$(date +%Y%m%d_%H%M%S)${ns_tag}_XXXX")" || die "cannot make a log directory under out/"
+fi
 mkdir -p "$log_dir"
 summary_json="${summary_json:-$log_dir/summary.json}"
 
@@ -185,6 +199,9 @@ sim_time=true
 [ "$backend" = serial ] && sim_time=false
 
 common=(-p "use_sim_time:=$sim_time")
+# Under a namespace every relative name moves with the nodes; /clock is absolute in ROS, so it is
+# remapped too (the bridge's publisher and every node's time source).
+[ -n "$namespace" ] && common+=(-r "__ns:=$namespace" -r "/clock:=$namespace/clock")
 speed_args=()
 [ -n "$speed" ] && speed_args=(-p "speed:=$speed")
 planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
@@ -262,7 +279,7 @@ stop_all() {  # bridge first (zero torque), then the rest in reverse start order
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID${namespace:+ namespace=$namespace} rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then

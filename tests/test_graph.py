@@ -11,6 +11,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -216,6 +217,42 @@ def test_run_stack_refuses_a_bad_heading_before_starting_anything(ros_env, tmp_p
     assert result.returncode == 2
     assert result.stderr.strip() == f"run_stack.sh: {message}"
     assert 'started' not in result.stdout
+
+
+@pytest.mark.parametrize('namespace', ['1robot', 'r1/', 'r__1', 'r-1'])
+def test_run_stack_refuses_a_namespace_that_is_not_a_ros_name(ros_env, tmp_path, namespace):
+    result = subprocess.run([RUN_STACK, '--namespace', namespace, '--log-dir', str(tmp_path)], env=ros_env,
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith('run_stack.sh: --namespace must be a ROS name')
+    assert result.stderr.strip().endswith(f"got '{namespace}'") and '\n' not in result.stderr.strip()
+    assert 'started' not in result.stdout
+
+
+def test_two_namespaced_robots_on_one_domain_each_run_at_their_own_speed(processes, ros_env, tmp_path):
+    """Issue 30's bar: r1 at 0.8 m/s and r2 at 1.2 m/s, started together on one domain, in lockstep:
+    no cross-talk (each summary within 1 % of its own command, each bridge stepped by its own graph),
+    each with a log directory of its own though both start in the same second."""
+    out = {}
+    for ns, speed in (('r1', '0.8'), ('r2', '1.2')):
+        out[ns] = processes.start(f'run_{ns}', [RUN_STACK, '--namespace', ns, '--speed', speed, '--duration', '10',
+                                                '--summary-json', str(tmp_path / f'{ns}.json')], ros_env)
+    for proc in out.values():
+        proc.wait(timeout=400)
+    logs = processes.logs()
+    dirs = {ns: re.search(r' logs=(\S+)$', logs[f'run_{ns}'], re.M).group(1) for ns in out}
+    try:
+        assert dirs['r1'] != dirs['r2']
+        for ns, speed in (('r1', 0.8), ('r2', 1.2)):
+            assert out[ns].returncode == 0, logs[f'run_{ns}'][-2000:]
+            summary = json.loads((tmp_path / f'{ns}.json').read_text())
+            assert summary['mean_speed'] == pytest.approx(speed, rel=0.01), (ns, summary)
+            assert summary['strides'] >= 20 and summary['bridge']['state'] == 'armed', (ns, summary)
+            bridge_log = Path(dirs[ns], 'bridge.log').read_text()
+            assert f'[{ns}.bridge]' in bridge_log      # the node's logger name carries its namespace
+    finally:
+        for d in dirs.values():
+            shutil.rmtree(d, ignore_errors=True)
 
 
 def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ros_env, tmp_path):

@@ -36,7 +36,7 @@ def test_yaml_values_are_declared_and_allowed(writer):
     for pkg, node, module in all_nodes(writer):
         specs = {s.name: s for s in writer.node_specs(module)}
         data = yaml.safe_load((ROOT / 'ros2_ws' / 'src' / pkg / 'config' / f'{node}.yaml').read_text())
-        params = data[node]['ros__parameters']
+        params = data[f'/**/{node}']['ros__parameters']
         assert set(params) == set(specs), f'{node}.yaml keys differ from the declarations'
         for name, value in params.items():
             specs[name].check(value)   # raises ParameterError when out of range

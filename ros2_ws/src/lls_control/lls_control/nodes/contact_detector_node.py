@@ -34,8 +34,8 @@ class ContactDetector(Node):
         super().__init__('contact_detector')
         self.p = declare_parameters(self, PARAMETERS)
         self.last_step = None
-        self.pub = self.create_publisher(GaitEvent, '/gait_events', EVENT_QOS)
-        self.create_subscription(FootContact, '/foot_contact', self.on_contact, EVENT_QOS)
+        self.pub = self.create_publisher(GaitEvent, 'gait_events', EVENT_QOS)
+        self.create_subscription(FootContact, 'foot_contact', self.on_contact, EVENT_QOS)
 
     def on_contact(self, msg: FootContact) -> None:
         ev = leg_event_of_contact(msg)

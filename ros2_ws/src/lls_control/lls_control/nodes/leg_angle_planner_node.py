@@ -217,9 +217,9 @@ class LegAnglePlannerNode(Node):
         self.clamping = False
         self.clamping_yaw_rate = False
         self.twists_refused = 0
-        self.pub = self.create_publisher(TouchdownTarget, '/touchdown_targets', PLAN_QOS)
-        self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
-        self.create_subscription(Twist, '/cmd_vel', self.on_cmd_vel, 10)
+        self.pub = self.create_publisher(TouchdownTarget, 'touchdown_targets', PLAN_QOS)
+        self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, 10)
         enable_live_tuning(self, LiveTuning(PARAMETERS, self.p, self.retune, check_gain_sums))
         for target in self.planner.initial():
             self.pub.publish(touchdown_target_msg(target, stamp_of(0.0)))

@@ -62,9 +62,9 @@ class LegOdometryNode(Node):
                                    else GaitTable.default())
         self.odometry = LegOdometry(geometry, turn)
         self.position_variance = 0.0
-        self.pub = self.create_publisher(Odometry, '/odom', 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
+        self.pub = self.create_publisher(Odometry, 'odom', 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
         self.create_timer(self.p['diagnostics_period'], self.publish_status)
 
     def on_event(self, msg: GaitEvent) -> None:

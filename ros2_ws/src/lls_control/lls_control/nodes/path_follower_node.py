@@ -64,13 +64,13 @@ class PathFollowerNode(Node):
         self.follower = None
         self.reported = ''
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.pub = self.create_publisher(Twist, '/cmd_vel', 10)
+        self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.pub_end = self.create_publisher(PoseStamped, '~/end', QoSProfile(
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.odom_stamps: list = []             # (the follower's time, the /odom stamp) of its last two poses
-        self.create_subscription(Odometry, '/odom', self.on_odom, 10)
+        self.create_subscription(Odometry, 'odom', self.on_odom, 10)
         if self.p['course'] == 'topic':
-            self.create_subscription(Path, '/path', self.on_path, 10)
+            self.create_subscription(Path, 'path', self.on_path, 10)
         else:
             self._start(self._course_points(), f"course {self.p['course']}")
         self.create_timer(1.0 / self.p['rate'], self.tick, clock=self.steady)

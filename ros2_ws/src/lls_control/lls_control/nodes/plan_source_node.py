@@ -40,8 +40,8 @@ class PlanSourceNode(Node):
         specs = COMMON_PARAMETERS + tuple(parameters)
         self.p = declare_parameters(self, specs)
         self.latest: Dict[int, object] = {}
-        self.pub = self.create_publisher(msg_type, f'/{name}/{topic}', PLAN_QOS)
-        self.create_subscription(TouchdownTarget, '/touchdown_targets', self.on_target, PLAN_QOS)
+        self.pub = self.create_publisher(msg_type, f'~/{topic}', PLAN_QOS)
+        self.create_subscription(TouchdownTarget, 'touchdown_targets', self.on_target, PLAN_QOS)
         self.create_timer(self.p['resend_period'], self.resend, clock=Clock(clock_type=ClockType.STEADY_TIME))
         enable_live_tuning(self, LiveTuning(specs, self.p, self.retune))
 

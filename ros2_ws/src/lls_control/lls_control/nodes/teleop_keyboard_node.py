@@ -63,7 +63,7 @@ class TeleopKeyboardNode(Node):
         super().__init__('teleop_keyboard')
         self.p = declare_parameters(self, PARAMETERS)
         self.keys = TeleopKeys(self.p['speed'], self.p['turn'])
-        self.pub = self.create_publisher(Twist, '/cmd_vel', 10)
+        self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.done = False
         self.fd = sys.stdin.fileno()
         self.saved = termios.tcgetattr(self.fd) if os.isatty(self.fd) else None

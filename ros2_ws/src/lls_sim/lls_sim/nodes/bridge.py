@@ -245,22 +245,22 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ wiring
     def _make_interfaces(self) -> None:
-        self.pub_js = self.create_publisher(JointState, '/joint_states', TICK_QOS)
-        self.pub_imu = self.create_publisher(Imu, '/imu', TICK_QOS)
+        self.pub_js = self.create_publisher(JointState, 'joint_states', TICK_QOS)
+        self.pub_imu = self.create_publisher(Imu, 'imu', TICK_QOS)
         self._imu = gyro_imu_message()
-        self.pub_fc = self.create_publisher(FootContact, '/foot_contact', EVENT_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.pub_fc = self.create_publisher(FootContact, 'foot_contact', EVENT_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.pub_clock = self.pub_odom = self.pub_forces = None
         self._odom = Odometry()
         self._odom.header.frame_id = 'odom'
         self._odom.child_frame_id = 'base_link'
         if self.backend.simulated:
             self.pub_clock = self.create_publisher(ClockMsg, '/clock', TICK_QOS)
-            self.pub_odom = self.create_publisher(Odometry, '/ground_truth/odom', GROUND_TRUTH_QOS)
-            self.pub_forces = self.create_publisher(LegForces, '/ground_truth/leg_forces', GROUND_TRUTH_QOS)
-        self.create_subscription(StancePlan, f"/{self.p['stance_source']}/stance_plan",
+            self.pub_odom = self.create_publisher(Odometry, 'ground_truth/odom', GROUND_TRUTH_QOS)
+            self.pub_forces = self.create_publisher(LegForces, 'ground_truth/leg_forces', GROUND_TRUTH_QOS)
+        self.create_subscription(StancePlan, f"{self.p['stance_source']}/stance_plan",
                                  lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
-        self.create_subscription(SwingPlan, f"/{self.p['swing_source']}/swing_plan",
+        self.create_subscription(SwingPlan, f"{self.p['swing_source']}/swing_plan",
                                  lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
         self.create_service(Trigger, '~/arm', self.on_arm)
         self.create_service(Trigger, '~/disarm', self.on_disarm)

@@ -75,8 +75,8 @@ PARAMETERS = (
 
 #: The recorder's node name (run_stack.sh --record) and what a run's recording must hold from its start.
 RECORDER_NODE = 'recorder'
-RECORDED_TOPICS = ('/joint_states', '/diagnostics', '/gait_events', '/foot_contact')
-RECORDED_SIM_TOPICS = ('/ground_truth/odom', '/ground_truth/leg_forces', '/clock')
+RECORDED_TOPICS = ('joint_states', 'diagnostics', 'gait_events', 'foot_contact')
+RECORDED_SIM_TOPICS = ('ground_truth/odom', 'ground_truth/leg_forces', '/clock')
 
 
 def parse_speed_step(text: str, name: str = 'speed_step', low: float = 0.0, high: float = 10.0,
@@ -117,16 +117,16 @@ class Supervisor(Node):
         self.next_progress = None
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.arm_client = self.create_client(Trigger, f"/{self.p['bridge']}/arm")
-        self.pub_cmd = self.create_publisher(Twist, '/cmd_vel', 10) if self.p['publish_commands'] else None
-        self.sub_events = self.create_subscription(GaitEvent, '/gait_events', self.on_event, EVENT_QOS)
-        self.sub_odom = self.create_subscription(Odometry, '/ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
+        self.arm_client = self.create_client(Trigger, f"{self.p['bridge']}/arm")
+        self.pub_cmd = self.create_publisher(Twist, 'cmd_vel', 10) if self.p['publish_commands'] else None
+        self.sub_events = self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
+        self.sub_odom = self.create_subscription(Odometry, 'ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
         self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
-        self.create_subscription(Odometry, '/odom', self.on_leg_odometry, 10)
-        self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
+        self.create_subscription(Odometry, 'odom', self.on_leg_odometry, 10)
+        self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 10)
         self.course_done = None
         if self.p['course_length'] > 0.0:
-            self.create_subscription(PoseStamped, '/path_follower/end', self.on_course_done,
+            self.create_subscription(PoseStamped, 'path_follower/end', self.on_course_done,
                                      QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.create_timer(0.05, self.tick, clock=steady)
 
@@ -256,15 +256,15 @@ class Supervisor(Node):
         # The event -> plan chain is matched end to end (else the first stances run on old plans):
         # the detector on /foot_contact, the planner and ourselves on /gait_events, both
         # controllers on /touchdown_targets.
-        chain = (self.count_subscribers('/gait_events') >= 2 and self.count_subscribers('/foot_contact') >= 1
-                 and self.count_subscribers('/touchdown_targets') >= 2)
+        chain = (self.count_subscribers('gait_events') >= 2 and self.count_subscribers('foot_contact') >= 1
+                 and self.count_subscribers('touchdown_targets') >= 2)
         if chain and self.p['publish_commands']:
             # our /cmd_vel reaches the planner (else a command step could be lost to discovery)
             chain = self.pub_cmd.get_subscription_count() >= 1
         if chain and self.p['course_length'] > 0.0:
             # a course: the follower takes /odom and is heard on /cmd_vel, and we take /odom too
-            chain = (self.count_subscribers('/odom') >= 2 and self.count_publishers('/cmd_vel') >= 1
-                     and self.count_subscribers('/cmd_vel') >= 1 and self.count_publishers('/odom') >= 1)
+            chain = (self.count_subscribers('odom') >= 2 and self.count_publishers('cmd_vel') >= 1
+                     and self.count_subscribers('cmd_vel') >= 1 and self.count_publishers('odom') >= 1)
         if chain and self.p['wait_for_recorder']:
             sim = self.diag.get('backend') == 'mujoco'
             topics = RECORDED_TOPICS + (RECORDED_SIM_TOPICS if sim else ())
