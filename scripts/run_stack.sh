@@ -4,7 +4,7 @@
 #   scripts/run_stack.sh [--backend mujoco|serial] [--port DEV] [--speed V]
 #                        [--duration S] [--mode lockstep|realtime]
 #                        [--speed-step T:V] [--yaw-rate R] [--yaw-rate-step T:R]
-#                        [--course square|figure_eight[:SIZE]] [--record FILE.mcap]
+#                        [--course square|figure_eight[:SIZE]] [--record FILE.mcap|DIR]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
 #                        [--composed | --one-process] [--rt-priority auto|N|off]
 #                        [--incline DEG [--heading DEG | --climb]] [--namespace NS]
@@ -41,7 +41,9 @@
 #   --namespace  run the whole graph under /NS (its topics, services and
 #               /clock): two robots run side by side on one domain, each
 #               with its own namespace (parameter files are keyed /**/<node>)
-#   --record    record every topic to this MCAP file (Foxglove)
+#   --record    record every topic to this MCAP file (Foxglove), or, for a
+#               path not ending in .mcap, a rosbag2 bag folder (its .mcap
+#               file and metadata.yaml, as ros2 bag record -s mcap writes)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>[_NS]_<unique>: one per run)
 #   --composed  the four lls_control nodes in one process (`controllers`):
@@ -371,5 +373,5 @@ trap - INT TERM
 if [ -f "$log_dir/supervisor.log" ] && [ $rc -eq 0 ]; then
     sed -n '/^==== summary/,$p' "$log_dir/supervisor.log"
 fi
-[ -n "$record" ] && [ -f "$record" ] && echo "recording: $record (plot: ros2 run lls_sim plot_recording $record)"
+[ -n "$record" ] && [ -e "$record" ] && echo "recording: $record (plot: ros2 run lls_sim plot_recording $record)"
 exit $rc

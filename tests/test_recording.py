@@ -3,6 +3,8 @@ independent decoder (mcap_ros2's own CDR reader) on real rclpy-serialised
 messages; and a recording of the running graph read back: log times at the
 messages' stamps, the /tf channel derived from the ground truth, rosbag2's
 QoS metadata on every channel."""
+from types import SimpleNamespace
+
 import pytest
 
 from lls_sim.recording.mcap_recorder import McapRecorder
@@ -59,6 +61,34 @@ def test_recorded_messages_decode_to_what_was_published(tmp_path):
     assert got['/gait_events'].log_time_ns == 2_000
 
 
+def test_a_bag_folder_gets_its_mcap_file_and_rosbag2s_metadata_yaml(tmp_path):
+    # ros2 bag record -s mcap -o NAME: NAME/NAME_0.mcap and NAME/metadata.yaml, the same BagMetadata as
+    # the file's 'rosbag2' record under the key rosbag2_bagfile_information.
+    import yaml
+    from lls_msgs_py.msg import GaitEvent
+
+    from lls_sim.recording.mcap_recorder import recording_path
+    assert recording_path(str(tmp_path / 'run.mcap')) == (str(tmp_path / 'run.mcap'), None)
+    path, folder = recording_path(str(tmp_path / 'bag'))
+    assert (path, folder) == (str(tmp_path / 'bag' / 'bag_0.mcap'), str(tmp_path / 'bag'))
+    rec = McapRecorder(path, bag_folder=folder)
+    rec.add_topic('/gait_events', 'lls_msgs_py/msg/GaitEvent',
+                  metadata={'offered_qos_profiles': '- depth: 100\n', 'topic_type_hash': 'RIHS01_ab'})
+    for t in (5_000, 9_000, 7_000):
+        rec.write('/gait_events', rclpy_serialization.serialize_message(GaitEvent()), t)
+    rec.close()
+    _, [record] = rosbag2_records(path)
+    inner = yaml.safe_load(record)
+    outer = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    assert outer == {'rosbag2_bagfile_information': inner}
+    assert inner['duration'] == {'nanoseconds': 4_000} and inner['starting_time'] == {'nanoseconds_since_epoch': 5_000}
+    assert inner['message_count'] == 3 and inner['relative_file_paths'] == ['bag_0.mcap']
+    assert inner['topics_with_message_count'] == [{'topic_metadata': {
+        'name': '/gait_events', 'type': 'lls_msgs_py/msg/GaitEvent', 'serialization_format': 'cdr',
+        'offered_qos_profiles': [{'depth': 100}], 'type_description_hash': 'RIHS01_ab'}, 'message_count': 3}]
+    assert inner['custom_data'] is None and inner['compression_format'] == ''
+
+
 def test_recording_reads_back_into_the_runner_log(tmp_path):
     """Odometry twist (base_link frame) is rotated back to the world frame; forces summed."""
     import math
@@ -101,9 +131,10 @@ def test_recording_reads_back_into_the_runner_log(tmp_path):
 
 # ------------------------------------------------------------------ log times, /tf, QoS metadata
 
-def read_back(path):
+def read_back(path, log_time_order=True):
     """Every message of an MCAP file, decoded by mcap's reader with mcap_ros2's decoder:
-    [(topic, log_time, publish_time, decoded message)] in log-time order, and the channels."""
+    [(topic, log_time, publish_time, decoded message)] in log-time order (else in the file's
+    order: as written), and the channels."""
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
     with open(path, 'rb') as stream:
@@ -111,8 +142,20 @@ def read_back(path):
         summary = reader.get_summary()
         channels = {c.topic: (c, summary.schemas[c.schema_id]) for c in summary.channels.values()}
         messages = [(channel.topic, message.log_time, message.publish_time, decoded)
-                    for _, channel, message, decoded in reader.iter_decoded_messages()]
+                    for _, channel, message, decoded in reader.iter_decoded_messages(
+                        log_time_order=log_time_order)]
     return messages, channels
+
+
+def rosbag2_records(path):
+    """(the header's profile, [values of the 'rosbag2' metadata records' serialized_metadata]),
+    read with mcap's own reader."""
+    from mcap.reader import make_reader
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        profile = reader.get_header().profile
+        records = [m.metadata['serialized_metadata'] for m in reader.iter_metadata() if m.name == 'rosbag2']
+    return profile, records
 
 
 def ns(stamp):
@@ -203,7 +246,9 @@ JOINT_NAMES = ['left_hip', 'left_crank', 'right_hip', 'right_crank']   # README,
 
 @pytest.fixture(scope='module')
 def graph_recording(ros_env_factory, tmp_path_factory):
-    """A 3 s lockstep run of the whole graph recorded by the recorder node, read back."""
+    """A 3 s lockstep run of the whole graph recorded by the recorder node, read back in the file's
+    order, with the wall-clock span of the run [ns]."""
+    import time
     from pathlib import Path
 
     from ros_processes import ProcessGroup
@@ -212,6 +257,7 @@ def graph_recording(ros_env_factory, tmp_path_factory):
     group = ProcessGroup(log_dir / 'outer')
     path = log_dir / 'run.mcap'
     run_stack = Path(__file__).resolve().parent.parent / 'scripts' / 'run_stack.sh'
+    wall = [time.time_ns()]
     try:
         run = group.start('run_stack', [run_stack, '--log-dir', log_dir, '--duration', '3',
                                         '--record', path], env)
@@ -219,7 +265,9 @@ def graph_recording(ros_env_factory, tmp_path_factory):
     finally:
         group.stop_all()
         ros_env_factory.release(env)
-    return read_back(path)
+    wall.append(time.time_ns())
+    messages, channels = read_back(path, log_time_order=False)
+    return SimpleNamespace(messages=messages, channels=channels, path=path, wall=tuple(wall))
 
 
 def by_topic(messages, topic):
@@ -228,46 +276,72 @@ def by_topic(messages, topic):
 
 
 @pytest.mark.ros
-def test_joint_states_are_logged_at_their_stamps(graph_recording):
-    messages, _ = graph_recording
-    joint_states = by_topic(messages, '/joint_states')
-    assert len(joint_states) >= 100
-    assert [log for log, _, _ in joint_states] == [ns(m.header.stamp) for _, _, m in joint_states]
-    log_times = [log for log, _, _ in joint_states]
-    assert len(set(log_times)) == len(log_times)           # one log time per sample
-    assert all(list(m.name) == JOINT_NAMES and len(m.position) == 4 for _, _, m in joint_states)
-    # Finer than the 100 Hz /clock the recorder used to stamp everything with.
+def test_log_times_are_reception_times_in_arrival_order_and_publish_times_the_source_stamps(graph_recording):
+    """rosbag2's times: log time = when the recorder took the message (its use_sim_time clock: robot
+    time, as rosbag2's recorder takes it then), publish time = the message's own stamp."""
+    messages = graph_recording.messages
+    log_times = [log for _, log, _, _ in messages]
+    assert len(log_times) > 500 and log_times == sorted(log_times)      # as written: arrival order
+    assert 0 <= log_times[0] and log_times[-1] < 60 * 10**9             # robot time, from /clock
+    for topic in ('/joint_states', '/ground_truth/odom', '/ground_truth/leg_forces', '/gait_events',
+                  '/foot_contact'):
+        entries = by_topic(messages, topic)
+        assert entries and all(publish == ns(m.header.stamp) > 0 for _, publish, m in entries), topic
     clock = by_topic(messages, '/clock')
-    assert [log for log, _, _ in clock] == [ns(m.clock) for _, _, m in clock]
-    span = (log_times[0], log_times[-1])
-    clock_in_span = [log for log, _, _ in clock if span[0] <= log <= span[1]]
-    assert len(log_times) > 1.5 * len(clock_in_span) > 0
+    assert clock and all(publish == ns(m.clock) for _, publish, m in clock)
+    # Reception is not the stamp: many samples are taken at one /clock reading (20 Hz of robot time).
+    js = by_topic(messages, '/joint_states')
+    assert len(js) >= 100 and all(list(m.name) == JOINT_NAMES and len(m.position) == 4 for _, _, m in js)
+    assert len({log for log, _, _ in js}) < len({publish for _, publish, _ in js}) == len(js)
 
 
 @pytest.mark.ros
-def test_stamped_topics_are_logged_at_their_stamps(graph_recording):
-    messages, _ = graph_recording
-    for topic in ('/ground_truth/odom', '/ground_truth/leg_forces', '/gait_events', '/foot_contact'):
-        entries = by_topic(messages, topic)
-        assert entries, topic
-        assert all(log == ns(m.header.stamp) > 0 for log, _, m in entries), topic
-    events = by_topic(messages, '/gait_events')
-    assert {m.leg for _, _, m in events} <= {0, 1} and {m.event for _, _, m in events} <= {0, 1}
+def test_the_recording_has_rosbag2s_metadata_record(graph_recording):
+    """Read with mcap's own reader and checked as rosbag2's mcap_storage writes it (version 9): the
+    counts and the log-time span are those of the file's messages."""
+    import yaml
+    from collections import Counter
+    profile, records = rosbag2_records(graph_recording.path)
+    assert profile == 'ros2' and len(records) == 1
+    meta = yaml.safe_load(records[0])
+    assert list(meta) == ['version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
+                          'topics_with_message_count', 'compression_format', 'compression_mode',
+                          'relative_file_paths', 'files', 'custom_data', 'ros_distro']
+    messages = graph_recording.messages
+    log_times = [log for _, log, _, _ in messages]
+    assert (meta['version'], meta['storage_identifier']) == (9, 'mcap')
+    assert meta['message_count'] == len(messages)
+    assert meta['starting_time'] == {'nanoseconds_since_epoch': min(log_times)}
+    assert meta['duration'] == {'nanoseconds': max(log_times) - min(log_times)}
+    counts = Counter(topic for topic, _, _, _ in messages)
+    listed = {t['topic_metadata']['name']: t for t in meta['topics_with_message_count']}
+    assert {name: t['message_count'] for name, t in listed.items()} == dict(counts)
+    for name, t in listed.items():
+        channel, schema = graph_recording.channels[name]
+        topic = t['topic_metadata']
+        assert list(topic) == ['name', 'type', 'serialization_format', 'offered_qos_profiles',
+                               'type_description_hash']
+        assert (topic['type'], topic['serialization_format']) == (schema.name, channel.message_encoding)
+        assert topic['offered_qos_profiles'] == yaml.safe_load(channel.metadata['offered_qos_profiles'])
+        assert topic['type_description_hash'] == channel.metadata['topic_type_hash']
+    assert meta['relative_file_paths'] == ['run.mcap']
+    assert meta['files'] == [{'path': 'run.mcap', 'starting_time': meta['starting_time'],
+                              'duration': meta['duration'], 'message_count': len(messages)}]
 
 
 @pytest.mark.ros
 def test_the_recording_has_tf_from_the_ground_truth(graph_recording):
-    messages, channels = graph_recording
+    messages, channels = graph_recording.messages, graph_recording.channels
     _, schema = channels['/tf']
     assert (schema.name, schema.encoding) == ('tf2_msgs/msg/TFMessage', 'ros2msg')
-    odom = {ns(m.header.stamp): m.pose.pose for _, _, m in by_topic(messages, '/ground_truth/odom')}
+    odom = {ns(m.header.stamp): (log, m.pose.pose) for log, _, m in by_topic(messages, '/ground_truth/odom')}
     tf = by_topic(messages, '/tf')
     assert len(tf) == len(odom) > 0
     for log_time, _, message in tf:
         [t] = message.transforms
         assert (t.header.frame_id, t.child_frame_id) == ('odom', 'base_link')
-        assert log_time == ns(t.header.stamp)
-        pose = odom[log_time]
+        odom_log, pose = odom[ns(t.header.stamp)]
+        assert log_time == odom_log               # logged when the odometry it came from was received
         assert (t.transform.translation.x, t.transform.translation.y) == (pose.position.x,
                                                                           pose.position.y)
         assert (t.transform.rotation.z, t.transform.rotation.w) == (pose.orientation.z,
@@ -278,7 +352,7 @@ def test_the_recording_has_tf_from_the_ground_truth(graph_recording):
 @pytest.mark.ros
 def test_every_channel_carries_its_offered_qos(graph_recording):
     import yaml
-    _, channels = graph_recording
+    channels = graph_recording.channels
     assert {'/joint_states', '/gait_events', '/tf', '/clock'} <= set(channels)
     for topic, (channel, _) in channels.items():
         profiles = yaml.safe_load(channel.metadata['offered_qos_profiles'])
@@ -307,7 +381,7 @@ def test_missing_folders_of_the_recording_are_made_and_unwritable_paths_named(tm
 
 @pytest.mark.ros
 @pytest.mark.parametrize('where,reason', [('a_file/run.mcap', 'Not a directory'),
-                                          ('', 'Is a directory')])
+                                          ('', 'the bag folder exists (rosbag2 does not overwrite one)')])
 def test_a_recording_path_that_cannot_be_written_is_one_line(ros_env, tmp_path, where, reason):
     import subprocess
     (tmp_path / 'a_file').write_text('')

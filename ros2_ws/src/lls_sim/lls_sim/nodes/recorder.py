@@ -8,13 +8,17 @@ opens in Foxglove; ``ros2 run lls_sim plot_recording run.mcap`` plots it.
 
 What makes it read well there:
 
-* **Log time = the message's stamp.** A message whose first field is a
-  ``std_msgs/Header`` (or a ``builtin_interfaces/Time``, as ``/clock``) is
-  logged at its ``header.stamp``, read from the CDR without decoding
-  (:mod:`lls_sim.recording.cdr`): samples keep their own times instead of
-  sharing the last 100 Hz ``/clock``. Messages without a stamp (or a zero
-  one) are logged at the node's clock when received; that reception time
-  is every message's ``publish_time``.
+* **rosbag2's times.** The log time is the reception time: the node's
+  clock when the message is taken (with ``use_sim_time`` the robot's time,
+  which moves with ``/clock``, as rosbag2's recorder takes it then); the
+  publish time is the message's source stamp, its ``header.stamp`` (a
+  ``builtin_interfaces/Time`` first, as ``/clock``), read from the CDR
+  without decoding (:mod:`lls_sim.recording.cdr`), else the reception time.
+  Foxglove plots a topic by its stamp with ``.header.stamp`` as the x axis.
+* **rosbag2's metadata record** (``rosbag2`` / ``serialized_metadata``,
+  version 9) at close; an ``output`` that is not a ``.mcap`` file is a bag
+  folder with ``<name>_0.mcap`` and ``metadata.yaml``
+  (:mod:`lls_sim.recording.bag_metadata`).
 * **A /tf channel**, odom -> base_link, derived from the odometry
   (``/ground_truth/odom`` in the simulation, else ``/odom`` on hardware;
   :mod:`lls_sim.recording.tf`), unless the graph has its own ``/tf``.
@@ -37,7 +41,7 @@ from rclpy.serialization import deserialize_message
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec, declare_parameters
 from lls_sim.recording.cdr import has_leading_stamp, leading_stamp_ns
-from lls_sim.recording.mcap_recorder import McapRecorder, RecordingError
+from lls_sim.recording.mcap_recorder import McapRecorder, RecordingError, recording_path
 from lls_sim.recording.msg_definitions import MessageDefinitionError
 from lls_sim.recording.qos_metadata import (channel_metadata, discovered_profile,
                                             offered_qos_profiles_yaml)
@@ -46,7 +50,8 @@ from lls_sim.recording.tf import (ODOMETRY_SOURCES, ODOMETRY_TYPE, TF_DURABILITY
                                   tf_message_definition)
 
 PARAMETERS = (
-    ParamSpec('output', 'recording.mcap', 'MCAP file to write (overwritten)'),
+    ParamSpec('output', 'recording.mcap', 'MCAP file to write (overwritten), or a bag folder (a path not '
+              'ending in .mcap: <name>_0.mcap and metadata.yaml in it)'),
     ParamSpec('discovery_period', 1.0, 'seconds between topic discoveries', 0.05, 60.0),
     ParamSpec('queue_depth', 2000, 'subscription queue depth per topic', 1, 100000),
 )
@@ -58,10 +63,11 @@ class Recorder(Node):
     def __init__(self):
         super().__init__('recorder')
         self.p = declare_parameters(self, PARAMETERS)
-        self.mcap = McapRecorder(self.p['output'])
+        path, folder = recording_path(self.p['output'])
+        self.mcap = McapRecorder(path, bag_folder=folder)
         self.subs = {}
         self.skipped = set()
-        self.stamped = set()          # topics logged at their header.stamp
+        self.stamped = set()          # topics whose publish time is their header.stamp
         self.tf_source = None         # the odometry topic /tf is derived from
         self.odometry_class = None
         # Discovery paces itself on wall time: in lockstep, sim time may stall.
@@ -126,14 +132,14 @@ class Recorder(Node):
         self.get_logger().info(f'{TF_TOPIC} (odom -> base_link) derived from {topic}')
 
     def on_message(self, topic: str, cdr: bytes) -> None:
+        """One message as rosbag2 records it: logged when received, published at its source stamp."""
         received = self.get_clock().now().nanoseconds
         stamp = leading_stamp_ns(cdr) if topic in self.stamped else None
-        log_time = received if stamp is None else stamp
-        self.mcap.write(topic, cdr, log_time, publish_time_ns=received)
+        sent = received if stamp is None else stamp
+        self.mcap.write(topic, cdr, received, publish_time_ns=sent)
         if topic == self.tf_source:
             odom = deserialize_message(cdr, self.odometry_class)
-            self.mcap.write(TF_TOPIC, tf_cdr_from_odometry(odom), log_time,
-                            publish_time_ns=received)
+            self.mcap.write(TF_TOPIC, tf_cdr_from_odometry(odom), received, publish_time_ns=sent)
 
     def on_shutdown(self) -> None:
         self.mcap.close()

@@ -3,7 +3,9 @@
 The recorder node subscribes with ``raw=True`` and hands the CDR bytes here
 untouched, as rosbag2 does: no decode/encode on the hot path. Each topic gets
 a ``ros2msg`` schema (:mod:`.msg_definitions`) so Foxglove and
-``mcap_ros2.reader`` can decode it.
+``mcap_ros2.reader`` can decode it. At close it writes rosbag2's metadata
+record (:mod:`.bag_metadata`); :func:`recording_path` makes a bag folder of a
+``--record`` path that is not a ``.mcap`` file, with its ``metadata.yaml``.
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from typing import Dict, Mapping, Optional
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 
+from lls_sim.recording.bag_metadata import RECORD_KEY, RECORD_NAME, BagStats, bag_metadata, metadata_yaml
 from lls_sim.recording.msg_definitions import message_definition
 
 
@@ -33,10 +36,27 @@ def open_for_writing(path: str):
         raise RecordingError(f"cannot write the recording '{path}': {reason}") from None
 
 
+def recording_path(output: str) -> tuple:
+    """(the MCAP file, the bag folder or None) of an ``output`` path: a ``.mcap`` file is written as
+    it is; anything else is a bag folder NAME holding NAME_0.mcap and metadata.yaml, as ros2 bag
+    record -s mcap makes one."""
+    if output.endswith('.mcap'):
+        return output, None
+    folder = output.rstrip('/') or output
+    return os.path.join(folder, f'{os.path.basename(folder)}_0.mcap'), folder
+
+
 class McapRecorder:
     """An open MCAP file that topics are added to and CDR messages written into."""
 
-    def __init__(self, path: str, compression: CompressionType = CompressionType.ZSTD):
+    def __init__(self, path: str, compression: CompressionType = CompressionType.ZSTD,
+                 bag_folder: Optional[str] = None):
+        self.path = path
+        self.bag_folder = bag_folder
+        self.stats = BagStats()
+        if bag_folder is not None and os.path.exists(bag_folder):
+            raise RecordingError(f"cannot write the recording '{bag_folder}': the bag folder exists "
+                                 '(rosbag2 does not overwrite one)')
         self._stream = open_for_writing(path)
         self._writer = Writer(self._stream, compression=compression)
         self._writer.start(profile='ros2', library='lls_sim recorder')
@@ -65,6 +85,7 @@ class McapRecorder:
             topic=topic, message_encoding=MessageEncoding.CDR,
             schema_id=self._schemas[type_name], metadata=dict(metadata or {}))
         self._sequence[topic] = 0
+        self.stats.add_topic(topic, type_name, dict(metadata or {}))
 
     def write(self, topic: str, cdr: bytes, log_time_ns: int, publish_time_ns: Optional[int] = None) -> None:
         """Append one serialised message of a registered topic."""
@@ -75,10 +96,17 @@ class McapRecorder:
             publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
             sequence=seq)
         self.messages_written += 1
+        self.stats.count(topic, log_time_ns)
 
     def close(self) -> None:
-        """Write the summary section and close the file (idempotent)."""
+        """rosbag2's metadata record, the summary section, close; then a bag folder's metadata.yaml
+        (idempotent)."""
         if self._stream.closed:
             return
+        metadata = bag_metadata(self.stats, os.path.basename(self.path))
+        self._writer.add_metadata(RECORD_NAME, {RECORD_KEY: metadata_yaml(metadata)})
         self._writer.finish()
         self._stream.close()
+        if self.bag_folder is not None:
+            with open(os.path.join(self.bag_folder, 'metadata.yaml'), 'w') as fh:
+                fh.write(metadata_yaml(metadata, wrapped=True))

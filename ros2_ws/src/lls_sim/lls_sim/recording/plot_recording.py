@@ -16,10 +16,13 @@ from typing import Optional, Sequence
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog='plot_recording', description=__doc__.split('\n')[0])
-    ap.add_argument('recording', help='MCAP file written by the recorder node (run_stack.sh --record)')
+    ap.add_argument('recording', help='MCAP file written by the recorder node (run_stack.sh --record), or '
+                                      'its bag folder')
     ap.add_argument('--out', default=None, help='output directory (default: beside the recording)')
     args = ap.parse_args(argv)
     path = Path(args.recording)
+    if path.is_dir():                     # a bag folder: its file, as recording_path names it
+        path = path / f'{path.name}_0.mcap'
     if not path.is_file():
         print(f'plot_recording: no such file: {path}', file=sys.stderr)
         return 2
