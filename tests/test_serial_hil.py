@@ -251,9 +251,13 @@ HIL_ROBOT_TIME = 22.5      # run_stack --duration: robot time (the board's clock
 def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_of_the_sim(
         processes, ros_env, tmp_path):
     """The README's hardware swap, one process per node, normal priority, emulator at time scale 1.0:
-    the gait of the MuJoCo closed loop without ROS (the same servo and gait controller), within 3 %."""
+    the gait of the MuJoCo closed loop without ROS (the same servo and gait controller), within 3 %.
+    The board's clock reads 1000 s at start and runs 100 ppm fast (issue 30's bar): the host's estimate
+    maps the board's instants to the host's clock within 2 ms of the emulator's own record."""
     truth = tmp_path / 'truth.csv'
-    emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth)
+    clock_log = tmp_path / 'clock.csv'
+    emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth, '--clock-offset', '1000',
+                                    '--clock-drift', '100', '--clock-log', clock_log)
     logs = tmp_path / 'stack'
     stack = processes.start('run_stack', [RUN_STACK, '--backend', 'serial', '--port', link,
                                           '--duration', str(HIL_ROBOT_TIME), '--log-dir', logs,
@@ -272,3 +276,13 @@ def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_o
     assert bridge['link'] == 'up' and bridge['state'] == 'armed', bridge
     assert strides >= 60, f'{strides} strides'
     assert abs(speed / reference - 1.0) <= 0.03, f'mean speed {speed:.3f} m/s, without ROS {reference:.3f}'
+    # The board clock's estimate in the last /diagnostics, against the emulator's record of when (host
+    # monotonic clock) each board instant was due, over the 5 s of board time before that message.
+    offset, drift = float(bridge['clock_offset_s']), float(bridge['clock_drift'])
+    ref, wire = float(bridge['clock_board_ref_s']), float(bridge['clock_link_latency_ms']) * 1e-3
+    assert float(bridge['clock_board_fast_ppm']) == pytest.approx(100.0, abs=30.0), bridge
+    rows = [tuple(map(float, line.split(','))) for line in read_text(clock_log).splitlines()]
+    end = float(bridge['board_time'])
+    last = [(b, h) for b, h in rows if end - 5.0 <= b <= end]
+    errors = [b + offset + drift * (b - ref) - wire - h for b, h in last]
+    assert len(last) >= 40 and max(abs(e) for e in errors) <= 0.002, (min(errors), max(errors))

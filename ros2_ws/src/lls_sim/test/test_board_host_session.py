@@ -20,6 +20,7 @@ from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_board.board import BoardFirmware
 from lls_board.leg_servo import stance_plan_of, swing_plan_of
 from lls_sim.board import protocol as p
+from lls_sim.board.board_clock import BoardClock, BoardClockParams
 from lls_sim.board.emulator import VersionSwap
 from lls_sim.board.host_session import HostSession, SessionParams, board_config
 
@@ -58,7 +59,11 @@ class Rig:
     """Host session <-> bytes <-> the board, one fake clock [s]."""
 
     def __init__(self, session_params=SessionParams(), board_version=p.PROTOCOL_VERSION, damage=None):
-        self.session = HostSession('/dev/fake', board_config(SERVO, session_params), session_params)
+        # The board's bytes reach the host one period later: a link of DT latency, which the session's
+        # board clock is told (as the serial backend tells it the wire time), so that the host time of a
+        # board instant is that instant (the rig's two clocks are one).
+        self.session = HostSession('/dev/fake', board_config(SERVO, session_params), session_params,
+                                   BoardClock(BoardClockParams(link_latency=DT)))
         self.board = BoardFirmware()                 # booted at 0: its BOARD_INFO queued
         # A board of another version: the emulator's, the C board behind a swap of the version byte.
         self.version = VersionSwap(board_version) if board_version != p.PROTOCOL_VERSION else None

@@ -108,10 +108,16 @@ class EmulatorConfig:
     watchdog: float = 0.2                # the board's default host watchdog [s] (CONFIG may change it)
     time_scale: float = 1.0              # board seconds per wall second (< 1: slow-motion HIL)
     physics: bool = True                 # False: motors unplugged (sensors frozen, no MuJoCo step)
+    clock_offset: float = 0.0            # the board's clock reads this much at its first period [s]
+    clock_drift: float = 0.0             # its crystal's error: board seconds per host second - 1
+    clock_log: Optional[str] = None      # CSV of (board time, host monotonic time of that period) every 0.1 s
 
     def __post_init__(self) -> None:
         if not 0.01 <= self.time_scale <= 1.0:
             raise ValueError(f'EmulatorConfig.time_scale = {self.time_scale} must be in [0.01, 1]')
+        if not (0.0 <= self.clock_offset <= 1e6 and abs(self.clock_drift) <= 1e-3):
+            raise ValueError(f'EmulatorConfig: clock_offset = {self.clock_offset} must be in [0, 1e6] s and '
+                             f'clock_drift = {self.clock_drift} in [-1e-3, 1e-3]')
 
 
 class WireFaults:
@@ -329,7 +335,8 @@ class BoardEmulator:
         where = f'{self.port.slave_path}' + (f' (link {self.config.link})' if self.config.link else '')
         self.log(f'board emulator: serving on {where}')
         dt = self.config.control_dt
-        wall_dt = dt / self.config.time_scale
+        wall_dt = dt / self.config.time_scale / (1.0 + self.config.clock_drift)   # a fast crystal: shorter periods
+        clock_log = open(self.config.clock_log, 'w') if self.config.clock_log else None
         start = time.monotonic()
         k = 0
         held_ticks = 0
@@ -337,6 +344,11 @@ class BoardEmulator:
             while self._running:
                 if self.config.duration is not None and k * dt >= self.config.duration:
                     break
+                if clock_log is not None and k % 100 == 0:
+                    # the board instant of this period and the host time it was due at (the truth the
+                    # host's board clock estimate is tested against)
+                    clock_log.write(f'{self.config.clock_offset + (k - held_ticks) * dt:.6f},'
+                                    f'{start + k * wall_dt:.6f}\n')
                 self.tick((k - held_ticks) * dt)
                 held_ticks += int(self.held)
                 k += 1
@@ -355,6 +367,8 @@ class BoardEmulator:
                                  f'the board clock pauses for that long')
                     start -= delay
         finally:
+            if clock_log is not None:
+                clock_log.close()
             self.close()
 
     def stop(self) -> None:
@@ -388,8 +402,8 @@ class BoardEmulator:
         self.receive(now)
         reading = self._frozen if self._frozen is not None else self.sim.sensors()
         counts = np.rint(reading.position / self.resolution).astype(np.int64).tolist()
-        _, torque = self.firmware.control(now, counts, (reading.contacts['left'], reading.contacts['right']),
-                                          reading.yaw_rate)
+        _, torque = self.firmware.control(now + self.config.clock_offset, counts,
+                                          (reading.contacts['left'], reading.contacts['right']), reading.yaw_rate)
         status = self.firmware.status()
         armed = bool(status.armed)
         if armed != self._was_armed:
@@ -422,7 +436,7 @@ class BoardEmulator:
                     self.disarmed_commands_wall[1:] = [time.time()]
         if self.version is not None:
             data = self.version.to_board(data)
-        self.firmware.receive_bytes(data, now)
+        self.firmware.receive_bytes(data, now + self.config.clock_offset)
 
     def log_arming(self, now: float, status) -> None:
         """Say when the motors go on or off (board time, and wall time for the tests)."""

@@ -39,6 +39,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument('--time-scale', type=float, default=1.0,
                     help='board seconds per wall second (1: real time; 0.25: four times slower)')
     ap.add_argument('--no-hold', action='store_true', help='run the physics before the first ARM too')
+    ap.add_argument('--clock-offset', type=float, default=0.0,
+                    help='the board clock reads this at its first period [s] (time since an earlier boot)')
+    ap.add_argument('--clock-drift', type=float, default=0.0,
+                    help='the board crystal\'s error [ppm]: + runs fast against the host')
+    ap.add_argument('--clock-log', help='write (board time, host monotonic time) every 0.1 s to this CSV')
     ap.add_argument('--no-physics', action='store_true',
                     help='motors unplugged: sensors frozen at the start pose, no MuJoCo step (link benchmarks)')
     ap.add_argument('--priority', type=int, default=EMULATOR_PRIORITY,
@@ -96,7 +101,8 @@ def main(argv=None) -> int:
         config = EmulatorConfig(speed=args.speed, seed=args.seed, link=args.link, truth_log=args.truth_log,
                                 duration=args.duration, hold_until_armed=not args.no_hold,
                                 watchdog=args.watchdog, time_scale=args.time_scale,
-                                physics=not args.no_physics)
+                                physics=not args.no_physics, clock_offset=args.clock_offset,
+                                clock_drift=args.clock_drift * 1e-6, clock_log=args.clock_log)
     except ValueError as err:
         print(f'board_emulator: {err}', file=sys.stderr)
         return 2

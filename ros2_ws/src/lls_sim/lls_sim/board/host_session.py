@@ -27,7 +27,12 @@ port (:meth:`on_port_open`, :meth:`on_port_lost`), lets it act on time
 * faults while armed: the board disarming itself (WATCHDOG), a board reset,
   the port lost: :attr:`fault` says which, in one line;
 * HEARTBEAT frames when :meth:`heartbeat` is called (the bridge's keepalive:
-  the board's host watchdog runs on them), and counters (:meth:`health`).
+  the board's host watchdog runs on them), and counters (:meth:`health`);
+* the board's clock on the host's (:class:`.board_clock.BoardClock`): every
+  STATE's stamp against its arrival, and the round trip of each host frame a
+  STATE reports received (``last_rx_seq``), so that samples and events carry
+  the host's time of their board instant (the clock of ``now``), and
+  :meth:`health` the offset, drift, latency and uncertainty.
 """
 from __future__ import annotations
 
@@ -43,6 +48,7 @@ from lls_control.leg_plans import Plan, StancePlan
 from lls_control.leg_servo import ServoConfig
 from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample
 
+from .board_clock import BoardClock
 from .framing import CAUSES, FrameDecoder, encode_frame
 from .link import DISCONNECTED, LinkParams, LinkSupervisor
 from .protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
@@ -99,7 +105,8 @@ class _PlanSlot:
 class HostSession:
     """The host side of one board connection (see the module docstring)."""
 
-    def __init__(self, port_name: str, config: Config, params: SessionParams = SessionParams()):
+    def __init__(self, port_name: str, config: Config, params: SessionParams = SessionParams(),
+                 clock: Optional[BoardClock] = None):
         self.port_name = port_name
         self.params = params
         # As the board decodes it (float32 motor fields): both ends then turn counts into the same angles.
@@ -111,6 +118,9 @@ class HostSession:
         self.seq = 0
         self.frames_tx = 0
         self._out: List[bytes] = []
+        self.clock = clock if clock is not None else BoardClock()
+        self._sent_at: Dict[int, float] = {}    # host frame sequence number -> host time it was queued
+        self._last_rx_seq: Optional[int] = None
         self.handshake_done = False
         self.failure = ''                 # the handshake failed: why (one line)
         self._handshake_deadline: Optional[float] = None
@@ -144,11 +154,16 @@ class HostSession:
         self._link_verdict = False
 
     # ------------------------------------------------------------ output
-    def send(self, message: Message) -> int:
-        """Queue ``message`` for the wire; its sequence number."""
+    def send(self, message: Message, now: Optional[float] = None) -> int:
+        """Queue ``message`` for the wire; its sequence number. ``now``: the host time it leaves (the
+        written bytes go out at once), for the round trip of the board clock's estimate."""
         self.seq = (self.seq + 1) & 0xFFFF
         self._out.append(encode_frame(message, self.seq, version=self.params.version))
         self.frames_tx += 1
+        if now is not None:
+            self._sent_at[self.seq] = now
+            if len(self._sent_at) > 64:
+                self._sent_at.pop(next(iter(self._sent_at)))
         return self.seq
 
     def take_output(self) -> bytes:
@@ -198,7 +213,7 @@ class HostSession:
                 self._on_state(msg, now)
             elif isinstance(msg, ContactEvent):
                 self.link.on_frame(packet.seq, now)
-                self._on_event(msg)
+                self._on_event(msg, now)
             elif isinstance(msg, PlanAck):
                 self.link.on_frame(packet.seq, now)
                 self._on_ack(msg)
@@ -217,15 +232,23 @@ class HostSession:
         self._send_config(now)               # a booted board is unconfigured
 
     def _board_time(self, board_time_us: int) -> float:
+        """The board's time since its first boot [s] (kept monotonic across reboots)."""
         return board_time_us * 1e-6 + self._time_offset
 
     def _on_state(self, msg: State, now: float) -> None:
-        t = self._board_time(msg.board_time_us)
-        if t < self._last_time and self.latest_state is not None:     # the board rebooted: keep time monotonic
-            self._time_offset += self._last_time - t + self.params.control_dt
-            t = self._board_time(msg.board_time_us)
+        b = self._board_time(msg.board_time_us)
+        if b < self._last_time and self.latest_state is not None:     # the board rebooted: keep time monotonic
+            self._time_offset += self._last_time - b + self.params.control_dt
+            b = self._board_time(msg.board_time_us)
             self._unack_plans()
-        self._last_time = t
+        self._last_time = b
+        self.clock.observe(b, now)
+        if msg.last_rx_seq != self._last_rx_seq:
+            self._last_rx_seq = msg.last_rx_seq
+            sent = self._sent_at.pop(msg.last_rx_seq, None)
+            if sent is not None:
+                self.clock.observe_round_trip(sent, b)
+        t = self.clock.to_host(b)
         if not msg.status & Status.CONFIGURED and now - self._config_sent_at >= self.params.config_period:
             self._send_config(now)           # lost on the wire, or the board rebooted
         if self.armed and not msg.armed and not self.fault:
@@ -246,12 +269,14 @@ class HostSession:
         self._latest_sample = sample
         self._samples.append(sample)
 
-    def _on_event(self, msg: ContactEvent) -> None:
+    def _on_event(self, msg: ContactEvent, now: float) -> None:
         key = (msg.leg, msg.kind, msg.step_index)
         if key in self._seen_events:
             self.event_repeats_dropped += 1
             return
-        event = msg.leg_event(self._board_time(msg.board_time_us))
+        b = self._board_time(msg.board_time_us)
+        self.clock.observe(b, now)               # sent at once: as good a reading as a STATE
+        event = msg.leg_event(self.clock.to_host(b))
         if event is None:
             return
         self._seen_events.append(key)
@@ -302,7 +327,7 @@ class HostSession:
 
     def heartbeat(self, now: float) -> None:
         """The host is healthy: a HEARTBEAT (feeds the board's host watchdog)."""
-        self.send(Heartbeat(int(now * 1e6) & 0xFFFFFFFF))
+        self.send(Heartbeat(int(now * 1e6) & 0xFFFFFFFF), now)
         self.heartbeats += 1
 
     def request_arm(self, now: float) -> None:
@@ -382,8 +407,8 @@ class HostSession:
     # ------------------------------------------------------------ queries
     @property
     def time(self) -> float:
-        """The board's clock [s] (monotonic across board resets)."""
-        return self._last_time
+        """The host time [s] of the latest STATE's board instant (on the clock of ``now``)."""
+        return self.clock.to_host(self._last_time) if self.latest_state is not None else 0.0
 
     def link_up(self, now: float) -> bool:
         """Valid frames within the silence limit, as far as the reader was listening (the last verdict
@@ -430,6 +455,12 @@ class HostSession:
             'heartbeats': str(self.heartbeats),
             **{f'plan_{k}': str(v) for k, v in sorted(self.plan_results.items())},
             'armed': str(self.armed and not self.fault), 'fault': self.fault or 'none',
+            # host time of board instant b = b + offset + drift (b - board_ref) - link_latency (BoardClock)
+            'clock_offset_s': f'{self.clock.offset:.6f}', 'clock_drift': f'{self.clock.drift:.4e}',
+            'clock_board_ref_s': f'{self.clock.b_ref:.6f}', 'clock_board_fast_ppm': f'{-self.clock.drift * 1e6:.2f}',
+            'clock_link_latency_ms': f'{self.clock.params.link_latency * 1e3:.3f}',
+            'clock_round_trip_ms': f'{self.clock.round_trip * 1e3:.3f}',
+            'clock_uncertainty_ms': f'{self.clock.uncertainty * 1e3:.3f}', 'clock_resets': str(self.clock.resets),
         }
         s = self.latest_state
         if s is not None:

@@ -20,6 +20,7 @@ call :func:`prepare_realtime_process` itself.
 """
 from __future__ import annotations
 
+import dataclasses
 import errno
 import gc
 import os
@@ -33,9 +34,26 @@ import serial
 
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import ServoConfig
+from lls_sim.board.board_clock import BoardClock, BoardClockParams
+from lls_sim.board.framing import encode_frame
 from lls_sim.board.host_session import HostSession, SessionParams, board_config
+from lls_sim.board.protocol import NUM_MOTORS, State
 from lls_sim.board.link import DISCONNECTED
 from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate, SensorSample
+
+def state_wire_time(baudrate: int) -> float:
+    """Seconds a STATE frame takes on the wire at ``baudrate`` (10 bits a byte): the least latency of
+    the board's stamps, which the board clock's estimate subtracts."""
+    frame = encode_frame(State(0, 0, 0, 0, 0, 0, 0, (0,) * NUM_MOTORS, (0.0,) * NUM_MOTORS, (0.0,) * NUM_MOTORS), 0)
+    return 10.0 * len(frame) / baudrate
+
+
+def on_ros_clock(update: BackendUpdate, offset: float) -> BackendUpdate:
+    """``update`` with its samples' and events' times moved by ``offset`` [s] (monotonic -> ROS time)."""
+    return dataclasses.replace(
+        update, samples=tuple(dataclasses.replace(s, time=s.time + offset) for s in update.samples),
+        events=tuple(dataclasses.replace(e, time=e.time + offset) for e in update.events))
+
 
 #: Largest read from the port at once [bytes].
 READ_SIZE = 65536
@@ -96,8 +114,11 @@ class SerialBackend(Backend):
         self.port_name = port
         self.baudrate = baudrate
         self.logger = logger
+        #: ROS time (the system clock, without use_sim_time) minus the monotonic clock the session runs on.
+        self.ros_offset = time.time() - time.monotonic()
         self.params = params
-        self.session = HostSession(port, board_config(servo, params, encoder, motors), params)
+        clock = BoardClock(BoardClockParams(link_latency=state_wire_time(baudrate)))
+        self.session = HostSession(port, board_config(servo, params, encoder, motors), params, clock)
         self.lock = threading.Lock()
         self.cond = threading.Condition(self.lock)
         self.write_errors = 0
@@ -233,7 +254,8 @@ class SerialBackend(Backend):
     # ------------------------------------------------------------ Backend
     @property
     def time(self) -> float:
-        return self.session.time
+        """ROS time [s] of the board's latest STATE."""
+        return self.session.time + self.ros_offset
 
     def load_plan(self, plan: Plan) -> None:
         with self.lock:
@@ -241,12 +263,16 @@ class SerialBackend(Backend):
             self._flush()
 
     def poll(self) -> BackendUpdate:
+        """What came from the board, stamped in ROS time (the session's host monotonic time plus
+        :attr:`ros_offset`)."""
         with self.lock:
-            return self.session.poll()
+            update = self.session.poll()
+        return on_ros_clock(update, self.ros_offset)
 
     def latest(self) -> Optional[SensorSample]:
         with self.lock:
-            return self.session.latest()
+            sample = self.session.latest()
+        return None if sample is None else dataclasses.replace(sample, time=sample.time + self.ros_offset)
 
     def keepalive(self) -> None:
         with self.lock:

@@ -1,0 +1,174 @@
+"""The board's clock on the host's: offset, drift and link latency estimated from the traffic (pure).
+
+The board stamps its STATE frames and CONTACT_EVENTs with its own clock, time
+since boot (protocol ``board_time_us``). The host turns those stamps into its
+own time so that every message it publishes is on the host's ROS clock.
+
+Model: host time of board instant ``b`` = ``b + offset + drift * (b - b_ref)``.
+
+* **Lower envelope of one-way observations.** Each STATE received at host
+  time ``r`` gives ``r - b`` = offset + latency, latency >= its minimum. The
+  minimum of ``r - b`` over each ``bucket`` (0.5 s) is close to offset + the
+  minimum latency; a least-squares line through the bucket minima of the
+  last ``window`` seconds gives the offset and the drift (100 ppm is 0.1 ms/s).
+* **The link's latency.** The envelope is late by the least down-link
+  latency, which one-way traffic cannot see; it is subtracted as
+  ``link_latency``, the wire time of a frame at the link's baud rate (the
+  serial backend sets it). Round trips are measured too, for the
+  diagnostics: a host frame sent at ``s`` that a STATE stamped ``b``
+  reports received (``last_rx_seq``) gives ``envelope(b) - s`` >= both
+  legs. They do not correct the stamps: the board answers only with its
+  next STATE (every 5 ms), and a host whose heartbeat period is a multiple
+  of that stays at one phase of it, so the least round trip can stay up to
+  5 ms above the links' (measured in the tests).
+* **Jumps.** A board that pauses or reboots moves the offset at once. When
+  even the least of the last ``recent`` frames' gaps lies more than ``jump``
+  from the line (a host stall does not do that: its late frames arrive in a
+  burst, the last ones on time), that least gap stands in for the line, so
+  the stamps follow within ``recent`` frames; when two closed buckets in a
+  row are off the line, the history before them is dropped and the
+  estimate starts again.
+
+``uncertainty`` [s]: the envelope's RMS residual about its line.
+"""
+from __future__ import annotations
+
+import collections
+import math
+from dataclasses import dataclass
+from typing import Deque, Optional, Tuple
+
+
+@dataclass(frozen=True)
+class BoardClockParams:
+    """bucket [s] of board time per envelope point; window [s] of history; jump [s] that resets it;
+    min_buckets: the line needs this many points (before, the offset alone); recent: frames whose
+    least gap tells a jump (10 STATEs: 50 ms); link_latency [s]: the least down-link latency (a frame's
+    wire time)."""
+
+    bucket: float = 0.5
+    window: float = 30.0
+    jump: float = 0.005
+    min_buckets: int = 4
+    recent: int = 10
+    link_latency: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (0 < self.bucket < self.window and self.jump > 0 and self.min_buckets >= 2
+                and self.link_latency >= 0):
+            raise ValueError(f'BoardClockParams: need 0 < bucket < window, jump > 0, min_buckets >= 2, '
+                             f'link_latency >= 0: {self}')
+
+
+class BoardClock:
+    """Board time -> host time, learnt from (board stamp, host reception) pairs and round trips."""
+
+    def __init__(self, params: BoardClockParams = BoardClockParams()):
+        self.params = params
+        self._points: Deque[Tuple[float, float]] = collections.deque()   # (board time, min(r - b))
+        self._bucket: Optional[Tuple[int, float, float]] = None          # (index, b of the min, min(r - b))
+        self._trips: Deque[Tuple[float, float]] = collections.deque()    # (board time, envelope(b) - s)
+        self._outliers = 0
+        self._recent: Deque[float] = collections.deque(maxlen=params.recent)    # the last frames' r - b
+        self._latest_board = 0.0
+        self.offset = math.nan          # host - board at b_ref [s]
+        self.drift = 0.0                # [s/s]
+        self.b_ref = 0.0
+        self.residual = 0.0             # RMS of the envelope about the line [s]
+        self.resets = 0
+
+    # ------------------------------------------------------------ observations
+    def observe(self, board_time: float, host_time: float) -> None:
+        """A board frame stamped ``board_time`` arrived at ``host_time`` [s]."""
+        index = math.floor(board_time / self.params.bucket)
+        gap = host_time - board_time
+        self._recent.append(gap)
+        self._latest_board = board_time
+        if self._bucket is None or index != self._bucket[0]:
+            if self._bucket is not None:
+                self._close_bucket()
+            self._bucket = (index, board_time, gap)
+        elif gap < self._bucket[2]:
+            self._bucket = (index, board_time, gap)
+        if math.isnan(self.offset):          # the first frame: a first guess at once
+            self.offset, self.b_ref = gap, board_time
+
+    def observe_round_trip(self, sent_at: float, board_time: float) -> None:
+        """A STATE stamped ``board_time`` says the board had the host frame sent at ``sent_at``."""
+        if not math.isnan(self.offset):
+            self._trips.append((board_time, self.envelope(board_time) - sent_at))
+
+    # ------------------------------------------------------------ the estimate
+    def line(self, board_time: float) -> float:
+        """The line through the bucket minima at ``board_time``: its host time plus the least down-link
+        latency."""
+        return board_time + self.offset + self.drift * (board_time - self.b_ref)
+
+    def _expected_gap(self, board_time: float) -> float:
+        """Host minus board time expected at ``board_time``: the line's, else (too few points for one) the
+        last point's, else the bucket under way's."""
+        if len(self._points) >= self.params.min_buckets:
+            return self.line(board_time) - board_time
+        if self._points:
+            return self._points[-1][1]
+        return self._bucket[2] if self._bucket is not None else self.offset
+
+    @property
+    def diverged(self) -> bool:
+        """The last ``recent`` frames all lie more than ``jump`` off what is expected (the board paused,
+        rebooted, or its clock stood still)."""
+        if len(self._recent) < self.params.recent:
+            return False
+        return abs(min(self._recent) - self._expected_gap(self._latest_board)) > self.params.jump
+
+    def envelope(self, board_time: float) -> float:
+        """Host time of ``board_time`` plus the least down-link latency: the line, or while it is off
+        (:attr:`diverged`) the least gap of the last frames."""
+        if self.diverged:
+            return board_time + min(self._recent)
+        return self.line(board_time)
+
+    @property
+    def round_trip(self) -> float:
+        """The least round trip in the window [s] (nan before any): both link legs and the board's wait
+        for its next STATE."""
+        return min(t for _, t in self._trips) if self._trips else math.nan
+
+    def to_host(self, board_time: float) -> float:
+        """The host time [s] the board's instant ``board_time`` was."""
+        return self.envelope(board_time) - self.params.link_latency
+
+    @property
+    def uncertainty(self) -> float:
+        return self.residual
+
+    # ------------------------------------------------------------ fitting
+    def _close_bucket(self) -> None:
+        _, b, gap = self._bucket
+        p = self.params
+        if self._points and abs(gap - self._expected_gap(b)) > p.jump:
+            self._outliers += 1
+            if self._outliers < 2 and len(self._points) >= p.min_buckets:
+                return                       # one odd bucket (a stalled host): not yet a jump
+            self._points.clear()
+            self._trips.clear()
+            self.resets += 1
+        self._outliers = 0
+        self._points.append((b, gap))
+        while self._points and b - self._points[0][0] > p.window:
+            self._points.popleft()
+        while self._trips and b - self._trips[0][0] > p.window:
+            self._trips.popleft()
+        self._fit()
+
+    def _fit(self) -> None:
+        n = len(self._points)
+        b_mean = sum(b for b, _ in self._points) / n
+        g_mean = sum(g for _, g in self._points) / n
+        if n < self.params.min_buckets:
+            self.offset, self.drift, self.b_ref = min(g for _, g in self._points), 0.0, b_mean
+            return
+        sbb = sum((b - b_mean) ** 2 for b, _ in self._points)
+        drift = sum((b - b_mean) * (g - g_mean) for b, g in self._points) / sbb if sbb > 0 else 0.0
+        self.offset, self.drift, self.b_ref = g_mean, drift, b_mean
+        self.residual = math.sqrt(sum((g - self.line(b) + b) ** 2 for b, g in self._points) / n)
