@@ -210,6 +210,7 @@ planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed 
 [ -n "$speed" ] && planner_p+=("speed:=$speed")
 rad() { awk -v x="$1" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }'; }
 odometry_args=()       # the leg_odometry node's -p settings (the climbing design's leg)
+robot_state_args=()    # the robot_state node's -p settings (the climbing design's URDF)
 traverse=0
 if [ -n "$heading" ]; then   # the heading hold's steer on that slope (0 up or down the fall line, ~2 s)
     ros2 run lls_sim lls_analysis steer --incline "$incline" --heading "$heading" --speed "${speed:-1.0}" --json \
@@ -230,6 +231,7 @@ if [ $climb -eq 1 ]; then   # the climbing design's feedback for that incline, i
     planner_p+=("climb_feedback:=$log_dir/climb_feedback.json" "climb_incline:=$(rad "$incline")"
                 "crank_length:=0.03" "rod_length:=0.1")
     odometry_args=(-p "crank_length:=0.03" -p "rod_length:=0.1")
+    robot_state_args=(-p "climbing_design:=true")
     extra_bridge+=(-p "climb_feedback:=$log_dir/climb_feedback.json")
 elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
     ros2 run lls_sim lls_analysis table --incline "$incline" --heading "${heading:-0}" --csv "$log_dir/gait_table.csv" \
@@ -316,6 +318,9 @@ else
 fi
 # /odom from the leg encoders, switches and gyro (the planner runs its own copy for its speed loop).
 start_node leg_odometry lls_control leg_odometry "${odometry_args[@]}"
+# /robot_description (the URDF of the MJCF's robot) and the live /tf: odom -> base_link from /odom,
+# the legs' frames from /joint_states while /tf has subscribers (RViz, Foxglove, the recorder).
+start_node robot_state lls_sim robot_state "${robot_state_args[@]}"
 if [ -n "$course" ]; then
     course_name=${course%%:*}
     course_size=2.0

@@ -30,6 +30,8 @@ NODES = {
         'bridge': 'lls_sim.nodes.bridge',
         'supervisor': 'lls_sim.nodes.supervisor',
         'recorder': 'lls_sim.nodes.recorder',
+        'robot_state': 'lls_sim.nodes.robot_state',
+        'foxglove_bridge': 'lls_sim.nodes.foxglove_bridge',
     },
 }
 

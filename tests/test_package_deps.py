@@ -86,6 +86,8 @@ NO_ROSDEP_KEY = {
 #: clear error if missing), installed by requirements-python.txt, and no rosdep key to declare.
 OPTIONAL_RUNTIME_IMPORTS = {
     'distributed': 'Dask distributed, for sweeps on a cluster (--scheduler): no rosdep key in rosdistro',
+    'foxglove': 'pip foxglove-sdk, for the foxglove_bridge node only (lls_sim.live_view): no rosdep key in '
+                'rosdistro (checked 2026-08)',
 }
 
 #: ROS packages that run-time code imports (their rosdep key is their name) but that the PyPI route's

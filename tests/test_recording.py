@@ -1,8 +1,11 @@
 """MCAP recording: schema text and raw-CDR writing, checked with an
 independent decoder (mcap_ros2's own CDR reader) on real rclpy-serialised
 messages; and a recording of the running graph read back: log times at the
-messages' stamps, the /tf channel derived from the ground truth, rosbag2's
-QoS metadata on every channel."""
+messages' stamps, the graph's live /tf and /robot_description (the
+robot_state node's), rosbag2's QoS metadata on every channel; and, for a
+graph without a /tf, the /tf the recorder derives from the odometry."""
+import math
+import xml.etree.ElementTree as ET
 from types import SimpleNamespace
 
 import pytest
@@ -315,7 +318,9 @@ def test_the_recording_has_rosbag2s_metadata_record(graph_recording):
     assert meta['duration'] == {'nanoseconds': max(log_times) - min(log_times)}
     counts = Counter(topic for topic, _, _, _ in messages)
     listed = {t['topic_metadata']['name']: t for t in meta['topics_with_message_count']}
-    assert {name: t['message_count'] for name, t in listed.items()} == dict(counts)
+    # every channel is listed, with its count (0 for a topic discovered but silent till the end)
+    assert {name: t['message_count'] for name, t in listed.items()} == {
+        name: counts.get(name, 0) for name in graph_recording.channels}
     for name, t in listed.items():
         channel, schema = graph_recording.channels[name]
         topic = t['topic_metadata']
@@ -329,24 +334,93 @@ def test_the_recording_has_rosbag2s_metadata_record(graph_recording):
                               'duration': meta['duration'], 'message_count': len(messages)}]
 
 
+def angle_error(a, b):
+    """a - b wrapped into [-pi, pi)."""
+    return (a - b + math.pi) % (2 * math.pi) - math.pi
+
+
 @pytest.mark.ros
-def test_the_recording_has_tf_from_the_ground_truth(graph_recording):
+def test_the_recording_has_the_graphs_live_tf_and_robot_description(graph_recording):
+    """The graph's own /tf (the robot_state node's) is recorded, not one derived from the ground truth:
+    odom -> base_link at each /odom with its pose, and at the /joint_states stamps (50 Hz of them) the
+    legs' frames turned by the recorded joint angles. A derived message could only come before the
+    graph's /tf was discovered (the recorder then switches to it), and the supervisor arms only once
+    the recorder takes /tf, so none is from the run."""
+    import yaml
     messages, channels = graph_recording.messages, graph_recording.channels
     _, schema = channels['/tf']
     assert (schema.name, schema.encoding) == ('tf2_msgs/msg/TFMessage', 'ros2msg')
-    odom = {ns(m.header.stamp): (log, m.pose.pose) for log, _, m in by_topic(messages, '/ground_truth/odom')}
-    tf = by_topic(messages, '/tf')
-    assert len(tf) == len(odom) > 0
-    for log_time, _, message in tf:
-        [t] = message.transforms
+    odom = {ns(m.header.stamp): m for _, _, m in by_topic(messages, '/odom')}
+    joints = {ns(m.header.stamp): dict(zip(m.name, m.position)) for _, _, m in by_topic(messages, '/joint_states')}
+    tf = [m for _, _, m in by_topic(messages, '/tf')]
+    legs = [m for m in tf if len(m.transforms) > 1]
+    alone = {ns(m.transforms[0].header.stamp): m.transforms[0] for m in tf if len(m.transforms) == 1}
+    assert len(odom) >= 5 and len(legs) >= 50, (len(odom), len(legs))
+    for stamp, o in odom.items():                  # odom -> base_link: the odometry's pose at its stamp
+        t = alone[stamp]
         assert (t.header.frame_id, t.child_frame_id) == ('odom', 'base_link')
-        odom_log, pose = odom[ns(t.header.stamp)]
-        assert log_time == odom_log               # logged when the odometry it came from was received
-        assert (t.transform.translation.x, t.transform.translation.y) == (pose.position.x,
-                                                                          pose.position.y)
-        assert (t.transform.rotation.z, t.transform.rotation.w) == (pose.orientation.z,
-                                                                    pose.orientation.w)
-    assert len({round(m.transforms[0].transform.translation.x, 6) for _, _, m in tf}) > 1
+        pose = o.pose.pose
+        assert (t.transform.translation.x, t.transform.translation.y) == (pose.position.x, pose.position.y)
+        assert t.transform.rotation.z == pytest.approx(pose.orientation.z, abs=1e-12)
+        assert t.transform.rotation.w == pytest.approx(pose.orientation.w, abs=1e-12)
+    first_leg_stamp = min(ns(m.transforms[0].header.stamp) for m in legs)
+    assert all(stamp in odom or stamp < first_leg_stamp for stamp in alone)
+    stamps = sorted(ns(m.transforms[0].header.stamp) for m in legs)
+    assert min(b - a for a, b in zip(stamps, stamps[1:])) >= 19_999_000           # tf_rate 50 Hz
+    matched = 0
+    for m in legs:
+        frames = {t.child_frame_id: t for t in m.transforms}
+        stamp = ns(m.transforms[0].header.stamp)
+        assert {ns(t.header.stamp) for t in m.transforms} == {stamp}
+        assert frames['base_link'].header.frame_id == 'odom'
+        if stamp not in joints:                     # /joint_states is best effort: the recorder may miss one
+            continue
+        matched += 1
+        for side, sign in (('left', 1.0), ('right', -1.0)):     # the right crank turns about -z (the MJCF's)
+            for joint, child in (('hip', f'{side}_leg'), ('crank', f'{side}_crank_link')):
+                q = frames[child].transform.rotation
+                axis_sign = 1.0 if joint == 'hip' else sign
+                assert (q.x, q.y) == (0.0, 0.0)
+                assert angle_error(2 * math.atan2(q.z, q.w), axis_sign * joints[stamp][f'{side}_{joint}']) == \
+                    pytest.approx(0.0, abs=1e-9), (side, joint)
+    assert matched >= len(legs) // 2, (matched, len(legs))
+    [(_, _, description)] = by_topic(messages, '/robot_description')        # latched: recorded once
+    urdf_joints = {j.get('name') for j in ET.fromstring(description.data).findall('joint')}
+    assert set(JOINT_NAMES) <= urdf_joints
+    profiles = yaml.safe_load(channels['/robot_description'][0].metadata['offered_qos_profiles'])
+    assert [(p['reliability'], p['durability']) for p in profiles] == [('reliable', 'transient_local')]
+
+
+@pytest.mark.ros
+def test_a_graph_without_tf_gets_one_derived_from_its_odometry_until_its_own_appears(processes, ros_env,
+                                                                                   tmp_path):
+    """The recorder alone with an /odom publisher: a /tf channel odom -> base_link with each odometry's
+    pose; once a /tf publisher appears, its messages instead (none derived after)."""
+    import time
+    from ros_processes import wait_for_line
+    path = tmp_path / 'derived.mcap'
+    processes.start('odom', ['ros2', 'topic', 'pub', '-r', '20', '/odom', 'nav_msgs/msg/Odometry',
+                             '{header: {frame_id: odom}, child_frame_id: base_link, pose: {pose: {position: '
+                             '{x: 1.5, y: -0.5}, orientation: {z: 0.6, w: 0.8}}}}'], ros_env)
+    recorder = processes.start('recorder', ['ros2', 'run', 'lls_sim', 'recorder', '--ros-args', '-p',
+                                            f'output:={path}', '-p', 'discovery_period:=0.2'], ros_env)
+    wait_for_line(recorder.log_path, r'/tf \(odom -> base_link\) derived from /odom', timeout=60, process=recorder)
+    time.sleep(1.0)
+    processes.start('tf', ['ros2', 'topic', 'pub', '-r', '20', '/tf', 'tf2_msgs/msg/TFMessage',
+                           '{transforms: [{header: {frame_id: odom}, child_frame_id: graphs_own}]}'], ros_env)
+    wait_for_line(recorder.log_path, r"recording the graph's /tf from now on \(/tf was derived from /odom until now\)",
+                  timeout=60, process=recorder)
+    time.sleep(1.0)
+    assert processes.stop(recorder) == 0
+    messages, _ = read_back(path, log_time_order=False)
+    transforms = [m.transforms for topic, _, _, m in messages if topic == '/tf']
+    children = [t[0].child_frame_id for t in transforms]
+    own = children.index('graphs_own')
+    assert own >= 5 and set(children[:own]) == {'base_link'} and set(children[own:]) == {'graphs_own'}, children
+    [derived] = transforms[0]
+    assert derived.header.frame_id == 'odom'
+    assert (derived.transform.translation.x, derived.transform.translation.y) == (1.5, -0.5)
+    assert (derived.transform.rotation.z, derived.transform.rotation.w) == (0.6, 0.8)
 
 
 @pytest.mark.ros

@@ -10,7 +10,9 @@
   <!-- Exactly what the code imports (tests/test_package_deps.py checks it):
        rosdep keys of rosdistro's rosdep/*.yaml and ROS package names.
        The tests also import `crc` (an independent CRC-32 reference), which
-       has no rosdep key: requirements-python.txt pins it. -->
+       has no rosdep key: requirements-python.txt pins it. The foxglove_bridge
+       node's `foxglove` (pip foxglove-sdk) has none either: requirements-python.txt
+       pins it too, and the node says what to install when it is missing. -->
   <buildtool_depend>python3-setuptools</buildtool_depend>
 
   <exec_depend>ament_index_python</exec_depend>
@@ -21,13 +23,16 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>lls_control</exec_depend>
   <exec_depend>lls_msgs_py</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>mcap-ros2-support</exec_depend>
   <exec_depend>python-cobs-pip</exec_depend>
   <exec_depend>python3-imageio</exec_depend>

@@ -28,6 +28,8 @@ setup(
             'graph = lls_sim.nodes.graph:main',
             'supervisor = lls_sim.nodes.supervisor:main',
             'recorder = lls_sim.nodes.recorder:main',
+            'robot_state = lls_sim.nodes.robot_state:main',
+            'foxglove_bridge = lls_sim.nodes.foxglove_bridge:main',
             'board_emulator = lls_sim.board.emulator_cli:main',
             'board_pil = lls_sim.board.pil_cli:main',
             'plot_recording = lls_sim.recording.plot_recording:main',

@@ -4,7 +4,7 @@
 # and only that node in a process that composes several.
 /**/recorder:
   ros__parameters:
-    # MCAP file to write (overwritten); allowed: a str
+    # MCAP file to write (overwritten), or a bag folder (a path not ending in .mcap: <name>_0.mcap and metadata.yaml in it); allowed: a str
     output: recording.mcap
     # seconds between topic discoveries; allowed: [0.05, 60]
     discovery_period: 1.0

@@ -30,7 +30,7 @@
     stepping: lockstep
     # name of the bridge node; allowed: a str
     bridge: bridge
-    # arm only once a recorder takes /joint_states and the ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed); allowed: a bool
+    # arm only once a recorder takes /joint_states, /tf and the ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed); allowed: a bool
     wait_for_recorder: false
     # extra robot time allowed for the first touch-down to reach us [s]; allowed: [0, 600]
     start_grace: 5.0

@@ -34,6 +34,7 @@ GRAPH_NODES: Tuple[GraphNode, ...] = (
     GraphNode('crank_controller', 'lls_control', 'crank_controller'),
     GraphNode('swing_controller', 'lls_control', 'swing_controller'),
     GraphNode('leg_odometry', 'lls_control', 'leg_odometry'),
+    GraphNode('robot_state', 'lls_sim', 'robot_state'),
     GraphNode('supervisor', 'lls_sim', 'supervisor'),
 )
 

@@ -19,9 +19,11 @@ What makes it read well there:
   version 9) at close; an ``output`` that is not a ``.mcap`` file is a bag
   folder with ``<name>_0.mcap`` and ``metadata.yaml``
   (:mod:`lls_sim.recording.bag_metadata`).
-* **A /tf channel**, odom -> base_link, derived from the odometry
-  (``/ground_truth/odom`` in the simulation, else ``/odom`` on hardware;
-  :mod:`lls_sim.recording.tf`), unless the graph has its own ``/tf``.
+* **/tf**: the graph's own, as any topic (run_stack.sh's robot_state node:
+  odom -> base_link and the legs' frames, with ``/robot_description``).
+  A graph without one gets a /tf channel odom -> base_link derived from the
+  odometry (``/ground_truth/odom`` in the simulation, else ``/odom``;
+  :mod:`lls_sim.recording.tf`), until the graph's own appears.
 * **rosbag2's channel metadata**: ``offered_qos_profiles`` (the publishers'
   QoS, YAML) and ``topic_type_hash`` (:mod:`lls_sim.recording.qos_metadata`).
 
@@ -35,11 +37,12 @@ from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec, declare_parameters
+from lls_sim.nodes.topic_discovery import adapted_qos, message_class
 from lls_sim.recording.cdr import has_leading_stamp, leading_stamp_ns
 from lls_sim.recording.mcap_recorder import McapRecorder, RecordingError, recording_path
 from lls_sim.recording.msg_definitions import MessageDefinitionError
@@ -78,13 +81,8 @@ class Recorder(Node):
 
     def qos_for(self, topic: str) -> QoSProfile:
         """rosbag2's adapt_request_to_offers: what every publisher of topic can serve."""
-        profiles = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
-        reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
-        latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
-        return QoSProfile(
-            depth=self.p['queue_depth'],
-            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        return adapted_qos((i.qos_profile for i in self.get_publishers_info_by_topic(topic)),
+                           self.p['queue_depth'])
 
     def discover(self) -> None:
         # The graph's own /tf first: if there is one, it is recorded and none is derived.
@@ -96,13 +94,12 @@ class Recorder(Node):
             if not publishers:
                 continue
             if topic == TF_TOPIC and self.tf_source is not None:
-                self.get_logger().warning(
-                    f'not recording the graph\'s {TF_TOPIC}: {TF_TOPIC} is derived from '
-                    f'{self.tf_source} in this recording')
-                self.skipped.add(topic)
-                continue
+                # The graph's own /tf wins whenever it appears: derived until now, recorded from now on.
+                self.get_logger().info(f"recording the graph's {TF_TOPIC} from now on ({TF_TOPIC} was "
+                                       f'derived from {self.tf_source} until now)')
+                self.tf_source = None
             try:
-                msg_class = _import_message(types[0])
+                msg_class = message_class(types[0])
                 self.mcap.add_topic(topic, types[0], metadata=channel_metadata(publishers))
             except (MessageDefinitionError, ImportError, AttributeError) as err:
                 self.get_logger().warning(f'not recording {topic}: {err}')
@@ -146,13 +143,6 @@ class Recorder(Node):
         self.get_logger().info(
             f"wrote {self.mcap.messages_written} messages on {len(self.subs)} topics "
             f"to {self.p['output']}")
-
-
-def _import_message(type_name: str):
-    """The Python class of 'pkg/msg/Type'."""
-    import importlib
-    pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 def main(args=None) -> int:

@@ -1,16 +1,17 @@
-"""A ``/tf`` channel derived from odometry, so Foxglove's 3D panel shows the robot.
+"""A ``/tf`` channel derived from odometry, for a graph that publishes no /tf of its own.
 
-Nothing in the graph publishes ``/tf``; the recorder turns each
+run_stack.sh's graph has one (the robot_state node: odom -> base_link and the legs' frames), and
+the recorder records it as it records any topic. For a graph without one, the recorder turns each
 ``nav_msgs/Odometry`` of its odometry source (``/ground_truth/odom`` in the
 simulation, ``/odom`` on hardware when a node publishes one) into a
 ``tf2_msgs/msg/TFMessage`` with one transform, ``header.frame_id`` ->
 ``child_frame_id`` (odom -> base_link), stamped with the odometry's stamp.
 
-``tf2_msgs`` has no wheel on PyPI, so the message is written here as CDR
-(:class:`.cdr.CdrWriter`) and its ``ros2msg`` schema is tf2_msgs'
-one-line ``TFMessage.msg`` (below) followed by the installed
-``geometry_msgs`` definitions it uses; an installed ``tf2_msgs`` (a system
-Jazzy) is read instead.
+The message is written here as CDR (:class:`.cdr.CdrWriter`), and its
+``ros2msg`` schema is the installed ``tf2_msgs`` definition (a system
+Jazzy's, or the workspace's ros2_ws/src/tf2_msgs where ROS comes from PyPI,
+which has no tf2_msgs); without one, tf2_msgs' one-line ``TFMessage.msg``
+(below) followed by the installed ``geometry_msgs`` definitions it uses.
 """
 from __future__ import annotations
 

@@ -1,0 +1,116 @@
+"""URDF of the robot, written from the same tree as its MJCF (:func:`.mjcf_builder.robot_tree`).
+
+What ``/robot_description`` carries (``ros2 run lls_sim robot_state``), so that RViz's RobotModel
+and Foxglove's 3D panel draw the robot the MuJoCo model simulates: every body of the MJCF is a
+link of the same name (the torso is ``base_link``), every joint of a leg a joint of the same name,
+at the same place, about or along the same axis; the shapes, masses and inertias are the MJCF's.
+Nothing here has a number of its own: change config/robot.yaml and both follow.
+
+What URDF cannot say, and where it is instead:
+
+* the torso's planar root joints (``root_x``, ``root_y``, ``root_yaw``): ``base_link`` is the
+  root, and ``odom -> base_link`` comes on ``/tf`` from the odometry;
+* the crank-slider loop (the rod's tip on the slider pin: MJCF ``<connect>``), a closed chain:
+  the robot_state node closes it, turning the crank angle into the ``rod_pivot`` and ``slider``
+  joints (:mod:`lls_sim.robot_frames`); the slider's limits are its travel, -2 crank lengths to 0;
+* the piston spring, the dampers, the motors' rotors (armature) and the foot pins: dynamics of
+  the simulation only;
+* capsules: a URDF has none, so each is a cylinder between the capsule's two ends.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+from .mjcf_builder import Body, Geom, _f, _vec, robot_tree
+from .motors import MotorSet
+from .robot_params import RobotDesign
+
+#: The URDF joint type of an MJCF joint: (type, limited) -> URDF type.
+JOINT_TYPES = {('hinge', False): 'continuous', ('hinge', True): 'revolute', ('slide', True): 'prismatic'}
+
+
+def capsule_cylinder(fromto) -> tuple:
+    """(centre, length, rpy) of the URDF cylinder (its axis is its z) between a capsule's two ends."""
+    a, b = fromto[:3], fromto[3:]
+    d = [q - p for p, q in zip(a, b)]
+    length = math.sqrt(sum(x * x for x in d))
+    centre = tuple((p + q) / 2 for p, q in zip(a, b))
+    pitch = math.atan2(math.hypot(d[0], d[1]), d[2])      # z turned onto the segment: Rz(yaw) Ry(pitch)
+    yaw = math.atan2(d[1], d[0])
+    return centre, length, (0.0, pitch, yaw)
+
+
+def _origin(parent: ET.Element, xyz, rpy=(0.0, 0.0, 0.0)) -> None:
+    ET.SubElement(parent, 'origin', xyz=_vec(*xyz), rpy=_vec(*rpy))
+
+
+def _visual(link: ET.Element, geom: Geom, material: str) -> None:
+    visual = ET.SubElement(link, 'visual', **({'name': geom.name} if geom.name else {}))
+    shape = ET.Element('geometry')
+    if geom.type == 'capsule':
+        centre, length, rpy = capsule_cylinder(geom.fromto)
+        _origin(visual, centre, rpy)
+        ET.SubElement(shape, 'cylinder', radius=_f(geom.size[0]), length=_f(length))
+    elif geom.type == 'sphere':
+        _origin(visual, geom.pos or (0.0, 0.0, 0.0))
+        ET.SubElement(shape, 'sphere', radius=_f(geom.size[0]))
+    elif geom.type == 'box':
+        _origin(visual, geom.pos or (0.0, 0.0, 0.0))
+        ET.SubElement(shape, 'box', size=_vec(*(2.0 * h for h in geom.size)))
+    else:
+        raise ValueError(f'no URDF shape for an MJCF {geom.type!r} (geom {geom.name!r})')
+    visual.append(shape)
+    ET.SubElement(visual, 'material', name=material)
+
+
+def _link(robot: ET.Element, body: Body, name: str, materials: dict) -> None:
+    link = ET.SubElement(robot, 'link', name=name)
+    inertial = ET.SubElement(link, 'inertial')
+    _origin(inertial, body.inertial.pos)
+    ET.SubElement(inertial, 'mass', value=_f(body.inertial.mass))
+    ixx, iyy, izz = body.inertial.diaginertia
+    ET.SubElement(inertial, 'inertia', ixx=_f(ixx), ixy='0', ixz='0', iyy=_f(iyy), iyz='0', izz=_f(izz))
+    for geom in body.geoms:
+        _visual(link, geom, materials[geom.rgba])
+
+
+def _joint(robot: ET.Element, parent: str, body: Body) -> None:
+    if len(body.joints) != 1:
+        raise ValueError(f'body {body.name!r} has {len(body.joints)} joints; a URDF link has one')
+    j = body.joints[0]
+    limits = j.limits
+    kind = JOINT_TYPES.get((j.type, limits is not None))
+    if kind is None:
+        raise ValueError(f'joint {j.name!r}: a URDF {j.type} joint needs limits (its range or travel)')
+    joint = ET.SubElement(robot, 'joint', name=j.name, type=kind)
+    ET.SubElement(joint, 'parent', link=parent)
+    ET.SubElement(joint, 'child', link=body.name)
+    _origin(joint, body.pos)
+    ET.SubElement(joint, 'axis', xyz=_vec(*j.axis))
+    if limits is not None:    # passive joints of the leg: no effort, no velocity limit of their own
+        ET.SubElement(joint, 'limit', lower=_f(limits[0]), upper=_f(limits[1]), effort='0', velocity='0')
+
+
+def build_urdf(design: RobotDesign, motors: MotorSet, base_link: str = 'base_link') -> str:
+    """The URDF (text) of the robot for ``design`` and ``motors``; the torso is ``base_link``."""
+    tree = robot_tree(design, motors)
+    robot = ET.Element('robot', name='lls_runner')
+    robot.append(ET.Comment(' Generated by lls_sim.mujoco_model.urdf_builder from the robot design '
+                            '(config/robot.yaml), the tree the MJCF is written from; do not edit. '
+                            'odom to base_link, and the rod_pivot and slider joints of the crank-slider '
+                            'loop, come on /tf from the robot_state node. '))
+    materials = {}
+    for _, body in tree.walk():
+        for geom in body.geoms:
+            materials.setdefault(geom.rgba, f'rgba_{len(materials)}')
+    for rgba, name in materials.items():
+        ET.SubElement(ET.SubElement(robot, 'material', name=name), 'color', rgba=_vec(*rgba))
+    names = {tree.name: base_link}
+    for parent, body in tree.walk():
+        names.setdefault(body.name, body.name)
+        _link(robot, body, names[body.name], materials)
+        if parent is not None:
+            _joint(robot, names[parent.name], body)
+    ET.indent(robot)
+    return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding='unicode') + '\n'
