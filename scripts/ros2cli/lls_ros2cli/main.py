@@ -14,6 +14,7 @@ import sys
 # (verb name, module implementing it, one-line help)
 VERBS = (
     ('interface', 'lls_ros2cli.interface', 'Show information about ROS interfaces'),
+    ('lifecycle', 'lls_ros2cli.lifecycle', 'Various lifecycle related sub-commands'),
     ('node', 'lls_ros2cli.node', 'Various node related sub-commands'),
     ('param', 'lls_ros2cli.param', 'Various param related sub-commands'),
     ('run', 'lls_ros2cli.run', 'Run a package specific executable'),

@@ -52,3 +52,5 @@
     diagnostics_period: 1.0
     # arm as soon as every plan source has sent plans for both legs; allowed: a bool
     arm_on_start: false
+    # configure at start (build the backend: the MuJoCo robot, or open the port and handshake); false: wait for ros2 lifecycle set /bridge configure; allowed: a bool
+    configure_on_start: true

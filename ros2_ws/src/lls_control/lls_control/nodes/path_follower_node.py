@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
+from std_msgs.msg import Bool
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -67,8 +68,14 @@ class PathFollowerNode(Node):
         self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.pub_end = self.create_publisher(PoseStamped, '~/end', QoSProfile(
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        # ~/ready (latched): both its ends are matched, seen from here: /odom has a publisher and /cmd_vel
+        # a subscriber. An orchestrator starts the robot after it (a lockstep run is over in seconds of
+        # wall time, as long as discovery can take under load).
+        self.pub_ready = self.create_publisher(Bool, '~/ready', QoSProfile(
+            depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.ready = False
         self.odom_stamps: list = []             # (the follower's time, the /odom stamp) of its last two poses
-        self.create_subscription(Odometry, 'odom', self.on_odom, 10)
+        self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, 10)
         if self.p['course'] == 'topic':
             self.create_subscription(Path, 'path', self.on_path, 10)
         else:
@@ -121,6 +128,9 @@ class PathFollowerNode(Node):
         self.tick()                 # a new pose: a new command at once (in lockstep the robot is ~10x fast)
 
     def tick(self) -> None:
+        if not self.ready and self.sub_odom.get_publisher_count() >= 1 and self.pub.get_subscription_count() >= 1:
+            self.ready = True
+            self.pub_ready.publish(Bool(data=True))
         if self.follower is None:
             return
         cmd = self.follower.command(self.now())

@@ -27,8 +27,22 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
 - ``/diagnostics`` once a second: the bridge's state, the servo's plan
   counters (late, refused by reason), the link.
 
-Safety: nothing is driven until ``~/arm`` (std_srvs/Trigger), accepted once
-both sources have sent plans for both legs; ``~/disarm`` stops. In real time
+A lifecycle node (ros2_control's hardware interface is the model):
+
+- *configure* builds the backend: the MuJoCo robot, or the serial port
+  opened, the board's handshake and CONFIG; done at start unless
+  ``configure_on_start`` is false (a failure then stops the node with one
+  line, as before);
+- *activate* arms: refused (the node stays inactive, the reason in its log)
+  until both plan sources have sent plans for both legs;
+- *deactivate* disarms, zero torque; a safe stop deactivates too;
+- *cleanup* closes the backend (the port), *shutdown* disarms and closes.
+
+``ros2 lifecycle set /bridge activate`` and ``~/arm`` (std_srvs/Trigger, the
+supervisor's) both arm; ``~/disarm`` deactivates.
+
+Safety: nothing is driven until armed, accepted once both sources have sent
+plans for both legs; ``~/disarm`` stops. In real time
 a source silent for ``source_timeout`` (they re-send their plans every
 50 ms), a lost link or a board fault is a safe stop naming the cause; the
 bridge feeds the board's host watchdog every ``supervision_period`` so a
@@ -51,7 +65,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
@@ -111,6 +125,8 @@ PARAMETERS = (
               'use_sim_time receives it, and all their timers run on the steady clock)', 1, 1000),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics messages', 0.05, 60.0),
     ParamSpec('arm_on_start', False, 'arm as soon as every plan source has sent plans for both legs'),
+    ParamSpec('configure_on_start', True, 'configure at start (build the backend: the MuJoCo robot, or open the '
+              'port and handshake); false: wait for ros2 lifecycle set /bridge configure'),
 )
 
 
@@ -199,8 +215,9 @@ def make_backend(p: dict, logger):
     return SerialBackend(p['port'], servo, baudrate=p['baudrate'], logger=logger, params=params)
 
 
-class Bridge(Node):
-    """ROS wiring of a BridgeCore: plans in, samples and events out, arming services, timers."""
+class Bridge(LifecycleNode):
+    """ROS wiring of a BridgeCore: plans in, samples and events out, arming services, timers; the backend's
+    life as the node's lifecycle (module docstring)."""
 
     def __init__(self):
         super().__init__('bridge')
@@ -208,7 +225,30 @@ class Bridge(Node):
         if self.p['backend'] == 'serial' and self.p['stepping'] == 'lockstep':
             raise ParameterError("parameter 'stepping' = 'lockstep' needs a simulated backend: "
                                  "the serial board runs in real time (allowed: 'realtime')")
-        self.backend = make_backend(self.p, self.get_logger())
+        self.backend = self.core = None
+        self._configure_error = None
+        self._arm_refusal = ''
+        self._timers = []
+        self._interfaces = []
+        self.create_service(Trigger, '~/arm', self.on_arm)
+        self.create_service(Trigger, '~/disarm', self.on_disarm)
+        if self.p['configure_on_start'] and self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+            # one line and exit 1 (2 for a parameter), as run_node says
+            raise self._configure_error or BackendError('configure failed (the log says why)')
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def lifecycle_state(self) -> str:
+        return self._state_machine.current_state[1]
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Build the backend (the port opened, the board's handshake and CONFIG) and the interfaces."""
+        try:
+            self.backend = make_backend(self.p, self.get_logger())
+        except (BackendError, ParameterError) as err:
+            self._configure_error = err
+            self.get_logger().error(f'configure failed: {err}')
+            return TransitionCallbackReturn.FAILURE
         self.core = BridgeCore(self.backend, BridgeParams(
             lockstep=self.p['stepping'] == 'lockstep', stance_source=self.p['stance_source'],
             swing_source=self.p['swing_source'], source_timeout=self.p['source_timeout'],
@@ -220,11 +260,12 @@ class Bridge(Node):
         self._make_interfaces()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.core.params.lockstep:
-            self.create_timer(0.001, self.run_lockstep, clock=steady)
+            self._timers.append(self.create_timer(0.001, self.run_lockstep, clock=steady))
         else:   # the board (or the simulated board) runs its periods itself
-            self.create_timer(self.p['publish_period'], self.publish_updates, clock=steady)
-        self.create_timer(self.p['supervision_period'], self.supervise, clock=steady)
-        self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics, clock=steady)
+            self._timers.append(self.create_timer(self.p['publish_period'], self.publish_updates, clock=steady))
+        self._timers.append(self.create_timer(self.p['supervision_period'], self.supervise, clock=steady))
+        self._timers.append(self.create_timer(self.p['diagnostics_period'], self.publish_diagnostics,
+                                              clock=steady))
         self.publish_updates()
         plane = (f", on a plane tilted by {math.degrees(self.p['incline']):+.2f} deg, heading "
                  f"{math.degrees(self.p['incline_heading']):.1f} deg from the uphill fall line"
@@ -232,6 +273,46 @@ class Bridge(Node):
         self.get_logger().info(
             f"backend={self.p['backend']} stepping={self.p['stepping']}{plane}, plans from "
             f"{self.p['stance_source']} and {self.p['swing_source']}: disarmed (call ~/arm)")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Arm; refused (FAILURE: the node stays inactive) without both sources' plans, or by the board."""
+        error = self._arm_core()
+        if error:
+            self.get_logger().warning(f'activate refused: {error}')
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        if self.core.state == 'armed':       # a safe stop deactivates with its own reason kept
+            self.core.disarm('deactivated')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Close the backend (the port) and drop what was built on it."""
+        self._release()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState = None) -> TransitionCallbackReturn:
+        """Motors at zero torque first, then the backend closed (the lifecycle's shutdown, or the
+        process's: node_main calls it without a state)."""
+        if self.core is not None:
+            self.core.disarm('shutdown')
+            self.get_logger().info('shutdown: motors at zero torque')
+        self._release()
+        return TransitionCallbackReturn.SUCCESS
+
+    def _release(self) -> None:
+        for timer in self._timers:
+            self.destroy_timer(timer)
+        self._timers = []
+        for entity in self._interfaces:
+            destroy = self.destroy_publisher if hasattr(entity, 'publish') else self.destroy_subscription
+            destroy(entity)
+        self._interfaces = []
+        if self.backend is not None:
+            self.backend.close()
+        self.backend = self.core = None
 
     def _log(self, level: str, text: str) -> None:
         # One call site per severity: rclpy refuses a second severity from the same line.
@@ -245,6 +326,7 @@ class Bridge(Node):
 
     # ------------------------------------------------------------------ wiring
     def _make_interfaces(self) -> None:
+        """Publishers and subscriptions on the configured backend (dropped at cleanup)."""
         self.pub_js = self.create_publisher(JointState, 'joint_states', TICK_QOS)
         self.pub_imu = self.create_publisher(Imu, 'imu', TICK_QOS)
         self._imu = gyro_imu_message()
@@ -258,12 +340,12 @@ class Bridge(Node):
             self.pub_clock = self.create_publisher(ClockMsg, '/clock', TICK_QOS)
             self.pub_odom = self.create_publisher(Odometry, 'ground_truth/odom', GROUND_TRUTH_QOS)
             self.pub_forces = self.create_publisher(LegForces, 'ground_truth/leg_forces', GROUND_TRUTH_QOS)
-        self.create_subscription(StancePlan, f"{self.p['stance_source']}/stance_plan",
-                                 lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
-        self.create_subscription(SwingPlan, f"{self.p['swing_source']}/swing_plan",
-                                 lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)
-        self.create_service(Trigger, '~/arm', self.on_arm)
-        self.create_service(Trigger, '~/disarm', self.on_disarm)
+        subs = [self.create_subscription(StancePlan, f"{self.p['stance_source']}/stance_plan",
+                                         lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS),
+                self.create_subscription(SwingPlan, f"{self.p['swing_source']}/swing_plan",
+                                         lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)]
+        pubs = [self.pub_js, self.pub_imu, self.pub_fc, self.pub_diag, self.pub_clock, self.pub_odom, self.pub_forces]
+        self._interfaces = [e for e in pubs if e is not None] + subs
 
     # ------------------------------------------------------------------ plans and arming
     def on_plan(self, plan) -> None:
@@ -275,23 +357,50 @@ class Bridge(Node):
         if self.core.params.lockstep and self.core.waiting is not None:
             self.run_lockstep()      # the plans the stepping waits for may be complete now
 
-    def arm(self) -> str:
-        """Arm; '' or why not (the board's reason)."""
+    def _arm_core(self) -> str:
+        """Arm the core; '' or why not (no plans yet, nobody to answer events, the board's reason)."""
+        self._arm_refusal = ''
+        if self.core.missing_sources():         # the core says which source has no plans yet
+            try:
+                self.core.arm(time.monotonic())
+            except BackendError as err:
+                self._arm_refusal = str(err)
+                return self._arm_refusal
         if self.pub_fc.get_subscription_count() < 1:
-            return 'not ready: nothing subscribes to /foot_contact yet (contact_detector): no event would be answered'
+            self._arm_refusal = ('not ready: nothing subscribes to /foot_contact yet (contact_detector): '
+                                 'no event would be answered')
+            return self._arm_refusal
         try:
             self.core.arm(time.monotonic())
         except BackendError as err:
-            return str(err)
+            self._arm_refusal = str(err)
+        return self._arm_refusal
+
+    def arm(self) -> str:
+        """Arm through the lifecycle (activate); '' or why not."""
+        state = self.lifecycle_state
+        if state == 'unconfigured':
+            return 'not configured: ros2 lifecycle set /bridge configure'
+        if state == 'active':
+            return self._arm_core()          # armed already: the board is asked again
+        if state != 'inactive':
+            return f'cannot arm in lifecycle state {state}'
+        if self.trigger_activate() != TransitionCallbackReturn.SUCCESS:
+            return self._arm_refusal or 'activate refused'
         return ''
 
     def on_arm(self, _req, resp):
         error = self.arm()
-        resp.success, resp.message = not error, error or armed_reply(self.core.armed_robot)
+        resp.success = not error
+        resp.message = error or armed_reply(self.core.armed_robot)
         return resp
 
     def on_disarm(self, _req, resp):
-        self.core.disarm('disarm requested')
+        if self.lifecycle_state == 'active':
+            self.core.disarm('disarm requested')
+            self.trigger_deactivate()
+        elif self.core is not None:
+            self.core.disarm('disarm requested')
         resp.success, resp.message = True, 'disarmed: zero torque'
         return resp
 
@@ -307,6 +416,8 @@ class Bridge(Node):
 
     def supervise(self) -> None:
         self.core.supervise(time.monotonic())
+        if self.core.state == 'safe_stop' and self.lifecycle_state == 'active':
+            self.trigger_deactivate()        # a safe stop leaves the node inactive: ~/arm activates again
 
     # ------------------------------------------------------------------ publishing
     def publish_updates(self) -> None:
@@ -386,7 +497,7 @@ class Bridge(Node):
         self.pub_forces.publish(lf)
 
     def publish_diagnostics(self) -> None:
-        values = self.core.health(time.monotonic())
+        values = {**self.core.health(time.monotonic()), 'lifecycle': self.lifecycle_state}
         state = self.core.state
         level, message = DiagnosticStatus.OK, state
         if state == 'safe_stop':
@@ -399,12 +510,6 @@ class Bridge(Node):
         arr = DiagnosticArray(status=[status])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(arr)
-
-    # ------------------------------------------------------------------ shutdown
-    def on_shutdown(self) -> None:
-        self.core.disarm('shutdown')
-        self.get_logger().info('shutdown: motors at zero torque')
-        self.backend.close()
 
 
 def main(args=None) -> int:

@@ -30,11 +30,14 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind, LegEvent
@@ -65,8 +68,8 @@ PARAMETERS = (
     ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
               choices=('lockstep', 'realtime')),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
-    ParamSpec('wait_for_recorder', False, 'arm only once a recorder takes /joint_states and the ground '
-              'truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed)'),
+    ParamSpec('wait_for_recorder', False, 'arm only once a recorder takes /joint_states, /tf and the '
+              'ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed)'),
     ParamSpec('start_grace', 5.0, 'extra robot time allowed for the first touch-down to reach us [s]',
               0.0, 600.0),
     ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
@@ -75,7 +78,7 @@ PARAMETERS = (
 
 #: The recorder's node name (run_stack.sh --record) and what a run's recording must hold from its start.
 RECORDER_NODE = 'recorder'
-RECORDED_TOPICS = ('joint_states', 'diagnostics', 'gait_events', 'foot_contact')
+RECORDED_TOPICS = ('joint_states', 'diagnostics', 'gait_events', 'foot_contact', 'tf', 'robot_description')
 RECORDED_SIM_TOPICS = ('ground_truth/odom', 'ground_truth/leg_forces', '/clock')
 
 
@@ -118,6 +121,9 @@ class Supervisor(Node):
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.arm_client = self.create_client(Trigger, f"{self.p['bridge']}/arm")
+        self.get_state_client = self.create_client(GetState, f"{self.p['bridge']}/get_state")
+        self.change_state_client = self.create_client(ChangeState, f"{self.p['bridge']}/change_state")
+        self.lifecycle_call = None
         self.pub_cmd = self.create_publisher(Twist, 'cmd_vel', 10) if self.p['publish_commands'] else None
         self.sub_events = self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
         self.sub_odom = self.create_subscription(Odometry, 'ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
@@ -125,9 +131,11 @@ class Supervisor(Node):
         self.create_subscription(Odometry, 'odom', self.on_leg_odometry, 10)
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 10)
         self.course_done = None
+        self.follower_ready = False
         if self.p['course_length'] > 0.0:
-            self.create_subscription(PoseStamped, 'path_follower/end', self.on_course_done,
-                                     QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self.create_subscription(PoseStamped, 'path_follower/end', self.on_course_done, latched)
+            self.create_subscription(Bool, 'path_follower/ready', self.on_follower_ready, latched)
         self.create_timer(0.05, self.tick, clock=steady)
 
     # ------------------------------------------------------------ inputs
@@ -240,10 +248,33 @@ class Supervisor(Node):
             return
         if self.arm_call is not None or not self.arm_client.service_is_ready():
             return
+        if not self.diag:                  # a bridge that waits to be configured publishes nothing yet
+            self.configure_bridge()
+            return
         if not self.graph_connected():
             return
         self.arm_call = self.arm_client.call_async(Trigger.Request())
         self.arm_call.add_done_callback(self.on_arm_reply)
+
+    def configure_bridge(self) -> None:
+        """Drive the bridge's lifecycle to inactive (configured) if it waits unconfigured (its
+        configure_on_start false): get_state, then change_state configure, once."""
+        if self.lifecycle_call is not None or not self.get_state_client.service_is_ready():
+            return
+        self.lifecycle_call = self.get_state_client.call_async(GetState.Request())
+
+        def on_state(future):
+            reply = future.result()
+            if reply is not None and reply.current_state.id == State.PRIMARY_STATE_UNCONFIGURED:
+                self.get_logger().info(f"configuring /{self.p['bridge']} (ros2 lifecycle: configure)")
+                self.lifecycle_call = self.change_state_client.call_async(
+                    ChangeState.Request(transition=Transition(id=Transition.TRANSITION_CONFIGURE)))
+            else:
+                self.lifecycle_call = None
+        self.lifecycle_call.add_done_callback(on_state)
+
+    def on_follower_ready(self, msg) -> None:
+        self.follower_ready = bool(msg.data)
 
     def graph_connected(self) -> bool:
         """Arm only once what the run is measured from reaches us (else early events are lost)."""
@@ -262,9 +293,8 @@ class Supervisor(Node):
             # our /cmd_vel reaches the planner (else a command step could be lost to discovery)
             chain = self.pub_cmd.get_subscription_count() >= 1
         if chain and self.p['course_length'] > 0.0:
-            # a course: the follower takes /odom and is heard on /cmd_vel, and we take /odom too
-            chain = (self.count_subscribers('odom') >= 2 and self.count_publishers('cmd_vel') >= 1
-                     and self.count_subscribers('cmd_vel') >= 1 and self.count_publishers('odom') >= 1)
+            # a course: the follower says both its ends are matched, and we take /odom too
+            chain = self.follower_ready and self.count_subscribers('odom') >= 2
         if chain and self.p['wait_for_recorder']:
             sim = self.diag.get('backend') == 'mujoco'
             topics = RECORDED_TOPICS + (RECORDED_SIM_TOPICS if sim else ())
