@@ -18,6 +18,7 @@ telling to run scripts/setup.sh.
 import ctypes
 import errno
 import fcntl
+import importlib.util
 import os
 import subprocess
 import sys
@@ -201,3 +202,13 @@ def ros_imports(ros_base_env):
             sys.path.insert(0, entry)
     _preload_workspace_libraries(ros_base_env)
     return ros_base_env
+
+
+@pytest.fixture(scope='module')
+def writer(ros_imports):
+    """scripts/write_node_configs.py as a module: its NODES and node_specs (the nodes' declarations)."""
+    spec = importlib.util.spec_from_file_location('write_node_configs',
+                                                  REPO_ROOT / 'scripts' / 'write_node_configs.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -23,14 +23,6 @@ def layout(ros_imports):
     return stack_layout
 
 
-@pytest.fixture(scope='module')
-def writer(ros_imports):
-    spec = importlib.util.spec_from_file_location('write_node_configs', ROOT / 'scripts' / 'write_node_configs.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_nodes_are_run_stacks_in_its_order(layout):
     started = [m.groups() for m in re.finditer(r'^\s*start_node (\w+) (\w+) (\w+)', RUN_STACK, re.M)]
     expected = [(n.name, n.package, n.executable) for n in layout.GRAPH_NODES]

@@ -4,21 +4,12 @@ The YAML files are what users edit on the robot; a key the node does not
 declare would be silently ignored, and a value out of the declared range
 would stop the node. Regenerate with scripts/write_node_configs.py.
 """
-import importlib.util
 from pathlib import Path
 
 import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope='module')
-def writer(ros_imports):
-    spec = importlib.util.spec_from_file_location('write_node_configs', ROOT / 'scripts' / 'write_node_configs.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def all_nodes(writer):
