@@ -285,4 +285,7 @@ def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_o
     end = float(bridge['board_time'])
     last = [(b, h) for b, h in rows if end - 5.0 <= b <= end]
     errors = [b + offset + drift * (b - ref) - wire - h for b, h in last]
+    print(f'board clock (1000 s ahead, 100 ppm fast): estimated {bridge["clock_board_fast_ppm"]} ppm fast; '
+          f'its instants on the host clock off by {1e3 * min(errors):+.3f} to {1e3 * max(errors):+.3f} ms '
+          f'over the last 5 s ({len(last)} points)')
     assert len(last) >= 40 and max(abs(e) for e in errors) <= 0.002, (min(errors), max(errors))
