@@ -247,9 +247,10 @@ def test_two_namespaced_robots_on_one_domain_each_run_at_their_own_speed(process
             assert out[ns].returncode == 0, logs[f'run_{ns}'][-2000:]
             summary = json.loads((tmp_path / f'{ns}.json').read_text())
             assert summary['mean_speed'] == pytest.approx(speed, rel=0.01), (ns, summary)
-            assert summary['strides'] >= 20 and summary['bridge']['state'] == 'armed', (ns, summary)
+            assert summary['strides'] >= 20, (ns, summary)
             bridge_log = Path(dirs[ns], 'bridge.log').read_text()
-            assert f'[{ns}.bridge]' in bridge_log      # the node's logger name carries its namespace
+            # armed once, by its own supervisor; the node's logger name carries its namespace
+            assert bridge_log.count(f'[{ns}.bridge]: armed: the servo drives the motors') == 1, bridge_log
     finally:
         for d in dirs.values():
             shutil.rmtree(d, ignore_errors=True)

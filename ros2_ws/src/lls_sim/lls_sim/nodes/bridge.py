@@ -228,11 +228,15 @@ class Bridge(LifecycleNode):
         self.backend = self.core = None
         self._configure_error = None
         self._arm_refusal = ''
+        self._starting = False
         self._timers = []
         self._interfaces = []
         self.create_service(Trigger, '~/arm', self.on_arm)
         self.create_service(Trigger, '~/disarm', self.on_disarm)
-        if self.p['configure_on_start'] and self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+        self._starting = True                # a configure that fails now says why once, as the exit's line
+        configured = not self.p['configure_on_start'] or self.trigger_configure() == TransitionCallbackReturn.SUCCESS
+        self._starting = False
+        if not configured:
             # one line and exit 1 (2 for a parameter), as run_node says
             raise self._configure_error or BackendError('configure failed (the log says why)')
 
@@ -247,7 +251,8 @@ class Bridge(LifecycleNode):
             self.backend = make_backend(self.p, self.get_logger())
         except (BackendError, ParameterError) as err:
             self._configure_error = err
-            self.get_logger().error(f'configure failed: {err}')
+            if not self._starting:
+                self.get_logger().error(f'configure failed: {err}')
             return TransitionCallbackReturn.FAILURE
         self.core = BridgeCore(self.backend, BridgeParams(
             lockstep=self.p['stepping'] == 'lockstep', stance_source=self.p['stance_source'],
