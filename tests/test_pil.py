@@ -158,7 +158,9 @@ def test_whole_graph_on_the_pil_board_runs_the_gait_of_the_sim(processes, ros_en
     wait_for_line(pil.log_path, 'serving on', 60, pil)
     logs = tmp_path / 'stack'
     stack = processes.start('run_stack', [RUN_STACK, '--backend', 'serial', '--port', link,
-                                          '--duration', str(PIL_ROBOT_TIME), '--log-dir', logs,
+                                          # the run's duration is on the host's ROS clock, which the board's
+                                          # stamps are mapped to: at time scale 0.5, twice the board's time
+                                          '--duration', str(PIL_ROBOT_TIME / PIL_TIME_SCALE), '--log-dir', logs,
                                           '--rt-priority', 'off'], ros_env)
     rc = stack.wait(timeout=PIL_ROBOT_TIME / PIL_TIME_SCALE + 150)
     processes.stop(pil)

@@ -100,3 +100,17 @@ def test_a_board_clock_that_stands_still_then_runs_is_followed():
         clock.observe(b, h + k * STATE_PERIOD + WIRE)
         errors.append(clock.to_host(b) - (h + k * STATE_PERIOD))
     assert max(abs(e) for e in errors[20:]) < 1e-3     # within 20 frames (0.1 s) of starting
+
+
+def test_a_slow_motion_board_is_a_drift_of_one_half():
+    """The processor-in-the-loop board runs at half the host's speed (QEMU): a drift of -1/2 of the
+    host-minus-board gap per board second, learnt like 100 ppm."""
+    clock = BoardClock(BoardClockParams(link_latency=WIRE))
+    errors = []
+    for k in range(4000):                         # 20 s of board time, 40 s of host time
+        b = B0 + k * STATE_PERIOD
+        h = H0 + 2.0 * k * STATE_PERIOD
+        clock.observe(b, h + WIRE)
+        errors.append(clock.to_host(b) - h)
+    assert clock.drift == pytest.approx(1.0, abs=1e-6)     # the gap grows by 1 s per board second
+    assert max(abs(e) for e in errors[1000:]) < 1e-3 and clock.resets == 0

@@ -69,8 +69,7 @@ class BoardClock:
         self._bucket: Optional[Tuple[int, float, float]] = None          # (index, b of the min, min(r - b))
         self._trips: Deque[Tuple[float, float]] = collections.deque()    # (board time, envelope(b) - s)
         self._outliers = 0
-        self._recent: Deque[float] = collections.deque(maxlen=params.recent)    # the last frames' r - b
-        self._latest_board = 0.0
+        self._recent: Deque[Tuple[float, float]] = collections.deque(maxlen=params.recent)  # last frames' (b, r - b)
         self.offset = math.nan          # host - board at b_ref [s]
         self.drift = 0.0                # [s/s]
         self.b_ref = 0.0
@@ -82,8 +81,7 @@ class BoardClock:
         """A board frame stamped ``board_time`` arrived at ``host_time`` [s]."""
         index = math.floor(board_time / self.params.bucket)
         gap = host_time - board_time
-        self._recent.append(gap)
-        self._latest_board = board_time
+        self._recent.append((board_time, gap))
         if self._bucket is None or index != self._bucket[0]:
             if self._bucket is not None:
                 self._close_bucket()
@@ -105,27 +103,34 @@ class BoardClock:
         return board_time + self.offset + self.drift * (board_time - self.b_ref)
 
     def _expected_gap(self, board_time: float) -> float:
-        """Host minus board time expected at ``board_time``: the line's, else (too few points for one) the
-        last point's, else the bucket under way's."""
+        """Host minus board time expected at ``board_time``: the line's; with too few points for one, the
+        last two points' extrapolated (a slow-motion board drifts by half); after one point, that
+        point's; before any, the bucket under way's."""
         if len(self._points) >= self.params.min_buckets:
             return self.line(board_time) - board_time
+        if len(self._points) >= 2:
+            (b0, g0), (b1, g1) = self._points[-2], self._points[-1]
+            return g1 + (g1 - g0) / (b1 - b0) * (board_time - b1) if b1 > b0 else g1
         if self._points:
             return self._points[-1][1]
         return self._bucket[2] if self._bucket is not None else self.offset
+
+    def _recent_offset(self) -> float:
+        """The least of the last frames' gaps less what is expected at each (0: none off)."""
+        return min(g - self._expected_gap(b) for b, g in self._recent)
 
     @property
     def diverged(self) -> bool:
         """The last ``recent`` frames all lie more than ``jump`` off what is expected (the board paused,
         rebooted, or its clock stood still)."""
-        if len(self._recent) < self.params.recent:
-            return False
-        return abs(min(self._recent) - self._expected_gap(self._latest_board)) > self.params.jump
+        return len(self._recent) == self.params.recent and abs(self._recent_offset()) > self.params.jump
 
     def envelope(self, board_time: float) -> float:
-        """Host time of ``board_time`` plus the least down-link latency: the line, or while it is off
-        (:attr:`diverged`) the least gap of the last frames."""
-        if self.diverged:
-            return board_time + min(self._recent)
+        """Host time of ``board_time`` plus the least down-link latency: what is expected, or while the
+        last frames are all off it (:attr:`diverged`) that shifted by the least of their offsets."""
+        if len(self._points) < self.params.min_buckets or self.diverged:
+            shift = self._recent_offset() if self.diverged else 0.0
+            return board_time + self._expected_gap(board_time) + shift
         return self.line(board_time)
 
     @property
@@ -146,7 +151,7 @@ class BoardClock:
     def _close_bucket(self) -> None:
         _, b, gap = self._bucket
         p = self.params
-        if self._points and abs(gap - self._expected_gap(b)) > p.jump:
+        if len(self._points) >= 2 and abs(gap - self._expected_gap(b)) > p.jump:
             self._outliers += 1
             if self._outliers < 2 and len(self._points) >= p.min_buckets:
                 return                       # one odd bucket (a stalled host): not yet a jump
