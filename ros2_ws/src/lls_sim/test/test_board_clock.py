@@ -114,3 +114,16 @@ def test_a_slow_motion_board_is_a_drift_of_one_half():
         errors.append(clock.to_host(b) - h)
     assert clock.drift == pytest.approx(1.0, abs=1e-6)     # the gap grows by 1 s per board second
     assert max(abs(e) for e in errors[1000:]) < 1e-3 and clock.resets == 0
+
+
+def test_a_host_busy_for_seconds_does_not_tilt_the_drift():
+    """A host that reads every frame 2 ms late for its last 10 s raises those buckets' minima only: the drift
+    stays within 5 ppm (a least-squares line through the minima read 100 ppm as tens of ppm off)."""
+    clock = BoardClock(BoardClockParams(link_latency=WIRE))
+    rng = np.random.default_rng(3)
+    for k in range(6000):                          # 30 s
+        b = B0 + k * STATE_PERIOD
+        late = 0.002 if k * STATE_PERIOD >= 20.0 else 0.0        # the last third: a least-squares line tilts
+        clock.observe(b, true_host(b) + WIRE + late + rng.exponential(0.0002))
+    assert clock.drift == pytest.approx(-DRIFT / (1.0 + DRIFT), abs=5e-6)
+    assert abs(clock.to_host(b) - true_host(b)) < 2e-4

@@ -9,8 +9,9 @@ Model: host time of board instant ``b`` = ``b + offset + drift * (b - b_ref)``.
 * **Lower envelope of one-way observations.** Each STATE received at host
   time ``r`` gives ``r - b`` = offset + latency, latency >= its minimum. The
   minimum of ``r - b`` over each ``bucket`` (0.5 s) is close to offset + the
-  minimum latency; a least-squares line through the bucket minima of the
-  last ``window`` seconds gives the offset and the drift (100 ppm is 0.1 ms/s).
+  minimum latency; the line under the bucket minima of the last ``window``
+  seconds (an edge of their lower convex hull) gives the offset and the
+  drift (100 ppm is 0.1 ms/s).
 * **The link's latency.** The envelope is late by the least down-link
   latency, which one-way traffic cannot see; it is subtracted as
   ``link_latency``, the wire time of a frame at the link's baud rate (the
@@ -167,13 +168,30 @@ class BoardClock:
         self._fit()
 
     def _fit(self) -> None:
+        """The line under every bucket minimum that lies closest to them: an edge of their lower convex
+        hull, the one over the minima's mean board time (the linear programme of minimising the summed
+        gap above a line that stays below all points; its optimum is such an edge). A host too busy to
+        read promptly for a whole bucket only raises that minimum: it cannot tilt the line, as it
+        tilts a least-squares fit (-56 ppm read for 100 ppm in a loaded 22 s run)."""
         n = len(self._points)
         b_mean = sum(b for b, _ in self._points) / n
-        g_mean = sum(g for _, g in self._points) / n
         if n < self.params.min_buckets:
             self.offset, self.drift, self.b_ref = min(g for _, g in self._points), 0.0, b_mean
             return
-        sbb = sum((b - b_mean) ** 2 for b, _ in self._points)
-        drift = sum((b - b_mean) * (g - g_mean) for b, g in self._points) / sbb if sbb > 0 else 0.0
-        self.offset, self.drift, self.b_ref = g_mean, drift, b_mean
+        hull = lower_hull(sorted(self._points))
+        (b0, g0), (b1, g1) = next(((p, q) for p, q in zip(hull, hull[1:]) if p[0] <= b_mean <= q[0]),
+                                  (hull[0], hull[-1]))
+        drift = (g1 - g0) / (b1 - b0) if b1 > b0 else 0.0
+        self.offset, self.drift, self.b_ref = g0 + drift * (b_mean - b0), drift, b_mean
         self.residual = math.sqrt(sum((g - self.line(b) + b) ** 2 for b, g in self._points) / n)
+
+
+def lower_hull(points: list) -> list:
+    """The lower convex hull of ``points`` sorted by their first coordinate (Andrew's monotone chain)."""
+    hull: list = []
+    for p in points:
+        while len(hull) >= 2 and ((hull[-1][0] - hull[-2][0]) * (p[1] - hull[-2][1])
+                                  - (hull[-1][1] - hull[-2][1]) * (p[0] - hull[-2][0])) <= 0:
+            hull.pop()
+        hull.append(p)
+    return hull
