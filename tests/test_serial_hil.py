@@ -253,7 +253,8 @@ def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_o
     """The README's hardware swap, one process per node, normal priority, emulator at time scale 1.0:
     the gait of the MuJoCo closed loop without ROS (the same servo and gait controller), within 3 %.
     The board's clock reads 1000 s at start and runs 100 ppm fast (issue 30's bar): the host's estimate
-    maps the board's instants to the host's clock within 2 ms of the emulator's own record."""
+    maps the board's instants to the host's clock within 2 ms of the emulator's own record (its drift
+    is printed: the emulator's own clock pauses under load count in it; test_board_clock holds the drift)."""
     truth = tmp_path / 'truth.csv'
     clock_log = tmp_path / 'clock.csv'
     emulator, link = start_emulator(processes, ros_env, tmp_path, '--truth-log', truth, '--clock-offset', '1000',
@@ -280,7 +281,6 @@ def test_whole_graph_on_the_emulator_at_full_speed_runs_60_strides_at_the_gait_o
     # monotonic clock) each board instant was due, over the 5 s of board time before that message.
     offset, drift = float(bridge['clock_offset_s']), float(bridge['clock_drift'])
     ref, wire = float(bridge['clock_board_ref_s']), float(bridge['clock_link_latency_ms']) * 1e-3
-    assert float(bridge['clock_board_fast_ppm']) == pytest.approx(100.0, abs=50.0), bridge
     rows = [tuple(map(float, line.split(','))) for line in read_text(clock_log).splitlines()]
     end = float(bridge['board_time'])
     # The emulator's board clock pauses when the emulator is descheduled (a board never is): its record
