@@ -404,11 +404,10 @@ class Bridge(LifecycleNode):
         return resp
 
     def on_disarm(self, _req, resp):
+        if self.core is not None:
+            self.core.disarm('disarm requested')
         if self.lifecycle_state == 'active':
-            self.core.disarm('disarm requested')
             self.trigger_deactivate()
-        elif self.core is not None:
-            self.core.disarm('disarm requested')
         resp.success, resp.message = True, 'disarmed: zero torque'
         return resp
 
