@@ -95,11 +95,25 @@ def wait_for_node(node, full_name, args):
     """
     import rclpy
     deadline = time.monotonic() + max(args.timeout, graph.FIND_DEADLINE)
-    while full_name not in node_names(node, args.include_hidden_nodes):
+    while not _node_seen(node, full_name, args.include_hidden_nodes):
         if time.monotonic() >= deadline:
             return False
         rclpy.spin_once(node, timeout_sec=graph.POLL_PERIOD)
     return True
+
+
+def _node_seen(node, full_name, include_hidden):
+    """``full_name`` is named in the graph, or all of its parameter services are.
+
+    Node names come from ``ros_discovery_info``, the services from DDS
+    endpoint discovery. On a loaded machine either can come seconds after
+    the other (a CI run once found the services of a node but not its name
+    within 6.4 s); either one shows that the node is there to be asked.
+    """
+    if full_name in node_names(node, include_hidden):
+        return True
+    services = {name for name, _ in node.get_service_names_and_types()}
+    return all(f'{full_name}/{suffix}' in services for suffix in graph.PARAMETER_SERVICES)
 
 
 def parameter_client(node, full_name):
