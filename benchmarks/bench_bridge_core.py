@@ -18,7 +18,7 @@ import pstats
 import statistics
 import time
 
-from lls_sim.board.host_loop import gait_controller
+from lls_sim.bridge.host_loop import gait_controller
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.mujoco_backend import MujocoBackend
 from lls_sim.mujoco_model.robot_sim import RobotSim

@@ -4,7 +4,7 @@
 
 Runs the emulator (time scale 1.0, SCHED_FIFO where allowed; the 1 kHz leg
 servo on the board) and the host's gait controller without ROS
-(``python -m lls_sim.board.host_loop``: plans at stride rate, a heartbeat
+(``python -m lls_sim.bridge.host_loop``: plans at stride rate, a heartbeat
 every 20 ms), for ``--duration`` seconds of board time, and prints
 
 * the gait from the emulator's ground truth: strides, mean speed, robot time;
@@ -59,7 +59,7 @@ def run(duration: float, workdir: Path, emulator_args=()) -> dict:
                 raise RuntimeError((workdir / 'emulator.log').read_text())
             time.sleep(0.05)
         e0, t0 = cpu_seconds(emulator.pid), time.monotonic()
-        host = subprocess.Popen([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
+        host = subprocess.Popen([*chrt_prefix(), sys.executable, '-m', 'lls_sim.bridge.host_loop', str(link),
                                  '--duration', str(3 * duration + 10), '--board-duration', str(duration)],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         host_cpu = 0.0

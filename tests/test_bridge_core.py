@@ -10,7 +10,7 @@ from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.realtime_pacer import RealtimePacer
 from lls_sim.bridge.mujoco_backend import MujocoBackend
-from lls_sim.board.host_loop import gait_controller
+from lls_sim.bridge.host_loop import gait_controller
 from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_sim.mujoco_model.robot_sim import RobotSim
 

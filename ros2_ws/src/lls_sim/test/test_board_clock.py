@@ -1,4 +1,4 @@
-"""The board clock's estimate (lls_sim.board.board_clock) against a simulated link whose truth is known.
+"""The board clock's estimate (lls_sim.bridge.board_clock) against a simulated link whose truth is known.
 
 The board's clock starts 1000 s ahead of the host's and runs 100 ppm fast; each STATE (every 5 ms of
 board time) reaches the host after a jittered latency (0.3 ms + exponential 0.4 ms, 1 % of the frames
@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from lls_sim.board.board_clock import BoardClock, BoardClockParams
+from lls_sim.bridge.board_clock import BoardClock, BoardClockParams
 
 H0, B0, DRIFT = 5000.0, 1000.0, 100e-6
 STATE_PERIOD, HEARTBEAT_PERIOD = 0.005, 0.020

@@ -2,7 +2,7 @@
 
 The emulator (its own process: MuJoCo robot, the v2 firmware with the leg
 servo at 1 kHz) runs on a pty at time scale 1.0; the host loop
-(lls_sim.board.host_loop: GaitController, plans at stride rate, heartbeats
+(lls_sim.bridge.host_loop: GaitController, plans at stride rate, heartbeats
 every 20 ms) runs here. The gait no longer depends on the host's timing, so
 this runs at full speed. Strides and speed come from the emulator's
 ground-truth log and are compared with the command and with the MuJoCo
@@ -57,7 +57,7 @@ def emulator(tmp_path):
 
 def test_host_loop_over_the_pty_in_real_time_runs_60_strides_at_the_commanded_speed(emulator, tmp_path):
     link, truth, proc = emulator
-    host = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link),
+    host = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.bridge.host_loop', str(link),
                            '--duration', str(WALL_LIMIT), '--board-duration', str(BOARD_SECONDS)],
                           capture_output=True, text=True, timeout=WALL_LIMIT + 60)
     assert host.returncode == 0, host.stdout + host.stderr
@@ -98,7 +98,7 @@ def stop(proc):
 
 
 def host_loop(link, board_seconds):
-    out = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.board.host_loop', str(link), '--duration', '40',
+    out = subprocess.run([*chrt_prefix(), sys.executable, '-m', 'lls_sim.bridge.host_loop', str(link), '--duration', '40',
                           '--board-duration', str(board_seconds)], capture_output=True, text=True, timeout=120)
     return out.returncode, out.stdout.splitlines()[-1] if out.stdout else out.stderr
 

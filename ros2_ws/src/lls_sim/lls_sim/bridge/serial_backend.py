@@ -2,7 +2,7 @@
 
 The 1 kHz loop runs on the board (its leg servo); the host sends plans at
 stride rate and heartbeats. This module is the thin transport around the pure
-protocol session :class:`lls_sim.board.host_session.HostSession`:
+protocol session :class:`lls_sim.bridge.host_session.HostSession`:
 
 * :func:`open_port` opens the port like a driver: exclusively (a second
   process gets "busy"), in low-latency mode where the port supports it, with
@@ -34,11 +34,11 @@ import serial
 
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import ServoConfig
-from lls_sim.board.board_clock import BoardClock, BoardClockParams
+from lls_sim.bridge.board_clock import BoardClock, BoardClockParams
 from lls_sim.board.framing import encode_frame
-from lls_sim.board.host_session import HostSession, SessionParams, board_config
+from lls_sim.bridge.host_session import HostSession, SessionParams, board_config
 from lls_sim.board.protocol import NUM_MOTORS, State
-from lls_sim.board.link import DISCONNECTED
+from lls_sim.bridge.link import DISCONNECTED
 from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate, SensorSample
 
 def state_wire_time(baudrate: int) -> float:

@@ -205,8 +205,8 @@ def make_backend(p: dict, logger):
     from lls_control.gait_planner import initial_gait
     from lls_control.gait_table import GaitTable
     from lls_control.speed_regulator import SpeedLoopParams
-    from lls_sim.board.host_session import SessionParams
-    from lls_sim.board.link import LinkParams
+    from lls_sim.bridge.host_session import SessionParams
+    from lls_sim.bridge.link import LinkParams
     from lls_sim.mujoco_model.robot_params import RobotDesign
     from lls_sim.mujoco_model.runner import ControllerConfig
     loop = SpeedLoopParams()

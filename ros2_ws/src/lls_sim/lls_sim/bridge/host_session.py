@@ -49,9 +49,9 @@ from lls_control.leg_servo import ServoConfig
 from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample
 
 from .board_clock import BoardClock
-from .framing import CAUSES, FrameDecoder, encode_frame
+from lls_sim.board.framing import CAUSES, FrameDecoder, encode_frame
 from .link import DISCONNECTED, LinkParams, LinkSupervisor
-from .protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
+from lls_sim.board.protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
                        Message, PlanAck, PlanResult, State, Status, plan_message)
 
 #: Board frames of the v2 default decimation: one STATE per 5 ms; the link is down after 0.25 s of
@@ -484,7 +484,7 @@ def board_config(servo: ServoConfig, params: SessionParams = SessionParams(), en
     from lls_sim.mujoco_model.motors import DriveLimits, load_motors
     from lls_sim.mujoco_model.sensors import EncoderParams
 
-    from .protocol import MOTOR_NAMES, MotorConfig
+    from lls_sim.board.protocol import MOTOR_NAMES, MotorConfig
     encoder = encoder if encoder is not None else EncoderParams()
     motors = motors if motors is not None else load_motors()
     drive = drive if drive is not None else DriveLimits()

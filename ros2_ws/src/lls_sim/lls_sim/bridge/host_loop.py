@@ -105,11 +105,11 @@ def run_host_loop(backend: Backend, controller: GaitController, duration: float,
 
 
 def main(argv=None) -> int:
-    """``python -m lls_sim.board.host_loop PORT [--speed V] [--duration S]``: run, print the result as JSON."""
+    """``python -m lls_sim.bridge.host_loop PORT [--speed V] [--duration S]``: run, print the result as JSON."""
     import argparse
     import json
 
-    from lls_sim.board.host_session import SessionParams
+    from lls_sim.bridge.host_session import SessionParams
     from lls_sim.bridge.backend import BackendError
     from lls_sim.bridge.serial_backend import SerialBackend
 

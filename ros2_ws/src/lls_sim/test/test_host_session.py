@@ -20,9 +20,9 @@ from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_board.board import BoardFirmware
 from lls_board.leg_servo import stance_plan_of, swing_plan_of
 from lls_sim.board import protocol as p
-from lls_sim.board.board_clock import BoardClock, BoardClockParams
+from lls_sim.bridge.board_clock import BoardClock, BoardClockParams
 from lls_sim.board.emulator import VersionSwap
-from lls_sim.board.host_session import HostSession, SessionParams, board_config
+from lls_sim.bridge.host_session import HostSession, SessionParams, board_config
 
 SERVO = ServoConfig(step_period=0.16)
 HIP_TD = {'left': 1.04, 'right': -1.04}

@@ -1,7 +1,7 @@
-"""Link supervision with a fake clock (lls_sim.board.link)."""
+"""Link supervision with a fake clock (lls_sim.bridge.link)."""
 import pytest
 
-from lls_sim.board.link import DISCONNECTED, DOWN, UP, LinkParams, LinkSupervisor
+from lls_sim.bridge.link import DISCONNECTED, DOWN, UP, LinkParams, LinkSupervisor
 
 
 def run_frames(link, t0, t1, dt=0.001, seq0=0, skip=()):
