@@ -260,7 +260,7 @@ def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ro
     result = subprocess.run([RUN_STACK, '--incline', '8', '--log-dir', str(tmp_path)], env=ros_env,
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
-    assert result.stderr.strip().startswith('run_stack.sh: --incline 8: lls-analysis: error: no periodic gait')
+    assert result.stderr.strip().startswith('run_stack.sh: --incline 8: lls_analysis: error: no periodic gait')
     assert 'started' not in result.stdout
 
 

@@ -34,7 +34,7 @@ setup(
             'board_pil = lls_sim.board.pil_cli:main',
             'plot_recording = lls_sim.recording.plot_recording:main',
             'lls_analysis = lls_sim.rigid_body.cli:main',
-            'lls_sim_run = lls_sim.mujoco_model.cli:main',
+            'lls_sim_run = lls_sim.cli.sim_run:main',
         ],
     },
 )

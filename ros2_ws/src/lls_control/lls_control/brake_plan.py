@@ -9,7 +9,7 @@ gait in force to the gait for a speed part of the way down, ``fraction`` of the 
 command; then the transition of :mod:`lls_control.speed_transition` takes the robot the rest of the
 way, closed on the leg odometry.
 
-The plans come from a table, ``lls_control/data/brake_plans.csv``, written by ``lls-analysis
+The plans come from a table, ``lls_control/data/brake_plans.csv``, written by ``lls_analysis
 brake-table``: one plan per (from, to) pair of gait-table speeds on a regular grid of the start speed
 and the drop, read here by bilinear interpolation.
 
@@ -133,7 +133,7 @@ class BrakePlanTable:
 
     @classmethod
     def from_csv(cls, path) -> "BrakePlanTable":
-        """Read the plans written by ``lls-analysis brake-table``."""
+        """Read the plans written by ``lls_analysis brake-table``."""
         return cls(BrakePlan.from_row(row) for row in read_rows(path, COLUMNS, "brake plan"))
 
     @classmethod
@@ -146,7 +146,7 @@ class BrakePlanTable:
 def write_brake_csv(path, plans) -> None:
     """Write brake plans (the format :meth:`BrakePlanTable.from_csv` reads)."""
     with Path(path).open("w", newline="") as fh:
-        fh.write("# brake plans through the rigid-body model (lls-analysis brake-table); SI units, radians\n")
+        fh.write("# brake plans through the rigid-body model (lls_analysis brake-table); SI units, radians\n")
         w = csv.writer(fh)
         w.writerow(COLUMNS)
         for p in plans:

@@ -1,7 +1,7 @@
 """Speed -> periodic gait table, loaded by the leg-angle planner and the crank controller.
 
 The CSV (``lls_control/data/gait_table.csv``) is written by
-``lls-analysis table`` (lls_sim.rigid_body.gait_table_builder): a header row,
+``lls_analysis table`` (lls_sim.rigid_body.gait_table_builder): a header row,
 then one periodic gait of the rigid-body LLS model per row, columns in the
 order of :class:`GaitPoint`, SI units and radians (conventions in
 :mod:`lls_control.conventions`).  Rows are sorted by increasing speed.
@@ -63,7 +63,7 @@ class GaitTable:
 
     @classmethod
     def from_csv(cls, path) -> "GaitTable":
-        """Read a table written by ``lls-analysis table`` (header row + one row per gait)."""
+        """Read a table written by ``lls_analysis table`` (header row + one row per gait)."""
         return cls([GaitPoint(*row) for row in read_rows(path, COLUMNS, "gait table")])
 
     @classmethod

@@ -8,7 +8,7 @@ parameters (RobotDesign.to_lls_params): an independent computation.
 import numpy as np
 import pytest
 
-from lls_sim.mujoco_model.cli import main
+from lls_sim.cli.sim_run import main
 from lls_sim.mujoco_model.metrics import steady_gait, step_metrics
 from lls_sim.mujoco_model.robot_params import RobotDesign
 from lls_sim.mujoco_model.runner import PushSpec, RunConfig, run

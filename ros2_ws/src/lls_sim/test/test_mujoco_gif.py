@@ -7,7 +7,7 @@ from PIL import Image
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from lls_sim.mujoco_model.cli import main  # noqa: E402
+from lls_sim.cli.sim_run import main  # noqa: E402
 from lls_sim.mujoco_model.video import gif_window  # noqa: E402
 
 

@@ -131,7 +131,7 @@ def test_strides_to_settle_is_the_first_stride_from_which_all_stay_in_the_band()
 
 
 def test_the_steps_command_writes_the_csv_and_figure_and_says_how_many_strides(tmp_path, capsys):
-    from lls_sim.mujoco_model.cli import main
+    from lls_sim.cli.sim_run import main
 
     assert main(["steps", "--steps", "1.0", "1.3", "--after", "6", "--workers", "1", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
@@ -144,7 +144,7 @@ def test_the_steps_command_writes_the_csv_and_figure_and_says_how_many_strides(t
 
 
 def test_the_steps_command_refuses_an_unpaired_speed(tmp_path, capsys):
-    from lls_sim.mujoco_model.cli import main
+    from lls_sim.cli.sim_run import main
 
     assert main(["steps", "--steps", "1.0", "1.3", "0.9", "--out", str(tmp_path)]) == 2
     assert "pairs of speeds" in capsys.readouterr().err

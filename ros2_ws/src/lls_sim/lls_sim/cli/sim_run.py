@@ -1,19 +1,19 @@
-"""``lls-sim`` (console script ``lls_sim_run``, or ``python -m lls_sim.mujoco_model``).
+"""``lls_sim_run`` (``ros2 run lls_sim lls_sim_run``, or ``python -m lls_sim.cli.sim_run``).
 
 Subcommands::
 
     run       the standalone closed loop; writes steps.csv, fig8/9/10 .png, verdict.txt, a video
-              e.g.  lls-sim run --speed 1.0 --duration 20 --plot out/ --video out/run.mp4
-                    lls-sim run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
+              e.g.  lls_sim_run run --speed 1.0 --duration 20 --plot out/ --video out/run.mp4
+                    lls_sim_run run --duration 12 --gif docs/figures/mujoco_run.gif   (the README's GIF)
     speeds    the speed range: mean speed against command, both gain sets (figure + CSV, resumable)
-              e.g.  lls-sim speeds --out out/speeds            (9 speeds x 2 gain sets x 60 s: ~2 min)
+              e.g.  lls_sim_run speeds --out out/speeds            (9 speeds x 2 gain sets x 60 s: ~2 min)
     steps     speed steps of +-0.3 m/s: strides to settle within 2 % of the new command (figure + CSV, resumable)
-              e.g.  lls-sim steps --out out/steps              (8 steps x 22 s: ~15 s)
+              e.g.  lls_sim_run steps --out out/steps              (8 steps x 22 s: ~15 s)
     basin     the Monte Carlo of the basin of stability, MuJoCo robot and rigid-body model (CSV + PNG + table)
-              e.g.  lls-sim basin --trials 210 --out out/basin     (5 speeds x 210 trials: ~5 min)
+              e.g.  lls_sim_run basin --trials 210 --out out/basin     (5 speeds x 210 trials: ~5 min)
     identify-climb
               the climb's stride feedback, identified on the robot per incline (JSON; the package's by default)
-              e.g.  lls-sim identify-climb --inclines 5 10     (~4 s per incline; default: 2.5-14 deg)
+              e.g.  lls_sim_run identify-climb --inclines 5 10     (~4 s per incline; default: 2.5-14 deg)
     friction  the caster-friction sweep (figure + CSV)
     mjcf      print the generated MJCF of the design
 """
@@ -26,12 +26,12 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .metrics import steady_gait, step_metrics, write_steps_csv
-from ..rigid_body.incline import incline_deg_argument
-from .motors import load_motors
-from .robot_params import load_design
-from .runner import PushSpec, RunConfig, run
-from .speed_steps import DEFAULT_STEPS
+from lls_sim.mujoco_model.metrics import steady_gait, step_metrics, write_steps_csv
+from lls_sim.rigid_body.incline import incline_deg_argument
+from lls_sim.mujoco_model.motors import load_motors
+from lls_sim.mujoco_model.robot_params import load_design
+from lls_sim.mujoco_model.runner import PushSpec, RunConfig, run
+from lls_sim.mujoco_model.speed_steps import DEFAULT_STEPS
 
 
 def _design(args):
@@ -78,7 +78,7 @@ def cmd_run(args) -> int:
         print(f"beta_des^TD = {args.beta_des:g} rad: commanded speed {args.speed:.3f} m/s")
     push = PushSpec(args.push_time, args.push_impulse) if args.push_impulse else None
     if args.gif and not 0 <= args.gif_start < args.duration:
-        print(f"lls-sim: error: --gif-start {args.gif_start} s is outside the run (--duration {args.duration} s)",
+        print(f"lls_sim_run: error: --gif-start {args.gif_start} s is outside the run (--duration {args.duration} s)",
               file=sys.stderr)
         return 2
     config = RunConfig(speed=args.speed, duration=args.duration, seed=args.seed, push=push,
@@ -89,7 +89,7 @@ def cmd_run(args) -> int:
     try:
         result = run(config, design, motors)
     except ValueError as exc:
-        print(f"lls-sim: error: {exc}", file=sys.stderr)
+        print(f"lls_sim_run: error: {exc}", file=sys.stderr)
         return 2
     steps = step_metrics(result)
     print(f"gait: {result.gait_source} (v_td = {result.gait.speed:.3f} m/s, beta_des = "
@@ -109,18 +109,18 @@ def cmd_run(args) -> int:
                   f"{sg.path_speed:.3f} m/s, radius {sg.path_speed / abs(sg.yaw_rate):.2f} m")
     out = Path(args.plot) if args.plot else None
     if out is not None:
-        from .plots import figure8, figure9, figure10, motor_verdict, verdict_text
+        from lls_sim.mujoco_model.plots import figure8, figure9, figure10, motor_verdict, verdict_text
 
         write_steps_csv(out / "steps.csv", steps)
         if len(steps) >= 8:
             figure8(result, out / "fig8_stride.png")
             figure9(result, motors, out / "fig9_motor_demand.png")
             figure10(result, motors, out / "fig10_motor_envelope.png")
-            from .plots import rigid_body_comparison
+            from lls_sim.mujoco_model.plots import rigid_body_comparison
 
             rigid_body_comparison(result, design, out / "rigid_body_comparison.png")
             if push is not None and not result.failed:
-                from .plots import push_figure
+                from lls_sim.mujoco_model.plots import push_figure
 
                 push_figure(result, push, out / "push_recovery.png")
             text = verdict_text(motor_verdict(result, motors))
@@ -128,12 +128,12 @@ def cmd_run(args) -> int:
             print(text)
         print(f"wrote {out}/steps.csv and figures")
     if args.video and result.frames is not None:
-        from .video import render_video
+        from lls_sim.mujoco_model.video import render_video
 
         path = render_video(design, motors, result.frames, args.video, fps=args.fps)
         print(f"wrote {path}")
     if args.gif and result.frames is not None:
-        from .video import render_gif
+        from lls_sim.mujoco_model.video import render_gif
 
         path = render_gif(design, motors, result.frames, args.fps, args.gif, start=args.gif_start,
                           seconds=args.gif_seconds, fps=args.gif_fps, width=args.gif_width,
@@ -159,7 +159,7 @@ def friction_sweep(mus, duration: float, speed: float, design, motors):
 
 
 def cmd_friction(args) -> int:
-    from .plots import friction_figure
+    from lls_sim.mujoco_model.plots import friction_figure
 
     design, motors = load_design(args.robot), load_motors(args.motors)
     rows = friction_sweep(args.mu, args.duration, args.speed, design, motors)
@@ -177,8 +177,8 @@ def cmd_friction(args) -> int:
 
 
 def cmd_speeds(args) -> int:
-    from .plots import speed_range_figure
-    from .speed_sweep import speed_sweep, summary_lines
+    from lls_sim.mujoco_model.plots import speed_range_figure
+    from lls_sim.mujoco_model.speed_sweep import speed_sweep, summary_lines
 
     out = Path(args.out)
     rows = speed_sweep(args.speeds, args.gains, args.duration, out, args.workers, args.scheduler, sys.stderr,
@@ -195,7 +195,7 @@ def cmd_speeds(args) -> int:
 
 
 def cmd_turn_range(args) -> int:
-    from .turn_range import largest_tracked, rigid_tightest, turn_range_figure, turn_sweep, write_limits
+    from lls_sim.mujoco_model.turn_range import largest_tracked, rigid_tightest, turn_range_figure, turn_sweep, write_limits
 
     out = Path(args.out)
     rows = turn_sweep(args.speeds, args.yaw_rates, out, args.duration, args.workers, args.scheduler, sys.stderr)
@@ -213,8 +213,8 @@ def cmd_turn_range(args) -> int:
 
 
 def cmd_climb(args) -> int:
-    from .climb import climb_sweep, summary_lines
-    from .plots import climb_figure
+    from lls_sim.mujoco_model.climb import climb_sweep, summary_lines
+    from lls_sim.mujoco_model.plots import climb_figure
 
     out = Path(args.out)
     rows = climb_sweep(args.inclines, args.speed, args.duration, out, args.workers, args.scheduler, sys.stderr,
@@ -231,8 +231,8 @@ def cmd_climb(args) -> int:
 def cmd_identify_climb(args) -> int:
     from lls_control.climb_feedback import FILE_NAME, write_feedbacks
 
-    from ..rigid_body.cli import packaged_data_path
-    from .climb_identification import ClimbDesign, identify
+    from lls_sim.rigid_body.cli import packaged_data_path
+    from lls_sim.mujoco_model.climb_identification import ClimbDesign, identify
 
     climb, design = ClimbDesign(), load_design(args.robot)
     out = Path(args.out) if args.out else packaged_data_path(FILE_NAME)
@@ -251,11 +251,11 @@ def cmd_identify_climb(args) -> int:
 
 
 def cmd_steps(args) -> int:
-    from .plots import speed_steps_figure
-    from .speed_steps import step_sweep, summary_lines
+    from lls_sim.mujoco_model.plots import speed_steps_figure
+    from lls_sim.mujoco_model.speed_steps import step_sweep, summary_lines
 
     if len(args.steps) % 2:
-        print(f"lls-sim steps: --steps takes pairs of speeds (from to), got {len(args.steps)} values",
+        print(f"lls_sim_run steps: --steps takes pairs of speeds (from to), got {len(args.steps)} values",
               file=sys.stderr)
         return 2
     out = Path(args.out)
@@ -271,8 +271,8 @@ def cmd_steps(args) -> int:
 def cmd_basin(args) -> int:
     import time
 
-    from ..basin.figures import basin_figure
-    from ..basin.monte_carlo import monte_carlo, table_lines
+    from lls_sim.basin.figures import basin_figure
+    from lls_sim.basin.monte_carlo import monte_carlo, table_lines
 
     out = Path(args.out)
     start = time.perf_counter()
@@ -293,7 +293,7 @@ def cmd_basin(args) -> int:
 
 
 def cmd_mjcf(args) -> int:
-    from .mjcf_builder import build_mjcf
+    from lls_sim.mujoco_model.mjcf_builder import build_mjcf
 
     sys.stdout.write(build_mjcf(load_design(args.robot), load_motors(args.motors)))
     return 0
@@ -316,7 +316,7 @@ def _sweep_arguments(parser, out: str, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="lls-sim", description="Distributed-mass MuJoCo LLS runner, standalone.")
+    p = argparse.ArgumentParser(prog="lls_sim_run", description="Distributed-mass MuJoCo LLS runner, standalone.")
     p.add_argument("--robot", default=None, help="robot design YAML (default: config/robot.yaml)")
     p.add_argument("--motors", default=None, help="motors YAML (default: config/motors.yaml)")
     sub = p.add_subparsers(dest="command", required=True)
@@ -387,7 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="uphill inclines [deg]")
     i.add_argument("--out", default=None, help="JSON file (default: lls_control/data/climb_feedback.json)")
     i.set_defaults(func=cmd_identify_climb)
-    b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 % table)")
+    b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 %% table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")
     _sweep_arguments(b, "out/basin", "basin.csv (resumed), basin.png, basin_95.md")

@@ -3,7 +3,7 @@
 Modules: robot_params (the design), motors (DC motor + gearhead + drive), crank_slider
 (closed-form kinematics), mjcf_builder (generated MJCF), foot_pin (stance pinning and the
 release mechanism), sensors, robot_sim (RobotSim, what the sim bridge wraps), runner
-(the standalone closed loop), metrics, plots (Figs. 8-10), video, cli (``lls-sim``).
+(the standalone closed loop), metrics, plots (Figs. 8-10), video, cli (``lls_sim_run``).
 See docs/mujoco_model.md.
 """
 import os as _os

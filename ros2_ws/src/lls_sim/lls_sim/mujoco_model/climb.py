@@ -1,7 +1,7 @@
 """The climb test: the MuJoCo robot run up (or down) the fall line of a tilted plane, one run per incline;
 with ``--heading 90`` (or -90) across it, the traverse.
 
-``lls-sim climb`` (``ros2 run lls_sim lls_sim_run climb``) runs the robot
+``lls_sim_run climb`` (``ros2 run lls_sim lls_sim_run climb``) runs the robot
 for ``--duration`` at each incline (RobotDesign.terrain) with that incline's
 gait table from the rigid-body model (runner.gait_table_for), the speed loop
 on the leg odometry and the heading hold on the gyro. Each run gives, from

@@ -1,6 +1,6 @@
 """Speed steps: how many strides the robot takes to settle after a step of the speed command.
 
-``lls-sim steps`` (``ros2 run lls_sim lls_sim_run steps``) runs the MuJoCo
+``lls_sim_run steps`` (``ros2 run lls_sim lls_sim_run steps``) runs the MuJoCo
 robot at a start speed, steps the command by +-0.3 m/s at ``--at`` seconds
 and measures, from ground truth, the mean speed of every stride (two
 stances) after the step. It settles at the first stride from which every

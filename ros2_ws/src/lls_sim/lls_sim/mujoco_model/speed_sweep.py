@@ -1,6 +1,6 @@
 """The robot across its speed range: one closed-loop run per commanded speed and gain set.
 
-``lls-sim speeds`` (``ros2 run lls_sim lls_sim_run speeds``) runs the MuJoCo
+``lls_sim_run speeds`` (``ros2 run lls_sim lls_sim_run speeds``) runs the MuJoCo
 robot for ``--duration`` at each commanded speed, with the robot's gains
 (scheduled by speed, lls_control.leg_angle_planner.GainSchedule) and with the
 paper's fixed (0.18, -0.02), both with the speed loop closed on the leg

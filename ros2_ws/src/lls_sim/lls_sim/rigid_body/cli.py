@@ -1,16 +1,16 @@
-"""``lls-analysis``: command-line entry point of the rigid-body LLS analysis.
+"""``lls_analysis``: command-line entry point of the rigid-body LLS analysis.
 
-    lls-analysis scale   [--mass M]                  Table I by dynamic scaling
-    lls-analysis gait    [--beta B --delta D] [--sweep-conventions]
-    lls-analysis surface [--n N] [--c1 --c2] [--out DIR]   Fig. 6 + stable fractions
-    lls-analysis cop     [--n N] [--out DIR]         Fig. 4
-    lls-analysis stride  [--beta B --delta D] [--out DIR]  Fig. 7
-    lls-analysis table   [--csv PATH] [--n N]        speed -> gait table for the controllers
-    lls-analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
-    lls-analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
-    lls-analysis climb-design [--incline A --crank-length L --delta D] [--out DIR]   the 10 deg climb's design
-    lls-analysis speed-step [--steps V V ...] [--stances N] [--out DIR]   the fewest stances of a speed step
-    lls-analysis brake-table [--csv PATH]         the planned brakes of lls_control.brake_plan
+    lls_analysis scale   [--mass M]                  Table I by dynamic scaling
+    lls_analysis gait    [--beta B --delta D] [--sweep-conventions]
+    lls_analysis surface [--n N] [--c1 --c2] [--out DIR]   Fig. 6 + stable fractions
+    lls_analysis cop     [--n N] [--out DIR]         Fig. 4
+    lls_analysis stride  [--beta B --delta D] [--out DIR]  Fig. 7
+    lls_analysis table   [--csv PATH] [--n N]        speed -> gait table for the controllers
+    lls_analysis gains   [--n N] [--grid G] [--out DIR]    search of (c1, c2)
+    lls_analysis incline [--beta B --delta D] [--min-deg A --max-deg A] [--out DIR]   gaits on a slope
+    lls_analysis climb-design [--incline A --crank-length L --delta D] [--out DIR]   the 10 deg climb's design
+    lls_analysis speed-step [--steps V V ...] [--stances N] [--out DIR]   the fewest stances of a speed step
+    lls_analysis brake-table [--csv PATH]         the planned brakes of lls_control.brake_plan
 
 Every subcommand prints a human-readable result, or JSON with ``--json``.
 """
@@ -612,7 +612,7 @@ def cmd_turn(args) -> int:
 
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="lls-analysis", description="Rigid-body LLS model: gaits, stability, figures.")
+    p = argparse.ArgumentParser(prog="lls_analysis", description="Rigid-body LLS model: gaits, stability, figures.")
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--json", action="store_true", help="print machine-readable JSON")
     common.add_argument("--out", default=None, help="directory for PNG figures")
@@ -760,7 +760,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         return int(args.func(args) or 0)
     except ValueError as exc:
-        print(f"lls-analysis: error: {exc}", file=sys.stderr)
+        print(f"lls_analysis: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into `head` etc.
         sys.stdout = None
