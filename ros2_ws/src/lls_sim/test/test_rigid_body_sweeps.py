@@ -3,7 +3,8 @@ import numpy as np
 
 from lls_control.gait_table import GaitTable
 from lls_control.leg_angle_law import LegAngleGains
-from lls_sim.rigid_body.cli import main
+from lls_sim.rigid_body import planning_reports
+from lls_sim.rigid_body.gait_table_builder import TABLE_BETA_RANGE
 from lls_sim.rigid_body.return_map import ReturnMap
 from lls_sim.rigid_body.sweeps import compute_gait_surface
 
@@ -22,9 +23,11 @@ def test_surface_gaits_are_periodic_and_parallel_equals_serial():
     assert par.max_eigenvalues().shape == (3, 3)
 
 
-def test_table_command_writes_a_loadable_table(tmp_path, capsys):
+def test_table_command_writes_a_loadable_table(tmp_path):
     path = tmp_path / "table.csv"
-    assert main(["table", "--csv", str(path), "--n", "5", "--quiet"]) == 0
+    report = planning_reports.table(beta_min=TABLE_BETA_RANGE[0], beta_max=TABLE_BETA_RANGE[1], n=5, incline=None,
+                                    csv=str(path), heading=0.0)
+    assert report.data["path"] == str(path) and len(report.data["points"]) == 5
     table = GaitTable.from_csv(path)
     lo, hi = table.speed_range
     assert len(table.points) == 5 and lo < hi
