@@ -165,14 +165,14 @@ def test_a_resumed_climb_test_refuses_another_sweeps_rows(tmp_path):
 
 
 def test_cli_refuses_an_incline_beyond_90_degrees():
-    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "run", "--incline", "95"],
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.cli.sim_run", "run", "--incline", "95"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert "--incline" in proc.stderr and "[-90, 90] deg" in proc.stderr
 
 
 def test_cli_says_where_the_rigid_model_has_no_gait():
-    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "run", "--incline", "8", "--duration", "1"],
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.cli.sim_run", "run", "--incline", "8", "--duration", "1"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
@@ -197,7 +197,7 @@ def test_climb_summary_names_the_steepest_climb_and_why_the_next_failed():
 
 
 def test_climb_command_writes_its_csv_figure_and_the_rows_without_a_gait(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "lls_sim.mujoco_model", "climb", "--inclines", "1", "8",
+    proc = subprocess.run([sys.executable, "-m", "lls_sim.cli.sim_run", "climb", "--inclines", "1", "8",
                            "--duration", "3", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "climb.png").stat().st_size > 10_000

@@ -1,4 +1,6 @@
-"""``lls_sim_run`` (``ros2 run lls_sim lls_sim_run``, or ``python -m lls_sim.cli.sim_run``).
+"""``lls_sim_run`` (``ros2 run lls_sim lls_sim_run``, or ``python -m lls_sim.cli.sim_run``): the parser, and the run.
+
+The sweeps' commands are in :mod:`lls_sim.cli.sweeps`.
 
 Subcommands::
 
@@ -20,18 +22,19 @@ Subcommands::
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from lls_sim.mujoco_model.metrics import steady_gait, step_metrics, write_steps_csv
-from lls_sim.rigid_body.incline import incline_deg_argument
+from lls_sim.cli import sweeps
+from lls_sim.mujoco_model.metrics import step_metrics
 from lls_sim.mujoco_model.motors import load_motors
 from lls_sim.mujoco_model.robot_params import load_design
+from lls_sim.mujoco_model.run_outputs import summary_lines, write_figures
 from lls_sim.mujoco_model.runner import PushSpec, RunConfig, run
 from lls_sim.mujoco_model.speed_steps import DEFAULT_STEPS
+from lls_sim.rigid_body.incline import incline_deg_argument
 
 
 def _design(args):
@@ -92,41 +95,12 @@ def cmd_run(args) -> int:
         print(f"lls_sim_run: error: {exc}", file=sys.stderr)
         return 2
     steps = step_metrics(result)
-    print(f"gait: {result.gait_source} (v_td = {result.gait.speed:.3f} m/s, beta_des = "
-          f"{result.gait.beta_des_td:.3f}/{result.gait.beta_des_lo:.3f} rad, omega = {result.gait.omega:.2f} rad/s)")
-    print(f"{config.duration:.1f} s of robot time in {result.wall_time:.2f} s wall "
-          f"({config.duration / result.wall_time:.1f}x real time with logging); "
-          f"{len(steps)} steps = {len(steps) // 2} strides; "
-          + (f"FAILED: {result.failure}" if result.failed else "no failure"))
-    if len(steps) >= 4:
-        sg = steady_gait(result)
-        print(f"steady gait (last {sg.n_steps} steps): mean speed {sg.mean_speed:.3f} m/s, stance "
-              f"{sg.step_period:.4f} s, stride {sg.stride_period:.4f} s, beta_td {sg.beta_td:.3f}, "
-              f"beta_lo {sg.beta_lo:.3f} rad, course {math.degrees(sg.course):.1f} deg")
-        if config.yaw_rate:
-            print(f"turning (last {sg.n_steps} steps): mean yaw rate {sg.yaw_rate:+.4f} rad/s against "
-                  f"{config.yaw_rate:+g} commanded ({sg.yaw_rate / config.yaw_rate - 1.0:+.1%}), path speed "
-                  f"{sg.path_speed:.3f} m/s, radius {sg.path_speed / abs(sg.yaw_rate):.2f} m")
-    out = Path(args.plot) if args.plot else None
-    if out is not None:
-        from lls_sim.mujoco_model.plots import figure8, figure9, figure10, motor_verdict, verdict_text
-
-        write_steps_csv(out / "steps.csv", steps)
-        if len(steps) >= 8:
-            figure8(result, out / "fig8_stride.png")
-            figure9(result, motors, out / "fig9_motor_demand.png")
-            figure10(result, motors, out / "fig10_motor_envelope.png")
-            from lls_sim.mujoco_model.plots import rigid_body_comparison
-
-            rigid_body_comparison(result, design, out / "rigid_body_comparison.png")
-            if push is not None and not result.failed:
-                from lls_sim.mujoco_model.plots import push_figure
-
-                push_figure(result, push, out / "push_recovery.png")
-            text = verdict_text(motor_verdict(result, motors))
-            (out / "verdict.txt").write_text(text + "\n")
-            print(text)
-        print(f"wrote {out}/steps.csv and figures")
+    print("\n".join(summary_lines(config, result, steps)))
+    if args.plot:
+        verdict = write_figures(Path(args.plot), result, design, motors, steps, push)
+        if verdict is not None:
+            print(verdict)
+        print(f"wrote {args.plot}/steps.csv and figures")
     if args.video and result.frames is not None:
         from lls_sim.mujoco_model.video import render_video
 
@@ -140,156 +114,6 @@ def cmd_run(args) -> int:
                           height=args.gif_width * 3 // 4)
         print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 1 if result.failed else 0
-
-
-def friction_sweep(mus, duration: float, speed: float, design, motors):
-    rows = []
-    for mu in mus:
-        d = design.replace(casters={"friction_coefficient": mu})
-        result = run(RunConfig(speed=speed, duration=duration), d, motors)
-        steps = step_metrics(result)
-        if result.failed or len(steps) < 6:
-            rows.append((mu, float("nan"), float("nan"), len(steps) // 2, True))
-            continue
-        sg = steady_gait(result, n_steps=min(20, len(steps)))
-        # Lost the gait: running on, but at less than half the gait's speed.
-        lost = sg.mean_speed < 0.5 * result.gait.speed
-        rows.append((mu, sg.mean_speed, sg.step_period, len(steps) // 2, lost))
-    return rows
-
-
-def cmd_friction(args) -> int:
-    from lls_sim.mujoco_model.plots import friction_figure
-
-    design, motors = load_design(args.robot), load_motors(args.motors)
-    rows = friction_sweep(args.mu, args.duration, args.speed, design, motors)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    with (out / "caster_friction.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(("friction_coefficient", "mean_speed", "stance_time", "strides", "failed"))
-        w.writerows(rows)
-    friction_figure(rows, out / "caster_friction.png")
-    for r in rows:
-        print(f"mu = {r[0]:.4f}: mean speed {r[1]:.3f} m/s, stance {r[2]:.4f} s, {r[3]} strides"
-              + (" FAILED (gait lost)" if r[4] else ""))
-    return 0
-
-
-def cmd_speeds(args) -> int:
-    from lls_sim.mujoco_model.plots import speed_range_figure
-    from lls_sim.mujoco_model.speed_sweep import speed_sweep, summary_lines
-
-    out = Path(args.out)
-    rows = speed_sweep(args.speeds, args.gains, args.duration, out, args.workers, args.scheduler, sys.stderr,
-                       args.seed)
-    for r in sorted(rows, key=lambda r: (r.gains, r.commanded)):
-        state = f"FELL at {r.t_end:.1f} s ({r.failure})" if r.failed else f"{r.t_end:.0f} s, no fall"
-        print(f"{r.gains:5s} {r.commanded:.2f} m/s: mean {r.mean_speed:.3f} m/s ({100 * r.error:+.2f} %), "
-              f"{r.strides} strides, {state}, loop ratio {r.loop_ratio:.3f}")
-    for line in summary_lines(rows):
-        print(line)
-    path = speed_range_figure(rows, out / "speed_range.png")
-    print(f"wrote {out / 'speed_range.csv'} and {path}")
-    return 0
-
-
-def cmd_turn_range(args) -> int:
-    from lls_sim.mujoco_model.turn_range import largest_tracked, rigid_tightest, turn_range_figure, turn_sweep, write_limits
-
-    out = Path(args.out)
-    rows = turn_sweep(args.speeds, args.yaw_rates, out, args.duration, args.workers, args.scheduler, sys.stderr)
-    rigid = {v: (left, right) for v, left, right in rigid_tightest(sorted(set(args.speeds)))}
-    for v in sorted(rigid):
-        left, right = largest_tracked(rows, v, 1.0), largest_tracked(rows, v, -1.0)
-        print(f"{v:.2f} m/s: the robot tracks up to +{left:g} / -{right:g} rad/s; the rigid-body model turns up "
-              f"to +{rigid[v][0]:.2f} / -{rigid[v][1]:.2f} rad/s")
-    path = turn_range_figure(rows, [(v, *rigid[v]) for v in sorted(rigid)], out / "turn_range.png")
-    if args.write_limits:
-        write_limits(args.write_limits, rows)
-        print(f"wrote {args.write_limits}")
-    print(f"wrote {out / 'turn_range.csv'} and {path}")
-    return 0
-
-
-def cmd_climb(args) -> int:
-    from lls_sim.mujoco_model.climb import climb_sweep, summary_lines
-    from lls_sim.mujoco_model.plots import climb_figure
-
-    out = Path(args.out)
-    rows = climb_sweep(args.inclines, args.speed, args.duration, out, args.workers, args.scheduler, sys.stderr,
-                       args.seed, args.heading, args.design, args.grip_force)
-    for r in rows:
-        print(r.line())
-    for line in summary_lines(rows):
-        print(line)
-    path = climb_figure(rows, load_motors(args.motors), out / "climb.png")
-    print(f"wrote {out / 'climb.csv'} and {path}")
-    return 0
-
-
-def cmd_identify_climb(args) -> int:
-    from lls_control.climb_feedback import FILE_NAME, write_feedbacks
-
-    from lls_sim.rigid_body.cli import packaged_data_path
-    from lls_sim.mujoco_model.climb_identification import ClimbDesign, identify
-
-    climb, design = ClimbDesign(), load_design(args.robot)
-    out = Path(args.out) if args.out else packaged_data_path(FILE_NAME)
-    feedbacks = []
-    for deg in args.inclines:
-        fb = identify(math.radians(deg), design, climb, progress=lambda text: print(f"{deg:g} deg: {text}",
-                                                                                    file=sys.stderr))
-        n = fb.notes
-        print(f"{deg:g} deg: robot's gait {fb.x_star[0]:.3f} m/s at touch-down (rigid-body {n['rigid_body_speed']:.3f}); "
-              f"max |eig| open loop {n['open_loop_max_abs_eig']:.3f}, with the feedback "
-              f"{n['closed_loop_max_abs_eig']:.3f}; observer rms {[round(v, 4) for v in n['observer_rms']]}")
-        feedbacks.append(fb)
-    write_feedbacks(out, feedbacks)
-    print(f"wrote {out}")
-    return 0
-
-
-def cmd_steps(args) -> int:
-    from lls_sim.mujoco_model.plots import speed_steps_figure
-    from lls_sim.mujoco_model.speed_steps import step_sweep, summary_lines
-
-    if len(args.steps) % 2:
-        print(f"lls_sim_run steps: --steps takes pairs of speeds (from to), got {len(args.steps)} values",
-              file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    steps = [tuple(args.steps[i:i + 2]) for i in range(0, len(args.steps), 2)]
-    rows = step_sweep(steps, args.at, args.after, out, args.workers, args.scheduler, sys.stderr, args.seed)
-    for line in summary_lines(rows):
-        print(line)
-    path = speed_steps_figure(rows, out / "speed_steps.png")
-    print(f"wrote {out / 'speed_steps.csv'} and {path}")
-    return 0
-
-
-def cmd_basin(args) -> int:
-    import time
-
-    from lls_sim.basin.figures import basin_figure
-    from lls_sim.basin.monte_carlo import monte_carlo, table_lines
-
-    out = Path(args.out)
-    start = time.perf_counter()
-    rows = monte_carlo(args.speeds, args.trials, out, args.workers, args.scheduler, sys.stderr, args.seed)
-    elapsed = time.perf_counter() - start
-    lines = table_lines(rows)
-    (out / "basin_95.md").write_text("\n".join(lines) + "\n")
-    path = basin_figure(rows, out / "basin.png")
-    for v in sorted({r.speed for r in rows}):
-        mine = [r for r in rows if r.speed == v]
-        print(f"{v:g} m/s: {len(mine)} trials, recovered {sum(r.mujoco for r in mine)} (MuJoCo), "
-              f"{sum(r.rigid for r in mine)} (rigid body)")
-    print("largest perturbation recovered 95 % of the time:")
-    print("\n".join(lines))
-    print(f"{len(rows)} trials in this output; this call took {elapsed:.0f} s; wrote {out / 'basin.csv'}, "
-          f"{out / 'basin_95.md'}, {path}")
-    return 0
 
 
 def cmd_mjcf(args) -> int:
@@ -350,14 +174,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="robot: the gains scheduled by speed; paper: the fixed (0.18, -0.02)")
     s.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
     _sweep_arguments(s, "out/speeds", "speed_range.csv (resumed) and .png")
-    s.set_defaults(func=cmd_speeds)
+    s.set_defaults(func=sweeps.cmd_speeds)
     t = sub.add_parser("steps", help="speed steps: strides to settle after a step of the command (figure + CSV)")
     t.add_argument("--steps", type=_positive, nargs="+", default=[v for step in DEFAULT_STEPS for v in step],
                    metavar="V", help="pairs of speeds: from to [from to ...] [m/s]")
     t.add_argument("--at", type=_positive, default=8.0, help="time of the step [s]")
     t.add_argument("--after", type=_positive, default=14.0, help="robot time after the step [s]")
     _sweep_arguments(t, "out/steps", "speed_steps.csv (resumed) and .png")
-    t.set_defaults(func=cmd_steps)
+    t.set_defaults(func=sweeps.cmd_steps)
     u = sub.add_parser("turn-range", help="the largest yaw rate the robot tracks per speed (figure + CSV)")
     u.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     u.add_argument("--yaw-rates", type=_positive, nargs="+", default=[0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0],
@@ -366,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--write-limits", default=None, metavar="CSV",
                    help="write the range as the command's clamp (lls_control/data/turning_limits.csv)")
     _sweep_arguments(u, "out/turn_range", "turn_range.csv (resumed) and .png")
-    u.set_defaults(func=cmd_turn_range)
+    u.set_defaults(func=sweeps.cmd_turn_range)
     c = sub.add_parser("climb", help="the climb test: runs up the fall line of tilted planes (figure + CSV)")
     c.add_argument("--inclines", type=incline_deg_argument, nargs="+", default=[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
                    help="inclines [deg] in [-90, 90], positive uphill")
@@ -380,24 +204,24 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--grip-force", type=_grip_force, default=None,
                    help="the claws' grip [N] for these runs (inf: an unbreakable pin; default: the design's)")
     _sweep_arguments(c, "out/climb", "climb.csv (resumed) and .png")
-    c.set_defaults(func=cmd_climb)
+    c.set_defaults(func=sweeps.cmd_climb)
     i = sub.add_parser("identify-climb", help="the climb's stride feedback per incline, identified on the robot")
     i.add_argument("--inclines", type=incline_deg_argument, nargs="+",
                    default=[2.5, 5.0, 7.5, 10.0, 11.0, 12.0, 13.0, 14.0],
                    help="uphill inclines [deg]")
     i.add_argument("--out", default=None, help="JSON file (default: lls_control/data/climb_feedback.json)")
-    i.set_defaults(func=cmd_identify_climb)
+    i.set_defaults(func=sweeps.cmd_identify_climb)
     b = sub.add_parser("basin", help="Monte Carlo of the basin of stability (CSV + PNG + 95 %% table)")
     b.add_argument("--speeds", type=_positive, nargs="+", default=[0.6, 0.8, 1.0, 1.2, 1.4])
     b.add_argument("--trials", type=int, default=210, help="perturbations per speed (a third of each kind)")
     _sweep_arguments(b, "out/basin", "basin.csv (resumed), basin.png, basin_95.md")
-    b.set_defaults(func=cmd_basin)
+    b.set_defaults(func=sweeps.cmd_basin)
     f = sub.add_parser("friction", help="caster-friction sweep")
     f.add_argument("--mu", type=float, nargs="+", default=[0.0, 0.001, 0.002, 0.005, 0.01])
     f.add_argument("--duration", type=float, default=12.0)
     f.add_argument("--speed", type=float, default=1.0)
     f.add_argument("--out", default="out")
-    f.set_defaults(func=cmd_friction)
+    f.set_defaults(func=sweeps.cmd_friction)
     m = sub.add_parser("mjcf", help="print the generated MJCF")
     m.set_defaults(func=cmd_mjcf)
     return p
