@@ -23,7 +23,6 @@ from lls_board.board import BoardFirmware
 from lls_board.leg_servo import GaitServo
 from lls_control.contact_events import DebounceParams
 from lls_control.conventions import CRANK_ANGLE_AT_TD
-from lls_control.impedance import impedance_torque
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
 from lls_sim.board import protocol as p
@@ -560,8 +559,10 @@ def test_each_period_is_the_servo_on_the_encoders_and_switches_through_the_one_i
         qd = [(c - c0) / DT * r for c, c0, r in zip(counts, last, RAD)]
         last = counts
         expected = servo.period(t, q, {'left': contacts[0], 'right': contacts[1]})
-        current = [min(max(impedance_torque(cmd, q[i], qd[i]) / GAINS32[i], -LIMIT), LIMIT)
-                   for i, cmd in enumerate(expected.commands)]
+        # The impedance law written out: tau = kp (q_des - q) + kd (qd_des - qd) + tau_ff.
+        torque = [cmd.kp * (cmd.position - q[i]) + cmd.kd * (cmd.velocity - qd[i]) + cmd.effort
+                  for i, cmd in enumerate(expected.commands)]
+        current = [min(max(tau / GAINS32[i], -LIMIT), LIMIT) for i, tau in enumerate(torque)]
         assert out.current == pytest.approx(current, rel=1e-12, abs=1e-15)
         assert out.torque == pytest.approx([c * g for c, g in zip(current, GAINS32)], rel=1e-12, abs=1e-15)
         assert [(e.leg, e.kind, e.step_index) for e in out.fresh_events] == [
