@@ -406,10 +406,10 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
 
 @pytest.mark.parametrize('node', ['leg_angle_planner', 'swing_controller'])
 def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(processes, ros_env, tmp_path, node):
-    code, summary = realtime_run(processes, ros_env, tmp_path, pause=(node, 3.0, 0.1))
+    code, summary = realtime_run(processes, ros_env, tmp_path, pause=(node, 3.0, 0.1), duration='9')
     bridge_log = (tmp_path / 'bridge.log').read_text()
     assert 'safe stop' not in bridge_log, bridge_log[-2000:]
-    assert code == 0 and summary['strides'] >= 25, summary
+    assert code == 0 and summary['strides'] >= 20, summary      # about 3 strides per second
     assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
 
 

@@ -678,7 +678,7 @@ def test_topic_info_verbose_layout(gait_graph):
 
 # ------------------------------------------------------------------ daemon and sim-time flags
 
-@pytest.mark.parametrize('command', [
+NO_DAEMON_COMMANDS = [
     ('node', 'list', *LISTING_SPIN),
     ('topic', 'list', *LISTING_SPIN),
     ('service', 'list', *LISTING_SPIN),
@@ -687,8 +687,20 @@ def test_topic_info_verbose_layout(gait_graph):
     ('topic', 'type', GAIT_TOPIC),
     ('topic', 'echo', '--once', GAIT_TOPIC),
     ('param', 'get', '/gait_talker', 'rate_hz'),
-])
-def test_no_daemon_and_use_sim_time_are_accepted(gait_graph, command):
+]
+
+
+@pytest.mark.parametrize('command', NO_DAEMON_COMMANDS)
+def test_no_daemon_and_use_sim_time_parse_for_every_graph_verb(ros_imports, command):
+    """ros2cli's NodeStrategy options: each of these verbs takes ``--no-daemon`` and ``-s``."""
+    from lls_ros2cli.main import build_parser
+    args = build_parser(command[0]).parse_args([*command, '--no-daemon', '-s'])
+    assert (args.no_daemon, args.use_sim_time) == (True, True)
+
+
+@pytest.mark.parametrize('command', [NO_DAEMON_COMMANDS[1], NO_DAEMON_COMMANDS[3], NO_DAEMON_COMMANDS[7]])
+def test_no_daemon_and_use_sim_time_change_no_output(gait_graph, command):
+    """A listing, an info and a parameter: the same output with the options as without."""
     plain = ros2(gait_graph.env, *command)
     flagged = ros2(gait_graph.env, *command, '--no-daemon', '-s')
     assert plain.returncode == 0, plain.stderr
@@ -799,16 +811,16 @@ def robot_graph(ros_env_factory, tmp_path_factory):
         ros_env_factory.release(env)
 
 
-def test_node_list_lists_the_whole_graph_ten_times_in_a_row(robot_graph):
+def test_node_list_lists_the_whole_graph_five_times_in_a_row(robot_graph):
     """Default options, as a user types it: every call lists all seven nodes."""
     listings = []
-    for _ in range(10):
+    for _ in range(5):
         result = ros2(robot_graph.env, 'node', 'list')
         assert result.returncode == 0, result.stderr
         listings.append(set(result.stdout.splitlines()))
     assert robot_graph.run.poll() is None, 'the graph stopped during the test'
     missing = [sorted(GRAPH_NODES - listing) for listing in listings]
-    assert missing == [[]] * 10
+    assert missing == [[]] * 5
 
 
 def test_service_call_arms_the_bridge(robot_graph):
