@@ -24,10 +24,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lls_control.contact_events import DebounceParams
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 from lls_sim.board import framing, protocol as p
 
 FIRMWARE = Path(__file__).resolve().parents[1] / 'firmware'

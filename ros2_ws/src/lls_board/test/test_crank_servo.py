@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from lls_control.contact_events import EventKind
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.leg_servo import ServoConfig
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # servo_rig.py, next to this file

@@ -18,7 +18,7 @@ import pytest
 from lls_control.contact_events import EventKind
 from lls_control.leg_plans import SwingPlan
 from lls_control.leg_servo import ServoConfig
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # servo_rig.py, next to this file
 from servo_rig import DT, T, TD_CRANK, Rig, step0_plans  # noqa: E402

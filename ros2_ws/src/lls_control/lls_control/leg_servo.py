@@ -13,12 +13,12 @@ control period, from nothing but those sensors and the plans it holds
   events are :class:`~lls_control.contact_events.LegEvent` s, which also number the stances n of eqs. 2-4);
 * at a touch-down it switches that leg to stance: the crank runs the eq. (1)
   trajectory of the leg's :class:`~lls_control.leg_plans.StancePlan`
-  (:mod:`lls_control.crank_controller`) and the hip is free (the LLS pin
+  (:mod:`lls_control.crank_servo`) and the hip is free (the LLS pin
   joint), or, if the plan has a yaw hold's gains, holds the body's yaw on the
   gait's stance yaw on the gyro (:mod:`lls_control.stance_yaw_hold`; no gyro: free);
 * at a lift-off it switches that leg to swing: the hip recirculates to the
   touch-down angle of its :class:`~lls_control.leg_plans.SwingPlan`
-  (:mod:`lls_control.swing_controller`) and the crank is reset to its touch-down angle;
+  (:mod:`lls_control.hip_servo`) and the crank is reset to its touch-down angle;
 * each joint's setpoint goes to the one impedance law of
   :mod:`lls_control.impedance`, which the caller evaluates at its own rate.
 
@@ -40,11 +40,11 @@ from dataclasses import dataclass, field
 from typing import Dict, Mapping, Tuple
 
 from lls_control.contact_events import DebounceParams, LegEvent
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.crank_trajectory import CrankProfile
 from lls_control.impedance import JointImpedance
 from lls_control.leg_plans import STEP_PERIOD_MAX, StancePlan, SwingPlan
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 SIDES = ("left", "right")
 #: Joint order of positions in and setpoints out (the board's motor channels).

@@ -11,10 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.gait_planner import PlannedTouchdown
 from lls_control.leg_plans import StancePlan, SwingPlan, require_valid
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 
 @dataclass(frozen=True)

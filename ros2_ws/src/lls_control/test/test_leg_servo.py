@@ -7,10 +7,10 @@ import math
 
 import pytest
 
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.leg_plans import StancePlan, SwingPlan, plan_problem
 from lls_control.leg_servo import JOINT_NAMES, SIDES, ServoConfig, initial_plans
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 
 @pytest.mark.parametrize("kwargs, name", [({"step_period": 0.0}, "step_period"),

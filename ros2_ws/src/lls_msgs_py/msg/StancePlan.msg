@@ -1,5 +1,5 @@
 # The crank motion of one leg's stance n, eq. (1), for the board's leg servo
-# (lls_board/firmware/src/servo.c), sent by lls_control/crank_controller before that
+# (lls_board/firmware/src/servo.c), sent by lls_control/crank_servo before that
 # leg's touch-down. From the touch-down the board turns the crank at omega,
 # so the rest length is l(t) = l0 - l_dev sin(omega t + crank_phase_td); in
 # the swing after the stance it resets the crank within reset_fraction of the

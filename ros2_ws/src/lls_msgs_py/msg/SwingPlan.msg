@@ -1,6 +1,6 @@
 # The hip recirculation of one leg towards its touch-down of stance n, for the
 # board's leg servo (lls_board/firmware/src/servo.c), sent by
-# lls_control/swing_controller from the leg-angle planner's target (eqs. 2-4).
+# lls_control/hip_servo from the leg-angle planner's target (eqs. 2-4).
 # At the leg's lift-off the board moves the hip on a minimum-jerk profile to
 # hip_target within recirculation_fraction of the predicted swing and holds
 # it; a plan that arrives during the swing re-targets it smoothly. Refusals,

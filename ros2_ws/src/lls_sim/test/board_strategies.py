@@ -5,12 +5,12 @@ import math
 from hypothesis import strategies as st
 
 from lls_control.contact_events import DebounceParams
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.leg_plans import (FEEDFORWARD_MAX, GAIN_KD_MAX, GAIN_KP_MAX, HIP_TARGET_MAX, OMEGA_MAX,
                                    STEP_INDEX_MAX, STANCE_TIME_MAX, YAW_RATE_TD_MAX, YAW_TD_MAX,
                                    StancePlan, SwingPlan)
 from lls_control.leg_servo import ServoConfig
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 from lls_sim.board import protocol as p
 
 f32 = st.floats(width=32, allow_nan=False, allow_infinity=False)

@@ -8,13 +8,13 @@ leg servo the :class:`lls_control.leg_plans.StancePlan` of that stance on
 crank phase of eq. (1) from the gait table at the planned speed (or the
 ``omega`` parameter), with the crank PD and the reset fraction. The board
 turns the crank at omega from the leg's touch-down and resets it in the
-swing after (lls_control.crank_controller, run by lls_control.leg_servo).
+swing after (lls_control.crank_servo, run by lls_control.leg_servo).
 The gains are tunable while it runs (``ros2 param set /crank_controller kp 7.0``):
 the next stance plan carries them.
 """
 from __future__ import annotations
 
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.nodes.conversions import plan_to_msg
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec

@@ -8,7 +8,7 @@ it on ``/swing_controller/swing_plan`` (lls_msgs_py/SwingPlan): the hip
 angle to reach (eqs. 2-4, from the leg-angle planner), the hip PD, its
 inertia feed-forward and the recirculation fraction. The board recirculates
 the hip from the leg's lift-off on a minimum-jerk profile and holds it until
-touch-down (lls_control.swing_controller, run by lls_control.leg_servo).
+touch-down (lls_control.hip_servo, run by lls_control.leg_servo).
 The gains are tunable while it runs (``ros2 param set``): the next swing plan
 carries them.
 """
@@ -19,7 +19,7 @@ from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec
 from lls_control.nodes.plan_source_node import COMMON_PARAMETERS, PlanSourceNode  # noqa: F401 (YAML)
 from lls_control.plan_making import SwingPlanGains, swing_plan_for
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 from lls_msgs_py.msg import SwingPlan
 
 PARAMETERS = (

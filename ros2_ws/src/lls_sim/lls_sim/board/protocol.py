@@ -23,10 +23,10 @@ from enum import IntEnum, IntFlag
 from typing import ClassVar, Optional, Tuple, Union
 
 from lls_control.contact_events import DebounceParams, EventKind, LegEvent
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.leg_plans import Plan, PlanReject, StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 PROTOCOL_VERSION = 4
 NUM_MOTORS = 4

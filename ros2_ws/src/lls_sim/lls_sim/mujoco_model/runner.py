@@ -28,7 +28,7 @@ from lls_board.leg_servo import GaitServo, leg_events
 from lls_control.brake_plan import BrakeParams, BrakePlanTable
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.contact_events import DebounceParams, LegEvent
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
@@ -40,7 +40,7 @@ from lls_control.speed_transition import TransitionParams
 from lls_control.leg_servo import ServoConfig
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
 from lls_control.plan_making import StancePlanGains, SwingPlanGains
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 from lls_control.yaw_rate_command import YawRateCommand, YawRateLimits
 from lls_plant import plant_library as pl
 

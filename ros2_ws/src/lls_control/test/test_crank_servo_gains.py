@@ -4,7 +4,7 @@ The law itself is the board's: ros2_ws/src/lls_board/test/test_crank_servo.py.
 """
 import pytest
 
-from lls_control.crank_controller import CrankGains
+from lls_control.crank_servo import CrankGains
 
 
 @pytest.mark.parametrize("kwargs, name", [({"kp": 0.0}, "kp"), ({"kd": -1.0}, "kd"),

@@ -4,7 +4,7 @@ The law itself is the board's: ros2_ws/src/lls_board/test/test_hip_servo.py.
 """
 import pytest
 
-from lls_control.swing_controller import SwingGains
+from lls_control.hip_servo import SwingGains
 
 
 @pytest.mark.parametrize("kwargs, name", [({"kp": 0.0}, "kp"), ({"kd": -1.0}, "kd"),
