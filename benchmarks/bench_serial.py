@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.emulator_cli import chrt_prefix   # the host side at SCHED_FIFO 15 (HOST_PRIORITY)
+from lls_sim.realtime_priority import chrt_prefix   # the host side at SCHED_FIFO 15 (HOST_PRIORITY)
 from process_cpu import cpu_seconds
 
 REPO = Path(__file__).resolve().parent.parent

@@ -24,7 +24,7 @@ import time
 def measure_floor(duration: float, priority: int, period: float = 0.001, stop=None) -> dict:
     """Pace ``period`` periods doing nothing for ``duration`` s (or until ``stop``, an Event, is set);
     the pacer's counts and the scheduling."""
-    from lls_sim.board.emulator_cli import set_priority
+    from lls_sim.realtime_priority import set_priority
     from lls_sim.bridge.realtime_pacer import RealtimePacer
 
     scheduling = set_priority(priority)

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.emulator_cli import HOST_PRIORITY, chrt_prefix   # chrt_prefix(): the host side at HOST_PRIORITY
+from lls_sim.realtime_priority import HOST_PRIORITY, chrt_prefix   # chrt_prefix(): the host side at HOST_PRIORITY
 from ros_processes import read_text, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent

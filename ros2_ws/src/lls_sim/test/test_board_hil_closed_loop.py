@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.emulator_cli import chrt_prefix
+from lls_sim.realtime_priority import chrt_prefix
 from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_control.gait_table import GaitTable

@@ -11,21 +11,13 @@ Ctrl-C (SIGINT) or SIGTERM stop it (the symlink is removed).
 from __future__ import annotations
 
 import argparse
-import ctypes
-import os
 import signal
-import subprocess
 import sys
+
+from lls_sim.realtime_priority import EMULATOR_PRIORITY, set_priority
 
 from .emulator import BoardEmulator, EmulatorConfig, FaultSpec
 from .protocol import PROTOCOL_VERSION
-
-#: SCHED_FIFO priorities of a hardware-in-the-loop rig on a shared machine: the emulator stands for
-#: the board's own processor, the host side (bridge, controllers) for the robot's own computer,
-#: above other real-time work (the graph's nodes take 10 by default, run_stack.sh --rt-priority).
-EMULATOR_PRIORITY = 20
-HOST_PRIORITY = 15
-
 
 def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog='board_emulator', description=__doc__.split('\n\n')[0],
@@ -61,35 +53,6 @@ def parse_args(argv=None) -> argparse.Namespace:
                         'version byte is swapped between the firmware and the wire)')
     f.add_argument('--garbage', action='store_true', help='not the board: send random bytes')
     return ap.parse_args(argv)
-
-
-MCL_CURRENT, MCL_FUTURE = 1, 2
-
-
-def chrt_prefix(priority: int = HOST_PRIORITY) -> list:
-    """``['chrt', '-f', N]`` to start a command at SCHED_FIFO N where this user may, else []."""
-    ok = subprocess.run(['chrt', '-f', str(priority), 'true'], capture_output=True).returncode == 0
-    return ['chrt', '-f', str(priority)] if ok else []
-
-
-def lock_memory() -> bool:
-    """mlockall: no page of this process is reclaimed or swapped (a page-in stalls the 1 ms loop)."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        return libc.mlockall(MCL_CURRENT | MCL_FUTURE) == 0
-    except (OSError, AttributeError):
-        return False
-
-
-def set_priority(priority: int) -> str:
-    """Real-time scheduling and locked memory for this process, if allowed; what was done."""
-    if priority <= 0:
-        return 'normal scheduling'
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except (PermissionError, OSError) as err:
-        return f'normal scheduling (SCHED_FIFO {priority} not allowed: {err.strerror})'
-    return f'SCHED_FIFO priority {priority}' + (', memory locked' if lock_memory() else '')
 
 
 def main(argv=None) -> int:

@@ -13,7 +13,8 @@ import argparse
 import signal
 import sys
 
-from .emulator_cli import EMULATOR_PRIORITY, chrt_prefix, set_priority
+from lls_sim.realtime_priority import EMULATOR_PRIORITY, chrt_prefix, set_priority
+
 from .pil import CHANNELS, BoardGone, PilConfig, PilHarness
 
 

@@ -67,7 +67,7 @@ def serve(conn, params: SimulatedBoardParams) -> None:
     from lls_sim.bridge.realtime_pacer import RealtimePacer
     from lls_sim.mujoco_model.robot_params import TerrainParams
 
-    from lls_sim.board.emulator_cli import set_priority
+    from lls_sim.realtime_priority import set_priority
 
     name_os_thread('lls_sim_physics')
     scheduling = set_priority(params.priority)
