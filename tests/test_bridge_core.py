@@ -5,7 +5,7 @@ from lls_control.contact_events import EventKind, LegEvent
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.leg_plans import StancePlan, SwingPlan
-from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate
+from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate, SteppedBackend
 from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.realtime_pacer import RealtimePacer
@@ -15,11 +15,8 @@ from lls_sim.mujoco_model.runner import ClosedLoop
 from lls_sim.mujoco_model.robot_sim import RobotSim
 
 
-class FakeBackend(Backend):
-    """A board that only counts: periods, plans, keepalives; its clock is set by the test."""
-
-    simulated = True
-    paces_itself = False
+class CountingBoard(Backend):
+    """A board that only counts plans and keepalives; it runs its periods itself (no stepping calls)."""
 
     def __init__(self):
         self.now = 0.0
@@ -58,6 +55,11 @@ class FakeBackend(Backend):
     def link_up(self):
         return self.link
 
+
+
+class FakeBackend(CountingBoard, SteppedBackend):
+    """The counting board as a simulation the host steps: periods counted, its clock set by the test."""
+
     def begin_period(self):
         return self.events_at.get(self.periods, ())
 
@@ -70,6 +72,15 @@ def initial(core):
     for side, hip in (('left', 1.0), ('right', -1.0)):
         core.on_plan(StancePlan(side, 0, 20.0))
         core.on_plan(SwingPlan(side, 0, hip))
+
+
+def test_lockstep_needs_a_backend_the_host_steps_and_real_time_takes_any():
+    board = CountingBoard()
+    assert not hasattr(board, 'begin_period')           # the board's interface has no stepping calls
+    with pytest.raises(BackendError, match='lockstep needs a backend the host steps'):
+        BridgeCore(board, BridgeParams(lockstep=True))
+    assert BridgeCore(board, BridgeParams(lockstep=False)).backend is board
+    assert BridgeCore(FakeBackend(), BridgeParams(lockstep=True)).backend.simulated
 
 
 def test_arming_waits_for_both_legs_plans_from_both_sources_and_names_the_missing_one():

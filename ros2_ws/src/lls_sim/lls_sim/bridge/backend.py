@@ -14,11 +14,13 @@ control period. It only:
   the board's host watchdog fed while the host is healthy
   (:meth:`Backend.keepalive`).
 
-A simulated backend also advances time (:meth:`Backend.begin_period` senses
-the switches and returns the events, :meth:`Backend.end_period` commands the
-joints and steps the physics), so a lockstep host can answer an event's
-plans within that event's own period; :meth:`Backend.run_periods` steps
-whole periods up to the next one with events (the MuJoCo backend: in C).
+A simulated backend the host steps (:class:`SteppedBackend`) also advances
+time (:meth:`SteppedBackend.begin_period` senses the switches and returns the
+events, :meth:`SteppedBackend.end_period` commands the joints and steps the
+physics), so a lockstep host can answer an event's plans within that event's
+own period; :meth:`SteppedBackend.run_periods` steps whole periods up to the
+next one with events (the MuJoCo backend: in C). The board's backend has none
+of these: nothing on the hardware path raises NotImplementedError.
 """
 from __future__ import annotations
 
@@ -80,13 +82,14 @@ class BackendUpdate:
 
 
 class Backend(abc.ABC):
-    """Common interface of the MuJoCo and serial backends."""
+    """What every backend does, the board's and the simulations': plans in, samples and events out.
+
+    It runs its 1 ms periods itself, in real time (the board, the simulated board process); a
+    backend the host steps period by period (lockstep) is a :class:`SteppedBackend`.
+    """
 
     #: True when the backend's clock is simulated (publish /clock, ground truth).
     simulated: bool = False
-    #: False when the host steps it (begin_period / end_period: lockstep); True when it runs its
-    #: periods itself, in real time (the board, the simulated board process).
-    paces_itself: bool = True
 
     @property
     @abc.abstractmethod
@@ -135,27 +138,6 @@ class Backend(abc.ABC):
         """Non-empty when the board disarmed itself (watchdog, reset) or refused to arm."""
         return ''
 
-    # --- simulated backends only ------------------------------------------------
-    def begin_period(self) -> Tuple[LegEvent, ...]:
-        """Simulation: sense one period's switches; the events it completes (plans may follow)."""
-        raise NotImplementedError(f'{type(self).__name__} is not simulated: its periods run on the board')
-
-    def end_period(self) -> None:
-        """Simulation: command the joints from the servo and step the physics one period."""
-        raise NotImplementedError(f'{type(self).__name__} is not simulated: its periods run on the board')
-
-    def run_periods(self, count: int) -> Tuple[int, Tuple[LegEvent, ...]]:
-        """Simulation: up to ``count`` whole periods, each as begin_period + end_period would step it;
-        (periods finished, events). Stops early at a period whose sensing gives events: that period is
-        then begun (its events returned), for the caller to finish with end_period. Call it with no
-        period begun. This default steps period by period; a backend may run them faster."""
-        for finished in range(count):
-            events = self.begin_period()
-            if events:
-                return finished, events
-            self.end_period()
-        return count, ()
-
     def ground_truth(self):
         """Simulation ground truth, or None where there is none (hardware)."""
         return None
@@ -166,3 +148,33 @@ class Backend(abc.ABC):
 
     def close(self) -> None:
         """Release the backend (motors off first)."""
+
+
+class SteppedBackend(Backend):
+    """A simulated backend the host steps period by period (the bridge's lockstep; the standalone loop).
+
+    The host senses a period (:meth:`begin_period`), may load the plans its events ask for, then
+    commands and steps it (:meth:`end_period`). The board has no such calls: its periods run on it.
+    """
+
+    simulated = True
+
+    @abc.abstractmethod
+    def begin_period(self) -> Tuple[LegEvent, ...]:
+        """Sense one period's switches; the events it completes (plans may follow)."""
+
+    @abc.abstractmethod
+    def end_period(self) -> None:
+        """Command the joints from the servo and step the physics one period."""
+
+    def run_periods(self, count: int) -> Tuple[int, Tuple[LegEvent, ...]]:
+        """Up to ``count`` whole periods, each as begin_period + end_period would step it;
+        (periods finished, events). Stops early at a period whose sensing gives events: that period is
+        then begun (its events returned), for the caller to finish with end_period. Call it with no
+        period begun. This default steps period by period; a backend may run them faster."""
+        for finished in range(count):
+            events = self.begin_period()
+            if events:
+                return finished, events
+            self.end_period()
+        return count, ()

@@ -36,7 +36,7 @@ from typing import Callable, Dict, Optional, Set, Tuple
 
 from lls_control.leg_plans import Plan, StancePlan
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS, PlanHandover
-from lls_sim.bridge.backend import Backend, BackendError
+from lls_sim.bridge.backend import Backend, BackendError, SteppedBackend
 
 SIDES = ('left', 'right')
 
@@ -74,7 +74,7 @@ class BridgeCore:
 
     def __init__(self, backend: Backend, params: BridgeParams = BridgeParams(),
                  log: Callable[[str, str], None] = lambda level, text: None):
-        if params.lockstep and backend.paces_itself:
+        if params.lockstep and not isinstance(backend, SteppedBackend):
             raise BackendError('lockstep needs a backend the host steps: this one runs in real time')
         self.backend = backend
         self.params = params

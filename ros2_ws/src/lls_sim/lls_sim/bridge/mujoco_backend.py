@@ -33,17 +33,14 @@ from lls_control.gait_planner import GaitPlanner, initial_gait
 from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import Plan
 from lls_plant import plant_library as pl
-from lls_sim.bridge.backend import Backend, BackendUpdate, PlanRefusal, SensorSample
+from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample, SteppedBackend
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
 from lls_sim.mujoco_model.runner import ControllerConfig, gait_table_for
 
 
-class MujocoBackend(Backend):
-    """RobotSim + GaitServo behind the Backend interface."""
-
-    simulated = True
-    paces_itself = False
+class MujocoBackend(SteppedBackend):
+    """RobotSim + GaitServo behind the SteppedBackend interface."""
 
     def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),

@@ -159,7 +159,6 @@ class SimulatedBoardBackend(Backend):
     """The bridge's side of the child process (Backend interface; the child paces itself)."""
 
     simulated = True
-    paces_itself = True
 
     def __init__(self, params: SimulatedBoardParams = SimulatedBoardParams()):
         ctx = multiprocessing.get_context('spawn')
