@@ -170,7 +170,7 @@ class BridgeCore:
         Stops early to wait for plans that are due, and after a period with events, so that the
         caller publishes them at once: the graph makes their plans while the next periods, up to
         the hand-over, are stepped. The periods before the next hand-over run in the backend
-        (:meth:`Backend.run_periods`: in C for MuJoCo); the hand-over's period and an event's are
+        (:meth:`SteppedBackend.run_periods`: in C for MuJoCo); the hand-over's period and an event's are
         finished here.
         """
         stepped = 0
