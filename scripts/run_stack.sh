@@ -229,8 +229,8 @@ if [ $climb -eq 1 ]; then   # the climbing design's feedback for that incline, i
     ros2 run lls_sim lls_sim_run identify-climb --inclines "$incline" --out "$log_dir/climb_feedback.json" \
         > "$log_dir/identify_climb.log" 2>&1 || die "--climb: $(tail -n 1 "$log_dir/identify_climb.log")"
     planner_p+=("climb_feedback:=$log_dir/climb_feedback.json" "climb_incline:=$(rad "$incline")"
-                "crank_length:=0.03" "rod_length:=0.1")
-    odometry_args=(-p "crank_length:=0.03" -p "rod_length:=0.1")
+                "climbing_design:=true")
+    odometry_args=(-p "climbing_design:=true")
     robot_state_args=(-p "climbing_design:=true")
     extra_bridge+=(-p "climb_feedback:=$log_dir/climb_feedback.json")
 elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)

@@ -125,6 +125,9 @@ step "colcon build"
     # python (which sees mujoco, numba, cobs, mcap); in system mode the venv
     # has --system-site-packages, so the apt colcon is importable from it.
     # Python3_EXECUTABLE pins CMake's rosidl generators to the same python.
+    # A file moved out of a package leaves a dangling symlink in its symlink-install build tree, which
+    # setuptools then refuses to copy: drop those first.
+    [ -d "$WS/build" ] && find "$WS/build" -xtype l -delete 2>/dev/null
     echo "    colcon build (full log: ros2_ws/colcon-build.log)"
     "$VENV/bin/python" -m colcon --log-level error build "${skip[@]}" --symlink-install --event-handlers console_direct- \
         --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF \

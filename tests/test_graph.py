@@ -430,8 +430,10 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
     ('lls_sim', 'bridge', ['-p', 'incline:=2.0'], r"'incline' = 2\.0 is out of range: allowed \[-1\.5708, 1\.5708\]"),
     ('lls_control', 'swing_controller', ['-p', 'kp:=true'], r"'kp' = True has the wrong type"),
     ('lls_control', 'leg_angle_planner', ['-p', 'climb_feedback:=packaged', '-p', 'climb_incline:=0.1'],
-     r"'climb_feedback' = 'packaged', 'climb_incline', 'crank_length': no climb feedback for 5\.72958 deg with a "
-     r"15 mm crank \(identified: 2\.5 deg / 30 mm"),
+     r"'climb_feedback' = 'packaged', 'climb_incline', and the robot's crank \(robot, climbing_design\): no climb "
+     r"feedback for 5\.72958 deg with a 15 mm crank \(identified: 2\.5 deg / 30 mm"),
+    ('lls_control', 'leg_odometry', ['-p', 'robot:=/no/such/robot.yaml'],
+     r"parameters robot = '/no/such/robot\.yaml', climbing_design = False: .*No such file"),
     ('lls_sim', 'bridge', ['-p', 'climb_feedback:=packaged', '-p', 'incline:=0.1'],
      r"'climb_feedback' = 'packaged', 'incline': no climb feedback for 5\.72958 deg with a 30 mm crank"),
 ])

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parent.parent / 'ros2_ws' / 'src'
-PACKAGES = ('lls_board', 'lls_control', 'lls_msgs_py', 'lls_plant', 'lls_sim')
+PACKAGES = ('lls_board', 'lls_control', 'lls_description', 'lls_msgs_py', 'lls_plant', 'lls_sim')
 
 
 def module_name(root: Path, path: Path) -> str:

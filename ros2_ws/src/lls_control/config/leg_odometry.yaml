@@ -22,13 +22,7 @@
     unobserved_variance: 1000000.0
     # period of the OK status on /diagnostics [s]; allowed: [0.05, 60]
     diagnostics_period: 1.0
-    # leg rest length l0 of eq. (1), for the odometry [m]; allowed: [0.01, 1]
-    rest_length: 0.14
-    # crank length l_dev of eq. (1) [m]; allowed: [0.001, 0.1]
-    crank_length: 0.015
-    # connecting rod of the crank-slider [m]; allowed: [0.002, 0.5]
-    rod_length: 0.05
-    # hips ahead of the body origin, x [m] (REP-103); allowed: [-0.5, 0.5]
-    hip_fore_aft: -0.04
-    # hips beside the body origin, |y| [m] (REP-103); allowed: [0, 0.5]
-    hip_lateral: 0.06
+    # robot design YAML the leg geometry is read from ('': the robot's own, lls_description's robot.yaml); allowed: a str
+    robot: ''
+    # the design's climbing variant (30 mm crank, 100 mm rod; docs/slopes.md); allowed: a bool
+    climbing_design: false

@@ -50,7 +50,8 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
-from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegGeometry, LegOdometry, StanceOdometry, turn_model
+from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, StanceOdometry, turn_model
+from lls_description.leg_geometry import LegGeometry
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
 from lls_control.speed_transition import HANDOVER, SpeedTransition, TransitionParams
@@ -104,7 +105,7 @@ class GaitPlanner:
 
     def __init__(self, gait: GaitPoint, params: PlannerParams = PlannerParams(),
                  table: Optional[GaitTable] = None, ramp: SpeedRamp = SpeedRamp(),
-                 speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: LegGeometry = LegGeometry(),
+                 speed_loop: SpeedLoopParams = SpeedLoopParams(), geometry: Optional[LegGeometry] = None,
                  commanded: Optional[float] = None, heading: HeadingHoldParams = HeadingHoldParams(),
                  transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
                  brake: BrakeParams = BrakeParams(), climb: Optional[ClimbFeedback] = None,
@@ -138,7 +139,7 @@ class GaitPlanner:
     def at_speed(cls, table: GaitTable, speed: float, params: PlannerParams = PlannerParams(),
                  ramp: SpeedRamp = SpeedRamp(),
                  speed_loop: SpeedLoopParams = SpeedLoopParams(),
-                 geometry: LegGeometry = LegGeometry(),
+                 geometry: Optional[LegGeometry] = None,
                  heading: HeadingHoldParams = HeadingHoldParams(),
                  transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
                  brake: BrakeParams = BrakeParams()) -> "GaitPlanner":

@@ -46,31 +46,7 @@ import numpy as np
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, other_side
-
-
-@dataclass(frozen=True)
-class LegGeometry:
-    """The robot's leg kinematics [m] (paper II-B, II-C; the MuJoCo design's values by default).
-
-    rest_length l0 (crank at pi/2), crank_length l_dev, rod_length of the crank-slider;
-    hip_fore_aft, hip_lateral: the hip (COP) in the body frame, REP-103 (x forward, y left),
-    the left hip at (hip_fore_aft, +hip_lateral).
-    """
-
-    rest_length: float = 0.14
-    crank_length: float = 0.015
-    rod_length: float = 0.05
-    hip_fore_aft: float = -0.04
-    hip_lateral: float = 0.06
-
-    def __post_init__(self) -> None:
-        for name in ("rest_length", "crank_length", "rod_length", "hip_fore_aft", "hip_lateral"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"LegGeometry.{name} must be finite, got {value!r}")
-        if not 0.0 < self.crank_length < self.rod_length < self.rest_length:
-            raise ValueError(f"LegGeometry needs 0 < crank_length ({self.crank_length}) < rod_length "
-                             f"({self.rod_length}) < rest_length ({self.rest_length}) m")
+from lls_description.leg_geometry import LegGeometry
 
 
 def leg_rest_length(geometry: LegGeometry, crank_angle: float) -> float:
@@ -180,9 +156,9 @@ class LegOdometry:
     left stance turns left); None: no turn is assumed (5-8 % low on the MuJoCo robot).
     """
 
-    def __init__(self, geometry: LegGeometry = LegGeometry(),
+    def __init__(self, geometry: Optional[LegGeometry] = None,
                  nominal_turn: Optional[Callable[[float], float]] = None):
-        self.geometry = geometry
+        self.geometry = geometry or LegGeometry.of_robot()
         self.nominal_turn = nominal_turn
         self.x = self.y = self.yaw = 0.0
         self._touchdown: dict = {}

@@ -45,6 +45,7 @@ from lls_control.crank_trajectory import CrankProfile
 from lls_control.impedance import JointImpedance
 from lls_control.leg_plans import STEP_PERIOD_MAX, StancePlan, SwingPlan
 from lls_control.hip_servo import SwingGains
+from lls_description.leg_geometry import LegGeometry
 
 SIDES = ("left", "right")
 #: Joint order of positions in and setpoints out (the board's motor channels).
@@ -62,8 +63,8 @@ class ServoConfig:
     by each plan's); debounce: the contact switch filter.
     """
 
-    l0: float = 0.14
-    l_dev: float = 0.015
+    l0: float = field(default_factory=lambda: LegGeometry.of_robot().rest_length)
+    l_dev: float = field(default_factory=lambda: LegGeometry.of_robot().crank_length)
     step_period: float = 0.16
     crank: CrankGains = field(default_factory=CrankGains)
     swing: SwingGains = field(default_factory=SwingGains)

@@ -1,14 +1,16 @@
 """Leg odometry against body motions built forward: a foot pinned, the body moved and turned about it."""
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.leg_odometry import (LegGeometry, LegOdometry, hip_to_foot, leg_rest_length,
+from lls_control.leg_odometry import (LegOdometry, hip_to_foot, leg_rest_length,
                                       nominal_yaw_change, rigid_body_turn, turn_model)
+from lls_description.leg_geometry import LegGeometry
 
-GEOMETRY = LegGeometry()
+GEOMETRY = LegGeometry.of_robot()
 
 
 def rot(a):
@@ -155,4 +157,4 @@ def test_hip_to_foot_is_the_left_and_right_mirror():
 @pytest.mark.parametrize("bad", [dict(crank_length=0.06), dict(rest_length=float("nan")), dict(crank_length=0.0)])
 def test_bad_geometry_is_refused_by_name(bad):
     with pytest.raises(ValueError, match="LegGeometry"):
-        LegGeometry(**bad)
+        dataclasses.replace(GEOMETRY, **bad)

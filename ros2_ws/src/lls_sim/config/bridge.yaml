@@ -36,7 +36,7 @@
     incline: 0.0
     # MuJoCo: the robot's start direction from the uphill fall line [rad] (0 uphill, pi downhill); allowed: [-6.28319, 6.28319]
     incline_heading: 0.0
-    # MuJoCo: '' (the robot of config/robot.yaml), or the climbing design (30 mm crank, stance yaw hold) started on the climb feedback of its incline: 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
+    # MuJoCo: '' (the robot of lls_description/robot.yaml), or the climbing design (30 mm crank, stance yaw hold) started on the climb feedback of its incline: 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
     climb_feedback: ''
     # serial: the board's serial device (e.g. /dev/ttyUSB0); allowed: a str
     port: ''

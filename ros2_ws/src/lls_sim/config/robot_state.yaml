@@ -4,7 +4,7 @@
 # and only that node in a process that composes several.
 /**/robot_state:
   ros__parameters:
-    # robot design YAML the URDF is written from ('': config/robot.yaml, the bridge's MuJoCo robot); allowed: a str
+    # robot design YAML the URDF is written from ('': lls_description/robot.yaml, the bridge's MuJoCo robot); allowed: a str
     robot: ''
     # the climbing design: that robot with a 30 mm crank and a 100 mm rod (run_stack.sh --climb); allowed: a bool
     climbing_design: false

@@ -21,7 +21,7 @@ from lls_sim.robot_frames import (Decimator, PlanarOdometry, RobotFrames, odomet
 
 MOTORS = load_motors()
 DESIGNS = {
-    'config/robot.yaml': load_design(),
+    'lls_description/robot.yaml': load_design(),
     'climbing design': ClimbDesign().robot(load_design(), 0.1),
     'moved hips, longer pivot': RobotDesign().replace(hips={'fore_aft': 0.02, 'lateral': 0.05},
                                                       leg={'crank_pivot_offset': 0.03}),

@@ -278,10 +278,10 @@ class LegAnglePlannerNode(Node):
         if not source:
             return None
         try:
-            return load_feedback(source, self.p['climb_incline'], self.p['crank_length'])
+            return load_feedback(source, self.p['climb_incline'], leg_geometry(self.p).crank_length)
         except (OSError, ValueError) as exc:
-            raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'climb_incline', 'crank_length': "
-                                 f"{exc}") from None
+            raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'climb_incline', and the robot's "
+                                 f"crank (robot, climbing_design): {exc}") from None
 
     def _brake(self) -> tuple:
         """(brake plans, brake parameters); no plans when the brake is off."""

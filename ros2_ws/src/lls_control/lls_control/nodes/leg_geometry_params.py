@@ -1,24 +1,25 @@
-"""The leg geometry parameters of the nodes that run the leg odometry (leg_angle_planner, leg_odometry)."""
+"""The leg geometry of the nodes that run the leg odometry (leg_angle_planner, leg_odometry).
+
+The geometry is the robot's (lls_description): no node declares a length of its own. ``robot``
+names another design file, ``climbing_design`` takes its climbing variant (run_stack.sh --climb).
+"""
 from __future__ import annotations
 
-from lls_control.leg_odometry import LegGeometry
 from lls_control.nodes.parameters import ParameterError, ParamSpec
+from lls_description.leg_geometry import LegGeometry
 
 GEOMETRY_PARAMETERS = (
-    ParamSpec('rest_length', LegGeometry.rest_length, 'leg rest length l0 of eq. (1), for the odometry [m]',
-              0.01, 1.0),
-    ParamSpec('crank_length', LegGeometry.crank_length, 'crank length l_dev of eq. (1) [m]', 0.001, 0.1),
-    ParamSpec('rod_length', LegGeometry.rod_length, 'connecting rod of the crank-slider [m]', 0.002, 0.5),
-    ParamSpec('hip_fore_aft', LegGeometry.hip_fore_aft, 'hips ahead of the body origin, x [m] (REP-103)',
-              -0.5, 0.5),
-    ParamSpec('hip_lateral', LegGeometry.hip_lateral, 'hips beside the body origin, |y| [m] (REP-103)',
-              0.0, 0.5),
+    ParamSpec('robot', '', "robot design YAML the leg geometry is read from ('': the robot's own, "
+              "lls_description's robot.yaml)"),
+    ParamSpec('climbing_design', False, "the design's climbing variant (30 mm crank, 100 mm rod; "
+              'docs/slopes.md)'),
 )
 
 
 def leg_geometry(p: dict) -> LegGeometry:
-    """The LegGeometry of a node's declared parameters (ParameterError naming them if inconsistent)."""
+    """The LegGeometry of a node's robot parameters (ParameterError naming them if the file will not do)."""
     try:
-        return LegGeometry(*(p[spec.name] for spec in GEOMETRY_PARAMETERS))
-    except ValueError as exc:
-        raise ParameterError(f'parameters rest_length, crank_length, rod_length: {exc}') from None
+        return LegGeometry.of_robot(p['robot'], 'climbing' if p['climbing_design'] else None)
+    except (OSError, KeyError, TypeError, ValueError) as exc:
+        raise ParameterError(f"parameters robot = {p['robot']!r}, climbing_design = {p['climbing_design']}: "
+                             f"{exc}") from None

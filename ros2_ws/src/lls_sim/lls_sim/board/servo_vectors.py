@@ -99,7 +99,7 @@ TAG_PERIOD, TAG_STANCE, TAG_SWING, TAG_COMMAND, TAG_CHECKPOINT, TAG_END = b"P", 
 RECORD_SIZE = {TAG_PERIOD: 56, TAG_STANCE: 8 + 104, TAG_SWING: 8 + 56, TAG_COMMAND: 0, TAG_CHECKPOINT: 4}
 
 #: The stored vectors: name -> (kind, value, duration [s]). "level": runner.run(RunConfig(speed=value)) on
-#: config/robot.yaml; "climb": climb._trial_run(ClimbTrial(value [deg], design="climbing")).
+#: lls_description/robot.yaml; "climb": climb._trial_run(ClimbTrial(value [deg], design="climbing")).
 VECTORS: Dict[str, Tuple[str, float, float]] = {
     "level_0.6": ("level", 0.6, 20.0),
     "level_1.0": ("level", 1.0, 20.0),

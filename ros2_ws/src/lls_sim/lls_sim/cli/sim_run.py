@@ -141,7 +141,7 @@ def _sweep_arguments(parser, out: str, what: str) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls_sim_run", description="Distributed-mass MuJoCo LLS runner, standalone.")
-    p.add_argument("--robot", default=None, help="robot design YAML (default: config/robot.yaml)")
+    p.add_argument("--robot", default=None, help="robot design YAML (default: lls_description/robot.yaml)")
     p.add_argument("--motors", default=None, help="motors YAML (default: config/motors.yaml)")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="closed-loop run with metrics, figures, verdict, video")
@@ -162,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--friction", type=float, default=None, help="caster friction coefficient override")
     r.add_argument("--incline", type=incline_deg_argument, default=None,
-                   help="tilt of the running plane [deg] in [-90, 90] (docs/slopes.md; default: config/robot.yaml)")
+                   help="tilt of the running plane [deg] in [-90, 90] (docs/slopes.md; default: lls_description/robot.yaml)")
     r.add_argument("--heading", type=_finite_deg, default=None,
                    help="the robot's start from the uphill fall line [deg] (0 uphill, 180 downhill)")
     r.add_argument("--push-time", type=float, default=8.0, help="time of the lateral push [s]")
@@ -199,7 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="running direction from the uphill fall line [deg] (0 up it, 90 across it: the traverse)")
     c.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
     c.add_argument("--design", choices=("robot", "climbing"), default="robot",
-                   help="config/robot.yaml as it is, or the climbing design (30 mm crank, stance yaw hold, the "
+                   help="lls_description/robot.yaml as it is, or the climbing design (30 mm crank, stance yaw hold, the "
                         "climb's stride feedback; up the fall line, at its gait's speed)")
     c.add_argument("--grip-force", type=_grip_force, default=None,
                    help="the claws' grip [N] for these runs (inf: an unbreakable pin; default: the design's)")

@@ -44,7 +44,7 @@ COLUMNS = ("incline_deg", "heading_deg", "speed", "duration", "seed", "failed", 
 MOTOR_COLUMNS = COLUMNS[13:19]
 #: failure text of an incline where the rigid-body model has no gait (no run is made)
 NO_GAIT = "no gait"
-#: the designs a trial runs: config/robot.yaml as it is, or the climbing design on it
+#: the designs a trial runs: lls_description/robot.yaml as it is, or the climbing design on it
 DESIGNS = ("robot", "climbing")
 
 

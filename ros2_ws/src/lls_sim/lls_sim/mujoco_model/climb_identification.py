@@ -1,6 +1,6 @@
 """The climbing design and the identification of its stride feedback on the MuJoCo robot (docs/slopes.md).
 
-The design (:class:`ClimbDesign`): the robot of config/robot.yaml with a 30 mm
+The design (:class:`ClimbDesign`): the robot of lls_description/robot.yaml with a 30 mm
 crank (eq. 1's l_dev, twice the paper's) on a 100 mm rod, running the gait
 at beta_des^TD = 1.04 and delta = 0.4 rad that the rigid-body model finds on
 the incline (lls_sim.rigid_body.stride_feedback.climbing_gait), with the
@@ -38,6 +38,7 @@ from lls_control.climb_feedback import MEASUREMENTS, ClimbFeedback, measurement
 from lls_control.contact_events import EventKind
 from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, turn_model
 from lls_control.stance_yaw_hold import StanceYawReference, YawHoldGains
+from lls_description.leg_geometry import LegGeometry
 
 from .robot_params import RobotDesign
 from .robot_sim import RobotSim
@@ -52,8 +53,8 @@ class ClimbDesign:
     """What the climbing robot changes: crank_length [m] (l_dev), rod_length [m], and its gait's
     beta_des^TD [rad] and touch-down delta [rad] (rigid-body model); yaw_hold: the stance hip's PD."""
 
-    crank_length: float = 0.03
-    rod_length: float = 0.1
+    crank_length: float = field(default_factory=lambda: LegGeometry.of_robot(variant="climbing").crank_length)
+    rod_length: float = field(default_factory=lambda: LegGeometry.of_robot(variant="climbing").rod_length)
     beta_td: float = 1.04
     delta: float = 0.4
     yaw_hold: YawHoldGains = field(default_factory=lambda: YawHoldGains(kp=1.0, kd=0.4))

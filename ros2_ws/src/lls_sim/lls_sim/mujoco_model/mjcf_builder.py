@@ -1,6 +1,6 @@
 """MJCF of the distributed-mass robot, generated from a :class:`RobotDesign`.
 
-Never hand-edit the XML: change the parameters (config/robot.yaml) instead.
+Never hand-edit the XML: change the parameters (lls_description/robot.yaml) instead.
 The robot is first a tree of data (:func:`robot_tree`: bodies, joints, inertials, shapes);
 :func:`build_mjcf` writes it as MJCF, and :mod:`.urdf_builder` writes the same tree as the URDF
 that ``/robot_description`` carries, so the two cannot differ.

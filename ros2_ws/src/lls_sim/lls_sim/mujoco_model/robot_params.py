@@ -26,6 +26,8 @@ from typing import Any, Mapping
 import yaml
 
 from lls_control.conventions import paper_to_ros
+from lls_description.leg_geometry import LegGeometry
+from lls_description.robot_file import ROBOT_FILE
 
 from .sensors import GyroParams
 
@@ -85,9 +87,9 @@ class LegParams:
     :mod:`.crank_slider`.
     """
 
-    rest_length: float = 0.14
-    crank_length: float = 0.015
-    rod_length: float = 0.05
+    rest_length: float = field(default_factory=lambda: LegGeometry.of_robot().rest_length)
+    crank_length: float = field(default_factory=lambda: LegGeometry.of_robot().crank_length)
+    rod_length: float = field(default_factory=lambda: LegGeometry.of_robot().rod_length)
     crank_pivot_offset: float = 0.02
     stiffness: float = 315.0
     damping: float = 1.0
@@ -136,10 +138,10 @@ class LegParams:
 
 @dataclass(frozen=True)
 class HipParams:
-    """Hip (COP) location in the body frame, paper II-C: +-0.06 m lateral, 0.04 m behind."""
+    """Hip (COP) location in the body frame, paper II-C (the design file's, lls_description)."""
 
-    lateral: float = 0.06
-    fore_aft: float = -0.04
+    lateral: float = field(default_factory=lambda: LegGeometry.of_robot().hip_lateral)
+    fore_aft: float = field(default_factory=lambda: LegGeometry.of_robot().hip_fore_aft)
 
     def validate(self, body: BodyParams) -> None:
         _require(math.isfinite(self.lateral) and 0.0 < self.lateral <= body.envelope_lateral / 2,
@@ -289,10 +291,8 @@ class RobotDesign:
             changes[section] = dataclasses.replace(current, **dict(values))
         return dataclasses.replace(self, **changes)
 
-    def leg_geometry(self):
-        """The leg kinematics the host's odometry uses (lls_control.leg_odometry.LegGeometry)."""
-        from lls_control.leg_odometry import LegGeometry
-
+    def leg_geometry(self) -> LegGeometry:
+        """The leg kinematics the host's odometry uses (lls_description.leg_geometry.LegGeometry)."""
         return LegGeometry(self.leg.rest_length, self.leg.crank_length, self.leg.rod_length,
                            self.hips.fore_aft, self.hips.lateral)
 
@@ -358,16 +358,6 @@ class RobotDesign:
             yaml.safe_dump({"robot": data}, fh, sort_keys=False)
 
 
-def default_config_dir() -> Path:
-    """``ros2_ws/src/lls_sim/config`` in a source checkout."""
-    return Path(__file__).resolve().parents[2] / "config"
-
-
 def load_design(path=None) -> RobotDesign:
-    """The design from ``path``, else from config/robot.yaml if present, else the defaults."""
-    if path is None:
-        candidate = default_config_dir() / "robot.yaml"
-        if not candidate.exists():
-            return RobotDesign()
-        path = candidate
-    return RobotDesign.from_yaml(path)
+    """The design from ``path``, else the robot's own (lls_description's robot.yaml)."""
+    return RobotDesign.from_yaml(path or ROBOT_FILE)

@@ -114,7 +114,7 @@ PARAMETERS = (
               -math.pi / 2, math.pi / 2),
     ParamSpec('incline_heading', 0.0, 'MuJoCo: the robot\'s start direction from the uphill fall line [rad] '
               '(0 uphill, pi downhill)', -2 * math.pi, 2 * math.pi),
-    ParamSpec('climb_feedback', '', 'MuJoCo: \'\' (the robot of config/robot.yaml), or the climbing design '
+    ParamSpec('climb_feedback', '', 'MuJoCo: \'\' (the robot of lls_description/robot.yaml), or the climbing design '
               '(30 mm crank, stance yaw hold) started on the climb feedback of its incline: \'packaged\' or a '
               'JSON file of lls_sim_run identify-climb (docs/slopes.md)'),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),

@@ -4,7 +4,7 @@
 
 - publishes ``robot_description`` (std_msgs/String; reliable, transient local, depth 1: latched, as
   robot_state_publisher does): the URDF written from the tree the MuJoCo MJCF is written from, of
-  the design in config/robot.yaml (``robot``: another file; ``climbing_design``: its 30 mm crank
+  the design in lls_description/robot.yaml (``robot``: another file; ``climbing_design``: its 30 mm crank
   and 100 mm rod, as run_stack.sh --climb runs), :mod:`lls_sim.mujoco_model.urdf_builder`;
 - subscribes to ``odom`` (nav_msgs/Odometry: leg_odometry's, once a stance) and publishes
   odom -> base_link on ``tf`` (tf2_msgs/TFMessage) at each one's stamp;
@@ -46,7 +46,7 @@ from lls_control.nodes.qos import TICK_QOS
 from lls_sim.robot_frames import Decimator, PlanarOdometry, RobotFrames, odometry_transform, yaw_of
 
 PARAMETERS = (
-    ParamSpec('robot', '', "robot design YAML the URDF is written from ('': config/robot.yaml, the "
+    ParamSpec('robot', '', "robot design YAML the URDF is written from ('': lls_description/robot.yaml, the "
               "bridge's MuJoCo robot)"),
     ParamSpec('climbing_design', False, 'the climbing design: that robot with a 30 mm crank and a 100 mm rod '
               '(run_stack.sh --climb)'),
@@ -117,7 +117,7 @@ class RobotStateNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f"{self.resolve_topic_name('robot_description')}: the URDF of {len(self.frames.links)} links, "
-            f"{len(self.frames.joints)} joints (design: {self.p['robot'] or 'config/robot.yaml'}"
+            f"{len(self.frames.joints)} joints (design: {self.p['robot'] or 'lls_description/robot.yaml'}"
             f"{', climbing' if self.p['climbing_design'] else ''}); {self.resolve_topic_name('tf')} from "
             f"{self.resolve_topic_name('odom')} and, while it has subscribers, "
             f"{self.resolve_topic_name('joint_states')}")

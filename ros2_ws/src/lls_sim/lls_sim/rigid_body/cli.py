@@ -27,6 +27,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from lls_description.leg_geometry import LegGeometry
+
 from . import paper_reports, planning_reports, slope_reports
 from .gait_table_builder import TABLE_BETA_RANGE
 from .incline import incline_deg_argument
@@ -154,7 +156,9 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("climb-design", parents=[common],
                        help="a longer crank and a stride-level state feedback up a steep slope (docs/slopes.md)")
     s.add_argument("--incline", type=incline_deg_argument, default=10.0, help="uphill incline [deg]")
-    s.add_argument("--crank-length", type=_positive_float, default=0.03, help="eq. (1)'s l_dev [m]")
+    s.add_argument("--crank-length", type=_positive_float,
+                   default=LegGeometry.of_robot(variant="climbing").crank_length,
+                   help="eq. (1)'s l_dev [m] (default: the robot's climbing design, lls_description)")
     s.add_argument("--beta", type=float, default=1.04, help="beta_des^TD [rad]")
     s.add_argument("--delta", type=float, default=0.4, help="heading at touch-down [rad]")
     s.add_argument("--kick", type=float, default=0.02, help="start off the gait by this in v [m/s] and delta [rad]")

@@ -8,10 +8,11 @@ conventions are the defaults.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from lls_control.conventions import CRANK_PHASE_TD
+from lls_description.leg_geometry import LegGeometry
 
 
 def _check_finite(owner: str, name: str, value) -> float:
@@ -59,17 +60,18 @@ class LLSParams:
     m [kg], I [kg m^2] yaw inertia about the COM, k [N/m] leg stiffness,
     c [kg/s] leg damping, l0 [m] nominal rest length, l_dev [m] crank length
     (eq. 1 amplitude), d1 [m] lateral hip offset magnitude, d2 [m] fore-aft
-    hip offset (negative = behind the COM).  Defaults: Section IV-A.
+    hip offset (negative = behind the COM).  Defaults: Section IV-A; the geometry (l0, l_dev, d1, d2)
+    from the robot's design file (lls_description).
     """
 
     m: float = 1.5
     I: float = 0.00894
     k: float = 315.0
     c: float = 1.0
-    l0: float = 0.14
-    l_dev: float = 0.015
-    d1: float = 0.06
-    d2: float = -0.04
+    l0: float = field(default_factory=lambda: LegGeometry.of_robot().rest_length)
+    l_dev: float = field(default_factory=lambda: LegGeometry.of_robot().crank_length)
+    d1: float = field(default_factory=lambda: LegGeometry.of_robot().hip_lateral)
+    d2: float = field(default_factory=lambda: LegGeometry.of_robot().hip_fore_aft)
 
     def __post_init__(self) -> None:
         for name in ("m", "I", "k", "l0"):

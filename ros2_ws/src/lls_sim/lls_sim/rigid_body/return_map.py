@@ -104,7 +104,7 @@ class ReturnMap:
         if method not in DEFAULT_STEPS:
             raise ValueError(f"method must be one of {sorted(DEFAULT_STEPS)}, got {method!r}")
         if step is None:
-            step = DEFAULT_STEPS[method] * (params.l0 / 0.14) ** 0.5 
+            step = DEFAULT_STEPS[method] * (params.l0 / SECTION_IV_A.l0) ** 0.5   # tuned on Section IV-A's leg
         if not (step > 0.0):
             raise ValueError(f"integration step must be > 0 s, got {step!r}")
         if mirrored and not incline.along_fall_line:

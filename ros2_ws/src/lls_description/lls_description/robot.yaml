@@ -1,4 +1,6 @@
-# Design of the distributed-mass LLS robot (read by lls_sim.mujoco_model.robot_params.load_design).
+# The LLS robot's one description (lls_description): every dimension of the robot is read from this
+# file: the host's nodes and the board's CONFIG (lls_description.LegGeometry), the MuJoCo robot, its
+# MJCF and URDF (lls_sim.mujoco_model.robot_params.load_design), the rigid-body model.
 # SI units, radians; REP-103 body frame (x forward, y left).  The MJCF is generated from this
 # file; the rigid-body model reads the same values via RobotDesign.to_lls_params().
 # Paper values: total mass 1.5 kg, body inertia 0.00894 kg m^2, hips (+-0.06, -0.04) m,
@@ -60,3 +62,10 @@ robot:
   # the robot's weight, 1.5 kg x 9.81 m/s^2, until a pull test of the real foot gives it. .inf: never slips.
   claws:
     grip_force: 14.7
+# The climbing design (docs/slopes.md): the same robot with a 30 mm crank on a 100 mm rod. Only what
+# it changes; lls_description.LegGeometry.of_robot(variant="climbing"), lls_sim's ClimbDesign.
+variants:
+  climbing:
+    leg:
+      crank_length: 0.03
+      rod_length: 0.1
