@@ -11,7 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
-        (f'share/{PACKAGE}/config', ['lls_description/robot.yaml']),
+        (f'share/{PACKAGE}/config', ['lls_description/robot.yaml', 'lls_description/motors.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -229,7 +229,7 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
     envelope at the period's start, independently of the actuator parameters.
     """
     from lls_control.impedance import impedance_torque
-    from lls_sim.mujoco_model.motors import MotorArray
+    from lls_description.motors import MotorArray
 
     sim = RobotSim()
     sim.reset(state=InitialState.from_gait(FIG7_GAIT))

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lls_sim.mujoco_model.mjcf_builder import rotor_split
-from lls_sim.mujoco_model.motors import DCMotor, DriveLimits, GearedMotor, Gearhead, load_motors
+from lls_description.motors import DCMotor, DriveLimits, GearedMotor, Gearhead, load_motors
 
 
 @pytest.fixture(scope="module")

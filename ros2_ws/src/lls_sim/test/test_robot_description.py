@@ -13,7 +13,7 @@ import pytest
 
 from lls_sim.mujoco_model.climb_identification import ClimbDesign
 from lls_sim.mujoco_model.mjcf_builder import build_mjcf, robot_tree
-from lls_sim.mujoco_model.motors import load_motors
+from lls_description.motors import load_motors
 from lls_sim.mujoco_model.robot_params import RobotDesign, load_design
 from lls_sim.mujoco_model.urdf_builder import build_urdf
 from lls_sim.robot_frames import (Decimator, PlanarOdometry, RobotFrames, odometry_transform,

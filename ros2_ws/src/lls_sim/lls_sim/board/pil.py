@@ -450,7 +450,7 @@ class PilHarness:
 
     def __init__(self, config: PilConfig = PilConfig(), log: Callable[[str], None] = print):
         from lls_control.gait_table import GaitTable
-        from lls_sim.mujoco_model.motors import load_motors
+        from lls_description.motors import load_motors
         from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 
         from .emulator import TruthLog

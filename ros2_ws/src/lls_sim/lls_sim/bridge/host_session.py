@@ -481,7 +481,7 @@ def _key(plan: Plan) -> Tuple[str, str]:
 def board_config(servo: ServoConfig, params: SessionParams = SessionParams(), encoder=None, motors=None,
                  drive=None) -> Config:
     """The CONFIG message for the robot's motors (channel order MOTOR_NAMES) and its leg servo."""
-    from lls_sim.mujoco_model.motors import DriveLimits, load_motors
+    from lls_description.motors import DriveLimits, load_motors
     from lls_sim.mujoco_model.sensors import EncoderParams
 
     from lls_sim.board.protocol import MOTOR_NAMES, MotorConfig

@@ -29,7 +29,7 @@ from typing import Optional, Sequence
 
 from lls_sim.cli import sweeps
 from lls_sim.mujoco_model.metrics import step_metrics
-from lls_sim.mujoco_model.motors import load_motors
+from lls_description.motors import load_motors
 from lls_sim.mujoco_model.robot_params import load_design
 from lls_sim.mujoco_model.run_outputs import summary_lines, write_figures
 from lls_sim.mujoco_model.runner import PushSpec, RunConfig, run
@@ -142,7 +142,7 @@ def _sweep_arguments(parser, out: str, what: str) -> None:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="lls_sim_run", description="Distributed-mass MuJoCo LLS runner, standalone.")
     p.add_argument("--robot", default=None, help="robot design YAML (default: lls_description/robot.yaml)")
-    p.add_argument("--motors", default=None, help="motors YAML (default: config/motors.yaml)")
+    p.add_argument("--motors", default=None, help="motors YAML (default: lls_description/motors.yaml)")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="closed-loop run with metrics, figures, verdict, video")
     r.add_argument("--speed", type=float, default=1.0, help="desired speed [m/s] (gait-table lookup)")

@@ -9,7 +9,7 @@ import math
 import sys
 from pathlib import Path
 
-from lls_sim.mujoco_model.motors import load_motors
+from lls_description.motors import load_motors
 from lls_sim.mujoco_model.robot_params import load_design
 
 

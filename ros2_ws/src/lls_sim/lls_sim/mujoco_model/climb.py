@@ -93,7 +93,7 @@ def _trial_run(trial: ClimbTrial):
 def run_climb_trial(trial: ClimbTrial) -> tuple:
     """The CSV row (COLUMNS) of one trial."""
     from .metrics import steady_gait, step_metrics
-    from .motors import load_motors
+    from lls_description.motors import load_motors
     from .plots import motor_verdict
 
     alpha, heading = math.radians(trial.incline_deg), math.radians(trial.heading_deg)

@@ -48,7 +48,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
-from .motors import MotorSet
+from lls_description.motors import MotorSet
 from .robot_params import RobotDesign
 
 SIDES = ("left", "right")

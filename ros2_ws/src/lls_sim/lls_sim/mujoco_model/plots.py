@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 
 from lls_control.contact_events import EventKind  # noqa: E402
 
-from .motors import RPM_PER_RAD_S, GearedMotor, MotorSet  # noqa: E402
+from lls_description.motors import RPM_PER_RAD_S, GearedMotor, MotorSet  # noqa: E402
 
 
 def steady_stride_window(result, strides_from_end: int = 2) -> tuple[float, float]:

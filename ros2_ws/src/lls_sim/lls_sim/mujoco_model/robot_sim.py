@@ -37,7 +37,7 @@ from lls_plant import plant_library as pl
 from .crank_slider import CrankSlider
 from .foot_pin import ClawGrip, FootPin, GripLoss, StanceSwitch, StanceSwitchParams, StanceTransition
 from .mjcf_builder import SIDES, build_model
-from .motors import MotorArray, MotorSet, load_motors
+from lls_description.motors import MotorArray, MotorSet, load_motors
 from .robot_params import RobotDesign
 from .sensors import EncoderParams, GroundTruth, JointEncoders, SensorReading, TruthSample, YawRateGyro
 

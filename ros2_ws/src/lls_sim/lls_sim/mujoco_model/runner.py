@@ -44,7 +44,7 @@ from lls_control.hip_servo import SwingGains
 from lls_control.yaw_rate_command import YawRateCommand, YawRateLimits
 from lls_plant import plant_library as pl
 
-from .motors import MotorSet
+from lls_description.motors import MotorSet
 from .robot_params import RobotDesign, TerrainParams
 from .robot_sim import JOINT_NAMES, InitialState, RobotSim
 

@@ -23,7 +23,7 @@ import math
 import xml.etree.ElementTree as ET
 
 from .mjcf_builder import Body, Geom, _f, _vec, robot_tree
-from .motors import MotorSet
+from lls_description.motors import MotorSet
 from .robot_params import RobotDesign
 
 #: The URDF joint type of an MJCF joint: (type, limited) -> URDF type.

@@ -69,7 +69,7 @@ DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliabili
 def robot_model(p: dict):
     """(URDF text, RobotFrames) of the node's parameters (ParameterError naming them)."""
     from lls_sim.mujoco_model.mjcf_builder import robot_tree
-    from lls_sim.mujoco_model.motors import load_motors
+    from lls_description.motors import load_motors
     from lls_sim.mujoco_model.robot_params import load_design
     from lls_sim.mujoco_model.urdf_builder import build_urdf
     try:

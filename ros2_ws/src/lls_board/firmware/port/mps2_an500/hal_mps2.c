@@ -98,7 +98,7 @@
 #define PRIO_SYSTICK 0x80u
 
 /* The reference port's current limit [A]: the robot's drive limit
- * (lls_sim.mujoco_model.motors.DriveLimits.current, paper V-D), which the
+ * (lls_description.motors.DriveLimits.current, paper V-D), which the
  * host's CONFIG also sends; a lower one here would cut the gait's peaks. */
 #define MPS2_MOTOR_CURRENT_LIMIT_A 12.0
 

@@ -1,5 +1,5 @@
 # Actuators of one leg of the LLS runner (paper V-A, Fig. 10) and the drive board (V-D).
-# Read by lls_sim.mujoco_model.motors.load_motors().  SI units: N m, A, V, ohm,
+# Read by lls_description.motors.load_motors().  SI units: N m, A, V, ohm,
 # kg m^2 (1 g cm^2 = 1e-7 kg m^2), kg; speeds in rpm where the key says so.
 #
 # Choice: maxon RE 25 (25 mm, graphite brushes, 20 W, 24 V winding, order

@@ -15,7 +15,7 @@ N^2 (J_rotor + J_gear) is added to the joint as MuJoCo ``armature``.
 The continuous operating region of the datasheet is |tau_m| <= nominal torque
 (max. continuous torque) and speed <= the gearhead's max. continuous input speed
 (and the motor's max. permissible speed).  Datasheet values are read from
-``config/motors.yaml``; see there for part numbers and sources.
+``lls_description/motors.yaml``; see there for part numbers and sources.
 """
 from __future__ import annotations
 
@@ -252,11 +252,12 @@ def motors_from_dict(data: Mapping[str, Any]) -> MotorSet:
 
 
 def default_motors_path() -> Path:
-    return Path(__file__).resolve().parents[2] / "config" / "motors.yaml"
+    """The robot's motors: motors.yaml, installed with this package."""
+    return Path(__file__).resolve().parent / "motors.yaml"
 
 
 def load_motors(path=None) -> MotorSet:
-    """Motor set from ``path`` (default: the package's config/motors.yaml)."""
+    """Motor set from ``path`` (default: the robot's, lls_description/motors.yaml)."""
     path = Path(path) if path is not None else default_motors_path()
     with path.open() as fh:
         # libyaml's safe loader where PyYAML has it: the same data, a tenth of the time (each RobotSim loads it)
