@@ -204,14 +204,15 @@ def make_backend(p: dict, logger):
         raise ParameterError("parameter 'port' is empty: the serial backend needs the board's device")
     from lls_control.gait_planner import initial_gait
     from lls_control.gait_table import GaitTable
+    from lls_control.leg_servo import ServoConfig
     from lls_control.speed_regulator import SpeedLoopParams
     from lls_sim.bridge.host_session import SessionParams
     from lls_sim.bridge.link import LinkParams
-    from lls_sim.mujoco_model.robot_params import RobotDesign
-    from lls_sim.mujoco_model.runner import ControllerConfig
     loop = SpeedLoopParams()
     gait = initial_gait(GaitTable.default(), min(max(p['speed'], loop.low), loop.high), loop)
-    servo = ControllerConfig().servo_config(RobotDesign(), gait)     # sent once in CONFIG
+    # Sent once in CONFIG: the robot's eq. (1) geometry (lls_description), the servo's default gains, and
+    # the first prediction of a stance's duration (the board then measures it), the packaged table's.
+    servo = ServoConfig(step_period=gait.step_period)
     params = SessionParams(watchdog=p['board_watchdog'], state_decimation=decimation,
                            link=LinkParams(silence_timeout=p['link_timeout'],
                                            nominal_period=decimation * CONTROL_PERIOD))
