@@ -39,3 +39,15 @@ def packaged(name: str) -> Iterator[Path]:
     """The path of ``lls_control/data/<name>``, the file shipped with the package."""
     with resources.as_file(resources.files("lls_control").joinpath("data", name)) as path:
         yield path
+
+
+def write_rows(path, columns: Sequence[str], rows, comment: str = "") -> None:
+    """Write a table :func:`read_rows` reads: ``comment``'s lines as '#' lines, the header, the rows."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        for line in comment.splitlines():
+            fh.write(f"# {line}\n")
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        writer.writerows(rows)

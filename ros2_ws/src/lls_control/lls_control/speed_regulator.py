@@ -27,19 +27,30 @@ is kept.
 """
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Dict, Optional, Tuple
 
 import numpy as np
 
-#: The ratio of the rigid-body table's speed to the MuJoCo robot's, at each commanded speed, as the
-#: loop learnt it in 40 s runs (2026-12-19, with the heading hold; ``lls_sim_run speeds``;
-#: docs/speed_range.md).
-MUJOCO_FEEDFORWARD: Tuple[Tuple[float, float], ...] = (
-    (0.6, 1.138), (0.65, 1.117), (0.7, 1.103), (0.8, 1.079), (0.9, 1.075), (1.0, 1.082), (1.1, 1.082),
-    (1.2, 1.086), (1.3, 1.088), (1.4, 1.091))
+from lls_control.csv_tables import packaged, read_rows, write_rows
+
+FEEDFORWARD_COLUMNS = ("speed", "ratio")
+
+
+@functools.lru_cache(maxsize=1)
+def measured_feedforward() -> Tuple[Tuple[float, float], ...]:
+    """The ratio of the rigid-body table's speed to the MuJoCo robot's at each commanded speed, as the loop
+    learnt it on the robot: ``lls_control/data/speed_feedforward.csv``, with the command that remakes it."""
+    with packaged("speed_feedforward.csv") as path:
+        return tuple((v, r) for v, r in read_rows(path, FEEDFORWARD_COLUMNS, "speed feed-forward table"))
+
+
+def write_feedforward(path, points, comment: str) -> None:
+    """((speed, ratio), ...) as the feed-forward table, after ``comment`` (its '#' lines)."""
+    write_rows(path, FEEDFORWARD_COLUMNS, [(f"{v:g}", f"{r:.3f}") for v, r in points], comment)
 
 
 #: A change of the table speed [m/s] from one stance to the next above this is a change of gait (the
@@ -60,7 +71,7 @@ class SpeedLoopParams:
     settle_stances: the first stances of a run, and those after each change of the table speed,
     teach nothing (the robot settles from its start state or lags the new gait); feedforward: ((speed [m/s], ratio), ...) by increasing speed, the
     ratio expected at each commanded speed (interpolated, held beyond the ends; the MuJoCo robot's,
-    measured with this loop: ``lls_sim_run speeds``); max_lead [m/s]: the gait moves towards a new
+    measured with this loop: data/speed_feedforward.csv, :func:`measured_feedforward`); max_lead [m/s]: the gait moves towards a new
     command only while the robot's last stride is within this of the speed the gait in force should
     give (a ramp the robot can follow: a gait that left the robot behind in a deceleration stalled it)."""
 
@@ -70,7 +81,7 @@ class SpeedLoopParams:
     max_scale_error: float = 0.3
     settle_stances: int = 8
     max_lead: float = 0.08
-    feedforward: Tuple[Tuple[float, float], ...] = MUJOCO_FEEDFORWARD
+    feedforward: Tuple[Tuple[float, float], ...] = field(default_factory=measured_feedforward)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.low) and math.isfinite(self.high) and 0.0 < self.low < self.high):

@@ -149,3 +149,28 @@ def test_the_steps_command_refuses_an_unpaired_speed(tmp_path, capsys):
     assert main(["steps", "--steps", "1.0", "1.3", "0.9", "--out", str(tmp_path)]) == 2
     assert "pairs of speeds" in capsys.readouterr().err
     assert not (tmp_path / "speed_steps.csv").exists()
+
+
+def test_the_learnt_ratios_are_written_as_the_loops_feedforward_and_read_back(tmp_path):
+    from lls_control.speed_regulator import FEEDFORWARD_COLUMNS, SpeedLoopParams
+    from lls_control.csv_tables import read_rows
+    from lls_sim.mujoco_model.speed_sweep import SpeedRow, write_learnt_feedforward
+
+    rows = [SpeedRow(1.0, "robot", False, "", 40.0, 1.0, 120, 1.0824), SpeedRow(0.6, "robot", False, "", 40.0,
+                                                                                0.6, 90, 1.1381),
+            SpeedRow(0.8, "robot", True, "fell", 3.0, 0.2, 5, 1.5),               # a fall teaches nothing
+            SpeedRow(0.7, "paper", False, "", 40.0, 0.7, 100, 1.2)]              # nor the paper's gains
+    path = tmp_path / "ff.csv"
+    write_learnt_feedforward(path, rows, 40.0, [0.6, 0.8, 1.0])
+    text = path.read_text()
+    assert "--duration 40 --speeds 0.6 0.8 1 --write-feedforward FILE" in text
+    assert read_rows(path, FEEDFORWARD_COLUMNS, "test") == [[0.6, 1.138], [1.0, 1.082]]
+    params = SpeedLoopParams(feedforward=[tuple(r) for r in read_rows(path, FEEDFORWARD_COLUMNS, "test")])
+    assert params.feedforward_ratio(0.8) == pytest.approx((1.138 + 1.082) / 2)
+
+
+def test_the_packaged_feedforward_is_the_loops_default():
+    from lls_control.speed_regulator import SpeedLoopParams
+
+    ff = SpeedLoopParams().feedforward
+    assert ff[0] == (0.6, 1.138) and ff[-1] == (1.4, 1.091) and len(ff) == 10

@@ -173,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--gains", nargs="+", choices=("robot", "paper"), default=["robot", "paper"],
                    help="robot: the gains scheduled by speed; paper: the fixed (0.18, -0.02)")
     s.add_argument("--duration", type=_positive, default=60.0, help="robot time per run [s]")
+    s.add_argument("--write-feedforward", metavar="CSV", default=None,
+                   help="write the loop ratios learnt with the robot's gains as the speed loop's feed-forward "
+                        "(lls_control/data/speed_feedforward.csv)")
     _sweep_arguments(s, "out/speeds", "speed_range.csv (resumed) and .png")
     s.set_defaults(func=sweeps.cmd_speeds)
     t = sub.add_parser("steps", help="speed steps: strides to settle after a step of the command (figure + CSV)")

@@ -43,6 +43,11 @@ def cmd_speeds(args) -> int:
         print(line)
     path = speed_range_figure(rows, out / "speed_range.png")
     print(f"wrote {out / 'speed_range.csv'} and {path}")
+    if args.write_feedforward:
+        from lls_sim.mujoco_model.speed_sweep import write_learnt_feedforward
+
+        write_learnt_feedforward(args.write_feedforward, rows, args.duration, args.speeds)
+        print(f"wrote {args.write_feedforward}")
     return 0
 
 

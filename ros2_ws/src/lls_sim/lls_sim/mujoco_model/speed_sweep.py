@@ -109,3 +109,18 @@ def summary_lines(rows: Sequence[SpeedRow]) -> list:
         lines.append(f"{g} gains: {len(ok)} of {len(mine)} speeds without a fall, worst |mean speed / "
                      f"command - 1| of those {100 * worst:.2f} %; fell: {fell}")
     return lines
+
+
+def write_learnt_feedforward(path, rows, duration: float, speeds) -> None:
+    """The loop ratios learnt with the robot's gains (runs that did not fall) as the speed loop's
+    feed-forward table (lls_control.speed_regulator.measured_feedforward reads it)."""
+    from lls_control.speed_regulator import write_feedforward
+
+    points = sorted((r.commanded, r.loop_ratio) for r in rows if r.gains == "robot" and not r.failed)
+    if not points:
+        raise ValueError("no run with the robot's gains finished: nothing to write")
+    command = ("ros2 run lls_sim lls_sim_run speeds --gains robot --duration "
+               f"{duration:g} --speeds {' '.join(f'{v:g}' for v in speeds)} --write-feedforward FILE")
+    write_feedforward(path, points, "The ratio of the rigid-body gait table's speed to the MuJoCo robot's at each "
+                      "commanded speed [m/s],\nas the speed loop learnt it (docs/speed_range.md). The speed "
+                      "loop's feed-forward\n(lls_control.speed_regulator). Written by:\n  " + command)
