@@ -50,7 +50,7 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
-from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, StanceOdometry, turn_model
+from lls_control.leg_odometry import LegOdometry, StanceOdometry, measured_stance_turn, turn_model
 from lls_description.leg_geometry import LegGeometry
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
@@ -125,7 +125,7 @@ class GaitPlanner:
         self.ramp = ramp
         self.params = params
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
-        self.odometry = LegOdometry(geometry, turn_model(MUJOCO_STANCE_TURN))
+        self.odometry = LegOdometry(geometry, turn_model(measured_stance_turn()))
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
         self.transition = SpeedTransition(self.regulator.commanded, transition)
         self.heading = HeadingHold(heading)

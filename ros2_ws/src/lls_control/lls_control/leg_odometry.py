@@ -24,7 +24,7 @@ What it cannot observe
   speed 5-8 % low (docs/odometry.md). Without a gyro a model of the steady
   gait's turn at the measured touch-down angle is used instead
   (``nominal_turn``): the MuJoCo robot's, measured with its gyro
-  (:data:`MUJOCO_STANCE_TURN`), or the rigid-body gait table's
+  (:func:`measured_stance_turn`), or the rigid-body gait table's
   (:func:`rigid_body_turn`). It holds near the steady gait, not in a transient.
 * **Heading** without a gyro: nothing measures the body's yaw in the world.
   The pose's yaw is then the sum of the nominal swings (zero over a stride),
@@ -38,6 +38,7 @@ estimate and is counted in :attr:`LegOdometry.missed`, with the reason in
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -46,6 +47,7 @@ import numpy as np
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, other_side
+from lls_control.csv_tables import packaged, read_rows, write_rows
 from lls_description.leg_geometry import LegGeometry
 
 
@@ -78,11 +80,22 @@ def stance_displacement(geometry: LegGeometry, touchdown: LegEvent, liftoff: Leg
     return x0 - (c * x1 - s * y1), y0 - (s * x1 + c * y1)
 
 
-#: The MuJoCo robot's turn per stance [rad] (magnitude; left stances turn left) against its touch-down
-#: angle beta^TD [rad], measured with its gyro over 0.6-1.4 m/s (2026-12-18, docs/odometry.md). The
-#: rigid-body model's (-2 theta of the gait table) is 0.86-1.77 times smaller at the same angle.
-MUJOCO_STANCE_TURN = ((0.930, 0.0450), (1.011, 0.0455), (1.038, 0.0468), (1.064, 0.0521), (1.093, 0.0545),
-                      (1.128, 0.0553), (1.166, 0.0590))
+STANCE_TURN_COLUMNS = ("beta_td", "turn")
+
+
+@functools.lru_cache(maxsize=1)
+def measured_stance_turn() -> tuple:
+    """The MuJoCo robot's turn per stance [rad] (magnitude; left stances turn left) against its touch-down
+    angle beta^TD [rad], measured with its gyro over 0.6-1.4 m/s: ``lls_control/data/stance_turn.csv``,
+    with the command that remakes it (docs/odometry.md). The rigid-body model's (-2 theta of the gait
+    table) is 0.86-1.77 times smaller at the same angle."""
+    with packaged("stance_turn.csv") as path:
+        return tuple((b, t) for b, t in read_rows(path, STANCE_TURN_COLUMNS, "stance turn table"))
+
+
+def write_stance_turn(path, points, comment: str) -> None:
+    """((beta^TD, turn), ...) as the stance turn table, after ``comment`` (its '#' lines)."""
+    write_rows(path, STANCE_TURN_COLUMNS, [(f"{b:.3f}", f"{t:.4f}") for b, t in points], comment)
 
 
 def turn_model(points) -> Callable[[float], float]:
@@ -152,7 +165,7 @@ class LegOdometry:
 
     The pose starts at (0, 0, 0) in the odom frame (REP-105: the body frame at the first stance).
     ``nominal_turn(beta_td)``: the steady gait's turn per stance [rad] at a touch-down angle (e.g.
-    ``turn_model(MUJOCO_STANCE_TURN)``), for the body's turn when the events carry no gyro yaw (a
+    ``turn_model(measured_stance_turn())``), for the body's turn when the events carry no gyro yaw (a
     left stance turns left); None: no turn is assumed (5-8 % low on the MuJoCo robot).
     """
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lls_control.contact_events import EventKind
-from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, turn_model
+from lls_control.leg_odometry import LegOdometry, measured_stance_turn, turn_model
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_sim.mujoco_model.crank_slider import CrankSlider
 from lls_sim.mujoco_model.metrics import steady_gait
@@ -26,7 +26,7 @@ def ground_truth_distance(result, t0, t1):
 
 def replay_odometry(result):
     """The leg odometry over the run's events (those the planner saw), as the leg_odometry node runs it."""
-    odo = LegOdometry(RobotDesign().leg_geometry(), turn_model(MUJOCO_STANCE_TURN))
+    odo = LegOdometry(RobotDesign().leg_geometry(), turn_model(measured_stance_turn()))
     stances = [s for s in (odo.on_event(e) for e in result.events) if s is not None]
     return odo, stances
 
@@ -174,3 +174,26 @@ def test_the_packaged_feedforward_is_the_loops_default():
 
     ff = SpeedLoopParams().feedforward
     assert ff[0] == (0.6, 1.138) and ff[-1] == (1.4, 1.091) and len(ff) == 10
+
+
+def test_the_stance_turn_is_the_gyro_yaw_change_of_the_last_stances_and_round_trips_through_its_table(tmp_path):
+    from types import SimpleNamespace
+
+    from lls_control.contact_events import EventKind, LegEvent
+    from lls_control.leg_odometry import STANCE_TURN_COLUMNS, write_stance_turn
+    from lls_control.csv_tables import read_rows
+    from lls_sim.mujoco_model.stance_turn import stance_turns
+
+    events = []
+    for k in range(6):                        # left stances turn left (+), right ones right (-): |0.05|
+        side = ("left", "right")[k % 2]
+        sign = 1.0 if side == "left" else -1.0
+        hip = sign * 1.0                       # beta^TD = 1.0 rad on either side (hip angle = side sign x beta)
+        events += [LegEvent(EventKind.TOUCHDOWN, side, 0.16 * k, hip, k, yaw=0.0),
+                   LegEvent(EventKind.LIFTOFF, side, 0.16 * k + 0.15, -hip, k, yaw=sign * (0.04 + 0.01 * (k >= 2)))]
+    beta, turn = stance_turns(SimpleNamespace(events=events), 4)
+    assert beta == pytest.approx(1.0) and turn == pytest.approx(0.05)
+    with pytest.raises(ValueError, match="6 stances with a gyro yaw, fewer than 7"):
+        stance_turns(SimpleNamespace(events=events), 7)
+    write_stance_turn(tmp_path / "turn.csv", [(1.0, 0.05), (1.1, 0.055)], "made by a test")
+    assert read_rows(tmp_path / "turn.csv", STANCE_TURN_COLUMNS, "t") == [[1.0, 0.05], [1.1, 0.055]]

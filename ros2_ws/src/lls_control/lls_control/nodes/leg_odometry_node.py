@@ -26,7 +26,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from lls_control.gait_table import GaitTable
-from lls_control.leg_odometry import MUJOCO_STANCE_TURN, LegOdometry, StanceOdometry, rigid_body_turn, turn_model
+from lls_control.leg_odometry import LegOdometry, StanceOdometry, measured_stance_turn, rigid_body_turn, turn_model
 from lls_control.nodes.conversions import leg_event_of, stamp_of, yaw_quaternion
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
@@ -56,7 +56,7 @@ class LegOdometryNode(Node):
         self.p = declare_parameters(self, PARAMETERS)
         geometry = leg_geometry(self.p)
         if self.p['turn_model'] == 'mujoco':
-            turn = turn_model(MUJOCO_STANCE_TURN)
+            turn = turn_model(measured_stance_turn())
         else:
             turn = rigid_body_turn(GaitTable.from_csv(self.p['gait_table']) if self.p['gait_table']
                                    else GaitTable.default())

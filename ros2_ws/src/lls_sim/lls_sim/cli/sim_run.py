@@ -225,6 +225,14 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--speed", type=float, default=1.0)
     f.add_argument("--out", default="out")
     f.set_defaults(func=sweeps.cmd_friction)
+    st = sub.add_parser("stance-turn", help="the robot's turn per stance against beta^TD, from its gyro (the "
+                        "odometry's turn without a gyro)")
+    st.add_argument("--speeds", type=_positive, nargs="+", default=[1.4, 1.1, 1.0, 0.9, 0.8, 0.7, 0.6])
+    st.add_argument("--duration", type=_positive, default=20.0, help="robot time per run [s]")
+    st.add_argument("--stances", type=int, default=40, help="the last stances of each run averaged")
+    st.add_argument("--write", metavar="CSV", default=None,
+                    help="write the table (lls_control/data/stance_turn.csv)")
+    st.set_defaults(func=sweeps.cmd_stance_turn)
     m = sub.add_parser("mjcf", help="print the generated MJCF")
     m.set_defaults(func=cmd_mjcf)
     return p

@@ -1,4 +1,4 @@
-"""``lls_sim_run``'s sweeps: speeds, steps, turn-range, climb, identify-climb, basin, friction.
+"""``lls_sim_run``'s sweeps: speeds, steps, turn-range, climb, identify-climb, basin, friction, stance-turn.
 
 Each is a call into its library (``lls_sim.mujoco_model``, ``lls_sim.basin``) and the lines it prints;
 the parser is in :mod:`lls_sim.cli.sim_run`.
@@ -148,3 +148,20 @@ def cmd_basin(args) -> int:
           f"{out / 'basin_95.md'}, {path}")
     return 0
 
+
+def cmd_stance_turn(args) -> int:
+    from lls_control.leg_odometry import write_stance_turn
+    from lls_sim.mujoco_model.stance_turn import measure_stance_turn
+
+    points = measure_stance_turn(args.speeds, args.duration, args.stances)
+    for beta, turn in points:
+        print(f"beta_td {beta:.3f} rad: {turn:.4f} rad of yaw per stance")
+    if args.write:
+        command = (f"ros2 run lls_sim lls_sim_run stance-turn --speeds {' '.join(f'{v:g}' for v in args.speeds)} "
+                   f"--duration {args.duration:g} --stances {args.stances} --write FILE")
+        write_stance_turn(args.write, points, "The MuJoCo robot's turn per stance [rad] (magnitude; a left stance "
+                          "turns left) against its touch-down\nangle beta^TD [rad], from its gyro in straight "
+                          "runs: the leg odometry's turn when the events carry\nno gyro yaw "
+                          "(docs/odometry.md). Written by:\n  " + command)
+        print(f"wrote {args.write}")
+    return 0
