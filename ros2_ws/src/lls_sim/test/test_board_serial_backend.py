@@ -197,3 +197,22 @@ def test_low_latency_is_asked_for_and_a_pty_that_refuses_it_still_opens(board):
         assert port.is_open and port.low_latency.startswith('not supported by this port')
     finally:
         port.close()
+
+
+def test_the_board_time_and_fault_wait_for_the_reader_that_feeds_the_board_clock(backend):
+    """Read from the node's thread while the reader thread updates the board clock: each read takes the
+    lock the reader holds (a PIL run once died on 'deque mutated during iteration' without it)."""
+    import threading
+
+    got = {}
+    with backend.lock:                                   # as the reader holds it while it takes in frames
+        readers = [threading.Thread(target=lambda name=name: got.setdefault(name, getattr(backend, name)))
+                   for name in ('time', 'fault')]
+        for reader in readers:
+            reader.start()
+        for reader in readers:
+            reader.join(timeout=0.2)
+        assert got == {}                                 # both wait for the lock
+    for reader in readers:
+        reader.join(timeout=5.0)
+    assert set(got) == {'time', 'fault'} and got['time'] > 0.0

@@ -254,8 +254,11 @@ class SerialBackend(Backend):
     # ------------------------------------------------------------ Backend
     @property
     def time(self) -> float:
-        """ROS time [s] of the board's latest STATE."""
-        return self.session.time + self.ros_offset
+        """ROS time [s] of the board's latest STATE (under the lock: the reader thread feeds the board
+        clock, whose estimate iterates the frames it holds; a PIL run once died on 'deque mutated during
+        iteration' reading it without)."""
+        with self.lock:
+            return self.session.time + self.ros_offset
 
     def load_plan(self, plan: Plan) -> None:
         with self.lock:
@@ -310,7 +313,8 @@ class SerialBackend(Backend):
 
     @property
     def fault(self) -> str:
-        return self.session.fault
+        with self.lock:
+            return self.session.fault
 
     def health(self) -> Dict[str, str]:
         with self.lock:
