@@ -338,14 +338,16 @@ def test_a_stalled_controller_is_named_late_in_lockstep(processes, ros_env, tmp_
     assert proc.poll() is None            # a late node is waited for, not a crash
 
 
-def realtime_run(processes, env, log_dir, pause=None, duration='12'):
-    """A real-time run; ``pause`` = (node, seconds after arming, stopped for [s]) SIGSTOPs that node."""
+def realtime_run(processes, env, log_dir, pauses=(), duration='12'):
+    """A real-time run; each of ``pauses`` = (node, seconds after arming, stopped for [s]) SIGSTOPs that
+    node then, in the order given."""
     proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(log_dir), '--mode', 'realtime',
                                          '--duration', duration], env)
-    if pause is not None:
-        name, after, length = pause
+    if pauses:
         wait_for_line(log_dir / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
-        time.sleep(after)
+        armed = time.monotonic()
+    for name, after, length in pauses:
+        time.sleep(max(0.0, armed + after - time.monotonic()))
         pid = int(re.search(rf'started {name} \(pid (\d+)', processes.logs()['run_stack']).group(1))
         os.kill(pid, signal.SIGSTOP)
         time.sleep(length)
@@ -404,17 +406,18 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
     assert got.stdout.strip() == 'Double value is: 7.0', got
 
 
-@pytest.mark.parametrize('node', ['leg_angle_planner', 'swing_controller'])
-def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(processes, ros_env, tmp_path, node):
-    code, summary = realtime_run(processes, ros_env, tmp_path, pause=(node, 3.0, 0.1), duration='9')
+def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(processes, ros_env, tmp_path):
+    """The planner stopped for 100 ms, then the swing controller: no safe stop, the gait goes on."""
+    code, summary = realtime_run(processes, ros_env, tmp_path, duration='10',
+                                 pauses=[('leg_angle_planner', 2.5, 0.1), ('swing_controller', 5.0, 0.1)])
     bridge_log = (tmp_path / 'bridge.log').read_text()
     assert 'safe stop' not in bridge_log, bridge_log[-2000:]
-    assert code == 0 and summary['strides'] >= 20, summary      # about 3 strides per second
+    assert code == 0 and summary['strides'] >= 22, summary      # about 3 strides per second
     assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
 
 
 def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(processes, ros_env, tmp_path):
-    code, _ = realtime_run(processes, ros_env, tmp_path, pause=('crank_controller', 2.0, 1.0), duration='8')
+    code, _ = realtime_run(processes, ros_env, tmp_path, pauses=[('crank_controller', 2.0, 1.0)], duration='8')
     bridge_log = (tmp_path / 'bridge.log').read_text()
     assert re.search(r'motors at zero torque \(no plans from crank_controller for 0\.5 s: safe stop', bridge_log), \
         bridge_log[-2000:]
