@@ -12,14 +12,12 @@ its branch bends towards its end (0.72 rad/s).
 """
 from __future__ import annotations
 
-import csv
 import math
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from lls_control.csv_tables import packaged, read_rows
+from lls_control.csv_tables import packaged, read_rows, write_rows
 
 COLUMNS = ("speed", "steer_per_yaw_rate")
 
@@ -67,12 +65,4 @@ class TurningFeedforward:
 
 def write_turning_csv(path, rows: Sequence[Sequence[float]], comment: str = "") -> None:
     """Write the table (the format :meth:`TurningFeedforward.from_csv` reads)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
-        for line in comment.splitlines():
-            fh.write(f"# {line}\n")
-        w = csv.writer(fh)
-        w.writerow(COLUMNS)
-        for speed, slope in sorted(rows):
-            w.writerow([repr(float(speed)), repr(float(slope))])
+    write_rows(path, COLUMNS, [[repr(float(speed)), repr(float(slope))] for speed, slope in sorted(rows)], comment)
