@@ -1,6 +1,7 @@
 """The robot's leg kinematics (paper II-B, II-C), as its design file gives them."""
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Optional
@@ -35,7 +36,20 @@ class LegGeometry:
     @classmethod
     def of_robot(cls, path: Optional[str] = None, variant: Optional[str] = None) -> "LegGeometry":
         """The geometry of the design at ``path`` ('' or None: the packaged robot.yaml), or of its ``variant``."""
+        if not path:
+            return _packaged(variant)
+        return cls._read(path, variant)
+
+    @classmethod
+    def _read(cls, path: Optional[str], variant: Optional[str]) -> "LegGeometry":
         sections = robot_sections(path, variant)
         leg, hips = sections['leg'], sections['hips']
         return cls(float(leg['rest_length']), float(leg['crank_length']), float(leg['rod_length']),
                    float(hips['fore_aft']), float(hips['lateral']))
+
+
+@functools.lru_cache(maxsize=4)
+def _packaged(variant: Optional[str]) -> LegGeometry:
+    """The packaged design's geometry, read once per variant: every dataclass that defaults a length to it
+    (ServoConfig, LLSParams, LegParams, HipParams) asks again at each construction."""
+    return LegGeometry._read(None, variant)
