@@ -345,8 +345,9 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
 [ -n "$course" ] && sup_args+=(-p "course_length:=$course_length" -p "publish_commands:=false")
 [ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
-# The supervisor's progress lines (every 5 s of robot time) on the console, one per line.
-( tail -n +1 -F "$log_dir/supervisor.log" 2>/dev/null | grep --line-buffered -o 'progress: .*' ) &
+# The supervisor's progress lines (every 5 s of robot time) on the console, one per line. Its stderr is
+# dropped: when the pipeline is killed at the end, the subshell may report "Terminated" there.
+( tail -n +1 -F "$log_dir/supervisor.log" | grep --line-buffered -o 'progress: .*' ) 2>/dev/null &
 progress_pid=$!
 disown "$progress_pid"
 
