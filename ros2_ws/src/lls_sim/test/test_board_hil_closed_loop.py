@@ -118,7 +118,9 @@ def test_emulator_faults_against_the_host_loop(tmp_path, case):
     diag = json.loads(line)
     if case == 'corrupt':
         # 1 % of the bytes damaged both ways: frames lost and counted on both ends, the gait goes on.
-        assert rc == 0 and diag['fault'] == '' and diag['armed'] is True, diag
+        why = {k: diag.get(k) for k in ('fault', 'armed', 'link_up', 'board_seconds', 'events', 'bad_frames',
+                                          'board_rx_bad_frames', 'refusals')}
+        assert rc == 0 and diag['fault'] == '' and diag['armed'] is True, why   # the keys that say why first
         assert int(diag['bad_frames']) > 0 and int(diag['board_rx_bad_frames']) > 0
         assert diag['events'] >= 40 and int(diag['event_repeats']) > 0
     elif case == 'reset':
