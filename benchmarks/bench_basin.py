@@ -33,9 +33,10 @@ def raw_mj_step_rtf(duration: float = 5.0) -> float:
     import mujoco
 
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+    from lls_sim.mujoco_model.sim_loop import SimLoop
+    from lls_sim.mujoco_model.gaits import gait_for_speed
 
-    loop = ClosedLoop(RobotSim(), gait_for_speed(1.0)[0])
+    loop = SimLoop(RobotSim(), gait_for_speed(1.0)[0])
     loop.run_until(1)
     model, data = loop.sim.model, copy.copy(loop.sim.data)
     steps = int(round(duration / model.opt.timestep))

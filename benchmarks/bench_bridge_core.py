@@ -1,9 +1,10 @@
-"""The lockstep bridge core outside ROS against the standalone closed loop (prints figures; not a test).
+"""The lockstep bridge core as the bridge node drives it, outside ROS, against the standalone loop (prints
+figures; not a test).
 
     python benchmarks/bench_bridge_core.py [--duration 4] [--rounds 3] [--max-periods 20] [--profile]
 
-Each round runs the standalone loop (runner.ClosedLoop.run_until: the periods in C, the host at the
-events), then the bridge core (BridgeCore.step_lockstep over the MujocoBackend, sampled as the bridge
+Each round runs the standalone loop (sim_loop.SimLoop.run_until: the same core and backend with no
+sensor samples, the periods in C, the host at the events), then the bridge core (BridgeCore.step_lockstep over the MujocoBackend, sampled as the bridge
 node samples: 200 Hz, ground truth every 4th sample), driven as the bridge node drives it (chunks of
 ``--max-periods``, a poll after each) with the plans of a GaitController given at once, then the
 standalone loop again; the round's ratio is the core's real-time factor over the mean of the two
@@ -20,14 +21,14 @@ import time
 
 from lls_sim.bridge.host_loop import gait_controller
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
-from lls_sim.bridge.mujoco_backend import MujocoBackend
+from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
 from lls_sim.mujoco_model.robot_sim import RobotSim
-from lls_sim.mujoco_model.runner import ClosedLoop
+from lls_sim.mujoco_model.sim_loop import SimLoop
 
 
 def standalone(duration: float, gait) -> float:
     """Wall seconds per robot second of the standalone loop."""
-    loop = ClosedLoop(RobotSim(seed=0), gait)
+    loop = SimLoop(RobotSim(seed=0), gait)
     start = time.perf_counter()
     loop.run_until(int(round(duration * 1000)))
     return (time.perf_counter() - start) / duration

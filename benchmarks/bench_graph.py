@@ -68,7 +68,7 @@ def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
     """(raw mj_step, standalone closed loop) real-time factors over the same robot time.
 
     Raw: ``mujoco.mj_step`` alone on the robot's model, from the running gait's state, under the
-    actuator inputs it had (the floor any loop on this model has). The loop: lls_sim's ClosedLoop,
+    actuator inputs it had (the floor any loop on this model has). The loop: lls_sim's SimLoop,
     its periods in C (the plant and the firmware's servo), the host's gait controller at its events.
     The two are stepped in alternating chunks of ``chunk`` periods, so both see the same load of
     this shared machine and their ratio is fair.
@@ -78,11 +78,12 @@ def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
     import mujoco
 
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+    from lls_sim.mujoco_model.sim_loop import SimLoop
+    from lls_sim.mujoco_model.gaits import gait_for_speed
 
     gait, _ = gait_for_speed(1.0)
     n = int(round(duration * 1000))
-    loop = ClosedLoop(RobotSim(), gait)
+    loop = SimLoop(RobotSim(), gait)
     loop.run_until(1)                           # the plant has set the actuators once
     model, raw = loop.sim.model, copy.copy(loop.sim.data)
     substeps = loop.sim.substeps

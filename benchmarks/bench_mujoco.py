@@ -32,7 +32,8 @@ def main() -> None:
     except (AttributeError, OSError):
         pass
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import RunConfig, gait_for_speed, run
+    from lls_sim.mujoco_model.runner import RunConfig, run
+    from lls_sim.mujoco_model.gaits import gait_for_speed
     from lls_sim.mujoco_model.robot_sim import InitialState
 
     gait, _ = gait_for_speed(1.0)

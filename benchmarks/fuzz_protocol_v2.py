@@ -23,7 +23,7 @@ from board_strategies import messages, valid_plans, wire_plans  # noqa: E402
 
 from lls_board.board import BoardFirmware  # noqa: E402
 from lls_control.leg_plans import plan_problem  # noqa: E402
-from lls_sim.board import framing, protocol as p  # noqa: E402
+from lls_board import framing, protocol as p  # noqa: E402
 
 COUNTS = {}
 

@@ -9,9 +9,9 @@ from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate, Stepped
 from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.realtime_pacer import RealtimePacer
-from lls_sim.bridge.mujoco_backend import MujocoBackend
+from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
 from lls_sim.bridge.host_loop import gait_controller
-from lls_sim.mujoco_model.runner import ClosedLoop
+from lls_sim.mujoco_model.sim_loop import SimLoop
 from lls_sim.mujoco_model.robot_sim import RobotSim
 
 
@@ -135,7 +135,7 @@ def test_the_real_time_pacer_steps_the_periods_due_and_counts_late_and_skipped_o
 def test_the_simulated_board_runs_in_real_time_in_its_own_process_and_ends_with_the_bridge():
     """Plans in, events out across the process boundary; the child's clock follows the wall clock."""
     import time
-    from lls_sim.bridge.simulated_board import SimulatedBoardBackend
+    from lls_sim.mujoco_model.simulated_board import SimulatedBoardBackend
     backend = SimulatedBoardBackend()
     try:
         core = BridgeCore(backend, BridgeParams(lockstep=False))
@@ -195,9 +195,11 @@ def test_a_lost_link_is_a_safe_stop():
 
 
 def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
-    """The bridge core over the MuJoCo backend, plans from GaitController: the standalone loop's events."""
+    """The bridge core over the MuJoCo backend as the bridge node drives it (sampled at 200 Hz, chunks of
+    periods, a poll after each), plans from GaitController: the standalone loop's events (SimLoop, the
+    same wiring with no samples, stepped period by period)."""
     backend = MujocoBackend(1.0, seed=0)
-    loop = ClosedLoop(RobotSim(seed=0), backend.gait)          # the same gait, the same controllers
+    loop = SimLoop(RobotSim(seed=0), backend.gait)          # the same gait, the same controllers
     while loop.sim.time < 3.0:
         loop.tick()
     core = BridgeCore(backend, BridgeParams(lockstep=True))
@@ -224,7 +226,7 @@ def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
 def test_the_sim_backends_samples_carry_the_gyro_and_the_simulated_boards_pipe_keeps_it():
     """Each sample's yaw_rate is the gyro's reading of the true rate (its bias and noise: within
     5 sigma of one 1 kHz sample), and the real-time board's pipe hands it over unchanged."""
-    from lls_sim.bridge.simulated_board import _unwire, _wire
+    from lls_sim.mujoco_model.simulated_board import _unwire, _wire
 
     backend = MujocoBackend(1.0, seed=0)
     backend.arm()

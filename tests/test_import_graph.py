@@ -3,7 +3,7 @@
 The imports are read from the sources with ``ast`` (nothing is imported),
 every ``import`` and ``from ... import`` anywhere in a module, inside
 functions too: a lazy import is still a dependency. A module is counted as
-its subpackage (``lls_sim.board.framing`` is ``lls_sim.board``); a
+its subpackage (``lls_board.framing`` is ``lls_sim.board``); a
 module at a package's top level is itself (``lls_sim.stack_layout``).
 Cycles are found with the standard library's ``graphlib``.
 """
@@ -19,7 +19,7 @@ PACKAGES = ('lls_board', 'lls_control', 'lls_description', 'lls_msgs_py', 'lls_p
 
 
 def module_name(root: Path, path: Path) -> str:
-    """``<root>/lls_sim/board/framing.py`` -> ``lls_sim.board.framing`` (``__init__`` -> its package)."""
+    """``<root>/lls_board/framing.py`` -> ``lls_board.framing`` (``__init__`` -> its package)."""
     parts = list(path.relative_to(root).with_suffix('').parts)
     if parts[-1] == '__init__':
         parts.pop()
@@ -117,6 +117,15 @@ def test_no_cycle_between_the_packages():
 def test_the_board_side_does_not_import_the_host_side():
     """What runs on (or as) the board speaks the protocol; the host's session, link and clock are in the bridge."""
     assert 'lls_sim.bridge' not in workspace_graph()['lls_sim.board']
+
+
+def test_the_host_side_imports_nothing_of_the_sim():
+    """The bridge (the host's core, session and link, the backends' interface) runs on the robot's
+    computer: the MuJoCo robot's backend plugs into it from the sim side, with no import back; the
+    protocol it speaks is the board's package's."""
+    bridge = workspace_graph()['lls_sim.bridge']
+    assert not {'lls_sim.mujoco_model', 'lls_sim.board', 'lls_sim.basin', 'lls_sim.rigid_body'} & set(bridge)
+    assert 'lls_board.protocol' in bridge
 
 
 @pytest.fixture

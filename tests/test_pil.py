@@ -21,9 +21,9 @@ from pathlib import Path
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.board.framing import FrameDecoder, encode_frame
+from lls_board.framing import FrameDecoder, encode_frame
 from lls_sim.board.pil import CHANNELS, QemuBoard, decode_actuator, default_elf, encode_sensor
-from lls_sim.board.protocol import BoardInfo, Hello, State
+from lls_board.protocol import BoardInfo, Hello, State
 from lls_sim.board.pty_port import open_host_end, read_available
 from ros_processes import read_text, wait_for_line
 

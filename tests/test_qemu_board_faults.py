@@ -37,10 +37,10 @@ from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import PlanReject
 from lls_control.leg_servo import ServoConfig
-from lls_sim.board.framing import FrameDecoder, encode_frame
+from lls_board.framing import FrameDecoder, encode_frame
 from lls_sim.bridge.host_session import HostSession, SessionParams, board_config
 from lls_sim.board.pil import PilConfig, PilHarness, default_elf
-from lls_sim.board.protocol import (BoardInfo, Fault, Heartbeat, PlanAck, PlanResult, State, Status,
+from lls_board.protocol import (BoardInfo, Fault, Heartbeat, PlanAck, PlanResult, State, Status,
                                     SEQ_MODULO, plan_message, seq_delta)
 from lls_sim.board.pty_port import open_host_end, read_available
 

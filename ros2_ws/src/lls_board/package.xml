@@ -3,7 +3,7 @@
 <package format="3">
   <name>lls_board</name>
   <version>0.1.0</version>
-  <description>The motor board of the LLS runner: its firmware in C (the 1 kHz leg servo, plan validation, the serial protocol, the board's state machine), built for the host as a shared library and for the Cortex-M7, and the thin Python binding the simulated board and the tests load it with.</description>
+  <description>The motor board of the LLS runner: its firmware in C (the 1 kHz leg servo, plan validation, the serial protocol, the board's state machine), built for the host as a shared library and for the Cortex-M7; the thin Python binding the simulated board and the tests load it with; and the protocol's Python reference (protocol.py, framing.py), which the host's serial session speaks.</description>
   <maintainer email="lls-runner@example.com">LLS runner team</maintainer>
   <license>Apache-2.0</license>
 
@@ -14,12 +14,12 @@
 
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>lls_control</exec_depend>
+  <exec_depend>python-cobs-pip</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
-  <!-- The tests also import lls_sim (test_c_protocol.py: the C codec against lls_sim's
-       Python reference): lls_sim depends on lls_board, so it cannot be declared here
-       (colcon would find a cycle); the repo's pytest runs them with both built. -->
-  <test_depend>python-cobs-pip</test_depend>
+  <!-- The tests also import lls_sim (the servo vectors are recorded from its MuJoCo loop; the
+       message strategies live in its test folder): lls_sim depends on lls_board, so it cannot be
+       declared here (colcon would find a cycle); the repo's pytest runs them with both built. -->
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 

@@ -16,7 +16,7 @@
 
   <exec_depend>ament_index_python</exec_depend>
 
-  <!-- The tests also drive lls_sim's RobotSim and ClosedLoop, which depend on this package. -->
+  <!-- The tests also drive lls_sim's RobotSim and SimLoop, which depend on this package. -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,8 +1,8 @@
 """The board's state machine in C (firmware/src/board.c, through lls_board.board) on the wire.
 
-Host frames are made by the Python host side (lls_sim.board.framing.encode_frame and the protocol's
+Host frames are made by the Python host side (lls_board.framing.encode_frame and the protocol's
 message classes) and fed to the board as bytes; what the board sends is decoded with
-lls_sim.board.framing.FrameDecoder. Two kinds of checks:
+lls_board.framing.FrameDecoder. Two kinds of checks:
 
 * against the Python model it replaced (lls_sim/board/board_firmware.py, removed: the emulator and the
   host tests run this board now): over a scripted session, random byte streams and edge times, the
@@ -25,8 +25,8 @@ from lls_control.contact_events import DebounceParams
 from lls_control.conventions import CRANK_ANGLE_AT_TD
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
-from lls_sim.board import protocol as p
-from lls_sim.board.framing import FrameDecoder, encode_frame, frame_body
+from lls_board import protocol as p
+from lls_board.framing import FrameDecoder, encode_frame, frame_body
 
 DT = 0.001
 CPR = 2048

@@ -1,5 +1,5 @@
 """The firmware's protocol v4 codec in C (firmware/src/crc32.c, cobs.c, protocol.c, framing.c) against the
-Python reference (lls_sim.board.protocol, lls_sim.board.framing, the `cobs` package, zlib) and against
+Python reference (lls_board.protocol, lls_board.framing, the `cobs` package, zlib) and against
 facts that come from neither: the CRC-32/ISO-HDLC check value, published COBS vectors and the byte
 offsets of docs/serial_protocol.md's tables.
 
@@ -28,7 +28,7 @@ from lls_control.crank_servo import CrankGains
 from lls_control.leg_plans import StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig
 from lls_control.hip_servo import SwingGains
-from lls_sim.board import framing, protocol as p
+from lls_board import framing, protocol as p
 
 FIRMWARE = Path(__file__).resolve().parents[1] / 'firmware'
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'lls_sim' / 'test'))   # the shared strategies

@@ -46,6 +46,11 @@ robot:
     physics_dt: 0.0005
     control_dt: 0.001
     constraint_timeconst: 0.002
+  # Motor-shaft encoders (lls_description.encoders): counts per turn of one channel, quadrature
+  # factor; the board's CONFIG gives it counts per motor turn (their product).
+  encoders:
+    counts_per_turn: 512
+    quadrature: 4
   # Yaw-rate gyro on the body (lls_sim.mujoco_model.sensors.GyroParams): a BMI088-class part
   # after the board's at-rest bias calibration. enabled: false = encoders and switches only.
   gyro:

@@ -2,5 +2,5 @@
 (``src/closed_loop.c``) that runs it with the board firmware's servo, no Python per period.
 
 :mod:`lls_plant.plant_library` loads ``liblls_plant.so``; lls_sim's RobotSim and
-ClosedLoop drive it.
+MujocoBackend (lls_sim.mujoco_model) drive it.
 """

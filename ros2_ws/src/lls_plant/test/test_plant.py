@@ -27,20 +27,35 @@ def _events(loop):
     return [(e.kind, e.side, e.time, e.hip_angle, e.step_index, e.crank_angle, e.yaw) for e in loop.events]
 
 
-def test_the_fast_loop_runs_the_periods_the_period_by_period_loop_runs():
-    """ClosedLoop.advance (whole periods in C, stopping where the host is needed) and ClosedLoop.tick (one
-    period, driven from Python) give the same events and the same final state to the bit: the fast loop
-    stops at every event and hand-over the period loop answers."""
+def _period_by_period_backend():
+    """The MuJoCo backend with every period begun and ended from Python (SteppedBackend's own
+    run_periods, not lls_loop_run)."""
+    from lls_sim.bridge.backend import SteppedBackend
+    from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
+
+    class PeriodByPeriod(MujocoBackend):
+        run_periods = SteppedBackend.run_periods
+
+    return PeriodByPeriod
+
+
+def test_the_loop_in_c_runs_the_periods_the_period_by_period_loop_runs(monkeypatch):
+    """SimLoop over the backend whose periods run in C (lls_loop_run, stopping where the host is needed)
+    and over one stepped period by period from Python give the same events and the same final state to
+    the bit."""
+    from lls_sim.mujoco_model import sim_loop
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+    from lls_sim.mujoco_model.gaits import gait_for_speed
 
     gait, _ = gait_for_speed(1.0)
     n = 3000
-    slow = ClosedLoop(RobotSim(seed=3), gait)
+    fast = sim_loop.SimLoop(RobotSim(seed=3), gait)
+    fast.run_until(n)
+    monkeypatch.setattr(sim_loop, "MujocoBackend", _period_by_period_backend())
+    slow = sim_loop.SimLoop(RobotSim(seed=3), gait)
     for _ in range(n):
         slow.tick()
-    fast = ClosedLoop(RobotSim(seed=3), gait)
-    fast.run_until(n)
+    assert type(slow.backend).__name__ == "PeriodByPeriod"
     assert fast.period == slow.period == n
     assert len(_events(slow)) >= 30                  # about 18 stances in 3 s, two events each
     assert _events(fast) == _events(slow)
@@ -51,20 +66,19 @@ def test_the_fast_loop_runs_the_periods_the_period_by_period_loop_runs():
 
 def test_advance_stops_before_a_period_at_the_stop_time_and_at_its_checks():
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+    from lls_sim.mujoco_model.sim_loop import CHECK, EVENTS, STOP, SimLoop
+    from lls_sim.mujoco_model.gaits import gait_for_speed
 
     gait, _ = gait_for_speed(1.0)
-    loop = ClosedLoop(RobotSim(), gait)
-    status = loop.advance(10_000, stop_time=0.0405, check_every=10_000, check_phase=9_999)
-    while status != pl.STOP:              # events or hand-overs on the way: the host's periods
-        loop.tick()
-        status = loop.advance(10_000, stop_time=0.0405, check_every=10_000, check_phase=9_999)
+    loop = SimLoop(RobotSim(), gait)
+    while loop.advance(10_000, stop_time=0.0405) != STOP:   # events on the way: answered, on again
+        pass
     assert loop.period == 41 and loop.sim.time == pytest.approx(0.041)     # the first period at t >= 0.0405
     status = loop.advance(10_000, check_every=7, check_phase=3)
-    while status == pl.EVENTS or (status == pl.STOP and loop.period < 10_000):
-        loop.tick()
+    while status == EVENTS:
         status = loop.advance(10_000, check_every=7, check_phase=3)
-    assert status == pl.CHECK and loop.period % 7 == 3
+    assert status == CHECK and loop.period % 7 == 3
+    assert loop.advance(loop.period + 2) == STOP and loop.period % 7 == 5
 
 
 def test_a_binding_that_disagrees_with_the_library_is_refused(monkeypatch):

@@ -11,7 +11,7 @@ from lls_control.leg_plans import (FEEDFORWARD_MAX, GAIN_KD_MAX, GAIN_KP_MAX, HI
                                    StancePlan, SwingPlan)
 from lls_control.leg_servo import ServoConfig
 from lls_control.hip_servo import SwingGains
-from lls_sim.board import protocol as p
+from lls_board import protocol as p
 
 f32 = st.floats(width=32, allow_nan=False, allow_infinity=False)
 f64 = st.floats(allow_nan=False, allow_infinity=False)

@@ -42,21 +42,23 @@ def _trial_from_t0(spec: TrialSpec) -> tuple:
     settle, push at the phase of the stride after the first left touch-down at or after ``settle`` with
     two strides before it, recover; (recovered, reason, speed before, speed after)."""
     from lls_control.contact_events import EventKind
+    from lls_control.controller_config import ControllerConfig
     from lls_control.gait_planner import initial_gait
     from lls_control.gait_table import GaitTable
-    from lls_plant import plant_library as pl
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, ControllerConfig, check_physical
+    from lls_sim.mujoco_model.runner import check_physical
+    from lls_sim.mujoco_model.sim_loop import SimLoop
 
     table, config = GaitTable.default(), ControllerConfig()
     sim = RobotSim(seed=spec.seed)
-    loop = ClosedLoop(sim, initial_gait(table, spec.speed, config.speed_loop), config, table=table,
-                      commanded=spec.speed)
+    loop = SimLoop(sim, initial_gait(table, spec.speed, config.speed_loop), config, table=table,
+                   commanded=spec.speed)
     marks, push_at, end, pushed_mark, last_event = [], math.inf, math.inf, None, 0.0
     while sim.time < end:
         stop_time = min(end, push_at if pushed_mark is None else math.inf)
-        status = loop.advance(2**62, stop_time, 50, 0)
-        events = loop.tick() if status == pl.EVENTS or (status == pl.STOP and sim.time < stop_time) else []
+        before = len(loop.events)
+        loop.advance(2**62, stop_time, 50, 0)
+        events = loop.events[before:]
         for e in events:
             last_event = sim.time
             if e.kind == EventKind.TOUCHDOWN and e.side == "left":

@@ -2,10 +2,10 @@
 the version fault's frame rewriting."""
 import pytest
 
-from lls_sim.board import protocol as p
+from lls_board import protocol as p
 from lls_sim.board.emulator import BoardEmulator, EmulatorConfig, VersionSwap, board_frames
-from lls_sim.board.framing import FrameDecoder, encode_frame
-from lls_sim.board.protocol import State
+from lls_board.framing import FrameDecoder, encode_frame
+from lls_board.protocol import State
 
 
 def states_of_ticks(physics: bool, ticks: int = 20):

@@ -18,7 +18,7 @@ from cobs import cobs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lls_sim.board import framing, protocol as p
+from lls_board import framing, protocol as p
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
 from board_strategies import messages  # noqa: E402

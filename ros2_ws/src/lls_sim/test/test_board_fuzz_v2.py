@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from lls_board.board import BoardFirmware
 from lls_board.leg_servo import stance_plan_of, swing_plan_of
 from lls_control.leg_plans import plan_problem
-from lls_sim.board import protocol as p
-from lls_sim.board.framing import FrameDecoder, frame_body
+from lls_board import protocol as p
+from lls_board.framing import FrameDecoder, frame_body
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
 from board_strategies import valid_plans, wire_plans  # noqa: E402

@@ -24,7 +24,7 @@ import pytest
 from lls_sim.board.emulator import TruthLog
 from lls_sim.realtime_priority import chrt_prefix
 from lls_sim.mujoco_model.robot_sim import RobotSim
-from lls_sim.mujoco_model.runner import ClosedLoop
+from lls_sim.mujoco_model.sim_loop import SimLoop
 from lls_control.gait_table import GaitTable
 
 REPO = Path(__file__).resolve().parents[4]
@@ -37,7 +37,7 @@ WALL_LIMIT = 60.0          # the host stops here whatever the board clock says (
 def direct_speed(seconds):
     """Mean speed of the MuJoCo closed loop (no board) over the same robot time, after 2 strides."""
     sim = RobotSim()
-    loop = ClosedLoop(sim, GaitTable.default().lookup(1.0))
+    loop = SimLoop(sim, GaitTable.default().lookup(1.0))
     x0 = None
     for k in range(int(seconds * 1000)):
         loop.tick()

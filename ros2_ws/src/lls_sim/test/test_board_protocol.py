@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.leg_plans import PlanReject, StancePlan, SwingPlan, plan_problem
 from lls_control.leg_servo import ServoConfig
-from lls_sim.board import protocol as p
+from lls_board import protocol as p
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
 from board_strategies import messages  # noqa: E402

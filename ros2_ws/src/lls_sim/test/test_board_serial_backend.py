@@ -21,7 +21,7 @@ from lls_control.contact_events import EventKind
 from lls_control.leg_plans import PlanReject, StancePlan
 from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_board.board import BoardFirmware
-from lls_sim.board.protocol import Fault
+from lls_board.protocol import Fault
 from lls_sim.board.pty_port import PtyPort
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.serial_backend import SerialBackend, open_port

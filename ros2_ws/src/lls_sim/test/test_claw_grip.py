@@ -10,13 +10,15 @@ from lls_sim.mujoco_model.runner import RunConfig, run
 
 def _closed_loop(design, seconds):
     """A closed loop at 1.0 m/s stepped by hand, so that the pin can be read after each period."""
-    from lls_sim.mujoco_model.runner import ClosedLoop, ControllerConfig, gait_for_speed
+    from lls_sim.mujoco_model.sim_loop import SimLoop
+    from lls_control.controller_config import ControllerConfig
+    from lls_sim.mujoco_model.gaits import gait_for_speed
     from lls_sim.mujoco_model.robot_sim import RobotSim
 
     sim = RobotSim(design)
     config = ControllerConfig()
     gait, _ = gait_for_speed(config.speed_loop.feedforward_ratio(1.0))
-    loop = ClosedLoop(sim, gait, config, commanded=1.0)
+    loop = SimLoop(sim, gait, config, commanded=1.0)
     for _ in range(int(round(seconds / 0.001))):
         loop.tick()
         yield sim
@@ -82,7 +84,7 @@ def test_an_unbreakable_pin_round_trips_through_yaml(tmp_path):
 
 
 def _backend_health(grip, periods=300):
-    from lls_sim.bridge.mujoco_backend import MujocoBackend
+    from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
     from lls_sim.mujoco_model.robot_sim import RobotSim
 
     backend = MujocoBackend(speed=1.0, sim=RobotSim(RobotDesign().replace(claws={"grip_force": grip})))

@@ -19,7 +19,7 @@ from lls_control.leg_plans import PlanReject, StancePlan, SwingPlan
 from lls_control.leg_servo import ServoConfig, initial_plans
 from lls_board.board import BoardFirmware
 from lls_board.leg_servo import stance_plan_of, swing_plan_of
-from lls_sim.board import protocol as p
+from lls_board import protocol as p
 from lls_sim.bridge.board_clock import BoardClock, BoardClockParams
 from lls_sim.board.emulator import VersionSwap
 from lls_sim.bridge.host_session import HostSession, SessionParams, board_config

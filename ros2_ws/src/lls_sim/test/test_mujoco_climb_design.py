@@ -11,7 +11,8 @@ from lls_sim.mujoco_model.climb_identification import (ClimbDesign, closed_loop_
                                                        fit_observer, rigid_climbing_gait, rigid_progress_speed)
 from lls_sim.mujoco_model.metrics import steady_gait, step_metrics
 from lls_sim.mujoco_model.robot_params import load_design
-from lls_sim.mujoco_model.runner import ControllerConfig, RunConfig, run
+from lls_control.controller_config import ControllerConfig
+from lls_sim.mujoco_model.runner import RunConfig, run
 
 CLIMB = ClimbDesign()
 DESIGN = load_design()

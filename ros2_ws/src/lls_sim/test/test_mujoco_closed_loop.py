@@ -96,20 +96,21 @@ def test_cli_writes_csv_figures_verdict_and_gif(tmp_path):
 
 
 def test_a_restored_snapshot_goes_on_as_the_run_would_have_to_the_bit():
-    """ClosedLoop.snapshot / restore: 0.8 s run on from a snapshot (across the gyro's first block of 4096
+    """SimLoop.snapshot / restore: 0.8 s run on from a snapshot (across the gyro's first block of 4096
     periods), after the loop ran 1.2 s elsewhere (a push, other plans, more gyro blocks), gives the same
     state and events as without it."""
     from lls_control.gait_table import GaitTable
     from lls_sim.mujoco_model.robot_sim import RobotSim
-    from lls_sim.mujoco_model.runner import ClosedLoop, gait_for_speed
+    from lls_sim.mujoco_model.sim_loop import SimLoop
+    from lls_sim.mujoco_model.gaits import gait_for_speed
 
     def state(loop):
         d = loop.sim.data
         return (d.qpos.tobytes(), d.qvel.tobytes(), d.act.tobytes(), loop.servo.snapshot(),
                 [(e.time, e.side, e.kind) for e in loop.events], loop.servo.step_index)
 
-    loop = ClosedLoop(RobotSim(), gait_for_speed(1.0, GaitTable.default())[0], table=GaitTable.default(),
-                      commanded=1.0)
+    loop = SimLoop(RobotSim(), gait_for_speed(1.0, GaitTable.default())[0], table=GaitTable.default(),
+                   commanded=1.0)
     loop.run_until(3600)
     snap = loop.snapshot()
     loop.run_until(4400)

@@ -21,7 +21,8 @@ from lls_sim.mujoco_model.crank_slider import CrankSlider
 from lls_sim.mujoco_model.foot_pin import StanceSwitchParams
 from lls_sim.mujoco_model.robot_params import RobotDesign
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
-from lls_sim.mujoco_model.runner import FIG7_GAIT, ClosedLoop
+from lls_sim.mujoco_model.gaits import FIG7_GAIT
+from lls_sim.mujoco_model.sim_loop import SimLoop
 
 
 def _jq(sim, name):
@@ -76,7 +77,7 @@ def test_rest_length_is_eq1_up_to_the_finite_rod_term():
 
 def test_foot_is_pinned_where_it_touches_down():
     sim = RobotSim(RobotDesign())
-    loop = ClosedLoop(sim, FIG7_GAIT)
+    loop = SimLoop(sim, FIG7_GAIT)
     planted = None
     while planted is None:
         loop.tick()
@@ -98,7 +99,7 @@ def test_foot_is_pinned_where_it_touches_down():
 
 def test_lift_off_at_zero_spring_force():
     sim = RobotSim(RobotDesign())
-    loop = ClosedLoop(sim, FIG7_GAIT)
+    loop = SimLoop(sim, FIG7_GAIT)
     while not sim.transitions:
         loop.tick()
     lifted = sim.transitions[0].lifted
@@ -144,7 +145,7 @@ def test_spring_mass_energy_is_conserved_with_motors_off_no_damping_foot_pinned(
 def _trajectory(stance):
     # An exact gyro: its noise and bias are not mirrored, and the planner's heading hold steers on it.
     sim = RobotSim(RobotDesign().replace(gyro={"noise_density": 0.0, "bias": 0.0}))
-    loop = ClosedLoop(sim, FIG7_GAIT, stance=stance)
+    loop = SimLoop(sim, FIG7_GAIT, stance=stance)
     out = []
     for _ in range(700):
         loop.tick()
@@ -165,7 +166,7 @@ def test_left_and_right_strides_mirror_each_other():
 def test_encoders_within_half_a_count_and_contacts_are_the_pins():
     """Both readings: sensors() (observers) and servo_inputs() (the servo's 1 kHz path)."""
     sim = RobotSim(RobotDesign())
-    loop = ClosedLoop(sim, FIG7_GAIT)
+    loop = SimLoop(sim, FIG7_GAIT)
     errors = []
     for _ in range(400):
         loop.tick()
@@ -196,7 +197,7 @@ def test_hip_joint_angle_is_the_conventions_leg_angle_of_the_ground_truth_geomet
     from lls_control.conventions import angle_from_direction, hip_angle_to_leg_angle, ros_to_paper
 
     sim = RobotSim(RobotDesign())
-    loop = ClosedLoop(sim, FIG7_GAIT)
+    loop = SimLoop(sim, FIG7_GAIT)
     checked = 0
     for _ in range(800):
         for e in loop.tick():
@@ -265,7 +266,7 @@ def test_actuator_torque_is_the_impedance_law_on_the_substep_state_clipped_to_th
 
 def test_the_applied_torque_is_the_last_substeps_actuator_force_and_zero_after_a_reset():
     sim = RobotSim(RobotDesign())
-    loop = ClosedLoop(sim, FIG7_GAIT)
+    loop = SimLoop(sim, FIG7_GAIT)
     for _ in range(50):
         loop.tick()
     force = sim.data.actuator_force.copy()        # MuJoCo's, after the period's last substep

@@ -10,7 +10,8 @@ from lls_control.gait_table import GaitTable
 from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
 from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_control.heading_hold import HeadingHoldParams
-from lls_sim.mujoco_model.runner import ControllerConfig, RunConfig, run
+from lls_control.controller_config import ControllerConfig
+from lls_sim.mujoco_model.runner import RunConfig, run
 from lls_sim.rigid_body.gait_table_builder import incline_gait_points
 from lls_sim.rigid_body.incline import Incline
 
@@ -114,7 +115,7 @@ def test_heading_hold_keeps_the_robot_on_the_fall_line(climb):
 @pytest.fixture(scope="module")
 def traverse():
     """1 deg across the fall line (uphill on the right) at 1.0 m/s, 20 s: with the heading hold that gets
-    the rigid-body traverse's steer as its feed-forward and an integral (runner.controllers_for), with the
+    the rigid-body traverse's steer as its feed-forward and an integral (gaits.controllers_for), with the
     proportional hold alone, and with the hold off."""
     design = _on(1.0, 90.0)
     config = RunConfig(speed=1.0, duration=20.0)
@@ -135,10 +136,10 @@ def test_across_the_fall_line_the_legs_steer_apart_and_hold_the_course(traverse)
 
 
 def test_the_traverse_feedforward_steers_the_downhill_leg_wider():
-    """runner.controllers_for: the left (downhill) leg lands wider with the uphill on the right, the right
+    """gaits.controllers_for: the left (downhill) leg lands wider with the uphill on the right, the right
     one with it on the left; nothing along the fall line, on level ground, with the hold off or with
     traverse_steer False."""
-    from lls_sim.mujoco_model.runner import controllers_for
+    from lls_sim.mujoco_model.gaits import controllers_for
     gait = GaitTable.default().lookup(1.08)
     default = ControllerConfig()
     right = controllers_for(TerrainParams(math.radians(1.0), math.pi / 2), G, default, gait).heading

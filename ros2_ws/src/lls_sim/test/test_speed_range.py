@@ -10,7 +10,8 @@ from lls_control.speed_regulator import SpeedLoopParams
 from lls_sim.mujoco_model.crank_slider import CrankSlider
 from lls_sim.mujoco_model.metrics import steady_gait
 from lls_sim.mujoco_model.robot_params import RobotDesign
-from lls_sim.mujoco_model.runner import ControllerConfig, RunConfig, run
+from lls_control.controller_config import ControllerConfig
+from lls_sim.mujoco_model.runner import RunConfig, run
 from lls_sim.mujoco_model.speed_steps import strides_to_settle
 
 

@@ -9,7 +9,7 @@ without a gyro holds it, and the gait does not try to.
 
 Every trial at one speed starts the same way: the settling run and the touch-down the push
 is timed from do not depend on the push. So that start is run once per process and speed
-(:func:`settled_gait`, a :meth:`ClosedLoop.snapshot`), and each trial restores it and runs on:
+(:func:`settled_gait`, a :meth:`SimLoop.snapshot`), and each trial restores it and runs on:
 the same result, to the bit, as a trial run from t = 0 (test_basin.py), for 4 s of robot time
 per trial instead of 7.
 """
@@ -20,12 +20,13 @@ import math
 from dataclasses import dataclass
 
 from lls_control.contact_events import EventKind
+from lls_control.controller_config import ControllerConfig
 from lls_control.gait_planner import initial_gait
 from lls_control.gait_table import GaitTable
-from lls_plant import plant_library as pl
 
 from ..mujoco_model.robot_sim import RobotSim
-from ..mujoco_model.runner import ClosedLoop, ControllerConfig, LoopSnapshot, check_physical
+from ..mujoco_model.runner import check_physical
+from ..mujoco_model.sim_loop import LoopSnapshot, SimLoop
 from .perturbation import PUSH_DURATION, Perturbation
 
 #: the fall checks' period [control periods]
@@ -77,7 +78,7 @@ class SettledGait:
     """The shared start of a speed's trials: the loop just after the left touch-down the push is
     timed from (the first at or after ``settle`` s with two strides before it), or the fall before."""
 
-    loop: ClosedLoop
+    loop: SimLoop
     snapshot: LoopSnapshot
     marks: tuple            # (t, x, y) at each left touch-down so far
     last_event: float       # [s] the last leg event's period
@@ -92,15 +93,15 @@ class SettledGait:
         return self.marks[-1][0] - self.marks[-2][0]
 
 
-def _host_turn(loop: ClosedLoop, stop_time: float) -> list:
-    """Whole periods in C until the host is needed (an event, a plan due) or ``stop_time``, then
-    the period the host answers in Python: its events (none if the loop stopped otherwise)."""
-    status = loop.advance(NO_PERIOD_LIMIT, stop_time, CHECK_EVERY, 0)
-    handover = status == pl.STOP and loop.sim.time < stop_time
-    return loop.tick() if status == pl.EVENTS or handover else []
+def _host_turn(loop: SimLoop, stop_time: float) -> list:
+    """Whole periods in C until the host has answered events, a fall check is due or ``stop_time``:
+    the events (none if the loop stopped otherwise)."""
+    before = len(loop.events)
+    loop.advance(NO_PERIOD_LIMIT, stop_time, CHECK_EVERY, 0)
+    return loop.events[before:]
 
 
-def _mark_left_touchdowns(events: list, loop: ClosedLoop, marks: list) -> bool:
+def _mark_left_touchdowns(events: list, loop: SimLoop, marks: list) -> bool:
     """Add (t, x, y) of each left touch-down in ``events`` to ``marks``; whether there was one."""
     found = False
     for e in events:
@@ -115,8 +116,8 @@ def _settle(speed: float, seed: int, settle: float) -> SettledGait:
     """Run the closed loop at ``speed`` until the touch-down the push is timed from."""
     table = GaitTable.default()
     config = ControllerConfig()
-    loop = ClosedLoop(RobotSim(seed=seed), initial_gait(table, speed, config.speed_loop), config, table=table,
-                      commanded=speed)
+    loop = SimLoop(RobotSim(seed=seed), initial_gait(table, speed, config.speed_loop), config, table=table,
+                   commanded=speed)
     marks, last_event = [], 0.0
     while True:
         events = _host_turn(loop, math.inf)

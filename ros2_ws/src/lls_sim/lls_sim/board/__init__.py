@@ -1,8 +1,9 @@
-"""The motor board's side of the link: the serial protocol, its framing, and the boards that run it.
+"""The simulated boards: the board firmware run against the MuJoCo robot, on a pty or under QEMU.
 
 Pure Python (no rclpy). ``docs/serial_protocol.md`` is the specification;
-:mod:`.protocol` (messages) and :mod:`.framing` (COBS + CRC-32) are what
-both ends speak. What the board does is its C firmware's
+:mod:`lls_board.protocol` (messages) and :mod:`lls_board.framing` (COBS +
+CRC-32), in the board's package, are what both ends speak. What the board
+does is its C firmware's
 (``lls_board/firmware``, for Python callers :class:`lls_board.board.BoardFirmware`);
 :mod:`.emulator` runs it on a pty backed by MuJoCo and :mod:`.pil` runs its
 ARM binary under QEMU. The host's end of the link (the session, the link

@@ -58,8 +58,8 @@ from lls_control.gait_table import GaitTable
 from lls_control.impedance import JointImpedance
 from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 
-from .framing import CRC, DELIMITER, MAX_ENCODED, FrameDecoder, crc32
-from .protocol import HEADER, MOTOR_NAMES, PROTOCOL_VERSION, Fault
+from lls_board.framing import CRC, DELIMITER, MAX_ENCODED, FrameDecoder, crc32
+from lls_board.protocol import HEADER, MOTOR_NAMES, PROTOCOL_VERSION, Fault
 from .pty_port import PtyPort
 
 

@@ -17,7 +17,7 @@ import sys
 from lls_sim.realtime_priority import EMULATOR_PRIORITY, set_priority
 
 from .emulator import BoardEmulator, EmulatorConfig, FaultSpec
-from .protocol import PROTOCOL_VERSION
+from lls_board.protocol import PROTOCOL_VERSION
 
 def parse_args(argv=None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog='board_emulator', description=__doc__.split('\n\n')[0],

@@ -454,7 +454,7 @@ class PilHarness:
         from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
 
         from .emulator import TruthLog
-        from .protocol import MOTOR_NAMES
+        from lls_board.protocol import MOTOR_NAMES
 
         self.config = config
         self.log = log

@@ -1,20 +1,21 @@
 """Test vectors of the board's leg servo: every call the MuJoCo loop made to the firmware's servo, in order.
 
-A vector is what the standalone MuJoCo loop (lls_sim.mujoco_model.runner, ClosedLoop
-tick by tick) gave the firmware's servo (``firmware/src/servo.c``, in the host build
+A vector is what the standalone MuJoCo loop (lls_sim.mujoco_model.runner's SimLoop,
+period by period) gave the firmware's servo (``firmware/src/servo.c``, in the host build
 liblls_firmware.so the sim loads) over one run, and the CRC-32 of everything the
 servo answered. The firmware's replay program (``firmware/test/qemu/test_servo_vectors.c``),
 built for the host and as a Cortex-M7 ELF for QEMU's mps2-an500, makes the same
 calls and must compute the same CRC: the board's binary computes what the sim ran,
 bit for bit (ros2_ws/src/lls_board/test/test_servo_vectors.py).
 
-Recording (:func:`record`): :class:`_RecordingLoop` is runner.ClosedLoop with the
-period's sense made from Python with the two calls lls_loop_begin makes
-(lls_plant_servo_input, then lls_servo_sense on the loop's servo), so that the sample
-is seen; the plan loads are seen by wrapping the servo's ``offer``; the setpoints
-are the plant's after lls_loop_finish (lls_servo_command's output, which
-lls_plant_step only reads). The run is lls_sim's own (runner.run,
-climb._trial_run) with ClosedLoop swapped for the recording one, and it runs
+Recording (:func:`record`): :class:`_RecordingBackend` is the MuJoCo backend
+(lls_sim.mujoco_model.mujoco_backend) stepping every period from Python, with the
+period's sense made with the two calls lls_loop_begin makes (lls_plant_servo_input,
+then lls_servo_sense on the loop's servo), so that the sample is seen; the plan
+loads are seen by wrapping the servo's ``offer``; the setpoints are the plant's
+after lls_loop_finish (lls_servo_command's output, which lls_plant_step only reads).
+The run is lls_sim's own (runner.run, climb._trial_run) with SimLoop's backend
+swapped for the recording one, and it runs
 exactly as without the recorder (:func:`check_recorder`: the same events and the
 same logged trajectory, bit for bit).
 
@@ -435,22 +436,22 @@ class _Recording:
     loops: list = []
 
 
-def _recording_loop_class():
+def _recording_backend_class():
     from lls_control.leg_plans import StancePlan
-    from lls_sim.mujoco_model import runner
+    from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
 
-    from lls_board.leg_servo import config_struct, stance_struct, swing_struct
+    from lls_board.leg_servo import config_struct, leg_events, stance_struct, swing_struct
 
-    class _RecordingLoop(runner.ClosedLoop):
-        """runner.ClosedLoop recording every call to its servo (the module's docstring)."""
+    class _RecordingBackend(MujocoBackend):
+        """The MuJoCo backend recording every call to its servo (the module's docstring)."""
 
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             writer = _Recording.writer
             if writer is None or _Recording.loops:
-                raise RuntimeError("a recording closed loop outside record(), or a second one in a run")
+                raise RuntimeError("a recording backend outside record(), or a second one in a run")
             _Recording.loops.append(self)
-            self._writer, self._fw, self._sample = writer, fw.load(), fw.ServoInputC()
+            self._writer, self._fw, self._servo_input = writer, fw.load(), fw.ServoInputC()
             servo = self.servo
             # lls_servo_init's arguments: GaitServo's config and sample (nothing has sensed since) and the
             # step-0 plans (the servo holds copies of them); its verdict was LOADED, else GaitServo raises.
@@ -466,21 +467,28 @@ def _recording_loop_class():
 
             servo.offer = offer           # GaitServo.load calls self.offer
 
-        def tick(self):
+        def begin_period(self):
+            """lls_loop_begin's two calls, made from here so that the sample is seen."""
             loop = self._loop
-            if not loop.begun:
-                # lls_loop_begin's two calls, made from here so that the sample is seen.
-                while not self._lib.lls_plant_servo_input(loop.plant, ctypes.byref(self._sample)):
-                    self.sim.refill_gyro()
-                loop.n_events = self._fw.lls_servo_sense(loop.servo, ctypes.byref(self._sample), loop.events)
-                loop.begun, loop.begun_time = 1, self._sample.time
-                self._writer.period(self._sample, loop.events, loop.n_events)
-            time = loop.begun_time
-            events = super().tick()          # the host's plans (loads), lls_loop_finish (command, step)
-            self._writer.command(time, loop.plant.contents.setpoint)
+            while not self._lib.lls_plant_servo_input(loop.plant, ctypes.byref(self._servo_input)):
+                self.sim.refill_gyro()
+            loop.n_events = self._fw.lls_servo_sense(loop.servo, ctypes.byref(self._servo_input), loop.events)
+            loop.begun, loop.begun_time = 1, self._servo_input.time
+            self._writer.period(self._servo_input, loop.events, loop.n_events)
+            events = leg_events(loop.events, loop.n_events)
+            self._events.extend(events)
             return events
 
-    return _RecordingLoop
+        def end_period(self):
+            time = self._loop.begun_time
+            super().end_period()              # the plans' loads, lls_loop_finish (command, step)
+            self._writer.command(time, self._loop.plant.contents.setpoint)
+
+        def run_periods(self, count):
+            """Period by period from Python (SteppedBackend's run_periods, not C's), each one recorded."""
+            return super(MujocoBackend, self).run_periods(count)
+
+    return _RecordingBackend
 
 
 def _run(kind: str, value: float, duration: float):
@@ -497,22 +505,22 @@ def _run(kind: str, value: float, duration: float):
 def record(name: str, kind: str, value: float, duration: float) -> Tuple[bytes, object, Tuple[float, ...]]:
     """(the plain vector, the RunResult, the plant's four encoder resolutions [rad]) of one run of
     :data:`VECTORS`' kind, every call to the servo recorded."""
-    from lls_sim.mujoco_model import runner
+    from lls_sim.mujoco_model import sim_loop
 
-    cls = _recording_loop_class()
-    saved = runner.ClosedLoop
+    cls = _recording_backend_class()
+    saved = sim_loop.MujocoBackend
     _Recording.writer, _Recording.loops = VectorWriter(name), []
-    runner.ClosedLoop = cls
+    sim_loop.MujocoBackend = cls
     try:
         result = _run(kind, value, duration)
         if len(_Recording.loops) != 1:
-            raise RuntimeError(f"expected one closed loop in the run, got {len(_Recording.loops)}")
-        loop = _Recording.loops[0]
-        counters = loop._fw.lls_servo_get_counters(loop.servo._state).contents
-        resolution = tuple(loop._loop.plant.contents.config.encoder_resolution)
+            raise RuntimeError(f"expected one sim loop in the run, got {len(_Recording.loops)}")
+        backend = _Recording.loops[0]
+        counters = backend._fw.lls_servo_get_counters(backend.servo._state).contents
+        resolution = tuple(backend._loop.plant.contents.config.encoder_resolution)
         return _Recording.writer.finish(counters), result, resolution
     finally:
-        runner.ClosedLoop = saved
+        sim_loop.MujocoBackend = saved
         _Recording.writer, _Recording.loops = None, []
 
 

@@ -25,7 +25,7 @@ physics). :class:`BridgeCore` is the host side of it, with the time passed in:
   hand-over) too. A wait longer than ``lockstep_timeout`` names the late
   source.
 * **Real time.** The backend paces itself: the board, or the simulated
-  board in a process of its own (lls_sim.bridge.simulated_board); the core
+  board in a process of its own (lls_sim.mujoco_model.simulated_board); the core
   only hands plans over and supervises.
 """
 from __future__ import annotations

@@ -18,13 +18,13 @@ from dataclasses import dataclass, field
 from typing import Callable, List, Optional
 
 from lls_control.contact_events import LegEvent
+from lls_control.controller_config import ControllerConfig
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_plans import Plan
+from lls_description.leg_geometry import LegGeometry
 from lls_sim.bridge.backend import Backend, PlanRefusal
-from lls_sim.mujoco_model.robot_params import RobotDesign
-from lls_sim.mujoco_model.runner import ControllerConfig
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ class HostLoop:
 
 
 def gait_controller(gait: GaitPoint, config: ControllerConfig = ControllerConfig()) -> GaitController:
-    """The host's gait controller as the standalone closed loop builds it (runner.ClosedLoop)."""
+    """The host's gait controller as the standalone closed loop builds it (sim_loop.SimLoop)."""
     return GaitController(GaitPlanner(gait, config.planner), config.stance_plan_gains(), config.swing_plan_gains())
 
 
@@ -124,7 +124,7 @@ def main(argv=None) -> int:
     gait = GaitTable.default().lookup(args.speed)
     config = ControllerConfig()
     try:
-        backend = SerialBackend(args.port, config.servo_config(RobotDesign(), gait),
+        backend = SerialBackend(args.port, config.servo_config(LegGeometry.of_robot(), gait),
                                 params=SessionParams(watchdog=args.watchdog))
     except BackendError as err:
         print(f'host_loop: {err}')

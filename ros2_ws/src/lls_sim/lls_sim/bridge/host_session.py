@@ -49,9 +49,9 @@ from lls_control.leg_servo import ServoConfig
 from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample
 
 from .board_clock import BoardClock
-from lls_sim.board.framing import CAUSES, FrameDecoder, encode_frame
+from lls_board.framing import CAUSES, FrameDecoder, encode_frame
 from .link import DISCONNECTED, LinkParams, LinkSupervisor
-from lls_sim.board.protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
+from lls_board.protocol import (PROTOCOL_VERSION, Arm, ArmAction, BoardInfo, Config, ContactEvent, Fault, Heartbeat, Hello,
                        Message, PlanAck, PlanResult, State, Status, plan_message)
 
 #: Board frames of the v2 default decimation: one STATE per 5 ms; the link is down after 0.25 s of
@@ -481,14 +481,14 @@ def _key(plan: Plan) -> Tuple[str, str]:
 def board_config(servo: ServoConfig, params: SessionParams = SessionParams(), encoder=None, motors=None,
                  drive=None) -> Config:
     """The CONFIG message for the robot's motors (channel order MOTOR_NAMES) and its leg servo."""
+    from lls_description.encoders import EncoderParams
     from lls_description.motors import DriveLimits, load_motors
-    from lls_sim.mujoco_model.sensors import EncoderParams
 
-    from lls_sim.board.protocol import MOTOR_NAMES, MotorConfig
-    encoder = encoder if encoder is not None else EncoderParams()
+    from lls_board.protocol import MOTOR_NAMES, MotorConfig
+    encoder = encoder if encoder is not None else EncoderParams.of_robot()
     motors = motors if motors is not None else load_motors()
     drive = drive if drive is not None else DriveLimits()
-    cpr = encoder.counts_per_turn * encoder.quadrature
+    cpr = encoder.counts_per_motor_turn
     channels = tuple(MotorConfig(cpr, motors.for_joint(n).ratio, drive.current, motors.for_joint(n).torque_gain)
                      for n in MOTOR_NAMES)
     return Config(int(round(params.watchdog * 1000)), channels, servo, params.state_decimation)

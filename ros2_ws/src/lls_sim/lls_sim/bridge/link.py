@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from lls_sim.board.protocol import seq_delta
+from lls_board.protocol import seq_delta
 
 UP, DOWN, DISCONNECTED = 'up', 'down', 'disconnected'
 

@@ -35,9 +35,9 @@ import serial
 from lls_control.leg_plans import Plan
 from lls_control.leg_servo import ServoConfig
 from lls_sim.bridge.board_clock import BoardClock, BoardClockParams
-from lls_sim.board.framing import encode_frame
+from lls_board.framing import encode_frame
 from lls_sim.bridge.host_session import HostSession, SessionParams, board_config
-from lls_sim.board.protocol import NUM_MOTORS, State
+from lls_board.protocol import NUM_MOTORS, State
 from lls_sim.bridge.link import DISCONNECTED
 from lls_sim.bridge.backend import Backend, BackendError, BackendUpdate, SensorSample
 

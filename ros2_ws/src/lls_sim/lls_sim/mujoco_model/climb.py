@@ -3,7 +3,7 @@ with ``--heading 90`` (or -90) across it, the traverse.
 
 ``lls_sim_run climb`` (``ros2 run lls_sim lls_sim_run climb``) runs the robot
 for ``--duration`` at each incline (RobotDesign.terrain) with that incline's
-gait table from the rigid-body model (runner.gait_table_for), the speed loop
+gait table from the rigid-body model (gaits.gait_table_for), the speed loop
 on the leg odometry and the heading hold on the gyro. Each run gives, from
 ground truth: whether and when it fell, the strides run, the mean speed of
 its last 40 stances, the course off the fall line and the height gained;
@@ -72,7 +72,8 @@ class ClimbTrial:
 def _trial_run(trial: ClimbTrial):
     """(design, result, rigid-body progress speed or NaN) of a trial; ValueError where there is no gait."""
     from .robot_params import load_design
-    from .runner import ControllerConfig, RunConfig, run
+    from lls_control.controller_config import ControllerConfig
+    from .runner import RunConfig, run
 
     alpha, heading = math.radians(trial.incline_deg), math.radians(trial.heading_deg)
     design = load_design().replace(terrain={"incline": alpha, "heading": heading})

@@ -12,7 +12,7 @@ whose step map differs too much from the robot's for a feedback designed on
 it to hold the robot (docs/slopes.md):
 
 1. the robot's stance map with the yaw hold on: from a touch-down state x with
-   inputs u, run one stance (:class:`lls_sim.mujoco_model.runner.ClosedLoop`)
+   inputs u, run one stance (:class:`lls_sim.mujoco_model.sim_loop.SimLoop`)
    and read the next touch-down's state (the MuJoCo ground truth);
 2. its fixed point x* at the rigid-body gait's inputs u* (Newton);
 3. its linearisation A, B: least squares over two-stance runs started at
@@ -42,7 +42,8 @@ from lls_description.leg_geometry import LegGeometry
 
 from .robot_params import RobotDesign
 from .robot_sim import RobotSim
-from .runner import ClosedLoop, ControllerConfig
+from .sim_loop import SimLoop
+from lls_control.controller_config import ControllerConfig
 
 #: The longest a stance of the map may take [s] before it counts as a stall.
 MAX_STANCE_TIME = 0.8
@@ -107,10 +108,10 @@ class StanceMap:
         self.sim = RobotSim(robot, seed=seed)
         self.geometry = robot.leg_geometry()
 
-    def _loop(self, x, u) -> ClosedLoop:
+    def _loop(self, x, u) -> SimLoop:
         feedback = self.template.held(u=u, x=x)
         self.sim.reset(seed=self.seed)        # the same gyro noise in every run: a smooth map to differentiate
-        return ClosedLoop(self.sim, feedback.gait(), ControllerConfig(climb=feedback))
+        return SimLoop(self.sim, feedback.gait(), ControllerConfig(climb=feedback))
 
     def _run(self, x, u, stances: int) -> tuple[list, list]:
         """Run ``stances`` stances from (x, u): the contact events, ending with the last touch-down, and the

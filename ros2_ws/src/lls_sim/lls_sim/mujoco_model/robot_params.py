@@ -26,6 +26,7 @@ from typing import Any, Mapping
 import yaml
 
 from lls_control.conventions import paper_to_ros
+from lls_description.encoders import EncoderParams
 from lls_description.leg_geometry import LegGeometry
 from lls_description.robot_file import ROBOT_FILE
 
@@ -254,6 +255,7 @@ class RobotDesign:
     casters: CasterParams = field(default_factory=CasterParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
     gyro: GyroParams = field(default_factory=GyroParams)
+    encoders: EncoderParams = field(default_factory=EncoderParams.of_robot)
     terrain: TerrainParams = field(default_factory=TerrainParams)
     claws: ClawParams = field(default_factory=ClawParams)
 
@@ -328,7 +330,7 @@ class RobotDesign:
             raise ValueError(f"unknown robot design section(s) {sorted(unknown)}; allowed {sorted(sections)}")
         classes = {"body": BodyParams, "leg": LegParams, "hips": HipParams,
                    "casters": CasterParams, "numerics": NumericsParams, "gyro": GyroParams,
-                   "terrain": TerrainParams, "claws": ClawParams}
+                   "encoders": EncoderParams, "terrain": TerrainParams, "claws": ClawParams}
         kwargs = {}
         for name, values in data.items():
             klass = classes[name]

@@ -111,7 +111,7 @@ class RobotSim:
     def __init__(self, design: Optional[RobotDesign] = None, motors: Optional[MotorSet] = None,
                  seed: int = 0, motors_enabled: bool = True,
                  stance_switch: StanceSwitchParams = StanceSwitchParams(),
-                 encoder: EncoderParams = EncoderParams(), max_setpoint_age: float = 0.02):
+                 encoder: Optional[EncoderParams] = None, max_setpoint_age: float = 0.02):
         self.design = design if design is not None else RobotDesign()
         self.motors = motors if motors is not None else load_motors()
         self.model = build_model(self.design, self.motors)
@@ -128,7 +128,8 @@ class RobotSim:
         self._motor_array = MotorArray(self._gear_motors)
         self._pins = {side: FootPin(self.model, side) for side in SIDES}
         self._pin_eq = tuple((side, pin.eq_id) for side, pin in self._pins.items())
-        self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]), encoder)
+        self.encoders = JointEncoders(np.array([g.ratio for g in self._gear_motors]),
+                                      encoder if encoder is not None else self.design.encoders)
         self.gyro = (YawRateGyro(self.design.gyro, self.design.numerics.control_dt, seed)
                      if self.design.gyro.enabled else None)
         self._build_plant(stance_switch)

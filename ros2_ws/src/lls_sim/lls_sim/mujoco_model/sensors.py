@@ -16,25 +16,14 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-
-@dataclass(frozen=True)
-class EncoderParams:
-    """Motor-shaft encoder: counts per turn (one channel) and quadrature factor."""
-
-    counts_per_turn: int = 512
-    quadrature: int = 4
-
-    def __post_init__(self) -> None:
-        if self.counts_per_turn <= 0 or self.quadrature <= 0:
-            raise ValueError(f"EncoderParams.counts_per_turn = {self.counts_per_turn} and quadrature = "
-                             f"{self.quadrature} must be > 0")
+from lls_description.encoders import EncoderParams
 
 
 class JointEncoders:
     """Quantised joint angles and finite-difference rates for a set of joints."""
 
-    def __init__(self, gear_ratios: np.ndarray, params: EncoderParams = EncoderParams()):
-        self.resolution = 2.0 * math.pi / (params.counts_per_turn * params.quadrature * np.asarray(gear_ratios, float))
+    def __init__(self, gear_ratios: np.ndarray, params: EncoderParams):
+        self.resolution = 2.0 * math.pi / (params.counts_per_motor_turn * np.asarray(gear_ratios, float))
         self._resolution = self.resolution.tolist()
         self._last_counts = None
         self._last_time = None

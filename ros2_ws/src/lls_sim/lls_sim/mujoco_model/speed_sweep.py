@@ -47,7 +47,7 @@ class SpeedTrial:
 
 def controllers_for(gains: str):
     """The runner's ControllerConfig of a gain set."""
-    from .runner import ControllerConfig
+    from lls_control.controller_config import ControllerConfig
 
     return ControllerConfig() if gains == "robot" else ControllerConfig(planner=PlannerParams())
 

@@ -64,7 +64,8 @@ def run_turn_trial(trial: TurnTrial) -> tuple:
     from lls_control.yaw_rate_command import YawRateLimits
 
     from .metrics import steady_gait
-    from .runner import ControllerConfig, RunConfig, run
+    from lls_control.controller_config import ControllerConfig
+    from .runner import RunConfig, run
 
     config = ControllerConfig(yaw_rate_limits=YawRateLimits([(1.0, UNCLAMPED)]))
     result = run(RunConfig(speed=trial.speed, duration=trial.duration, yaw_rate_steps=((trial.step_time,

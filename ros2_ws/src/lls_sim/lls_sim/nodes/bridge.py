@@ -53,7 +53,7 @@ Stepping (``stepping``, simulation): ``lockstep`` steps the physics and the
 servo as fast as it can and waits only where the graph's answer is needed
 (the plans made from a touch-down, inside that period): deterministic;
 ``realtime`` runs the servo and the physics as a board of their own, a
-child process paced to the wall clock (lls_sim.bridge.simulated_board).
+child process paced to the wall clock (lls_sim.mujoco_model.simulated_board).
 The serial board always runs in real time.
 """
 from __future__ import annotations
@@ -179,7 +179,7 @@ def make_backend(p: dict, logger):
                                  f"[{lo:g}, {hi:g}] (the speed range)")
         climb = _climb_feedback(p)
         if p['stepping'] == 'lockstep':
-            from lls_sim.bridge.mujoco_backend import MujocoBackend
+            from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
             from lls_sim.mujoco_model.robot_params import TerrainParams
             try:
                 return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
@@ -188,7 +188,7 @@ def make_backend(p: dict, logger):
             except ValueError as exc:       # no gait at this incline, or not at this speed there
                 raise ParameterError(f"parameters 'incline', 'speed': {exc}") from None
         # Real time: the servo and the physics on a "board" of their own (a child process).
-        from lls_sim.bridge.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
+        from lls_sim.mujoco_model.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
         board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
                                                            priority=p['board_priority'],
                                                            truth_decimation=p['ground_truth_decimation'],

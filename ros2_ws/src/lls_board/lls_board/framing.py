@@ -24,7 +24,7 @@ from typing import List, Optional
 
 from cobs import cobs
 
-from .protocol import HEADER, PROTOCOL_VERSION, Message, Packet, pack_body, parse_body
+from lls_board.protocol import HEADER, PROTOCOL_VERSION, Message, Packet, pack_body, parse_body
 
 DELIMITER = b'\x00'
 CRC = struct.Struct('<I')

@@ -9,7 +9,7 @@ the impedance law that RobotSim evaluates at every physics substep.
 The robot starts on the periodic gait of the gait table at the commanded
 speed (a left stance), disarmed: while disarmed every joint gets zero
 torque. The servo starts with step-0 plans from that gait and the configured
-gains (:meth:`ControllerConfig.servo_config`); the host's plans replace them.
+gains (lls_control.controller_config.ControllerConfig.servo_config); the host's plans replace them.
 Plans are queued by :meth:`MujocoBackend.load_plan` (any thread) and loaded
 between :meth:`begin_period` (sense) and :meth:`end_period` (command, step):
 in lockstep within the period of the event they answer, in real time in the
@@ -22,62 +22,88 @@ from __future__ import annotations
 
 import collections
 import math
+from dataclasses import dataclass
 from typing import Optional, Tuple
 
 import ctypes
 
 from lls_board.leg_servo import GaitServo, leg_events
 from lls_control.climb_feedback import ClimbFeedback
+from lls_control.controller_config import ControllerConfig
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner, initial_gait
-from lls_control.gait_table import GaitTable
+from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_plans import Plan
 from lls_plant import plant_library as pl
 from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample, SteppedBackend
-from lls_sim.mujoco_model.robot_sim import InitialState, RobotSim
-from lls_sim.mujoco_model.robot_params import RobotDesign, TerrainParams
-from lls_sim.mujoco_model.runner import ControllerConfig, gait_table_for
+
+from .gaits import gait_table_for
+from .robot_params import RobotDesign, TerrainParams
+from .robot_sim import InitialState, RobotSim
+
+#: a C loop check period no run reaches (no samples)
+NEVER = 2**62
+
+
+@dataclass(frozen=True)
+class BackendSnapshot:
+    """A MujocoBackend's state between two periods (:meth:`MujocoBackend.snapshot`)."""
+
+    sim: object              # robot_sim.SimSnapshot
+    servo: bytes             # the firmware's lls_servo
+    loop: bytes              # the C loop (lls_loop)
+    inbox: tuple             # plans queued for the next period
+    armed: bool
 
 
 class MujocoBackend(SteppedBackend):
     """RobotSim + GaitServo behind the SteppedBackend interface."""
 
-    def __init__(self, speed: float, seed: int = 0, gait_table: Optional[GaitTable] = None,
+    def __init__(self, speed: float, seed: Optional[int] = 0, gait_table: Optional[GaitTable] = None,
                  sim: Optional[RobotSim] = None, controllers: ControllerConfig = ControllerConfig(),
-                 sample_decimation: int = 5, truth_decimation: int = 1, terrain: TerrainParams = TerrainParams(),
-                 climb: Optional[ClimbFeedback] = None):
+                 sample_decimation: Optional[int] = 5, truth_decimation: int = 1,
+                 terrain: TerrainParams = TerrainParams(), climb: Optional[ClimbFeedback] = None,
+                 gait: Optional[GaitPoint] = None, stance: str = 'left', initial_plans: Optional[dict] = None):
         """``terrain``: the running plane of a robot built here (``sim`` None); the gaits then come from
-        its table (runner.gait_table_for) unless ``gait_table`` is given. ``climb``: the robot is the
+        its table (gaits.gait_table_for) unless ``gait_table`` is given. ``climb``: the robot is the
         climbing design (lls_sim.mujoco_model.climb_identification) and starts on that feedback's gait,
-        with its yaw hold in the board's first plans."""
-        for name, value in (('sample_decimation', sample_decimation), ('truth_decimation', truth_decimation)):
-            if int(value) < 1:
-                raise ValueError(f'{name} must be >= 1, got {value!r}')
+        with its yaw hold in the board's first plans. ``gait``: start on this gait instead (with
+        ``stance`` planted). ``seed``: the robot's noise (None: a given ``sim`` keeps its own).
+        ``initial_plans``: the servo's step-0 plans ({side: (stance, swing)}, the host's
+        GaitController.initial_plans); default: those of a planner at the start gait.
+        ``sample_decimation`` None: no sensor samples (a loop that needs none: the standalone runner)."""
+        if sample_decimation is not None and int(sample_decimation) < 1:
+            raise ValueError(f'sample_decimation must be >= 1 or None, got {sample_decimation!r}')
+        if int(truth_decimation) < 1:
+            raise ValueError(f'truth_decimation must be >= 1, got {truth_decimation!r}')
         if sim is None:
             design = RobotDesign(terrain=terrain)
             if climb is not None:
                 from lls_sim.mujoco_model.climb_identification import ClimbDesign
                 design = ClimbDesign(crank_length=climb.crank_length).robot(design, terrain.incline)
-            sim = RobotSim(design, seed=seed)
+            sim = RobotSim(design, seed=0 if seed is None else seed)
         self.sim = sim
         design = self.sim.design
-        if climb is not None:
+        if gait is not None:
+            self.gait = gait
+        elif climb is not None:
             self.gait = climb.gait()
         else:
             table = gait_table if gait_table is not None else gait_table_for(design.terrain, design.casters.gravity)
             self.gait = initial_gait(table, speed, controllers.speed_loop)     # ValueError outside the table
-        self.sim.reset(seed, InitialState.from_gait(self.gait, stance='left'))
+        self.sim.reset(seed, InitialState.from_gait(self.gait, stance=stance))
         self.sim.motors_enabled = False
         self._armed = False
-        self.sample_decimation = int(sample_decimation)
+        self.sample_decimation = None if sample_decimation is None else int(sample_decimation)
         self.truth_decimation = int(truth_decimation)     # ground truth with every N-th sample (else None)
         self._samples_taken = 0
-        # The board's default plans: what the host's gait controller starts with (step 0).
-        host = GaitController(GaitPlanner(self.gait, controllers.planner, climb=climb),
-                              controllers.stance_plan_gains(), controllers.swing_plan_gains())
+        if initial_plans is None:   # the board's default plans: what the host's gait controller starts with
+            initial_plans = GaitController(GaitPlanner(self.gait, controllers.planner, climb=climb),
+                                           controllers.stance_plan_gains(),
+                                           controllers.swing_plan_gains()).initial_plans()
         s0 = self.sim.sensors()
-        self.servo = GaitServo(controllers.servo_config(self.sim.design, self.gait), s0.time, s0.position,
-                               s0.contacts, host.initial_plans())
+        self.servo = GaitServo(controllers.servo_config(design.leg_geometry(), self.gait), s0.time, s0.position,
+                               s0.contacts, initial_plans)
         self._inbox: collections.deque = collections.deque()
         self._samples: collections.deque = collections.deque(maxlen=1000)
         self._events: collections.deque = collections.deque(maxlen=1000)
@@ -89,7 +115,8 @@ class MujocoBackend(SteppedBackend):
         self._loop = pl.LoopC()
         self._loop_ref = ctypes.byref(self._loop)
         self._lib.lls_loop_init(self._loop_ref, self.sim._plant_ref, self.servo.state_address, 0)
-        self._sample(s0)
+        if self.sample_decimation is not None:
+            self._sample(s0)
 
     # ------------------------------------------------------------------ plans and outputs
     @property
@@ -159,7 +186,7 @@ class MujocoBackend(SteppedBackend):
             self._load_queued(self._loop.begun_time)
         self._lib.lls_loop_finish(self._loop_ref)          # the servo's setpoints, then the plant's period
         self.sim.after_steps()
-        if self._loop.period % self.sample_decimation == 0:
+        if self.sample_decimation is not None and self._loop.period % self.sample_decimation == 0:
             self._sample(self.sim.sensors())
 
     def run_periods(self, count: int) -> Tuple[int, Tuple]:
@@ -184,7 +211,8 @@ class MujocoBackend(SteppedBackend):
         returns after each period that ends on a sample, which is taken here, and when the gyro's
         errors run out."""
         while True:
-            status = self._lib.lls_loop_run(self._loop_ref, stop, math.inf, self.sample_decimation, 0)
+            every = NEVER if self.sample_decimation is None else self.sample_decimation
+            status = self._lib.lls_loop_run(self._loop_ref, stop, math.inf, every, 0)
             self.sim.after_steps()
             if status == pl.GYRO:
                 self.sim.refill_gyro()
@@ -196,6 +224,28 @@ class MujocoBackend(SteppedBackend):
                 events = leg_events(self._loop.events, self._loop.n_events)
                 self._events.extend(events)
                 return events
+
+    @property
+    def period(self) -> int:
+        """Control periods finished."""
+        return int(self._loop.period)
+
+    def snapshot(self) -> "BackendSnapshot":
+        """The robot, the servo, the C loop and the queued plans now, between periods: :meth:`restore`
+        makes this backend go on from here as it would have, to the bit (the samples and events not
+        polled yet are not kept)."""
+        if self._loop.begun:
+            raise RuntimeError('snapshot: a period is begun; finish it with end_period first')
+        return BackendSnapshot(self.sim.snapshot(), self.servo.snapshot(), bytes(self._loop), tuple(self._inbox),
+                               self._armed)
+
+    def restore(self, snap: "BackendSnapshot") -> None:
+        """Back to :meth:`snapshot` ``snap`` of this backend."""
+        self.sim.restore(snap.sim)
+        self.servo.restore(snap.servo)
+        ctypes.memmove(ctypes.addressof(self._loop), snap.loop, len(snap.loop))  # its pointers: this plant, servo
+        self._inbox = collections.deque(snap.inbox)
+        self.arm() if snap.armed else self.disarm()
 
     def ground_truth(self):
         return self.sim.ground_truth()

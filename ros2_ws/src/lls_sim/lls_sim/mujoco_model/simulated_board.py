@@ -3,7 +3,7 @@
 On the robot the 1 kHz servo runs on the motor board's own processor. In a
 real-time simulation :class:`SimulatedBoardBackend` gives it one too: a
 child process (``multiprocessing``, spawned) runs the same
-:class:`~lls_sim.bridge.mujoco_backend.MujocoBackend` (GaitServo beside the
+:class:`~lls_sim.mujoco_model.mujoco_backend.MujocoBackend` (GaitServo beside the
 physics), paced to the wall clock by a :class:`RealtimePacer`, and talks to
 the bridge over a pipe: plans, arm and disarm in; samples, contact events,
 refusals, ground truth and its counters out, every 10 ms and at each event.
@@ -63,7 +63,7 @@ class SimulatedBoardParams:
 def serve(conn, params: SimulatedBoardParams) -> None:
     """The child: build the backend, then step it in real time while armed; report over ``conn``."""
     from lls_control.climb_feedback import ClimbFeedback
-    from lls_sim.bridge.mujoco_backend import MujocoBackend
+    from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
     from lls_sim.bridge.realtime_pacer import RealtimePacer
     from lls_sim.mujoco_model.robot_params import TerrainParams
 
