@@ -58,7 +58,10 @@ def main() -> None:
     ap.add_argument('--rounds', type=int, default=3)
     ap.add_argument('--max-periods', type=int, default=20, help='periods per step_lockstep call')
     ap.add_argument('--profile', action='store_true')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.duration, args.rounds = 0.3, 1
     if args.profile:
         profile = cProfile.Profile()
         profile.runcall(lockstep, args.duration, args.max_periods)

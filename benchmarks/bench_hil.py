@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_cpu import machine_cpu_times, steal_share  # noqa: E402
-from stack_run import ROOT, run_stack  # noqa: E402
+from stack_run import ROOT, reference_gait, run_stack  # noqa: E402
 
 
 def start_emulator(tmp: str, duration: float, extra=()):
@@ -61,15 +61,18 @@ def main() -> int:
     ap.add_argument('--runs', type=int, default=10)
     ap.add_argument('--duration', type=float, default=22.0, help='robot time per run [s]')
     ap.add_argument('--min-strides', type=int, default=60)
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.runs, args.duration, args.min_strides = 1, 1.5, 1
     print(f'HIL benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; {args.runs} runs of '
           f'{args.duration:g} s, emulator at time scale 1.0, one process per node, normal priority')
-    ref = run_stack(args.duration, 'lockstep', 93)
+    what, ref = reference_gait(args.duration, 93, args.smoke)
     if 'error' in ref:
-        print(f'lockstep reference run FAILED: {ref["error"]!r}')
+        print(f'{what} run FAILED: {ref["error"]!r}')
         return 1
     reference = ref['mean_speed']
-    print(f'lockstep MuJoCo reference: {ref["strides"]} strides at {reference:.3f} m/s')
+    print(f'{what}: {ref["strides"]} strides at {reference:.3f} m/s')
     passed, cpus = 0, []
     for k in range(args.runs):
         r = hil_run(args.duration, 94, args.min_strides, reference)

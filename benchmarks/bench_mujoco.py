@@ -26,7 +26,10 @@ def _rtf(robot_time: float, wall: float) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--duration", type=float, default=10.0, help="robot time per layer [s]")
+    ap.add_argument("--smoke", action="store_true", help="a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)")
     args = ap.parse_args()
+    if args.smoke:
+        args.duration = 0.3
     try:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})     # one core
     except (AttributeError, OSError):

@@ -40,7 +40,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_cpu import machine_cpu_times, steal_share  # noqa: E402
-from stack_run import ROOT, run_stack  # noqa: E402
+from stack_run import ROOT, reference_gait, run_stack  # noqa: E402
 
 PIL = ROOT / 'scripts' / 'board_pil.py'
 CHANNELS = ('eth', 'uart1-socket', 'uart1-pty')
@@ -134,18 +134,21 @@ def main() -> int:
     ap.add_argument('--scan', action='store_true', help='lower the time scale until a run passes')
     ap.add_argument('--scales', default='1.0,0.75,0.5,0.4,0.3,0.2', help='the time scales --scan tries')
     ap.add_argument('--link-only', action='store_true', help='first measure the plant link alone, every channel')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.runs, args.duration, args.min_strides = 1, 1.5, 1
     print(f'PIL benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; {args.runs} runs of '
           f'{args.duration:g} s of robot time, plant link {args.channel}, one process per node, normal priority')
     if args.link_only:
         for channel in CHANNELS:
             print(f'plant link {channel:>12} alone (5 s, no physics, no host): {link_only(channel)}')
-    ref = run_stack(args.duration, 'lockstep', 93)
+    what, ref = reference_gait(args.duration, 93, args.smoke)
     if 'error' in ref:
-        print(f'lockstep reference run FAILED: {ref["error"]!r}')
+        print(f'{what} run FAILED: {ref["error"]!r}')
         return 1
     reference = ref['mean_speed']
-    print(f'lockstep MuJoCo reference: {ref["strides"]} strides at {reference:.3f} m/s')
+    print(f'{what}: {ref["strides"]} strides at {reference:.3f} m/s')
     scales = [args.time_scale] + [s for s in (float(v) for v in args.scales.split(',')) if s < args.time_scale]
     for scale in scales if args.scan else [args.time_scale]:
         passed = 0

@@ -155,7 +155,10 @@ def main() -> int:
                          'steady-clock timer (as `ros2 run lls_sim graph`)')
     ap.add_argument('--role', default='bridge', help=argparse.SUPPRESS)
     ap.add_argument('--index', type=int, default=0, help=argparse.SUPPRESS)
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.seconds = 1.0
     priority = None if args.rt_priority == 'off' else int(args.rt_priority)
     if args.role == 'controller':
         controller(args.index, args.seconds, priority)

@@ -13,6 +13,7 @@ Prints, side by side in one run:
 """
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import subprocess
@@ -96,15 +97,20 @@ def _gait_with_eig(rm, beta, delta, guess=None):
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--smoke", action="store_true", help="a short run: the script runs and prints its figures "
+                    "(the suite runs it; the figures mean nothing): a 3 x 3 surface, few repeats")
+    args = ap.parse_args()
+    size = 3 if args.smoke else 15
     rm = ReturnMap()
     base = ScipyReturnMap()
     z = (1.0255, 0.16, -0.0206, -0.9072, 1.04, 23.37)
     rm.lift_off(*z)  # numba compile / cache load
-    t_map = _time(lambda: rm.lift_off(*z), 300)
-    t_map_base = _time(lambda: base.lift_off(*z), 10)
+    t_map = _time(lambda: rm.lift_off(*z), 300 // (100 if args.smoke else 1))
+    t_map_base = _time(lambda: base.lift_off(*z), 10 // (10 if args.smoke else 1))
     rm4 = ReturnMap(method="rk4")
     rm4.lift_off(*z)
-    t_map_rk4 = _time(lambda: rm4.lift_off(*z), 100)
+    t_map_rk4 = _time(lambda: rm4.lift_off(*z), 100 // (100 if args.smoke else 1))
     a, b = rm.lift_off(*z), base.lift_off(*z)
     map_diff = max(abs(a.v - b.v), abs(a.delta - b.delta), abs(a.theta - b.theta), abs(a.theta_dot - b.theta_dot),
                    abs(a.beta_lo - b.beta_lo))
@@ -118,7 +124,7 @@ def main() -> None:
     fp_diff = float(np.max(np.abs(np.array([g.v, g.theta, g.theta_dot, g.omega / 20.0]) -
                                   np.array([gb.v, gb.theta, gb.theta_dot, gb.omega / 20.0]))))
 
-    betas, deltas = np.linspace(1.0, 1.14, 15), np.linspace(0.05, 0.4, 15)
+    betas, deltas = np.linspace(1.0, 1.14, size), np.linspace(0.05, 0.4, size)
     t0 = time.perf_counter()
     surf = compute_gait_surface(betas, deltas, progress=None)
     me = surf.max_eigenvalues()
@@ -159,10 +165,11 @@ def main() -> None:
     print(f"  periodic-gait solve, baseline                       : {t_solve_base * 1e3:8.1f} ms"
           f"   -> speed-up {t_solve_base / t_solve:6.1f}x")
     print(f"  fixed points agree to                               : {fp_diff:.1e} (v, theta, theta_dot, omega/20)")
-    print(f"  15x15 surface + eigenvalues, project (2 processes)  : {t_surface:8.2f} s "
+    print(f"  {size}x{size} surface + eigenvalues, project (2 processes)  : {t_surface:8.2f} s "
           f"({int(surf.found.sum())} gaits, {int(np.sum(me < 1))} stable)")
-    print(f"  15x15 surface + eigenvalues, baseline (1 row of {n_row} measured {t_row_base:.1f} s, "
-          f"x15 rows / 2 cores) : {t_surface_base:8.1f} s")
+    print(f"  {size}x{size} surface + eigenvalues, baseline (1 row of {n_row} measured {t_row_base:.1f} s, "
+          f"x{size} rows / 2 cores) : {t_surface_base:8.1f} s")
+    print("  bar: the two fixed points agree to < 1e-8")
 
 
 if __name__ == "__main__":

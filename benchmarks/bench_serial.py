@@ -100,7 +100,10 @@ def report(title: str, r: dict) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--duration', type=float, default=20.0, help='board seconds per run')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args(argv)
+    if args.smoke:
+        args.duration = 1.0
     with tempfile.TemporaryDirectory(prefix='bench_serial_') as tmp:
         for title, extra in (('clean link, physics (time scale 1.0)', ()),
                              ('1 % of the bytes damaged both ways', ('--corrupt', '0.01', '--corrupt-rx', '0.01')),

@@ -84,7 +84,10 @@ def wire_plan_judged(plan):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--cases', type=int, default=100_000, help='cases per property')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.cases = 20
     run = settings(max_examples=args.cases, deadline=None, database=None,
                    suppress_health_check=list(HealthCheck))
     props = [given(st.binary(max_size=600))(random_bytes),

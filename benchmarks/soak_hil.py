@@ -32,7 +32,10 @@ def main() -> int:
     ap.add_argument('--duration', type=float, default=600.0, help='robot time [s]')
     ap.add_argument('--corrupt', type=float, default=0.01, help='share of bytes corrupted each way')
     ap.add_argument('--warm-up', type=float, default=60.0, help='RSS is compared from this long after arming [s]')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.duration, args.warm_up = 3.0, 1.0
     from lls_sim.board.emulator import TruthLog
     print(f'soak: {args.duration:g} s at 1.0 m/s, emulator at time scale 1.0, {100 * args.corrupt:g} % of the '
           f'bytes corrupted both ways; load {os.getloadavg()[0]:.1f}', flush=True)

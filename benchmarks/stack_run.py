@@ -105,3 +105,22 @@ def _cpu(pids: dict) -> dict:
     return {'total': total, 'physics': physics}
 
 
+
+
+def reference_gait(duration: float, domain: int, smoke: bool) -> tuple:
+    """(what it is, its summary: strides, mean_speed; or error) of the MuJoCo gait a hardware run is
+    judged against: a lockstep run of the graph, or, for a ``--smoke`` run, the standalone loop (the
+    same wiring without ROS, in this process: the smoke checks the script, not the figure)."""
+    if not smoke:
+        return 'lockstep MuJoCo reference', run_stack(duration, 'lockstep', domain)
+    import math
+
+    from lls_control.contact_events import EventKind
+    from lls_sim.mujoco_model.runner import RunConfig, run
+
+    result = run(RunConfig(speed=1.0, duration=duration))
+    t, x, y = result.log['t'], result.log['x'], result.log['y']
+    half = len(t) // 2
+    speed = math.hypot(x[-1] - x[half], y[-1] - y[half]) / (t[-1] - t[half])
+    strides = sum(e.kind == EventKind.TOUCHDOWN and e.side == 'left' for e in result.events)
+    return 'standalone-loop reference (--smoke)', {'strides': strides, 'mean_speed': speed}

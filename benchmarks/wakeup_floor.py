@@ -80,7 +80,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=10.0, help='seconds to pace')
     ap.add_argument('--priority', type=int, default=21, help='SCHED_FIFO priority (0: normal scheduling)')
+    ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
+    if args.smoke:
+        args.duration = 0.3
     r = measure_floor(args.duration, args.priority)
     print(f'1 ms periods with no work, {r["scheduling"]}: {100 * on_time_share(r):.2f} % of '
           f'{r["periods"] + r["skipped"]} on time ({r["late"]} late, {r["skipped"]} skipped)')
