@@ -19,7 +19,7 @@ import pstats
 import statistics
 import time
 
-from lls_sim.bridge.host_loop import gait_controller
+from lls_control.controller_config import ControllerConfig
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
 from lls_sim.mujoco_model.robot_sim import RobotSim
@@ -38,7 +38,7 @@ def lockstep(duration: float, max_periods: int) -> float:
     """Wall seconds per robot second of the bridge core, the host answering each event at once."""
     backend = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)    # as the bridge node
     core = BridgeCore(backend, BridgeParams(lockstep=True))
-    host = gait_controller(backend.gait)
+    host = ControllerConfig().gait_controller(backend.gait)
     for stance, swing in host.initial_plans().values():
         core.on_plan(stance)
         core.on_plan(swing)

@@ -2,6 +2,7 @@
 import pytest
 
 from lls_control.contact_events import EventKind, LegEvent
+from lls_control.controller_config import ControllerConfig
 from lls_control.gait_controller import GaitController
 from lls_control.gait_planner import GaitPlanner
 from lls_control.leg_plans import StancePlan, SwingPlan
@@ -10,7 +11,6 @@ from lls_control.gait_table import GaitTable
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.realtime_pacer import RealtimePacer
 from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
-from lls_sim.bridge.host_loop import gait_controller
 from lls_sim.mujoco_model.sim_loop import SimLoop
 from lls_sim.mujoco_model.robot_sim import RobotSim
 
@@ -203,7 +203,7 @@ def test_lockstep_bridge_and_standalone_loop_give_the_same_gait_events():
     while loop.sim.time < 3.0:
         loop.tick()
     core = BridgeCore(backend, BridgeParams(lockstep=True))
-    host = gait_controller(backend.gait)
+    host = ControllerConfig().gait_controller(backend.gait)
     for stance, swing in host.initial_plans().values():
         core.on_plan(stance)
         core.on_plan(swing)
@@ -300,10 +300,10 @@ def test_lockstep_runs_periods_in_c_with_the_samples_and_events_of_period_by_per
     period."""
     periods = 2000
     reference = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)
-    expected = _period_by_period(reference, gait_controller(reference.gait), periods)
+    expected = _period_by_period(reference, ControllerConfig().gait_controller(reference.gait), periods)
     backend = MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4)
     core = BridgeCore(backend, BridgeParams(lockstep=True))
-    host = gait_controller(backend.gait)
+    host = ControllerConfig().gait_controller(backend.gait)
     for stance, swing in host.initial_plans().values():
         core.on_plan(stance)
         core.on_plan(swing)
@@ -354,7 +354,7 @@ def test_the_sim_backends_run_periods_loads_a_queued_plan_in_its_first_period_as
                 plan = None
         return [_sample_fields(s) for s in backend.poll().samples]
 
-    swing = gait_controller(MujocoBackend(1.0).gait).initial_plans()['right'][1]
+    swing = ControllerConfig().gait_controller(MujocoBackend(1.0).gait).initial_plans()['right'][1]
     retarget = dataclasses.replace(swing, step_index=1, hip_target=swing.hip_target + 0.1)
     expected = run(False, retarget)
     assert run(True, retarget) == expected

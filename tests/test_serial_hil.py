@@ -8,7 +8,6 @@ strides of the HIL run come from the emulator's ground-truth log, not from
 the graph.
 """
 import json
-import math
 import re
 import signal
 import subprocess
@@ -19,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from lls_sim.board.emulator import TruthLog
-from lls_sim.realtime_priority import HOST_PRIORITY, chrt_prefix   # chrt_prefix(): the host side at HOST_PRIORITY
+from lls_sim.realtime_priority import chrt_prefix   # chrt_prefix(): the host side at HOST_PRIORITY
 from ros_processes import read_text, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent

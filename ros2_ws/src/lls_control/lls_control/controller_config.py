@@ -9,11 +9,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
-from lls_control.brake_plan import BrakeParams
+from lls_control.brake_plan import BrakeParams, BrakePlanTable
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.contact_events import DebounceParams
 from lls_control.crank_servo import CrankGains
-from lls_control.gait_table import GaitPoint
+from lls_control.gait_controller import GaitController
+from lls_control.gait_planner import GaitPlanner
+from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHoldParams
 from lls_control.hip_servo import SwingGains
 from lls_control.leg_angle_planner import GainSchedule, PlannerParams
@@ -22,7 +24,7 @@ from lls_control.plan_making import StancePlanGains, SwingPlanGains
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import SpeedLoopParams
 from lls_control.speed_transition import TransitionParams
-from lls_control.yaw_rate_command import YawRateLimits
+from lls_control.yaw_rate_command import YawRateCommand, YawRateLimits
 from lls_description.leg_geometry import LegGeometry
 
 
@@ -56,6 +58,17 @@ class ControllerConfig:
         """The board's configuration: the robot's eq. (1) geometry, the gait's step period, these gains."""
         return ServoConfig(geometry.rest_length, geometry.crank_length, gait.step_period,
                            self.crank, self.swing, self.debounce)
+
+    def gait_controller(self, gait: GaitPoint, table: Optional[GaitTable] = None,
+                        geometry: Optional[LegGeometry] = None, commanded: Optional[float] = None,
+                        brake_plans: Optional[BrakePlanTable] = None) -> GaitController:
+        """The host's gait controller with these parameters, starting on ``gait``: the planner (eqs. 2-4;
+        ``table`` None: the gait held, no speed changes) and the plan gains."""
+        planner = GaitPlanner(gait, self.planner, table, self.ramp, self.speed_loop, geometry=geometry,
+                              commanded=commanded, heading=self.heading, transition=self.transition,
+                              brake_plans=brake_plans, brake=self.brake, climb=self.climb,
+                              yaw_rate=YawRateCommand(self.yaw_rate_limits))
+        return GaitController(planner, self.stance_plan_gains(), self.swing_plan_gains())
 
     def stance_plan_gains(self) -> StancePlanGains:
         return StancePlanGains(self.crank.kp, self.crank.kd, self.crank.reset_fraction)

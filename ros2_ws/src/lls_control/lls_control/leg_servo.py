@@ -35,7 +35,6 @@ Time is in [s].
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Dict, Mapping, Tuple
 

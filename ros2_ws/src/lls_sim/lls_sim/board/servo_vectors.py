@@ -431,9 +431,9 @@ def write_stored(name: str, data: bytes, out_dir, resolution: Optional[Tuple[flo
 
 # ---------------------------------------------------------------------------------------------- recording
 class _Recording:
-    """The writer the recording loop of the run under way records into (one recording at a time)."""
+    """The writer the recording backend of the run under way records into (one recording at a time)."""
     writer: Optional[VectorWriter] = None
-    loops: list = []
+    backends: list = []
 
 
 def _recording_backend_class():
@@ -448,9 +448,9 @@ def _recording_backend_class():
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             writer = _Recording.writer
-            if writer is None or _Recording.loops:
+            if writer is None or _Recording.backends:
                 raise RuntimeError("a recording backend outside record(), or a second one in a run")
-            _Recording.loops.append(self)
+            _Recording.backends.append(self)
             self._writer, self._fw, self._servo_input = writer, fw.load(), fw.ServoInputC()
             servo = self.servo
             # lls_servo_init's arguments: GaitServo's config and sample (nothing has sensed since) and the
@@ -509,19 +509,19 @@ def record(name: str, kind: str, value: float, duration: float) -> Tuple[bytes, 
 
     cls = _recording_backend_class()
     saved = sim_loop.MujocoBackend
-    _Recording.writer, _Recording.loops = VectorWriter(name), []
+    _Recording.writer, _Recording.backends = VectorWriter(name), []
     sim_loop.MujocoBackend = cls
     try:
         result = _run(kind, value, duration)
-        if len(_Recording.loops) != 1:
-            raise RuntimeError(f"expected one sim loop in the run, got {len(_Recording.loops)}")
-        backend = _Recording.loops[0]
+        if len(_Recording.backends) != 1:
+            raise RuntimeError(f"expected one sim loop in the run, got {len(_Recording.backends)}")
+        backend = _Recording.backends[0]
         counters = backend._fw.lls_servo_get_counters(backend.servo._state).contents
         resolution = tuple(backend._loop.plant.contents.config.encoder_resolution)
         return _Recording.writer.finish(counters), result, resolution
     finally:
         sim_loop.MujocoBackend = saved
-        _Recording.writer, _Recording.loops = None, []
+        _Recording.writer, _Recording.backends = None, []
 
 
 def check_recorder(kind: str = "level", value: float = 1.0, duration: float = 1.0) -> None:

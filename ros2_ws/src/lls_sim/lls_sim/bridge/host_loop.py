@@ -20,8 +20,7 @@ from typing import Callable, List, Optional
 from lls_control.contact_events import LegEvent
 from lls_control.controller_config import ControllerConfig
 from lls_control.gait_controller import GaitController
-from lls_control.gait_planner import GaitPlanner
-from lls_control.gait_table import GaitPoint, GaitTable
+from lls_control.gait_table import GaitTable
 from lls_control.leg_plans import Plan
 from lls_description.leg_geometry import LegGeometry
 from lls_sim.bridge.backend import Backend, PlanRefusal
@@ -81,11 +80,6 @@ class HostLoop:
             self._next_keepalive = now + self.params.keepalive_period
 
 
-def gait_controller(gait: GaitPoint, config: ControllerConfig = ControllerConfig()) -> GaitController:
-    """The host's gait controller as the standalone closed loop builds it (sim_loop.SimLoop)."""
-    return GaitController(GaitPlanner(gait, config.planner), config.stance_plan_gains(), config.swing_plan_gains())
-
-
 def run_host_loop(backend: Backend, controller: GaitController, duration: float,
                   params: HostLoopParams = HostLoopParams(), clock: Callable[[], float] = time.monotonic,
                   sleep: Callable[[float], None] = time.sleep, board_duration: Optional[float] = None) -> HostLoop:
@@ -131,7 +125,7 @@ def main(argv=None) -> int:
         return 1
     try:
         try:
-            loop = run_host_loop(backend, gait_controller(gait, config), args.duration,
+            loop = run_host_loop(backend, config.gait_controller(gait), args.duration,
                                  board_duration=args.board_duration)
         except BackendError as err:
             print(f'host_loop: {err}')

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import collections
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Tuple
 
 import ctypes
@@ -30,8 +30,7 @@ import ctypes
 from lls_board.leg_servo import GaitServo, leg_events
 from lls_control.climb_feedback import ClimbFeedback
 from lls_control.controller_config import ControllerConfig
-from lls_control.gait_controller import GaitController
-from lls_control.gait_planner import GaitPlanner, initial_gait
+from lls_control.gait_planner import initial_gait
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_plans import Plan
 from lls_plant import plant_library as pl
@@ -98,9 +97,8 @@ class MujocoBackend(SteppedBackend):
         self.truth_decimation = int(truth_decimation)     # ground truth with every N-th sample (else None)
         self._samples_taken = 0
         if initial_plans is None:   # the board's default plans: what the host's gait controller starts with
-            initial_plans = GaitController(GaitPlanner(self.gait, controllers.planner, climb=climb),
-                                           controllers.stance_plan_gains(),
-                                           controllers.swing_plan_gains()).initial_plans()
+            host = replace(controllers, climb=climb) if climb is not None else controllers
+            initial_plans = host.gait_controller(self.gait).initial_plans()
         s0 = self.sim.sensors()
         self.servo = GaitServo(controllers.servo_config(design.leg_geometry(), self.gait), s0.time, s0.position,
                                s0.contacts, initial_plans)

@@ -27,11 +27,8 @@ import numpy as np
 from lls_control.brake_plan import BrakePlanTable
 from lls_control.contact_events import LegEvent
 from lls_control.controller_config import ControllerConfig
-from lls_control.gait_controller import GaitController
-from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS
-from lls_control.yaw_rate_command import YawRateCommand
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 
 from .mujoco_backend import BackendSnapshot, MujocoBackend
@@ -53,11 +50,7 @@ class SimLoop:
                  brake_plans: Optional[BrakePlanTable] = None):
         self.gait = gait
         self.config = config
-        planner = GaitPlanner(gait, config.planner, table, config.ramp, config.speed_loop,
-                              geometry=sim.design.leg_geometry(), commanded=commanded, heading=config.heading,
-                              transition=config.transition, brake_plans=brake_plans, brake=config.brake,
-                              climb=config.climb, yaw_rate=YawRateCommand(config.yaw_rate_limits))
-        self.host = GaitController(planner, config.stance_plan_gains(), config.swing_plan_gains())
+        self.host = config.gait_controller(gait, table, sim.design.leg_geometry(), commanded, brake_plans)
         plans = self.host.initial_plans()
         self.backend = MujocoBackend(gait.speed, seed=None, sim=sim, controllers=config, sample_decimation=None,
                                      gait=gait, stance=stance, initial_plans=plans)
