@@ -35,7 +35,7 @@ SMOKE = {
                                  r'bar: the two fixed points agree to < 1e-8')),
     'bench_serial.py': ((), (r'clean link, physics', r'1 % of the bytes damaged both ways',
                              r'motors unplugged', r'  link: \d+ board frames per board second')),
-    'fuzz_firmware.py': ((), (r'==> corpus: \d+ files, exit 0', r'==> \d+ random cases in all')),
+    'fuzz_firmware.py': (('--decoder', '1000', '--plans', '1000', '--encoder', '1000', '--board', '200'), (r'==> corpus: \d+ files, exit 0', r'==> \d+ random cases in all')),
     'fuzz_protocol_v2.py': ((), (r'random_bytes: \d+ cases', r'FUZZ v2 total \d+ cases')),
     'soak_hil.py': ((), (r'robot time .* strides at', r'unhandled exceptions: ', r'RSS growth: .*\(bar < 5 MB each')),
     'wakeup_floor.py': (('--priority', '0'), (r'1 ms periods with no work, .*% of \d+ on time',)),
