@@ -109,7 +109,7 @@ def main() -> int:
     ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
     if args.smoke:
-        args.duration, args.layouts, args.repeats = 1.5, 'separate', 1
+        args.duration, args.layouts, args.repeats = 1.0, 'separate', 1
     print(f'node graph benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, '
           f'{args.duration:g} s of robot time per run')
     physics, standalone = physics_and_standalone(args.duration)

@@ -64,7 +64,7 @@ def main() -> int:
     ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
     if args.smoke:
-        args.runs, args.duration, args.min_strides = 1, 1.5, 1
+        args.runs, args.duration, args.min_strides = 1, 1.0, 1
     print(f'HIL benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}; {args.runs} runs of '
           f'{args.duration:g} s, emulator at time scale 1.0, one process per node, normal priority')
     what, ref = reference_gait(args.duration, 93, args.smoke)

@@ -35,7 +35,7 @@ def main() -> int:
     ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
     if args.smoke:
-        args.duration, args.warm_up = 3.0, 1.0
+        args.duration, args.warm_up = 2.0, 0.5
     from lls_sim.board.emulator import TruthLog
     print(f'soak: {args.duration:g} s at 1.0 m/s, emulator at time scale 1.0, {100 * args.corrupt:g} % of the '
           f'bytes corrupted both ways; load {os.getloadavg()[0]:.1f}', flush=True)

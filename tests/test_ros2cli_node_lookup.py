@@ -48,3 +48,21 @@ def test_some_of_the_parameter_services_are_not_enough(param):
 def test_another_nodes_services_do_not_make_it_seen(param):
     graph = FakeGraph(nodes=[('crank', '/')], services=services_of('/crank'))
     assert not param._node_seen(graph, '/crank_controller', False)
+
+
+def test_a_param_verb_stuck_past_its_deadline_exits_1_with_every_threads_traceback(ros_env):
+    """A verb stuck below Python (rclpy's init or shutdown, DDS) must not hang its caller: past the deadline
+    (here shortened to 0.5 s) the command exits 1 and prints where each thread was."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ('import time, types\n'
+            'from lls_ros2cli import param\n'
+            'param.VERB_DEADLINE = 0.5\n'
+            'param.main(types.SimpleNamespace(timeout=0, _param_main=lambda args: time.sleep(60)))\n')
+    cli = Path(__file__).resolve().parent.parent / 'scripts' / 'ros2cli'
+    env = dict(ros_env, PYTHONPATH=f'{cli}:{ros_env.get("PYTHONPATH", "")}')
+    proc = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True, timeout=50)
+    assert proc.returncode == 1
+    assert proc.stderr.startswith('Timeout (0:00:00.500000)!') and 'in <lambda>' in proc.stderr, proc.stderr

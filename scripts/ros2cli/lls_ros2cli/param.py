@@ -5,12 +5,19 @@ the service calls go through rclpy's own ``AsyncParameterClient``, values
 are converted with ``rclpy.parameter`` (``get_parameter_value`` for
 ``set``, ``parameter_value_to_python`` for ``dump``), as ros2param does.
 """
+import faulthandler
 import re
+import sys
 import time
 
 from lls_ros2cli import graph
 
 SERVICE_TIMEOUT = 5.0
+#: A param verb's every wait is bounded (discovery, the services, the call: about 40 s at most); past
+#: this the command is stuck below Python (rclpy's init or shutdown, DDS), and it exits 1 with every
+#: thread's traceback on stderr instead of hanging its caller (a CI run once saw `param set` hang 60 s).
+#: A ``--timeout`` given adds to it.
+VERB_DEADLINE = 45.0
 # rcl_interfaces/msg/ParameterType -> (ros2 param get label, value field), as ros2param prints.
 GET_LABELS = {
     1: ('Boolean value is:', 'bool_value'),
@@ -72,8 +79,12 @@ def _sub_verb(sub, name, help_text, function, node_optional=False):
 
 
 def main(args):
-    """Dispatch to the chosen sub-verb."""
-    return args._param_main(args)
+    """Dispatch to the chosen sub-verb, under :data:`VERB_DEADLINE`."""
+    faulthandler.dump_traceback_later(VERB_DEADLINE + getattr(args, 'timeout', 0), exit=True, file=sys.stderr)
+    try:
+        return args._param_main(args)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
 
 
 def absolute_node_name(node_name):
