@@ -31,6 +31,8 @@ REPO = Path(__file__).resolve().parents[4]
 EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 TIME_SCALE = 1.0
 BOARD_SECONDS = 22.5       # of robot time: ~64 strides (>= 60 in 20 s after the first strides)
+#: of board time, each fault case's host loop
+FAULT_BOARD_SECONDS = 4.0
 WALL_LIMIT = 60.0          # the host stops here whatever the board clock says (a stuck emulator)
 
 
@@ -109,7 +111,7 @@ def test_emulator_faults_against_the_host_loop(tmp_path, case):
             'unplug': ['--disconnect-at', '2', '--disconnect-for', '1'], 'version': ['--protocol-version', '1']}[case]
     link, proc = start_emulator(tmp_path, *args)
     try:
-        rc, line = host_loop(link, 4.0)
+        rc, line = host_loop(link, FAULT_BOARD_SECONDS)
     finally:
         stop(proc)
     if case == 'version':
@@ -122,7 +124,11 @@ def test_emulator_faults_against_the_host_loop(tmp_path, case):
                                           'board_rx_bad_frames', 'refusals')}
         assert rc == 0 and diag['fault'] == '' and diag['armed'] is True, why   # the keys that say why first
         assert int(diag['bad_frames']) > 0 and int(diag['board_rx_bad_frames']) > 0
-        assert diag['events'] >= 40 and int(diag['event_repeats']) > 0
+        # The gait goes on: its contact events keep coming (4 per stride of two steps). Here 39-43 of the
+        # 50 of 4 s arrive (the first stance's, and the ones whose frame and repeats were all lost, miss),
+        # so at least 60 % of them; a stalled gait gives a handful.
+        gait_events = 4 * FAULT_BOARD_SECONDS / (2 * GaitTable.default().lookup(1.0).step_period)
+        assert diag['events'] >= 0.6 * gait_events and int(diag['event_repeats']) > 0, (diag['events'], gait_events)
     elif case == 'reset':
         assert rc == 1 and diag['fault'].startswith('the board reset'), diag
     else:
