@@ -193,7 +193,7 @@ summary_json="${summary_json:-$log_dir/summary.json}"
 
 share() { echo "$ROOT/ros2_ws/install/$1/share/$1/config/$2.yaml"; }
 controller_params=()   # the four lls_control nodes' YAML files, for a process that composes them
-for n in contact_detector leg_angle_planner crank_controller swing_controller; do
+for n in contact_detector leg_angle_planner gait_tuning crank_controller swing_controller; do
     controller_params+=(--params-file "$(share lls_control "$n")")
 done
 
@@ -221,7 +221,7 @@ d = json.load(open(sys.argv[1])); print(int(d["across"]), repr(d["feedforward"])
     read -r across feedforward integral <<< "$steer_fields"
     if [ "$across" = 1 ]; then
         traverse=1
-        planner_p+=("heading_feedforward:=$feedforward" "heading_integral_gain:=$integral")
+        planner_p+=("heading.feedforward:=$feedforward" "heading.integral_gain:=$integral")
     fi
     [ "$backend" = mujoco ] && extra_bridge+=(-p "incline_heading:=$(rad "$heading")")
 fi
@@ -239,7 +239,7 @@ elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that inclin
     planner_p+=("gait_table:=$log_dir/gait_table.csv")
 fi
 [ -n "$incline" ] && [ "$backend" = mujoco ] && extra_bridge+=(-p "incline:=$(rad "$incline")")
-planner_args=()
+planner_args=(--params-file "$(share lls_control gait_tuning)")   # the expert's profile, after its own file
 for a in "${planner_p[@]}"; do planner_args+=(-p "$a"); done
 
 declare -A pid_of=()     # node name -> pid

@@ -363,7 +363,7 @@ def realtime_run(processes, env, log_dir, pauses=(), duration='12'):
 def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_refused(processes, ros_env,
                                                                                       ros_env_factory, tmp_path):
     """Issue 30's bar: ``ros2 param set /crank_controller kp 7.0`` during a real-time run succeeds and
-    the stance plans then carry it; ``c1 5.0`` on the planner is refused with the range."""
+    the stance plans then carry it; ``gains.c1 5.0`` on the planner is refused with the range."""
     proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--mode', 'realtime',
                                          '--duration', '30'], ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
@@ -383,9 +383,9 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
     assert ros2('param', 'get', '/crank_controller', 'kp').stdout.strip() == 'Double value is: 7.0'
     dump = ros2('param', 'dump', '/crank_controller')
     assert dump.returncode == 0, dump
-    refused = ros2('param', 'set', '/leg_angle_planner', 'c1', '5.0')
+    refused = ros2('param', 'set', '/leg_angle_planner', 'gains.c1', '5.0')
     assert refused.returncode == 1
-    assert refused.stderr.strip() == 'Setting parameter failed: Parameter c1 out of range Min: -1.0, Max: 1.0, value: 5.0'
+    assert refused.stderr.strip() == 'Setting parameter failed: Parameter gains.c1 out of range Min: -1.0, Max: 1.0, value: 5.0'
     fixed = ros2('param', 'set', '/bridge', 'backend', 'serial')
     assert fixed.returncode == 1 and 'read-only' in fixed.stderr, fixed
     proc.wait(timeout=120)
@@ -425,9 +425,10 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
 
 
 @pytest.mark.parametrize('pkg,exe,args,needle', [
-    ('lls_control', 'leg_angle_planner', ['-p', 'c1:=0.9', '-p', 'c2:=0.5'], r"'c1' \+ 'c2' = 1\.4.*allowed \[-0\.99, 0\.99\]"),
-    ('lls_control', 'leg_angle_planner', ['-p', 'ramp_slow_speed:=1.2'],
-     r"ramp_slow_speed, ramp_fast_speed: SpeedRamp needs 0 < slow_speed < fast_speed, got 1\.2, 1\.0 m/s"),
+    ('lls_control', 'leg_angle_planner', ['-p', 'gains.c1:=0.9', '-p', 'gains.c2:=0.5'],
+     r"parameters: 'gains\.c1' \+ 'gains\.c2' = 1\.4.*allowed \[-0\.99, 0\.99\]"),
+    ('lls_control', 'leg_angle_planner', ['-p', 'ramp.slow_speed:=1.2'],
+     r"parameters ramp\.\*: SpeedRamp needs 0 < slow_speed < fast_speed, got 1\.2, 1\.0 m/s"),
     ('lls_control', 'crank_controller', ['-p', 'omega:=-1.0'], r"'omega' = -1\.0 is out of range: allowed \[0, 200\]"),
     ('lls_sim', 'bridge', ['-p', 'backend:=warp_drive'], r"'backend' = 'warp_drive' is not allowed: expected one of 'mujoco', 'serial'"),
     ('lls_sim', 'bridge', ['-p', 'incline:=2.0'], r"'incline' = 2\.0 is out of range: allowed \[-1\.5708, 1\.5708\]"),

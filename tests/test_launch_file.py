@@ -31,7 +31,8 @@ def test_the_nodes_are_run_stacks_in_its_order(layout):
 
 def test_each_node_has_its_parameter_file(layout):
     for node in layout.GRAPH_NODES:
-        assert (ROOT / 'ros2_ws' / 'src' / node.package / node.config).is_file(), node
+        for config in node.configs:
+            assert (ROOT / 'ros2_ws' / 'src' / node.package / config).is_file(), (node, config)
 
 
 def test_each_override_is_a_declared_parameter_that_run_stack_sets(layout, writer):

@@ -4,102 +4,44 @@
 # and only that node in a process that composes several.
 /**/leg_angle_planner:
   ros__parameters:
-    # (c1, c2) scheduled by speed (c1_slow ... schedule_fast_speed); false: the fixed c1, c2; allowed: a bool
-    gain_schedule: true
-    # fixed gain c1 of eq. (2) on the last touch-down angle (the paper's), used when gain_schedule is false; allowed: [-1, 1]; tunable while running (ros2 param set)
-    c1: 0.18
-    # fixed gain c2 of eq. (2) on the last lift-off angle (the paper's); allowed: [-1, 1]; tunable while running (ros2 param set)
-    c2: -0.02
-    # scheduled c1 up to schedule_slow_speed; allowed: [-1, 1]
-    c1_slow: 0.6
-    # scheduled c2 up to schedule_slow_speed; allowed: [-1, 1]
-    c2_slow: 0.3
-    # scheduled c1 from schedule_fast_speed; allowed: [-1, 1]
-    c1_fast: 0.5
-    # scheduled c2 from schedule_fast_speed; allowed: [-1, 1]
-    c2_fast: 0.1
-    # robot speed up to which the slow gains hold [m/s]; allowed: [0.01, 10]
-    schedule_slow_speed: 0.8
-    # robot speed from which the fast gains hold [m/s]; allowed: [0.01, 10]
-    schedule_fast_speed: 1.0
-    # commanded forward speed until /cmd_vel says otherwise [m/s], in [speed_min, speed_max]; allowed: [0, 10]
+    # commanded forward speed until /cmd_vel says otherwise [m/s], in [speed_loop.low, speed_loop.high]; allowed: [0, 10]
     speed: 1.0
-    # slowest speed command: /cmd_vel below is clamped [m/s]; allowed: [0.01, 10]
-    speed_min: 0.6
-    # fastest speed command: /cmd_vel above is clamped [m/s]; allowed: [0.01, 10]
-    speed_max: 1.4
-    # stride-level speed loop gain per stance on the odometry's speed; 0: open loop (the gait table alone); allowed: [0, 1]; tunable while running (ros2 param set)
-    speed_loop_gain: 0.05
-    # gait table CSV (speed -> gait); empty: the packaged one; allowed: a str
-    gait_table: ''
-    # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
-    lo_source: previous_stance
-    # largest increase of the gait's speed per stance up to ramp_slow_speed [m/s]: a /cmd_vel step is followed as a ramp; allowed: [0.0001, 1]
-    ramp_accel_slow: 0.0125
-    # largest increase of the gait's speed per stance from ramp_fast_speed [m/s]; allowed: [0.0001, 1]
-    ramp_accel_fast: 0.03
-    # robot speed up to which ramp_accel_slow holds [m/s]; allowed: [0.01, 10]
-    ramp_slow_speed: 0.9
-    # robot speed from which ramp_accel_fast holds [m/s]; allowed: [0.01, 10]
-    ramp_fast_speed: 1.0
-    # largest decrease of the gait's speed per stance [m/s]; allowed: [0.0001, 1]
-    ramp_decel: 0.01
-    # a /cmd_vel step starts a transition (leg angles at the robot's speed, the crank led towards the command); false: every step is a ramp; allowed: a bool
-    transition: true
-    # a new command at least this far from the odometry's stride speed starts a transition [m/s]; allowed: [0.001, 1]
-    transition_enter: 0.03
-    # the transition hands over to the command's gait when the stride speed is within this of it [m/s], <= transition_enter; allowed: [0.001, 1]
-    transition_leave: 0.03
-    # largest lead of the crank's speed over the robot's when speeding up [m/s]; allowed: [0.001, 1]
-    transition_lead_up: 0.2
-    # largest lead of the crank's speed below the robot's when slowing, up to transition_slow_speed [m/s]; allowed: [0.001, 1]
-    transition_lead_down_slow: 0.06
-    # the same from transition_fast_speed (linear between) [m/s]; allowed: [0.001, 1]
-    transition_lead_down_fast: 0.2
-    # fraction of the speed error the crank is led by when slowing [1]; allowed: [0.01, 1]
-    transition_down_gain: 0.6
-    # robot speed up to which transition_lead_down_slow holds [m/s]; allowed: [0.01, 10]
-    transition_slow_speed: 0.8
-    # robot speed from which transition_lead_down_fast holds [m/s]; allowed: [0.01, 10]
-    transition_fast_speed: 1.1
-    # a step down to a command below this is followed as a ramp [m/s]; allowed: [0.01, 10]
-    transition_min_down_command: 0.6
-    # slowing to a command below transition_legs_ahead_below: the leg angles are those of the gait this fraction of the speed error above the robot's speed (keeps the lateral bounce) [1]; allowed: [0, 1]
-    transition_legs_ahead_gain: 0.3
-    # the most the leg angles' gait is ahead of the robot's speed [m/s]; allowed: [0.001, 1]
-    transition_legs_ahead_max: 0.1
-    # commands below which the leg angles run ahead when slowing [m/s]; allowed: [0.01, 10]
-    transition_legs_ahead_below: 0.95
-    # a step down of /cmd_vel starts with three stances planned through the rigid-body model (lls_control.brake_plan), then the transition; allowed: a bool
-    brake: true
-    # the planned brake aims at the speed this fraction of the step above the command [1]; allowed: [0.01, 0.99]
-    brake_fraction: 0.35
-    # smaller steps down than this are left to the transition alone [m/s]; allowed: [0.001, 10]
-    brake_min_step: 0.15
-    # brake plan CSV (lls_analysis brake-table), for the gait table in use; empty: the packaged one (for the packaged table); allowed: a str
-    brake_plans: ''
-    # heading hold: touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events (lls_control.heading_hold); 0: off [rad/rad]; allowed: [0, 2]; tunable while running (ros2 param set)
-    heading_gain: 0.15
-    # heading hold: largest touch-down angle offset [rad]; allowed: [0.001, 0.2]
-    heading_limit: 0.03
-    # heading hold: integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]; allowed: [0, 1]; tunable while running (ros2 param set)
-    heading_integral_gain: 0.0
-    # heading hold: largest integral term [rad]; allowed: [0.001, 0.5]
-    heading_integral_limit: 0.1
-    # heading hold: steady steer, left + and right -, the traverse stride's (lls_analysis steer; 0 on level ground) [rad]; allowed: [-0.5, 0.5]
-    heading_feedforward: 0.0
     # commanded yaw rate until /cmd_vel says otherwise [rad/s], + counter-clockwise (clamped to the robot's range at the speed); allowed: [-5, 5]
     yaw_rate: 0.0
     # the yaw rate followed moves towards the command by at most this [rad/s^2] (a step of the steer unloads the claws); allowed: [0.01, 20]
     max_yaw_acceleration: 0.5
-    # the climb's stride feedback: '' (none: eq. 2 and the speed loop), 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
-    climb_feedback: ''
-    # the incline whose climb feedback runs [rad], uphill; allowed: [-1.5708, 1.5708]
-    climb_incline: 0.0
+    # gait table CSV (speed -> gait); empty: the packaged one; allowed: a str
+    gait_table: ''
+    gains:
+      # c1 of eq. (2), the weight of the last touch-down angle; allowed: [-1, 1]; tunable while running (ros2 param set)
+      c1: 0.18
+      # c2 of eq. (2), the weight of the last lift-off angle; allowed: [-1, 1]; tunable while running (ros2 param set)
+      c2: -0.02
+    # (c1, c2) scheduled by speed (schedule.*); false: the fixed gains.*; allowed: a bool
+    gain_schedule: true
+    # which stance's beta^LO feeds the next touch-down; allowed: one of 'previous_stance', 'same_leg'
+    lo_source: previous_stance
     # smallest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_min: 0.6
     # largest touch-down angle the hip can reach [rad]; allowed: [0.01, 1.56]
     beta_max: 1.45
+    # brake plan CSV (lls_analysis brake-table), for the gait table in use; empty: the packaged one (for the packaged table); allowed: a str
+    brake_plans: ''
+    heading:
+      # touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events; 0: off [rad/rad]; allowed: [0, 2]; tunable while running (ros2 param set)
+      gain: 0.15
+      # largest touch-down angle offset [rad]; allowed: [0.001, 0.2]
+      limit: 0.03
+      # integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]; allowed: [0, 1]; tunable while running (ros2 param set)
+      integral_gain: 0.0
+      # largest integral term [rad]; allowed: [0.001, 0.5]
+      integral_limit: 0.1
+      # steady steer, left + and right -, the traverse stride's (lls_analysis steer; 0 on level ground) [rad]; allowed: [-0.5, 0.5]
+      feedforward: 0.0
+    # the climb's stride feedback: '' (none: eq. 2 and the speed loop), 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
+    climb_feedback: ''
+    # the incline whose climb feedback runs [rad], uphill; allowed: [-1.5708, 1.5708]
+    climb_incline: 0.0
     # robot design YAML the leg geometry is read from ('': the robot's own, lls_description's robot.yaml); allowed: a str
     robot: ''
     # the design's climbing variant (30 mm crank, 100 mm rod; docs/slopes.md); allowed: a bool

@@ -32,6 +32,7 @@ from typing import Optional
 import numpy as np
 
 from lls_control.csv_tables import packaged, read_rows
+from lls_control.knobs import knob
 
 #: Stances in a brake plan.
 STANCES = 3
@@ -53,9 +54,9 @@ class BrakeParams:
     settles in 6-10 strides; 0.3 let 1.1 -> 0.8 slip once in 18 runs, 0.4-0.5 took up to 11-12. A
     0.1 m/s step with the brake rang for 10-16 strides (6 without), hence min_step 0.15."""
 
-    enabled: bool = True
-    fraction: float = 0.35
-    min_step: float = 0.15
+    enabled: bool = knob(True, 'a step down of /cmd_vel starts with three stances planned through the rigid-body model (lls_control.brake_plan), then the transition')
+    fraction: float = knob(0.35, 'the planned brake aims at the speed this fraction of the step above the command [1]', 0.01, 0.99)
+    min_step: float = knob(0.15, 'smaller steps down than this are left to the transition alone [m/s]', 0.001, 10.0)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.fraction) and 0.0 < self.fraction < 1.0):

@@ -40,6 +40,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
+from lls_control.knobs import knob
+
 
 @dataclass(frozen=True)
 class HeadingHoldParams:
@@ -50,11 +52,11 @@ class HeadingHoldParams:
     own, so the offset is at most feedforward + integral_limit + limit; the planner's beta_min/beta_max
     clip the steered touch-down angle itself."""
 
-    gain: float = 0.15
-    limit: float = 0.03
-    integral_gain: float = 0.0
-    integral_limit: float = 0.1
-    feedforward: float = 0.0
+    gain: float = knob(0.15, 'touch-down angle offset per radian of heading error, from the gyro yaw in /gait_events; 0: off [rad/rad]', 0.0, 2.0)
+    limit: float = knob(0.03, 'largest touch-down angle offset [rad]', 0.001, 0.2)
+    integral_gain: float = knob(0.0, 'integral term, added per touch-down per radian of heading error (across a slope: lls_analysis steer) [rad/rad]', 0.0, 1.0)
+    integral_limit: float = knob(0.1, 'largest integral term [rad]', 0.001, 0.5)
+    feedforward: float = knob(0.0, 'steady steer, left + and right -, the traverse stride\'s (lls_analysis steer; 0 on level ground) [rad]', -0.5, 0.5)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.gain, (int, float)) and math.isfinite(self.gain) and self.gain >= 0.0):

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 from lls_control.conventions import check_leg_angle
+from lls_control.knobs import knob
 from lls_control.validation import check_finite_fields
 
 
@@ -23,8 +24,8 @@ from lls_control.validation import check_finite_fields
 class LegAngleGains:
     """The two free coefficients (c1, c2) of eq. (2); the paper's choice is the default."""
 
-    c1: float = 0.18
-    c2: float = -0.02
+    c1: float = knob(0.18, 'c1 of eq. (2), the weight of the last touch-down angle', -1.0, 1.0)
+    c2: float = knob(-0.02, 'c2 of eq. (2), the weight of the last lift-off angle', -1.0, 1.0)
 
     def __post_init__(self) -> None:
         check_finite_fields(self, ("c1", "c2"))

@@ -36,6 +36,7 @@ from typing import Optional
 
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, other_side, side_sign
+from lls_control.knobs import knob
 from lls_control.leg_angle_law import LegAngleGains, next_touchdown_angle
 
 
@@ -57,8 +58,8 @@ class GainSchedule:
 
     slow: LegAngleGains = LegAngleGains(0.6, 0.3)
     fast: LegAngleGains = LegAngleGains(0.5, 0.1)
-    slow_speed: float = 0.8
-    fast_speed: float = 1.0
+    slow_speed: float = knob(0.8, 'robot speed up to which the slow gains hold [m/s]', 0.01, 10.0)
+    fast_speed: float = knob(1.0, 'robot speed from which the fast gains hold [m/s]', 0.01, 10.0)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.slow_speed) and math.isfinite(self.fast_speed)

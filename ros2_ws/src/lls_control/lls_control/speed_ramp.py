@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lls_control.knobs import knob
+
 
 @dataclass(frozen=True)
 class SpeedRamp:
@@ -32,11 +34,11 @@ class SpeedRamp:
     decel at every speed.
     """
 
-    accel_slow: float = 0.0125
-    accel_fast: float = 0.03
-    slow_speed: float = 0.9
-    fast_speed: float = 1.0
-    decel: float = 0.01
+    accel_slow: float = knob(0.0125, 'largest increase of the gait\'s speed per stance up to slow_speed [m/s]: a /cmd_vel step is followed as a ramp', 0.0001, 1.0)
+    accel_fast: float = knob(0.03, 'largest increase of the gait\'s speed per stance from fast_speed [m/s]', 0.0001, 1.0)
+    slow_speed: float = knob(0.9, 'robot speed up to which accel_slow holds [m/s]', 0.01, 10.0)
+    fast_speed: float = knob(1.0, 'robot speed from which accel_fast holds [m/s]', 0.01, 10.0)
+    decel: float = knob(0.01, 'largest decrease of the gait\'s speed per stance [m/s]', 0.0001, 1.0)
 
     def __post_init__(self) -> None:
         for name in ("accel_slow", "accel_fast", "decel"):

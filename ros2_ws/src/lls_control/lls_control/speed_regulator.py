@@ -36,6 +36,7 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 from lls_control.csv_tables import packaged, read_rows, write_rows
+from lls_control.knobs import knob
 
 FEEDFORWARD_COLUMNS = ("speed", "ratio")
 
@@ -75,9 +76,9 @@ class SpeedLoopParams:
     command only while the robot's last stride is within this of the speed the gait in force should
     give (a ramp the robot can follow: a gait that left the robot behind in a deceleration stalled it)."""
 
-    low: float = 0.6
-    high: float = 1.4
-    ki: float = 0.05
+    low: float = knob(0.6, 'slowest speed command: /cmd_vel below is clamped [m/s]', 0.01, 10.0)
+    high: float = knob(1.4, 'fastest speed command: /cmd_vel above is clamped [m/s]', 0.01, 10.0)
+    ki: float = knob(0.05, 'stride-level speed loop gain per stance on the odometry\'s speed; 0: open loop (the gait table alone)', 0.0, 1.0)
     max_scale_error: float = 0.3
     settle_stances: int = 8
     max_lead: float = 0.08

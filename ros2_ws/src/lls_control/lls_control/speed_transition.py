@@ -46,6 +46,8 @@ from typing import Optional
 
 import numpy as np
 
+from lls_control.knobs import knob
+
 
 @dataclass(frozen=True)
 class TransitionParams:
@@ -62,19 +64,19 @@ class TransitionParams:
     enabled: False leaves every step to the ramp (the design before, docs/speed_range.md).
     """
 
-    enter: float = 0.03
-    leave: float = 0.03
-    lead_up: float = 0.2
-    lead_down_slow: float = 0.06
-    lead_down_fast: float = 0.2
-    slow_speed: float = 0.8
-    fast_speed: float = 1.1
-    min_down_command: float = 0.6
-    down_gain: float = 0.6
-    legs_ahead_gain: float = 0.3
-    legs_ahead_max: float = 0.1
-    legs_ahead_below: float = 0.95
-    enabled: bool = True
+    enter: float = knob(0.03, 'a new command at least this far from the stride speed starts a transition [m/s]', 0.001, 1.0)
+    leave: float = knob(0.03, 'the transition hands over to the command\'s gait when the stride speed is within this of it [m/s], <= enter', 0.001, 1.0)
+    lead_up: float = knob(0.2, 'largest lead of the crank\'s speed over the robot\'s when speeding up [m/s]', 0.001, 1.0)
+    lead_down_slow: float = knob(0.06, 'largest lead of the crank\'s speed below the robot\'s when slowing, up to slow_speed [m/s]', 0.001, 1.0)
+    lead_down_fast: float = knob(0.2, 'the same from fast_speed (linear between) [m/s]', 0.001, 1.0)
+    slow_speed: float = knob(0.8, 'robot speed up to which lead_down_slow holds [m/s]', 0.01, 10.0)
+    fast_speed: float = knob(1.1, 'robot speed from which lead_down_fast holds [m/s]', 0.01, 10.0)
+    min_down_command: float = knob(0.6, 'a step down to a command below this is followed as a ramp [m/s]', 0.01, 10.0)
+    down_gain: float = knob(0.6, 'fraction of the speed error the crank is led by when slowing [1]', 0.01, 1.0)
+    legs_ahead_gain: float = knob(0.3, 'slowing below legs_ahead_below: the leg angles are the gait\'s this fraction of the speed error above the robot\'s speed [1]', 0.0, 1.0)
+    legs_ahead_max: float = knob(0.1, 'the most the leg angles\' gait is ahead of the robot\'s speed [m/s]', 0.001, 1.0)
+    legs_ahead_below: float = knob(0.95, 'commands below which the leg angles run ahead when slowing [m/s]', 0.01, 10.0)
+    enabled: bool = knob(True, 'a /cmd_vel step starts a transition (leg angles at the robot\'s speed, the crank led towards the command); false: every step is a ramp')
 
     def __post_init__(self) -> None:
         for name in ("enter", "leave", "lead_up", "lead_down_slow", "lead_down_fast", "min_down_command",

@@ -3,7 +3,7 @@
     ros2 launch lls_sim lls_stack.launch.py speed:=0.9 duration:=30 mode:=realtime namespace:=r1
 
 The nodes are lls_sim.stack_layout.GRAPH_NODES, each with its package's
-config/<name>.yaml and the parameters run_stack.sh sets from its options of
+config/<name>.yaml (and its profiles) and the parameters run_stack.sh sets from its options of
 the same names (stack_layout.node_overrides); ``namespace`` puts the graph
 under /NS, /clock included. The launch ends when the supervisor exits, after
 its summary. run_stack.sh stays the orchestrator of the project's scripts
@@ -26,7 +26,7 @@ def graph(context):
     value = {name: LaunchConfiguration(name).perform(context) for name in LAUNCH_ARGUMENTS}
     namespace = value['namespace'].strip('/')
     nodes = [Node(package=n.package, executable=n.executable, name=n.name, namespace=namespace,
-                  parameters=[f'{get_package_share_directory(n.package)}/{n.config}',
+                  parameters=[*(f'{get_package_share_directory(n.package)}/{c}' for c in n.configs),
                               node_overrides(n.name, float(value['speed']), float(value['duration']),
                                              value['mode'])],
                   remappings=[('/clock', clock_topic(namespace))], output='screen')

@@ -1,7 +1,8 @@
 """The node graph that ``scripts/run_stack.sh`` starts, as data: one list for the launch file and its test.
 
 Each :class:`GraphNode` is started with ``ros2 run <package> <executable>``
-under its ``name``, with ``<package>/config/<name>.yaml``; the launch file
+under its ``name``, with ``<package>/config/<name>.yaml`` and its profiles
+(the planner's expert tuning, ``config/gait_tuning.yaml``); the launch file
 (``launch/lls_stack.launch.py``) starts exactly these, and
 tests/test_launch_file.py checks the list against the orchestrator's
 ``start_node`` lines, so the two cannot drift apart.
@@ -19,18 +20,19 @@ class GraphNode:
     name: str
     package: str
     executable: str
+    profiles: Tuple[str, ...] = ()
 
     @property
-    def config(self) -> str:
-        """Its parameter file, relative to the package's share directory."""
-        return f'config/{self.name}.yaml'
+    def configs(self) -> Tuple[str, ...]:
+        """Its parameter files, relative to the package's share directory: its own, then its profiles."""
+        return tuple(f'config/{stem}.yaml' for stem in (self.name, *self.profiles))
 
 
 #: run_stack.sh's default layout (one process per node), in its start order; the supervisor last.
 GRAPH_NODES: Tuple[GraphNode, ...] = (
     GraphNode('bridge', 'lls_sim', 'bridge'),
     GraphNode('contact_detector', 'lls_control', 'contact_detector'),
-    GraphNode('leg_angle_planner', 'lls_control', 'leg_angle_planner'),
+    GraphNode('leg_angle_planner', 'lls_control', 'leg_angle_planner', profiles=('gait_tuning',)),
     GraphNode('crank_controller', 'lls_control', 'crank_controller'),
     GraphNode('swing_controller', 'lls_control', 'swing_controller'),
     GraphNode('leg_odometry', 'lls_control', 'leg_odometry'),
