@@ -7,21 +7,14 @@ eq. 4) and returns the :class:`PlannedTouchdown` it produced: the next
 touch-down angle of one leg, with the crank motion of eq. (1) (omega and its
 phase) from the gait table at the speed latched at that touch-down.
 
-Speed: the commanded speed (clamped to the speed loop's range) is followed
-at touch-downs. A step of it starts a transition (lls_control.speed_transition:
-the leg angles of the gait at the robot's speed, the crank of eq. (1) ahead
-of it, then the command's gait); small changes, and steps down into the slow
-gaits, are followed as a ramp of the gait-table speed per stance
-(lls_control.speed_ramp: moving the whole gait faster makes the robot
-stumble). With brake plans, a step down of at least ``brake.min_step`` starts
-with three stances planned through the rigid-body model, eq. (2) tracking
-them (lls_control.brake_plan), before the transition. The table speed is
-the command times the ratio
-the stride-level speed loop learns from the planner's own leg odometry
-(lls_control.speed_regulator, lls_control.leg_odometry), fed by the same
-contact events: the loop is causal and every layout of the graph plans the
-same stances. Without a gait table (a fixed gait) the speed command is
-ignored.
+What a mode decides is its policy (lls_control.gait_policy): the speed
+policy (lls_control.speed_policy: the speed command on the gait table, with
+transitions, planned brakes and ramps; the table speed is the command times
+the ratio the stride-level speed loop learns from the planner's own leg
+odometry, lls_control.speed_regulator and lls_control.leg_odometry, fed by
+the same contact events: the loop is causal and every layout of the graph
+plans the same stances), or with a climb feedback the climb policy
+(lls_control.climb_policy).
 
 Yaw rate (lls_control.yaw_rate_command): the commanded yaw rate is latched at
 each touch-down; the heading hold's reference moves at it, and the touch-down
@@ -30,11 +23,8 @@ lls_control.turning_feedforward). Without a gyro the feed-forward alone turns
 the robot, open loop.
 
 Climbing (a :class:`~lls_control.climb_feedback.ClimbFeedback` given): the
-gait is the feedback's, and each touch-down's plan for the next stance takes
-both inputs, the touch-down angle and eq. (1)'s omega, from the climb's
-stride feedback on the odometry and the gyro, with the stance hip's yaw hold
-(lls_control.stance_yaw_hold) in the stance plan. The speed command, the
-speed loop and the heading hold's steer are not used then.
+climb policy plans both inputs of each stance; the speed command, the speed
+loop and the heading hold's steer are not used then.
 """
 from __future__ import annotations
 
@@ -42,21 +32,22 @@ import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
-from lls_control.brake_plan import BrakeParams, BrakePlanTable, PlannedBrake
-from lls_control.climb_feedback import ClimbController, ClimbFeedback
+from lls_control.brake_plan import BrakeParams, BrakePlanTable
+from lls_control.climb_feedback import ClimbFeedback
+from lls_control.climb_policy import ClimbPolicy
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.conventions import hip_angle_to_leg_angle, leg_angle_to_hip_angle, side_sign
+from lls_control.gait_policy import GaitPolicy
 from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
-from lls_control.leg_angle_planner import LegAnglePlanner, LoSource, PlannerParams
+from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
 from lls_control.leg_odometry import LegOdometry, StanceOdometry, measured_stance_turn, turn_model
 from lls_description.leg_geometry import LegGeometry
+from lls_control.speed_policy import SpeedPolicy
 from lls_control.speed_ramp import SpeedRamp
 from lls_control.speed_regulator import CommandOutcome, SpeedLoopParams, SpeedRegulator
-from lls_control.speed_transition import HANDOVER, SpeedTransition, TransitionParams
+from lls_control.speed_transition import TransitionParams
 from lls_control.yaw_rate_command import YawRateCommand
-
 
 @dataclass(frozen=True)
 class PlannedTouchdown:
@@ -110,24 +101,17 @@ class GaitPlanner:
                  transition: TransitionParams = TransitionParams(), brake_plans: Optional[BrakePlanTable] = None,
                  brake: BrakeParams = BrakeParams(), climb: Optional[ClimbFeedback] = None,
                  yaw_rate: Optional[YawRateCommand] = None):
-        #: The climb's stride feedback in a run (None: eq. 2 and the speed loop).
-        self.climb = ClimbController(climb) if climb is not None else None
         if climb is not None:
-            gait, table, brake_plans = climb.gait(), None, None
-        self.table = table
-        self.brake_plans = brake_plans if brake.enabled else None
-        self.brake_params = brake
-        #: The planned brake under way, if any; ``brakes``: those started since construction.
-        self.brake: Optional[PlannedBrake] = None
-        self.brakes = 0
-        self._brake_end: Optional[GaitPoint] = None
+            gait = climb.gait()
         self.gait = gait
-        self.ramp = ramp
         self.params = params
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
         self.odometry = LegOdometry(geometry, turn_model(measured_stance_turn()))
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
-        self.transition = SpeedTransition(self.regulator.commanded, transition)
+        #: The mode's decisions (lls_control.gait_policy): the climb's feedback, or the speed command's gaits.
+        self.policy: GaitPolicy = (ClimbPolicy(climb, self.regulator) if climb is not None else
+                                   SpeedPolicy(table, self.regulator, ramp, transition, brake_plans, brake,
+                                               params.lo_source))
         self.heading = HeadingHold(heading)
         self.yaw_rate = yaw_rate if yaw_rate is not None else YawRateCommand()
         self._schedule_gains()
@@ -178,72 +162,9 @@ class GaitPlanner:
         else:
             self.law.steering = turn
 
-    def _in_table(self, table_speed: float) -> float:
-        """``table_speed`` [m/s] clamped to the gait table's range."""
-        lo, hi = self.table.speed_range
-        return min(max(table_speed, lo), hi)
-
-    def _table_gait(self, robot_speed: float) -> GaitPoint:
-        """The table's gait that should give ``robot_speed`` [m/s] (clamped to the table)."""
-        return self.table.lookup(self._in_table(self.regulator.table_speed_for(robot_speed)))
-
     def _set_gait(self, gait: GaitPoint) -> None:
         self.gait = gait
         self.law.set_desired(gait.beta_des_td, gait.beta_des_lo)
-
-    def _start_brake(self) -> bool:
-        """On a new command well below the robot's speed, with the robot on its gait: start a planned brake
-        towards the gait part of the way down (lls_control.brake_plan). True if one started."""
-        command, speed = self.regulator.commanded, self.regulator.stride_speed()
-        if (self.brake_plans is None or self.transition.active or speed is None
-                or self.params.lo_source != LoSource.PREVIOUS_STANCE
-                or speed - command < self.brake_params.min_step
-                or abs(speed - self.regulator.expected_speed(self.gait.speed)) > self.transition.params.enter):
-            return False
-        end = self._table_gait(self.brake_params.target_speed(command, speed))
-        most = self.gait.speed - self.brake_plans.drop_range[1]     # the table's largest drop
-        if end.speed < most:
-            end = self.table.lookup(most)
-        plan = self.brake_plans.lookup(self.gait.speed, end.speed)
-        if plan is None:
-            return False
-        start = self.gait
-        self.brake = PlannedBrake(plan, start.beta_des_td, start.beta_des_lo, end.beta_des_td, end.beta_des_lo)
-        self._brake_end = end
-        self.brakes += 1
-        return True
-
-    def _follow_brake(self) -> None:
-        """The next stance of the planned brake: the plan's crank; the end gait's once the plan is run."""
-        if self.brake.in_plan:
-            omega, duration = self.brake.crank()
-            self._set_gait(replace(self._brake_end, omega=omega, step_period=duration))
-        else:
-            self._set_gait(self._brake_end)
-
-    def _follow_command(self) -> None:
-        if self.table is None:
-            return
-        if self.brake is None and self.transition.new_command(self.regulator.commanded) and self._start_brake():
-            self.transition.hold(self.regulator.commanded)
-        if self.brake is not None:
-            self._follow_brake()
-            return
-        stance = self.transition.next_stance(self.regulator.commanded, self.regulator.stride_speed())
-        if stance == HANDOVER:
-            self._set_gait(self._table_gait(self.regulator.commanded))
-            return
-        if stance is not None:
-            # The leg angles of the robot's speed, the crank's omega of the speed it is led to.
-            crank = self._table_gait(stance.crank_speed)
-            self._set_gait(replace(self._table_gait(stance.legs_speed), omega=crank.omega))
-            return
-        if self.regulator.lagging(self.gait.speed):
-            return
-        target = self._in_table(self.regulator.table_speed())
-        speed = self.ramp.next_speed(self.gait.speed, target, self.regulator.expected_speed(self.gait.speed))
-        if speed != self.gait.speed:
-            self._set_gait(self.table.lookup(speed))
 
     def _schedule_gains(self) -> None:
         """With a gain schedule: (c1, c2) for the robot speed the gait in force is for."""
@@ -284,21 +205,11 @@ class GaitPlanner:
         planned = PlannedTouchdown(target.side, target.step_index, target.beta, target.hip_angle,
                                    g.beta_des_td, g.beta_des_lo, g.omega if omega is None else omega, g.phase_td,
                                    g.step_period, self.params.gains.c1, self.params.gains.c2, self.c3())
-        if self.climb is None or self.climb.course is None:
-            return planned
-        hold, ref = self.climb.feedback.yaw_hold, self.climb.feedback.reference
-        return replace(planned, stance_duration=ref.stance_time, yaw_kp=hold.kp, yaw_kd=hold.kd,
-                       yaw_td=ref.theta_td, yaw_rate_td=ref.theta_dot_td, course=self.climb.course)
+        return self.policy.stance_hold(planned)
 
     def initial(self) -> tuple:
         """The step-0 plans of both legs (the initial gait)."""
         return tuple(self._planned(self.law.target(side)) for side in ("left", "right"))
-
-    def _climbing(self, target, event: LegEvent) -> PlannedTouchdown:
-        """The next stance's plan from the climb's stride feedback (lls_control.climb_feedback)."""
-        beta, omega = self.climb.on_touchdown(event.side, event.yaw)
-        target = replace(target, beta=beta, hip_angle=leg_angle_to_hip_angle(beta, target.side, "td"))
-        return self._planned(target, omega)
 
     def _estimate(self, event: LegEvent) -> Optional[StanceOdometry]:
         """The leg odometry's step (events without a crank angle carry no odometry)."""
@@ -312,10 +223,12 @@ class GaitPlanner:
     def on_event(self, event: LegEvent) -> Optional[PlannedTouchdown]:
         """Feed one contact event; the plan it produced, if any."""
         stance = self._estimate(event)
-        if self.climb is not None and event.kind == EventKind.LIFTOFF:
-            self.climb.on_stance(stance)
+        if event.kind == EventKind.LIFTOFF:
+            self.policy.on_stance(stance)
         if event.kind == EventKind.TOUCHDOWN:
-            self._follow_command()
+            gait = self.policy.next_gait(self.gait)
+            if gait is not self.gait:
+                self._set_gait(gait)
             self._schedule_gains()
             self._steer(event)
         if not self.started:
@@ -326,22 +239,5 @@ class GaitPlanner:
         target = self.law.on_event(event)
         if target is None:
             return None
-        if self.climb is not None and event.kind == EventKind.TOUCHDOWN:
-            return self._climbing(target, event)
-        if self.brake is not None and event.kind == EventKind.TOUCHDOWN:
-            target = self._braked(target, event)
-        self.regulator.planned(target.step_index, self.gait.speed)
-        return self._planned(target)
-
-    def _braked(self, target, event: LegEvent):
-        """``target`` with the planned brake's touch-down angle (eq. 2 tracking the plan); the speed loop
-        learns nothing from the brake's stances. Once the plan is run the transition starts again."""
-        gains = self.params.gains
-        beta = self.brake.touchdown_angle(hip_angle_to_leg_angle(event.hip_angle, event.side, "td"),
-                                          self.law.last_liftoff, gains.c1, gains.c2)
-        beta = self.law.clip(beta + side_sign(target.side) * self.law.steering)
-        self.regulator.hold_learning(target.step_index)
-        if self.brake.done:
-            self.brake = None
-            self.transition.restart()
-        return replace(target, beta=beta, hip_angle=leg_angle_to_hip_angle(beta, target.side, "td"))
+        target, omega = self.policy.plan(target, event, self.law, self.gait)
+        return self._planned(target, omega)

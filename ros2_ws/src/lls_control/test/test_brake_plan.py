@@ -139,16 +139,16 @@ def test_a_step_down_plans_the_brakes_three_stances_then_the_end_gait_then_the_t
     v, start = planner.regulator.stride_speed(), planner.gait
     planner.command_speed(0.7)
     aim = planner.regulator.table_speed_for(0.7 + 0.35 * (v - 0.7))
-    end = planner.table.lookup(max(aim, start.speed - 0.2))         # at most the table's largest drop
+    end = planner.policy.table.lookup(max(aim, start.speed - 0.2))         # at most the table's largest drop
     assert aim < start.speed - 0.2                                   # (a -0.3 m/s step from 1.0 m/s takes it)
     expected = BrakePlanTable.default().lookup(start.speed, end.speed)
     plans = [robot.stance() for _ in range(STANCES + 1)]
     assert [p.omega for p in plans[:STANCES]] == pytest.approx(list(expected.omega))
     assert plans[STANCES].omega == pytest.approx(end.omega)
-    assert planner.brakes == 1 and planner.brake is None
-    assert planner.transition.started == 0
+    assert planner.policy.brakes == 1 and planner.policy.brake is None
+    assert planner.policy.transition.started == 0
     robot.stance()                                     # the transition decides at the next touch-down
-    assert planner.transition.started == 1
+    assert planner.policy.transition.started == 1
 
 
 @pytest.mark.parametrize("command", [0.9, 1.2])
@@ -156,5 +156,5 @@ def test_a_small_step_down_or_a_step_up_starts_no_brake(command):
     planner, robot = _running(1.0)
     planner.command_speed(command)
     robot.stance()
-    assert planner.brakes == 0 and planner.brake is None
-    assert planner.transition.started == 1
+    assert planner.policy.brakes == 0 and planner.policy.brake is None
+    assert planner.policy.transition.started == 1

@@ -8,6 +8,7 @@ import pytest
 
 from lls_control.climb_feedback import (MEASUREMENTS, ClimbController, ClimbFeedback, feedback_for, measurement,
                                         read_feedbacks, write_feedbacks)
+from lls_control.climb_policy import ClimbPolicy
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.conventions import leg_angle_to_hip_angle
 from lls_control.gait_planner import GaitPlanner
@@ -86,7 +87,7 @@ def test_without_a_gyro_or_a_stance_the_controller_holds_the_gait():
 def test_the_planner_plans_the_feedbacks_inputs_and_the_yaw_hold():
     fb = feedback()
     planner = GaitPlanner(fb.gait(), climb=fb)
-    assert planner.gait.speed == X_STAR[0] and planner.gait.omega == U_STAR[1] and planner.table is None
+    assert planner.gait.speed == X_STAR[0] and planner.gait.omega == U_STAR[1] and isinstance(planner.policy, ClimbPolicy)
     lo = LegEvent(EventKind.LIFTOFF, "left", 0.19, leg_angle_to_hip_angle(0.99, "left", "lo"), 0, 2.0, 0.0)
     td = LegEvent(EventKind.TOUCHDOWN, "right", 0.19, leg_angle_to_hip_angle(1.04, "right", "td"), 1, 2.0, 0.0)
     assert planner.on_event(lo) is None

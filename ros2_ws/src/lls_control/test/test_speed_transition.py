@@ -178,7 +178,7 @@ def test_a_transition_stance_runs_the_leg_angles_of_the_robots_speed_and_the_cra
     """After a step 1.0 -> 1.3 m/s, the planned stance has beta_des of the table's gait for the robot's
     stride speed and omega of the gait for that speed + 0.2 m/s (each through the speed loop's ratio)."""
     plan, v, planner = _planner_after_a_step(1.0, 1.3)
-    table, reg = planner.table, planner.regulator
+    table, reg = planner.policy.table, planner.regulator
     legs = table.lookup(reg.table_speed_for(v))
     crank = table.lookup(reg.table_speed_for(min(v + 0.2, 1.3)))
     assert plan.beta_des_td == pytest.approx(legs.beta_des_td)
@@ -191,7 +191,7 @@ def test_slowing_into_a_slow_gait_the_stance_runs_the_leg_angles_of_a_gait_ahead
     """After a step 1.0 -> 0.7 m/s (defaults): beta_des of the gait 0.3 x the error (at most 0.1 m/s) above
     the robot's stride speed, omega of the gait below it by down_gain x the error, at most the lead there."""
     plan, v, planner = _planner_after_a_step(1.0, 0.7)
-    table, reg, p = planner.table, planner.regulator, TransitionParams()
+    table, reg, p = planner.policy.table, planner.regulator, TransitionParams()
     ahead = min(0.3 * (v - 0.7), 0.1)
     legs = table.lookup(reg.table_speed_for(v + ahead))
     crank = table.lookup(reg.table_speed_for(v - min(p.down_gain * (v - 0.7), p.lead_down(v))))
