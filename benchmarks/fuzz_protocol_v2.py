@@ -18,7 +18,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / 'ros2_ws' / 'src' / 'lls_sim' / 'test'))
+sys.path.insert(0, str(REPO / 'ros2_ws' / 'src' / 'lls_board' / 'test'))
 from board_strategies import messages, valid_plans, wire_plans  # noqa: E402
 
 from lls_board.board import BoardFirmware  # noqa: E402

@@ -17,7 +17,7 @@ else runs (``exec_depend``/``depend``). The test fails on an import with no
 declared key and on a declared key that no code uses.
 
 A test may also import a helper module of another workspace package's tests
-(``board_strategies`` of lls_sim's): it needs that package. And it may import a
+(e.g. lls_board's ``board_strategies``): it needs that package. And it may import a
 workspace package that itself depends on the tested one (a test of the two
 together, e.g. lls_board's C codec against lls_sim's Python reference): that
 one is *not* declared, since colcon orders packages by every kind of

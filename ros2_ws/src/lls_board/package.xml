@@ -17,9 +17,9 @@
   <exec_depend>python-cobs-pip</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
-  <!-- The tests also import lls_sim (the servo vectors are recorded from its MuJoCo loop; the
-       message strategies live in its test folder): lls_sim depends on lls_board, so it cannot be
-       declared here (colcon would find a cycle); the repo's pytest runs them with both built. -->
+  <!-- The servo-vector test also imports lls_sim (the vectors are recorded from its MuJoCo loop):
+       lls_sim depends on lls_board, so it cannot be declared here (colcon would find a cycle); the
+       repo's pytest runs it with both built. -->
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 

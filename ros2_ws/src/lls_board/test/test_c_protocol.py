@@ -31,7 +31,7 @@ from lls_control.hip_servo import SwingGains
 from lls_board import framing, protocol as p
 
 FIRMWARE = Path(__file__).resolve().parents[1] / 'firmware'
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'lls_sim' / 'test'))   # the shared strategies
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # board_strategies.py, next to this file
 from board_strategies import messages  # noqa: E402
 
 PROPERTY = settings(max_examples=300, deadline=None, database=None,
