@@ -205,7 +205,7 @@ common=(-p "use_sim_time:=$sim_time")
 # remapped too (the bridge's publisher and every node's time source).
 [ -n "$namespace" ] && common+=(-r "__ns:=$namespace" -r "/clock:=$namespace/clock")
 speed_args=()
-[ -n "$speed" ] && speed_args=(-p "speed:=$speed")
+[ -n "$speed" ] && speed_args=(-p "start_speed:=$speed")
 planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
 [ -n "$speed" ] && planner_p+=("speed:=$speed")
 rad() { awk -v x="$1" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }'; }
@@ -232,7 +232,7 @@ if [ $climb -eq 1 ]; then   # the climbing design's feedback for that incline, i
                 "climbing_design:=true")
     odometry_args=(-p "climbing_design:=true")
     robot_state_args=(-p "climbing_design:=true")
-    extra_bridge+=(-p "climb_feedback:=$log_dir/climb_feedback.json")
+    extra_bridge+=(-p "climb_start:=$log_dir/climb_feedback.json")
 elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that incline, from the rigid-body model (~1 s)
     ros2 run lls_sim lls_analysis table --incline "$incline" --heading "${heading:-0}" --csv "$log_dir/gait_table.csv" \
         > "$log_dir/gait_table.log" 2>&1 || die "--incline $incline: $(tail -n 1 "$log_dir/gait_table.log")"
@@ -331,16 +331,15 @@ if [ -n "$course" ]; then
     case "$course_name" in square|figure_eight) ;; *) die "--course $course: expected square or figure_eight[:SIZE]" ;; esac
     course_length=$(python3 -c 'import math, sys
 n, s = sys.argv[1], float(sys.argv[2]); print(4 * s if n == "square" else 2 * math.pi * s)' "$course_name" "$course_size")         || die "--course $course: SIZE must be a number of metres"
-    start_node path_follower lls_control path_follower -p "course:=$course_name" -p "size:=$course_size" ${speed:+-p "speed:=$speed"}
+    start_node path_follower lls_control path_follower -p "course:=$course_name" -p "size:=$course_size" ${speed:+-p "cruise_speed:=$speed"}
 fi
 if [ -n "$record" ]; then
     start_node recorder lls_sim recorder -p "output:=$(realpath -m "$record")"
 fi
-sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_csv:=$log_dir/steps.csv"
-          -p "stepping:=$mode")
-[ -n "$speed" ] && sup_args+=(-p "speed:=$speed")
+sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_csv:=$log_dir/steps.csv")
+[ -n "$speed" ] && sup_args+=(-p "cmd_speed:=$speed")
 [ -n "$speed_step" ] && sup_args+=(-p "speed_step:=$speed_step")
-[ -n "$yaw_rate" ] && sup_args+=(-p "yaw_rate:=$yaw_rate")
+[ -n "$yaw_rate" ] && sup_args+=(-p "cmd_yaw_rate:=$yaw_rate")
 [ -n "$yaw_rate_step" ] && sup_args+=(-p "yaw_rate_step:=$yaw_rate_step")
 [ -n "$course" ] && sup_args+=(-p "course_length:=$course_length" -p "publish_commands:=false")
 [ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")

@@ -438,8 +438,8 @@ def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(proc
      r"feedback for 5\.72958 deg with a 15 mm crank \(identified: 2\.5 deg / 30 mm"),
     ('lls_control', 'leg_odometry', ['-p', 'robot:=/no/such/robot.yaml'],
      r"parameters robot = '/no/such/robot\.yaml', climbing_design = False: .*No such file"),
-    ('lls_sim', 'bridge', ['-p', 'climb_feedback:=packaged', '-p', 'incline:=0.1'],
-     r"'climb_feedback' = 'packaged', 'incline': no climb feedback for 5\.72958 deg with a 30 mm crank"),
+    ('lls_sim', 'bridge', ['-p', 'climb_start:=packaged', '-p', 'incline:=0.1'],
+     r"'climb_start' = 'packaged', 'incline': no climb feedback for 5\.72958 deg with a 30 mm crank"),
 ])
 def test_bad_parameters_stop_the_node_at_start(ros_env, pkg, exe, args, needle):
     result = subprocess.run(['ros2', 'run', pkg, exe, '--ros-args', *args], env=ros_env,

@@ -45,9 +45,10 @@ def test_each_override_is_a_declared_parameter_that_run_stack_sets(layout, write
 
 def test_overrides_carry_the_arguments_and_refuse_a_bad_mode(layout):
     assert layout.node_overrides('bridge', 0.9, 30.0, 'realtime') == {
-        'use_sim_time': True, 'backend': 'mujoco', 'stepping': 'realtime', 'speed': 0.9}
+        'use_sim_time': True, 'backend': 'mujoco', 'stepping': 'realtime', 'start_speed': 0.9}
+    assert layout.node_overrides('leg_angle_planner', 0.9, 30.0, 'realtime') == {'use_sim_time': True, 'speed': 0.9}
     assert layout.node_overrides('supervisor', 0.9, 30.0, 'lockstep') == {
-        'use_sim_time': True, 'duration': 30.0, 'stepping': 'lockstep', 'speed': 0.9}
+        'use_sim_time': True, 'duration': 30.0, 'cmd_speed': 0.9}
     with pytest.raises(ValueError, match="mode must be 'lockstep' or 'realtime', got 'fast'"):
         layout.node_overrides('bridge', 0.9, 30.0, 'fast')
     assert (layout.clock_topic(''), layout.clock_topic('/r1/'), layout.clock_topic('a/b')) == (

@@ -33,9 +33,13 @@ def test_a_swing_plan_message_carries_every_field_and_comes_back_equal(conversio
 
 def test_the_arm_reply_carries_the_robot_time_the_bridge_armed_at(conversions):
     """The supervisor counts the run from this time, whatever the ground truth says when the reply comes."""
-    assert conversions.armed_reply(2.5) == 'armed at t=2.500000 s'
+    assert conversions.armed_reply(2.5, 'lockstep') == 'armed at t=2.500000 s, stepping lockstep'
     assert conversions.armed_time('armed at t=2.500000 s') == 2.5
-    assert conversions.armed_time(conversions.armed_reply(1234.000123)) == pytest.approx(1234.000123, abs=1e-9)
+    assert conversions.armed_time(conversions.armed_reply(1234.000123, 'realtime')) == pytest.approx(1234.000123, abs=1e-9)
     # a refusal, or another bridge's plain reply: no time (the supervisor then reads its own clock)
     assert conversions.armed_time('not ready: nothing subscribes to /foot_contact yet') is None
     assert conversions.armed_time('armed') is None
+    # and the bridge's stepping, which the summary reports (an older reply without it: unknown)
+    assert conversions.armed_stepping('armed at t=2.500000 s, stepping realtime') == 'realtime'
+    assert conversions.armed_stepping('armed at t=2.500000 s') is None
+    assert conversions.armed_stepping('not ready: nothing subscribes to /foot_contact yet') is None

@@ -24,7 +24,7 @@ def _read_until(fd, needle: bytes, timeout: float) -> bytes:
 
 def test_keys_typed_into_its_terminal_publish_teleop_twist_keyboards_twists(ros_env):
     master, slave = pty.openpty()
-    teleop = subprocess.Popen(['ros2', 'run', 'lls_control', 'teleop_keyboard', '--ros-args', '-p', 'speed:=1.2',
+    teleop = subprocess.Popen(['ros2', 'run', 'lls_control', 'teleop_keyboard', '--ros-args', '-p', 'forward_speed:=1.2',
                                '-p', 'turn:=0.4'], stdin=slave, stdout=slave, stderr=subprocess.PIPE, env=ros_env)
     os.close(slave)
     echo = None

@@ -13,7 +13,7 @@
     # the frame of the path and of /odom (REP-105); allowed: a str
     frame: odom
     # commanded speed along the path [m/s]; allowed: [0.1, 10]
-    speed: 0.8
+    cruise_speed: 0.8
     # pure pursuit's distance to its goal point [m]; allowed: [0.05, 10]
     lookahead: 0.8
     # the end is reached this close to the path's last point, or at the closest approach to it [m]; allowed: [0.01, 5]

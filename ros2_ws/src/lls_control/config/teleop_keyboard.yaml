@@ -5,7 +5,7 @@
 /**/teleop_keyboard:
   ros__parameters:
     # forward speed of the i key [m/s] (the robot runs 0.6-1.4 m/s); allowed: [0, 10]
-    speed: 1.0
+    forward_speed: 1.0
     # yaw rate of the j / l keys [rad/s] (+ counter-clockwise); allowed: [0, 10]
     turn: 0.5
     # how often the terminal is read [s]; allowed: [0.001, 1]

@@ -28,8 +28,8 @@
     supervision_period: 0.02
     # MuJoCo real time: SCHED_FIFO priority of the simulated board's process where allowed, as the board emulator (0: normal scheduling); allowed: [0, 99]
     board_priority: 20
-    # MuJoCo: start on the gait table's gait at this speed [m/s]; allowed: [0.05, 10]
-    speed: 1.0
+    # the robot starts on the gait a command of this speed runs (the planner's 'speed'; run_stack.sh sets both): MuJoCo's start state; serial: the first stance duration the board predicts [m/s]; allowed: [0.05, 10]
+    start_speed: 1.0
     # MuJoCo: random seed of the simulation; allowed: [0, 2147483647]
     seed: 0
     # MuJoCo: tilt of the running plane [rad], positive uphill along the start heading; its gaits come from the rigid-body model on that incline (docs/slopes.md); allowed: [-1.5708, 1.5708]
@@ -37,7 +37,7 @@
     # MuJoCo: the robot's start direction from the uphill fall line [rad] (0 uphill, pi downhill); allowed: [-6.28319, 6.28319]
     incline_heading: 0.0
     # MuJoCo: '' (the robot of lls_description/robot.yaml), or the climbing design (30 mm crank, stance yaw hold) started on the climb feedback of its incline: 'packaged' or a JSON file of lls_sim_run identify-climb (docs/slopes.md); allowed: a str
-    climb_feedback: ''
+    climb_start: ''
     # serial: the board's serial device (e.g. /dev/ttyUSB0); allowed: a str
     port: ''
     # serial: baud rate of the board link; allowed: [9600, 12000000]

@@ -7,11 +7,11 @@
     # robot time to run after arming [s]; allowed: [0.01, 86400]
     duration: 20.0
     # commanded forward speed published on /cmd_vel [m/s]; allowed: [0, 10]
-    speed: 1.0
+    cmd_speed: 1.0
     # "T:V": command V m/s at robot time T s (empty: none); allowed: a str
     speed_step: ''
     # commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise; allowed: [-5, 5]
-    yaw_rate: 0.0
+    cmd_yaw_rate: 0.0
     # "T:R": command the yaw rate R rad/s at robot time T s (empty: none); allowed: a str
     yaw_rate_step: ''
     # publish /cmd_vel (false: another node does, e.g. the path follower); allowed: a bool
@@ -26,8 +26,6 @@
     arm_timeout: 60.0
     # robot time without a touch-down that means the gait is lost [s]; allowed: [0.05, 3600]
     stall_timeout: 1.0
-    # the bridge's stepping (reported in the summary); allowed: one of 'lockstep', 'realtime'
-    stepping: lockstep
     # name of the bridge node; allowed: a str
     bridge: bridge
     # arm only once a recorder takes /joint_states, /tf and the ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed); allowed: a bool

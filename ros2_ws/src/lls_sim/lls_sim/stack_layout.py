@@ -55,11 +55,11 @@ def node_overrides(name: str, speed: float, duration: float, mode: str) -> dict:
         raise ValueError(f"mode must be 'lockstep' or 'realtime', got {mode!r}")
     out = {'use_sim_time': True}
     if name == 'bridge':
-        out.update(backend='mujoco', stepping=mode, speed=speed)
+        out.update(backend='mujoco', stepping=mode, start_speed=speed)
     elif name == 'leg_angle_planner':
         out.update(speed=speed)
     elif name == 'supervisor':
-        out.update(duration=duration, stepping=mode, speed=speed)
+        out.update(duration=duration, cmd_speed=speed)
     return out
 
 

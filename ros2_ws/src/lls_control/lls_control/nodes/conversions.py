@@ -25,20 +25,28 @@ SIDE_OF_LEG = {GaitEvent.LEFT: 'left', GaitEvent.RIGHT: 'right'}
 LEG_OF_SIDE = {'left': GaitEvent.LEFT, 'right': GaitEvent.RIGHT}
 
 
-#: The bridge's ``~/arm`` reply (std_srvs/Trigger message) once armed: the robot time it armed at.
-ARMED_REPLY = 'armed at t={:.6f} s'
-_ARMED_AT = re.compile(r'^armed at t=([-+0-9.eE]+) s$')
+#: The bridge's ``~/arm`` reply (std_srvs/Trigger message) once armed: the robot time it armed at and
+#: its stepping (lockstep or realtime).
+ARMED_REPLY = 'armed at t={:.6f} s, stepping {}'
+_ARMED_AT = re.compile(r'^armed at t=([-+0-9.eE]+) s(?:, stepping (lockstep|realtime))?$')
 
 
-def armed_reply(t: float) -> str:
-    """The ``~/arm`` reply message of a bridge armed at robot time ``t`` [s]."""
-    return ARMED_REPLY.format(t)
+def armed_reply(t: float, stepping: str) -> str:
+    """The ``~/arm`` reply message of a bridge armed at robot time ``t`` [s], stepping ``stepping``."""
+    return ARMED_REPLY.format(t, stepping)
 
 
 def armed_time(message: str):
     """The robot time [s] an ``~/arm`` reply says the bridge armed at; None if it does not say."""
     match = _ARMED_AT.match(message)
     return float(match.group(1)) if match else None
+
+
+def armed_stepping(message: str):
+    """The stepping ('lockstep', 'realtime') an ``~/arm`` reply says the bridge runs; None if it does not
+    say."""
+    match = _ARMED_AT.match(message)
+    return match.group(2) if match else None
 
 
 def stamp_of(t: float) -> Time:

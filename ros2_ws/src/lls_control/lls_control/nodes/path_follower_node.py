@@ -38,7 +38,7 @@ PARAMETERS = (
     ParamSpec('size', 2.0, 'square: its side; figure_eight: the width of each circle [m]', 0.1, 100.0),
     ParamSpec('waypoints', [0.0, 0.0, 2.0, 0.0], 'course waypoints: x0, y0, x1, y1, ... in frame [m]'),
     ParamSpec('frame', 'odom', 'the frame of the path and of /odom (REP-105)'),
-    ParamSpec('speed', PathFollowerParams.speed, 'commanded speed along the path [m/s]', 0.1, 10.0),
+    ParamSpec('cruise_speed', PathFollowerParams.speed, 'commanded speed along the path [m/s]', 0.1, 10.0),
     ParamSpec('lookahead', PathFollowerParams.lookahead, 'pure pursuit\'s distance to its goal point [m]',
               0.05, 10.0),
     ParamSpec('goal_tolerance', PathFollowerParams.goal_tolerance, 'the end is reached this close to the path\'s last point, or at the closest approach to it [m]',
@@ -58,7 +58,7 @@ class PathFollowerNode(Node):
         super().__init__('path_follower')
         self.p = declare_parameters(self, PARAMETERS)
         try:
-            self.params = PathFollowerParams(self.p['speed'], self.p['lookahead'], self.p['goal_tolerance'],
+            self.params = PathFollowerParams(self.p['cruise_speed'], self.p['lookahead'], self.p['goal_tolerance'],
                                              self.p['max_yaw_rate'], self.p['odom_timeout'], self.p['slowest_speed'])
         except ValueError as exc:
             raise ParameterError(str(exc)) from None

@@ -45,7 +45,7 @@ CTRL-C to quit
 """
 
 PARAMETERS = (
-    ParamSpec('speed', 1.0, 'forward speed of the i key [m/s] (the robot runs 0.6-1.4 m/s)', 0.0, 10.0),
+    ParamSpec('forward_speed', 1.0, 'forward speed of the i key [m/s] (the robot runs 0.6-1.4 m/s)', 0.0, 10.0),
     ParamSpec('turn', 0.5, 'yaw rate of the j / l keys [rad/s] (+ counter-clockwise)', 0.0, 10.0),
     ParamSpec('poll_period', 0.02, 'how often the terminal is read [s]', 0.001, 1.0),
 )
@@ -62,7 +62,7 @@ class TeleopKeyboardNode(Node):
     def __init__(self):
         super().__init__('teleop_keyboard')
         self.p = declare_parameters(self, PARAMETERS)
-        self.keys = TeleopKeys(self.p['speed'], self.p['turn'])
+        self.keys = TeleopKeys(self.p['forward_speed'], self.p['turn'])
         self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self.done = False
         self.fd = sys.stdin.fileno()

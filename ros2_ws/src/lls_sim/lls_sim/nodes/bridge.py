@@ -107,14 +107,16 @@ PARAMETERS = (
               'watchdog is fed [s]', 0.001, 0.1),
     ParamSpec('board_priority', 20, 'MuJoCo real time: SCHED_FIFO priority of the simulated board\'s process '
               'where allowed, as the board emulator (0: normal scheduling)', 0, 99),
-    ParamSpec('speed', 1.0, 'MuJoCo: start on the gait table\'s gait at this speed [m/s]', 0.05, 10.0),
+    ParamSpec('start_speed', 1.0, 'the robot starts on the gait a command of this speed runs (the planner\'s '
+              '\'speed\'; run_stack.sh sets both): MuJoCo\'s start state; serial: the first stance duration '
+              'the board predicts [m/s]', 0.05, 10.0),
     ParamSpec('seed', 0, 'MuJoCo: random seed of the simulation', 0, 2**31 - 1),
     ParamSpec('incline', 0.0, 'MuJoCo: tilt of the running plane [rad], positive uphill along the start '
               'heading; its gaits come from the rigid-body model on that incline (docs/slopes.md)',
               -math.pi / 2, math.pi / 2),
     ParamSpec('incline_heading', 0.0, 'MuJoCo: the robot\'s start direction from the uphill fall line [rad] '
               '(0 uphill, pi downhill)', -2 * math.pi, 2 * math.pi),
-    ParamSpec('climb_feedback', '', 'MuJoCo: \'\' (the robot of lls_description/robot.yaml), or the climbing design '
+    ParamSpec('climb_start', '', 'MuJoCo: \'\' (the robot of lls_description/robot.yaml), or the climbing design '
               '(30 mm crank, stance yaw hold) started on the climb feedback of its incline: \'packaged\' or a '
               'JSON file of lls_sim_run identify-climb (docs/slopes.md)'),
     ParamSpec('port', '', 'serial: the board\'s serial device (e.g. /dev/ttyUSB0)'),
@@ -152,20 +154,20 @@ def gyro_imu_message() -> Imu:
 
 
 def _climb_feedback(p: dict):
-    """The climb feedback of the 'climb_feedback' parameter for the bridge's incline, or None."""
-    source = p['climb_feedback']
+    """The climb feedback of the 'climb_start' parameter for the bridge's incline, or None."""
+    source = p['climb_start']
     if not source:
         return None
     from lls_control.climb_feedback import load_feedback
     from lls_sim.mujoco_model.climb_identification import ClimbDesign
 
     if p['incline_heading'] != 0.0:
-        raise ParameterError("parameter 'climb_feedback': the climbing design runs up the fall line only "
+        raise ParameterError("parameter 'climb_start': the climbing design runs up the fall line only "
                              f"('incline_heading' = {p['incline_heading']!r}, allowed 0)")
     try:
         return load_feedback(source, p['incline'], ClimbDesign().crank_length)
     except (OSError, ValueError) as exc:
-        raise ParameterError(f"parameters 'climb_feedback' = {source!r}, 'incline': {exc}") from None
+        raise ParameterError(f"parameters 'climb_start' = {source!r}, 'incline': {exc}") from None
 
 
 def make_backend(p: dict, logger):
@@ -174,22 +176,22 @@ def make_backend(p: dict, logger):
     if p['backend'] == 'mujoco':
         from lls_control.speed_regulator import SpeedLoopParams
         lo, hi = SpeedLoopParams.low, SpeedLoopParams.high
-        if not lo <= p['speed'] <= hi:
-            raise ParameterError(f"parameter 'speed' = {p['speed']!r} is out of range: allowed "
+        if not lo <= p['start_speed'] <= hi:
+            raise ParameterError(f"parameter 'start_speed' = {p['start_speed']!r} is out of range: allowed "
                                  f"[{lo:g}, {hi:g}] (the speed range)")
         climb = _climb_feedback(p)
         if p['stepping'] == 'lockstep':
             from lls_sim.mujoco_model.mujoco_backend import MujocoBackend
             from lls_sim.mujoco_model.robot_params import TerrainParams
             try:
-                return MujocoBackend(speed=p['speed'], seed=p['seed'], sample_decimation=decimation,
+                return MujocoBackend(speed=p['start_speed'], seed=p['seed'], sample_decimation=decimation,
                                      truth_decimation=p['ground_truth_decimation'],
                                      terrain=TerrainParams(p['incline'], p['incline_heading']), climb=climb)
             except ValueError as exc:       # no gait at this incline, or not at this speed there
-                raise ParameterError(f"parameters 'incline', 'speed': {exc}") from None
+                raise ParameterError(f"parameters 'incline', 'start_speed': {exc}") from None
         # Real time: the servo and the physics on a "board" of their own (a child process).
         from lls_sim.mujoco_model.simulated_board import SimulatedBoardBackend, SimulatedBoardParams
-        board = SimulatedBoardBackend(SimulatedBoardParams(p['speed'], p['seed'], decimation, CONTROL_PERIOD,
+        board = SimulatedBoardBackend(SimulatedBoardParams(p['start_speed'], p['seed'], decimation, CONTROL_PERIOD,
                                                            priority=p['board_priority'],
                                                            truth_decimation=p['ground_truth_decimation'],
                                                            incline=p['incline'], heading=p['incline_heading'],
@@ -209,7 +211,7 @@ def make_backend(p: dict, logger):
     from lls_sim.bridge.host_session import SessionParams
     from lls_sim.bridge.link import LinkParams
     loop = SpeedLoopParams()
-    gait = initial_gait(GaitTable.default(), min(max(p['speed'], loop.low), loop.high), loop)
+    gait = initial_gait(GaitTable.default(), min(max(p['start_speed'], loop.low), loop.high), loop)
     # Sent once in CONFIG: the robot's eq. (1) geometry (lls_description), the servo's default gains, and
     # the first prediction of a stance's duration (the board then measures it), the packaged table's.
     servo = ServoConfig(step_period=gait.step_period)
@@ -401,7 +403,7 @@ class Bridge(LifecycleNode):
     def on_arm(self, _req, resp):
         error = self.arm()
         resp.success = not error
-        resp.message = error or armed_reply(self.core.armed_robot)
+        resp.message = error or armed_reply(self.core.armed_robot, self.p['stepping'])
         return resp
 
     def on_disarm(self, _req, resp):

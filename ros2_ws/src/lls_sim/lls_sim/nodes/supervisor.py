@@ -1,12 +1,13 @@
 """``supervisor`` node: arms the bridge, runs for a while, prints the summary.
 
-``ros2 run lls_sim supervisor --ros-args -p duration:=20.0 -p speed:=1.0``
+``ros2 run lls_sim supervisor --ros-args -p duration:=20.0 -p cmd_speed:=1.0``
 
 Used by scripts/run_stack.sh. It
 
 1. calls the bridge's ``/bridge/arm`` (std_srvs/Trigger) until the bridge
-   accepts (every controller has been heard), at most ``arm_timeout`` s;
-2. publishes the commanded speed and yaw rate on ``/cmd_vel`` (geometry_msgs/Twist
+   accepts (every controller has been heard), at most ``arm_timeout`` s; the
+   reply says the robot time it armed at and its stepping (the summary's);
+2. publishes the commanded speed and yaw rate (``cmd_speed``, ``cmd_yaw_rate``) on ``/cmd_vel`` (geometry_msgs/Twist
    linear.x, angular.z) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
    ``yaw_rate_step`` = "T:R" the yaw rate R;
 3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
@@ -41,7 +42,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.nodes.conversions import SIDE_OF_LEG, armed_time, ns_of, yaw_of
+from lls_control.nodes.conversions import SIDE_OF_LEG, armed_stepping, armed_time, ns_of, yaw_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
@@ -52,9 +53,9 @@ from lls_sim.run_summary import course_closure, cut_at_duration, summarise
 
 PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
-    ParamSpec('speed', 1.0, 'commanded forward speed published on /cmd_vel [m/s]', 0.0, 10.0),
+    ParamSpec('cmd_speed', 1.0, 'commanded forward speed published on /cmd_vel [m/s]', 0.0, 10.0),
     ParamSpec('speed_step', '', '"T:V": command V m/s at robot time T s (empty: none)'),
-    ParamSpec('yaw_rate', 0.0, 'commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise',
+    ParamSpec('cmd_yaw_rate', 0.0, 'commanded yaw rate published on /cmd_vel [rad/s], + counter-clockwise',
               -5.0, 5.0),
     ParamSpec('yaw_rate_step', '', '"T:R": command the yaw rate R rad/s at robot time T s (empty: none)'),
     ParamSpec('publish_commands', True, 'publish /cmd_vel (false: another node does, e.g. the path follower)'),
@@ -65,8 +66,6 @@ PARAMETERS = (
     ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
     ParamSpec('stall_timeout', 1.0, 'robot time without a touch-down that means the gait is lost [s]',
               0.05, 3600.0),
-    ParamSpec('stepping', 'lockstep', 'the bridge\'s stepping (reported in the summary)',
-              choices=('lockstep', 'realtime')),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
     ParamSpec('wait_for_recorder', False, 'arm only once a recorder takes /joint_states, /tf and the '
               'ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed)'),
@@ -105,9 +104,11 @@ class Supervisor(Node):
         #: Robot time [s] the speed (yaw-rate) step was published (None: no step yet).
         self.command_changed = None
         self.yaw_rate_changed = None
-        self.yaw_rate = self.p['yaw_rate']
+        self.yaw_rate = self.p['cmd_yaw_rate']
         self.exit_code = 0
-        self.commanded = self.p['speed']
+        self.commanded = self.p['cmd_speed']
+        #: The bridge's stepping, from its arm reply (None: not armed, or it did not say).
+        self.stepping = None
         self.events = []
         self.log = {k: [] for k in LOG_FIELDS}
         self.diag = {}
@@ -318,6 +319,7 @@ class Supervisor(Node):
         # The robot time the bridge armed at, from its reply: the run's steps are counted from it
         # (what the ground truth says by the time the reply is read depends on the load).
         at = armed_time(reply.message)
+        self.stepping = armed_stepping(reply.message)
         self.armed_robot = at if at is not None else (self.now_robot() or 0.0)
         self.next_progress = self.p['progress_period']
         self.publish_speed()
@@ -368,7 +370,7 @@ class Supervisor(Node):
             write_steps_csv(self.p['steps_csv'], step_metrics(SimpleNamespace(log=log, events=events)))
         if self.p['summary_json']:
             with open(self.p['summary_json'], 'w') as fh:
-                json.dump({**summary.as_dict(), 'stepping': self.p['stepping'],
+                json.dump({**summary.as_dict(), 'stepping': self.stepping,
                            'course': None if closure is None else {**asdict(closure),
                                                                    'done': self.course_done is not None},
                            'exit_code': code, 'bridge': self.diag}, fh, indent=2)
