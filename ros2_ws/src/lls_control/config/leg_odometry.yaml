@@ -4,10 +4,6 @@
 # and only that node in a process that composes several.
 /**/leg_odometry:
   ros__parameters:
-    # the body's turn per stance without a gyro: the MuJoCo robot's, measured, or the rigid-body gait table's; allowed: one of 'mujoco', 'rigid_body'
-    turn_model: mujoco
-    # gait table CSV for turn_model rigid_body; empty: the packaged one; allowed: a str
-    gait_table: ''
     # frame_id of /odom (REP-105); allowed: a str
     odom_frame: odom
     # child_frame_id of /odom; allowed: a str

@@ -41,7 +41,7 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.heading_hold import HeadingHold, HeadingHoldParams
 from lls_control.leg_angle_law import LegAngleGains, c3_coefficient
 from lls_control.leg_angle_planner import LegAnglePlanner, PlannerParams
-from lls_control.leg_odometry import LegOdometry, StanceOdometry, measured_stance_turn, turn_model
+from lls_control.leg_odometry import LegOdometry, StanceOdometry
 from lls_description.leg_geometry import LegGeometry
 from lls_control.speed_policy import SpeedPolicy
 from lls_control.speed_ramp import SpeedRamp
@@ -106,7 +106,7 @@ class GaitPlanner:
         self.gait = gait
         self.params = params
         self.law = LegAnglePlanner(gait.beta_des_td, gait.beta_des_lo, params)
-        self.odometry = LegOdometry(geometry, turn_model(measured_stance_turn()))
+        self.odometry = LegOdometry.of_robot(geometry)
         self.regulator = SpeedRegulator(gait.speed if commanded is None else commanded, speed_loop)
         #: The mode's decisions (lls_control.gait_policy): the climb's feedback, or the speed command's gaits.
         self.policy: GaitPolicy = (ClimbPolicy(climb, self.regulator) if climb is not None else

@@ -182,6 +182,13 @@ class LegOdometry:
         self.missed = 0
         self.last_problem = ""
 
+    @classmethod
+    def of_robot(cls, geometry: Optional[LegGeometry] = None) -> "LegOdometry":
+        """The robot's odometry: its leg geometry (lls_description) and its turn per stance measured with the
+        gyro (:func:`measured_stance_turn`). Every host's (the planner's, the leg_odometry node's) is this
+        one, so their estimates agree."""
+        return cls(geometry, turn_model(measured_stance_turn()))
+
     def _problem(self, text: str) -> None:
         self.missed += 1
         self.last_problem = text

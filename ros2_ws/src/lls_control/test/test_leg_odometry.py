@@ -158,3 +158,17 @@ def test_hip_to_foot_is_the_left_and_right_mirror():
 def test_bad_geometry_is_refused_by_name(bad):
     with pytest.raises(ValueError, match="LegGeometry"):
         dataclasses.replace(GEOMETRY, **bad)
+
+
+def test_the_robots_odometry_turns_by_the_measured_table_at_its_points():
+    """LegOdometry.of_robot (the planner's and the leg_odometry node's): the turn of
+    lls_control/data/stance_turn.csv, read here as plain text, at each tabulated touch-down angle."""
+    from pathlib import Path
+
+    import lls_control
+    text = (Path(lls_control.__file__).parent / 'data' / 'stance_turn.csv').read_text().splitlines()
+    rows = [line.split(',') for line in text if line and not line.startswith('#')][1:]
+    odometry = LegOdometry.of_robot()
+    assert len(rows) >= 5
+    for beta, turn in rows:
+        assert odometry.nominal_turn(float(beta)) == pytest.approx(float(turn), abs=1e-12)

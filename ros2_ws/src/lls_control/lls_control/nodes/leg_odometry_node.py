@@ -12,9 +12,9 @@ So /odom comes at the stance rate (6-8 Hz), each message a whole stance.
 
 What the sensors cannot observe is said in the covariances: without a gyro
 the yaw is a guess (variance ``unobserved_variance``) and the body's turn in
-each stance is the steady gait's at the measured touch-down angle
-(``turn_model``: the MuJoCo robot's, measured with its gyro, or the
-rigid-body gait table's). A stance whose switch events do not pair up gives no
+each stance is the steady gait's at the measured touch-down angle (the
+robot's, measured with its gyro: lls_control.leg_odometry.LegOdometry.of_robot,
+the same as the planner's own odometry, so the two agree). A stance whose switch events do not pair up gives no
 /odom message and an ERROR status on ``/diagnostics`` naming the missed
 switch; otherwise an OK status with the counts goes out every
 ``diagnostics_period``.
@@ -25,8 +25,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
-from lls_control.gait_table import GaitTable
-from lls_control.leg_odometry import LegOdometry, StanceOdometry, measured_stance_turn, rigid_body_turn, turn_model
+from lls_control.leg_odometry import LegOdometry, StanceOdometry
 from lls_control.nodes.conversions import leg_event_of, stamp_of, yaw_quaternion
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
@@ -35,9 +34,6 @@ from lls_control.nodes.qos import EVENT_QOS
 from lls_msgs_py.msg import GaitEvent
 
 PARAMETERS = (
-    ParamSpec('turn_model', 'mujoco', 'the body\'s turn per stance without a gyro: the MuJoCo robot\'s, '
-              'measured, or the rigid-body gait table\'s', choices=('mujoco', 'rigid_body')),
-    ParamSpec('gait_table', '', 'gait table CSV for turn_model rigid_body; empty: the packaged one'),
     ParamSpec('odom_frame', 'odom', 'frame_id of /odom (REP-105)'),
     ParamSpec('base_frame', 'base_link', 'child_frame_id of /odom'),
     ParamSpec('speed_std', 0.01, 'standard deviation of a stance\'s speed with the gyro, relative', 0.0, 1.0),
@@ -54,13 +50,7 @@ class LegOdometryNode(Node):
     def __init__(self):
         super().__init__('leg_odometry')
         self.p = declare_parameters(self, PARAMETERS)
-        geometry = leg_geometry(self.p)
-        if self.p['turn_model'] == 'mujoco':
-            turn = turn_model(measured_stance_turn())
-        else:
-            turn = rigid_body_turn(GaitTable.from_csv(self.p['gait_table']) if self.p['gait_table']
-                                   else GaitTable.default())
-        self.odometry = LegOdometry(geometry, turn)
+        self.odometry = LegOdometry.of_robot(leg_geometry(self.p))
         self.position_variance = 0.0
         self.pub = self.create_publisher(Odometry, 'odom', 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)

@@ -36,7 +36,7 @@ from scipy.linalg import solve_discrete_are
 
 from lls_control.climb_feedback import MEASUREMENTS, ClimbFeedback, measurement
 from lls_control.contact_events import EventKind
-from lls_control.leg_odometry import LegOdometry, measured_stance_turn, turn_model
+from lls_control.leg_odometry import LegOdometry
 from lls_control.stance_yaw_hold import StanceYawReference, YawHoldGains
 from lls_description.leg_geometry import LegGeometry
 
@@ -141,7 +141,7 @@ class StanceMap:
         measurement at the second touch-down (the first stance with odometry), and the true states at the
         two touch-downs."""
         events, (x1, x2) = self._run(x, u, 2)
-        odometry = LegOdometry(self.geometry, turn_model(measured_stance_turn()))
+        odometry = LegOdometry.of_robot(self.geometry)
         stance = None
         for e in events[:-1]:
             stance = odometry.on_event(e) or stance
