@@ -286,8 +286,9 @@ trap 'interrupted=1' INT TERM
 echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID${namespace:+ namespace=$namespace} rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 # A course: the path follower answers /odom on its own time, outside the lockstep plan chain; at ~10x real
-# time a loaded machine made it miss corners. Lockstep is capped at 3x then.
-[ -n "$course" ] && [ "$mode" = lockstep ] && bridge_args+=(-p "lockstep_max_speed:=3.0")
+# time a loaded machine made it miss corners, and at 3x a CI run once ended a 2 m square 0.33 m from its
+# start (4 %). Lockstep is capped at 2x then.
+[ -n "$course" ] && [ "$mode" = lockstep ] && bridge_args+=(-p "lockstep_max_speed:=2.0")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then
     # One process, one executor for the bridge and the four lls_control nodes (same names and topics).

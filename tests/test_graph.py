@@ -375,12 +375,12 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
     tuned = ros2('param', 'set', '/crank_controller', 'kp', '7.0')
     assert tuned.returncode == 0 and tuned.stdout.strip() == 'Set parameter successful', tuned
     kps = []
-    for _ in range(6):                  # the latest plan is re-sent every 0.1 s until the next stance's
+    deadline = time.monotonic() + 120.0     # the run lasts 300 s; a loaded machine's CLI can be slow
+    while not kps or kps[-1] != 7.0:        # the latest plan is re-sent every 0.1 s until the next stance's
+        assert time.monotonic() < deadline, kps
         echo = ros2('topic', 'echo', '/crank_controller/stance_plan', '--once')
-        kps.append(float(re.search(r'^kp: (\S+)$', echo.stdout, re.M).group(1)))
-        if kps[-1] == 7.0:
-            break
-    assert kps[-1] == 7.0, kps
+        found = re.search(r'^kp: (\S+)$', echo.stdout, re.M)
+        kps.append(float(found.group(1)) if found else echo.stderr.strip()[-200:])
     assert ros2('param', 'get', '/crank_controller', 'kp').stdout.strip() == 'Double value is: 7.0'
     dump = ros2('param', 'dump', '/crank_controller')
     assert dump.returncode == 0, dump
