@@ -378,7 +378,8 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
     deadline = time.monotonic() + 120.0     # the run lasts 300 s; a loaded machine's CLI can be slow
     while not kps or kps[-1] != 7.0:        # the latest plan is re-sent every 0.1 s until the next stance's
         assert time.monotonic() < deadline, kps
-        echo = ros2('topic', 'echo', '/crank_controller/stance_plan', '--once')
+        # volatile: a plan sent from now on, not the publisher's transient-local history of older ones
+        echo = ros2('topic', 'echo', '/crank_controller/stance_plan', '--once', '--qos-durability', 'volatile')
         found = re.search(r'^kp: (\S+)$', echo.stdout, re.M)
         kps.append(float(found.group(1)) if found else echo.stderr.strip()[-200:])
     assert ros2('param', 'get', '/crank_controller', 'kp').stdout.strip() == 'Double value is: 7.0'
