@@ -3,7 +3,11 @@
 ``ProcessGroup.start()`` runs a command in its own session / process group
 with stdout and stderr going to a log file; ``stop()`` / ``stop_all()`` send
 SIGINT (what Ctrl-C does), then SIGTERM, then SIGKILL to that process group,
-waiting between steps. The ``processes`` fixture (tests/conftest.py) calls
+waiting between steps; then SIGKILL to every descendant still alive (run_stack.sh
+starts each node in a process group of its own, ``set -m``: a run_stack.sh killed
+before its own stop had ended left nodes running in the test's domain, which the
+next test was given; a CI run's gain-set test then talked to the last test's
+crank_controller). The ``processes`` fixture (tests/conftest.py) calls
 ``stop_all()`` on teardown, also when the test failed.
 
 Helpers: ``wait_for_line()`` (a regex in a log, failing early if the process
@@ -18,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-DEFAULT_SIGINT_TIMEOUT = 5.0
+DEFAULT_SIGINT_TIMEOUT = 30.0   # run_stack.sh stops its nodes one by one, bridge first
 DEFAULT_SIGTERM_TIMEOUT = 3.0
 LOG_TAIL_CHARS = 3000
 
@@ -77,7 +81,9 @@ class ProcessGroup:
 
     def stop(self, process, sigint_timeout=DEFAULT_SIGINT_TIMEOUT,
              sigterm_timeout=DEFAULT_SIGTERM_TIMEOUT):
-        """SIGINT, then SIGTERM, then SIGKILL the process's group; return its exit code."""
+        """SIGINT, then SIGTERM, then SIGKILL the process's group, then its descendants still alive; return
+        its exit code."""
+        descendants = descendant_pids(process.pid)
         for sig, timeout in ((signal.SIGINT, sigint_timeout),
                              (signal.SIGTERM, sigterm_timeout),
                              (signal.SIGKILL, None)):
@@ -89,7 +95,13 @@ class ProcessGroup:
             except subprocess.TimeoutExpired:
                 continue
         self._reap_group(process)
-        return process.wait()
+        code = process.wait()
+        for pid in descendants:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        return code
 
     def stop_all(self):
         """Stop every process started here, newest first."""
@@ -114,6 +126,26 @@ class ProcessGroup:
             os.killpg(process.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
+
+
+def descendant_pids(pid):
+    """The PIDs of every living descendant of ``pid`` (from /proc: each process's parent)."""
+    children = {}
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / 'stat').read_text()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(')', 1)[1].split()[1])
+        children.setdefault(ppid, []).append(int(entry.name))
+    found, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), ()):
+            found.append(child)
+            todo.append(child)
+    return found
 
 
 def wait_for_line(log_path, pattern, timeout=10.0, process=None):
