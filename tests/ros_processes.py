@@ -22,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-DEFAULT_SIGINT_TIMEOUT = 30.0   # run_stack.sh stops its nodes one by one, bridge first
+DEFAULT_SIGINT_TIMEOUT = 5.0
 DEFAULT_SIGTERM_TIMEOUT = 3.0
 LOG_TAIL_CHARS = 3000
 

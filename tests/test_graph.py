@@ -364,7 +364,7 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
                                                                                       ros_env_factory, tmp_path):
     """Issue 30's bar: ``ros2 param set /crank_controller kp 7.0`` during a real-time run succeeds and
     the stance plans then carry it; ``gains.c1 5.0`` on the planner is refused with the range. The run is
-    long enough for any load; once the checks are done run_stack.sh is interrupted (SIGINT)."""
+    long enough for any load; once the checks are done run_stack.sh is stopped (SIGTERM)."""
     proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--mode', 'realtime',
                                          '--duration', '300'], ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
@@ -391,7 +391,9 @@ def test_a_gain_set_while_the_robot_runs_is_in_the_next_plan_and_a_bad_one_is_re
     fixed = ros2('param', 'set', '/bridge', 'backend', 'serial')
     assert fixed.returncode == 1 and 'read-only' in fixed.stderr, fixed
     assert proc.poll() is None, processes.logs()['run_stack'][-2000:]      # still running: nothing failed
-    proc.send_signal(signal.SIGINT)         # to run_stack.sh alone: it stops the graph, bridge first
+    # SIGTERM to run_stack.sh alone (it stops the graph, bridge first, as on Ctrl-C): a shell started with
+    # SIGINT ignored, as a background job is, cannot trap SIGINT, and CI may start the suite that way
+    proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=120) == 130, processes.logs()['run_stack'][-2000:]
     assert 'interrupted: stopping the graph' in processes.logs()['run_stack']
     assert 'tuned kp = 7.0 (from the next plan)' in (tmp_path / 'crank_controller.log').read_text()
