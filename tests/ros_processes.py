@@ -5,9 +5,8 @@ with stdout and stderr going to a log file; ``stop()`` / ``stop_all()`` send
 SIGINT (what Ctrl-C does), then SIGTERM, then SIGKILL to that process group,
 waiting between steps; then SIGKILL to every descendant still alive (run_stack.sh
 starts each node in a process group of its own, ``set -m``: a run_stack.sh killed
-before its own stop had ended left nodes running in the test's domain, which the
-next test was given; a CI run's gain-set test then talked to the last test's
-crank_controller). The ``processes`` fixture (tests/conftest.py) calls
+before its own stop had ended would leave nodes running in the test's domain, which
+the next test is given). The ``processes`` fixture (tests/conftest.py) calls
 ``stop_all()`` on teardown, also when the test failed.
 
 Helpers: ``wait_for_line()`` (a regex in a log, failing early if the process

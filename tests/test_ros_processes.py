@@ -1,8 +1,8 @@
 """The test harness stops what a test started, also what lives in process groups of its own.
 
 run_stack.sh starts each node in a process group of its own (``set -m``). A
-run_stack.sh stopped before its own stop of the nodes had ended used to leave
-them running in the test's ROS domain, which the next test was given.
+run_stack.sh killed before its own stop of the nodes had ended would leave them
+running in the test's ROS domain, which the next test is given.
 """
 import os
 import sys
