@@ -27,8 +27,11 @@ def alive(pid):
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    with open(f'/proc/{pid}/stat') as fh:
-        return fh.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    try:
+        with open(f'/proc/{pid}/stat') as fh:
+            return fh.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    except OSError:                         # gone between the two looks
+        return False
 
 
 def test_a_child_in_a_group_of_its_own_is_stopped_with_its_parent(tmp_path):
