@@ -239,6 +239,9 @@ elif [ -n "$incline" ] && [ $traverse -eq 0 ]; then   # the gaits of that inclin
     planner_p+=("gait_table:=$log_dir/gait_table.csv")
 fi
 [ -n "$incline" ] && [ "$backend" = mujoco ] && extra_bridge+=(-p "incline:=$(rad "$incline")")
+# A course in lockstep: the path follower answers each /odom, and the planner plans each touch-down with the
+# answer to the stance before it (lls_control.command_gate): the same course twice is the same run.
+[ -n "$course" ] && [ "$mode" = lockstep ] && planner_p+=("cmd_vel.await_answer:=true")
 planner_args=(--params-file "$(share lls_control gait_tuning)")   # the expert's profile, after its own file
 for a in "${planner_p[@]}"; do planner_args+=(-p "$a"); done
 
@@ -285,10 +288,6 @@ trap 'interrupted=1' INT TERM
 
 echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID${namespace:+ namespace=$namespace} rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
-# A course: the path follower answers /odom on its own time, outside the lockstep plan chain; at ~10x real
-# time a loaded machine made it miss corners, and at 3x a CI run once ended a 2 m square 0.33 m from its
-# start (4 %). Lockstep is capped at 2x then.
-[ -n "$course" ] && [ "$mode" = lockstep ] && bridge_args+=(-p "lockstep_max_speed:=2.0")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
 if [ $one_process -eq 1 ]; then
     # One process, one executor for the bridge and the four lls_control nodes (same names and topics).

@@ -146,16 +146,27 @@ def test_a_yaw_rate_step_through_the_graph_turns_the_robot_at_that_rate(processe
     assert summary['mean_speed'] == pytest.approx(1.0, rel=0.03) and summary['measured_from'] > 3.0
 
 
-def test_the_path_follower_closes_a_2_m_square_through_the_graph(processes, ros_env, tmp_path):
+def test_the_path_follower_closes_a_2_m_square_through_the_graph_the_same_twice(processes, ros_env, tmp_path):
     """run_stack.sh --course square:2: pure pursuit on /odom; by ground truth the robot ends within 3 % of
-    the 8 m path of its start (issue 29's bar), and the run ends where the follower says so."""
-    code, summary = run_graph(processes, ros_env, tmp_path, '--course', 'square:2', '--speed', '0.8',
-                              '--duration', '40')
-    assert code == 0
-    course = summary['course']
-    assert course['done'] is True, course
-    assert course['path_length'] == 8.0 and course['closure'] < 0.03 * 8.0, course
-    assert summary['sim_time'] < 30.0                     # ended by the follower, not the duration
+    the 8 m path of its start (issue 29's bar), and the run ends where the follower says so. The planner
+    plans each touch-down with the follower's answer to the stance before it (lls_control.command_gate),
+    so the course run twice is the same run, step for step."""
+    runs = []
+    for k in range(2):
+        log_dir = tmp_path / f'run{k}'
+        code, summary = run_graph(processes, ros_env, log_dir, '--course', 'square:2', '--speed', '0.8',
+                                  '--duration', '40', name=f'run_stack{k}')
+        assert code == 0
+        course = summary['course']
+        assert course['done'] is True, course
+        assert course['path_length'] == 8.0 and course['closure'] < 0.03 * 8.0, course
+        assert summary['sim_time'] < 30.0                 # ended by the follower, not the duration
+        planner_log = (log_dir / 'leg_angle_planner.log').read_text()
+        assert 'each touch-down waits for the /cmd_vel' in planner_log
+        assert 'no /cmd_vel answered' not in planner_log        # every answer came, none by the timeout
+        runs.append((log_dir / 'steps.csv').read_text())
+    assert runs[0].count('\n') >= 40
+    assert runs[1] == runs[0]
 
 
 def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):

@@ -1,4 +1,4 @@
-"""``ros2 run lls_control teleop_keyboard`` driven through a pty: its keys come out as Twists on /cmd_vel."""
+"""``ros2 run lls_control teleop_keyboard`` driven through a pty: its keys come out as TwistStampeds on /cmd_vel."""
 import os
 import pty
 import re
@@ -30,7 +30,7 @@ def test_keys_typed_into_its_terminal_publish_teleop_twist_keyboards_twists(ros_
     echo = None
     try:
         assert b'CTRL-C to quit' in _read_until(master, b'CTRL-C to quit', 30.0)
-        echo = subprocess.Popen(['ros2', 'topic', 'echo', '/cmd_vel', 'geometry_msgs/msg/Twist', '--once'],
+        echo = subprocess.Popen(['ros2', 'topic', 'echo', '/cmd_vel', 'geometry_msgs/msg/TwistStamped', '--once'],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=ros_env, text=True)
         end = time.monotonic() + 30.0
         while echo.poll() is None and time.monotonic() < end:    # 'u': forward and left, until one is seen
@@ -39,6 +39,7 @@ def test_keys_typed_into_its_terminal_publish_teleop_twist_keyboards_twists(ros_
         out = echo.communicate(timeout=10)[0]
         assert re.search(r'linear:\s*\{?\s*x: 1\.2\b', out), out
         assert re.search(r'angular:.*z: 0\.4\b', out, re.S), out
+        assert re.search(r"frame_id: '?base_link", out), out
         os.write(master, b'\x03')                                # Ctrl-C in raw mode: a byte, not a signal
         assert teleop.wait(timeout=20) == 0
     finally:

@@ -42,6 +42,11 @@
     climb_feedback: ''
     # the incline whose climb feedback runs [rad], uphill; allowed: [-1.5708, 1.5708]
     climb_incline: 0.0
+    cmd_vel:
+      # lockstep with a path follower only: plan each touch-down once the /cmd_vel answering the stance closed before it (stamped with that stance's /odom) has come; allowed: a bool
+      await_answer: false
+      # a touch-down held this long (wall time) is planned with the last /cmd_vel [s]; allowed: [0.01, 600]
+      timeout: 2.0
     # robot design YAML the leg geometry is read from ('': the robot's own, lls_description's robot.yaml); allowed: a str
     robot: ''
     # the design's climbing variant (30 mm crank, 100 mm rod; docs/slopes.md); allowed: a bool

@@ -20,7 +20,7 @@
     goal_tolerance: 0.05
     # largest yaw rate commanded [rad/s] (the planner clamps to the robot's range as well); allowed: [0.01, 5]
     max_yaw_rate: 0.75
-    # /odom silent this long: command the stop [s]; allowed: [0.05, 60]
+    # /odom silent this long of the robot's time (the ROS clock): command the stop [s]; allowed: [0.05, 60]
     odom_timeout: 0.5
     # the stop: zero yaw rate at this speed [m/s] (a running robot does not stand still); allowed: [0.1, 10]
     slowest_speed: 0.6

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, field
 
 from lls_control.brake_plan import BrakeParams
+from lls_control.command_gate import CommandGateParams
 from lls_control.heading_hold import HeadingHoldParams
 from lls_control.knobs import knob
 from lls_control.leg_angle_law import LegAngleGains
@@ -76,6 +77,7 @@ class PlannerConfig:
                                '\'packaged\' or a JSON file of lls_sim_run identify-climb (docs/slopes.md)')
     climb_incline: float = knob(0.0, 'the incline whose climb feedback runs [rad], uphill', -math.pi / 2,
                                 math.pi / 2)
+    cmd_vel: CommandGateParams = field(default_factory=CommandGateParams)
 
     def __post_init__(self) -> None:
         check_gain_sums(self.gains, 'gains')

@@ -30,7 +30,10 @@ def test_the_groups_are_the_cores_parameter_sets_named_by_path():
             cls(), next(iter(cls.__dataclass_fields__)))
     # the speed loop's measured feed-forward and settling are no parameters
     assert {n for n in names if n.startswith('speed_loop.')} == {'speed_loop.low', 'speed_loop.high', 'speed_loop.ki'}
-    assert len(names) == 48 and not [n for n in names if n.startswith('transition_')]
+    # the lockstep command gate (lls_control.command_gate): off unless a course asks for it
+    assert {n for n in names if n.startswith('cmd_vel.')} == {'cmd_vel.await_answer', 'cmd_vel.timeout'}
+    assert specs()['cmd_vel.await_answer'].default is False
+    assert len(names) == 50 and not [n for n in names if n.startswith('transition_')]
 
 
 def test_the_defaults_are_the_robots_measured_ones_not_the_classes():

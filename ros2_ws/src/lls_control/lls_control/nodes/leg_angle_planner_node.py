@@ -3,8 +3,9 @@
 ``ros2 run lls_control leg_angle_planner --ros-args -p speed:=1.0``
 
 Subscribes to ``/gait_events`` (lls_msgs_py/GaitEvent) and ``/cmd_vel``
-(geometry_msgs/Twist, linear.x = commanded forward speed [m/s], angular.z =
-commanded yaw rate [rad/s], + counter-clockwise, REP-103). At every
+(geometry_msgs/TwistStamped, twist.linear.x = commanded forward speed [m/s],
+twist.angular.z = commanded yaw rate [rad/s], + counter-clockwise, REP-103;
+stamped, as ros2_controllers' Jazzy controllers take it). At every
 event it feeds its pure core, :class:`lls_control.gait_planner.GaitPlanner`
 (the leg-angle law of :mod:`lls_control.leg_angle_planner`); each
 new target goes out on ``/touchdown_targets`` (lls_msgs_py/TouchdownTarget,
@@ -33,7 +34,7 @@ speed, followed at most ``max_yaw_acceleration``; the heading hold's reference
 moves at it and the legs get the turn's feed-forward steer (the rigid-body
 model's turning gaits). It is clamped to the range the robot tracked at the
 commanded speed (lls_control/data/turning_limits.csv), with one warning per
-episode. A Twist with a NaN or infinite field is refused whole, counted and
+episode. A command with a NaN or infinite field is refused whole, counted and
 logged: both commands keep their last value. Without a gyro the turn runs
 open loop on the feed-forward.
 
@@ -45,6 +46,11 @@ identify-climb``): the planner runs the climb's stride feedback of
 ``climb_incline`` for the crank of ``crank_length`` (lls_control.climb_feedback):
 its gait, both inputs of each stance from the odometry and the gyro, and the
 stance hip's yaw hold in each plan; the speed command is then not used.
+
+Lockstep with the path follower (``cmd_vel.await_answer``, lls_control.command_gate):
+each touch-down after a closed stance is planned only once the /cmd_vel
+stamped with that stance's /odom has come (at most ``cmd_vel.timeout`` of
+wall time), so a course runs the same twice. Never on the robot.
 
 Parameters: every one but the robot's (``robot``, ``climbing_design``) is a
 knob of :class:`lls_control.planner_config.PlannerConfig`, named by its path
@@ -64,17 +70,19 @@ from __future__ import annotations
 
 import math
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from lls_control.brake_plan import BrakePlanTable
 from lls_control.climb_feedback import load_feedback
+from lls_control.command_gate import CommandGate
 from lls_control.gait_planner import GaitPlanner
 from lls_control.gait_table import GaitTable
 from lls_control.leg_angle_law import LegAngleGains
 from lls_control.planner_config import TUNABLE, TUNING_GROUPS, PlannerConfig
 from lls_control.speed_regulator import CommandOutcome
-from lls_control.nodes.conversions import leg_event_of, stamp_of, touchdown_target_msg
+from lls_control.nodes.conversions import leg_event_of, ns_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.nested_parameters import build, parameter_specs
 from lls_control.nodes.node_main import run_node
@@ -111,9 +119,15 @@ class LegAnglePlannerNode(Node):
         self.clamping = False
         self.clamping_yaw_rate = False
         self.twists_refused = 0
+        self.gate = CommandGate(config.cmd_vel)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.pub = self.create_publisher(TouchdownTarget, 'touchdown_targets', PLAN_QOS)
         self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
-        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, 10)
+        self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd_vel, 10)
+        if config.cmd_vel.await_answer:
+            self.get_logger().info('lockstep with a path follower: each touch-down waits for the /cmd_vel '
+                                   f'answering the stance before it (at most {config.cmd_vel.timeout:g} s)')
+            self.create_timer(min(0.1, config.cmd_vel.timeout), self.expire_holds, clock=self.steady)
         enable_live_tuning(self, LiveTuning(PARAMETERS, self.p, self.retune, lambda p: build(DEFAULTS, p)))
         for target in self.planner.initial():
             self.pub.publish(touchdown_target_msg(target, stamp_of(0.0)))
@@ -167,16 +181,18 @@ class LegAnglePlannerNode(Node):
             raise ParameterError(f"parameter 'speed' = {speed:g} m/s is out of range: "
                                  f"allowed [{lo:.3f}, {hi:.3f}] (the gait table)")
 
-    def on_cmd_vel(self, msg: Twist) -> None:
-        speed, yaw_rate = float(msg.linear.x), float(msg.angular.z)
-        if not (math.isfinite(speed) and math.isfinite(yaw_rate)):
+    def on_cmd_vel(self, msg: TwistStamped) -> None:
+        speed, yaw_rate = float(msg.twist.linear.x), float(msg.twist.angular.z)
+        if math.isfinite(speed) and math.isfinite(yaw_rate):
+            self._command_speed(speed)
+            self._command_yaw_rate(yaw_rate)
+        else:
             self.twists_refused += 1
             self.get_logger().warning(f'/cmd_vel (linear.x {speed}, angular.z {yaw_rate}) refused '
                                       f'({self.twists_refused} so far): keeping {self.planner.commanded:.3f} m/s, '
                                       f'{self.planner.yaw_rate.value:+.3f} rad/s')
-            return
-        self._command_speed(speed)
-        self._command_yaw_rate(yaw_rate)
+        # a refused command is still the source's answer: the touch-downs held for it are planned
+        self._plan(self.gate.on_command(ns_of(msg.header.stamp) * 1e-9))
 
     def _command_yaw_rate(self, yaw_rate: float) -> None:
         before = self.planner.yaw_rate.value
@@ -202,9 +218,27 @@ class LegAnglePlannerNode(Node):
             self.get_logger().info(f'commanded speed {self.planner.commanded:.3f} m/s (from the next touch-down)')
 
     def on_event(self, msg: GaitEvent) -> None:
-        target = self.planner.on_event(leg_event_of(msg))
-        if target is not None:
-            self.pub.publish(touchdown_target_msg(target, msg.header.stamp))
+        event = leg_event_of(msg)
+        self._plan(self.gate.offer(event, (event, msg.header.stamp), self.steady_now()))
+
+    def _plan(self, events) -> None:
+        """The gait events the gate lets go, (LegEvent, stamp) in order, to the planner; its targets out."""
+        for event, stamp in events:
+            target = self.planner.on_event(event)
+            if target is not None:
+                self.pub.publish(touchdown_target_msg(target, stamp))
+
+    def steady_now(self) -> float:
+        return self.steady.now().nanoseconds * 1e-9
+
+    def expire_holds(self) -> None:
+        awaited = self.gate.awaited
+        events = self.gate.expire(self.steady_now())
+        if events:
+            self.get_logger().warning(f'no /cmd_vel answered the stance closed at t={awaited:.3f} s within '
+                                      f'{self.gate.params.timeout:g} s: planning with the last command '
+                                      f'({self.gate.timeouts} so far)')
+            self._plan(events)
 
 
 def main(args=None) -> int:

@@ -11,22 +11,27 @@ x0, y0, x1, y1, ... [m]); or ``topic``: the latest ``/path``
 coordinate or another frame is refused by name, and nothing is published
 until a good one comes. The core, :class:`lls_control.path_follower.PurePursuit`,
 gets each ``/odom`` pose; at each pose, and every ``1 / rate`` s of wall time,
-the node publishes its command (linear.x the speed, angular.z the yaw rate). At the path's end, or
-when ``/odom`` has been silent for ``odom_timeout``, it commands the stop
-(zero yaw rate at ``slowest_speed``), says why, and at the end stays there
-and publishes the /odom pose it ended at (its closest approach to the last point) on ``~/end``
+the node publishes its command on ``/cmd_vel`` (geometry_msgs/TwistStamped:
+twist.linear.x the speed, twist.angular.z the yaw rate), stamped with the
+/odom pose it answers: in lockstep the planner waits for that answer
+(its ``cmd_vel.await_answer``, lls_control.command_gate), so a course runs the
+same twice. At the path's end, or when ``/odom`` has been silent for
+``odom_timeout`` of the robot's time (the ROS clock: with ``use_sim_time`` the
+simulation's), it commands the stop (zero yaw rate at ``slowest_speed``),
+says why, and at the end stays there and publishes the /odom pose it ended
+at (its closest approach to the last point) on ``~/end``
 (geometry_msgs/PoseStamped, transient local; the stamp is that pose's).
 """
 from __future__ import annotations
 
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 from std_msgs.msg import Bool
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
-from lls_control.nodes.conversions import yaw_of, yaw_quaternion
+from lls_control.nodes.conversions import ns_of, stamp_of, yaw_of, yaw_quaternion
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_control.path_follower import (PathError, PathFollowerParams, PurePursuit, check_path, figure_eight_path,
@@ -45,8 +50,8 @@ PARAMETERS = (
               0.01, 5.0),
     ParamSpec('max_yaw_rate', PathFollowerParams.max_yaw_rate, 'largest yaw rate commanded [rad/s] (the '
               'planner clamps to the robot\'s range as well)', 0.01, 5.0),
-    ParamSpec('odom_timeout', PathFollowerParams.odom_timeout, '/odom silent this long: command the stop [s]',
-              0.05, 60.0),
+    ParamSpec('odom_timeout', PathFollowerParams.odom_timeout, '/odom silent this long of the robot\'s time '
+              '(the ROS clock): command the stop [s]', 0.05, 60.0),
     ParamSpec('slowest_speed', PathFollowerParams.slowest_speed, 'the stop: zero yaw rate at this speed [m/s] '
               '(a running robot does not stand still)', 0.1, 10.0),
     ParamSpec('rate', 20.0, 'how often the command is published [Hz]', 1.0, 1000.0),
@@ -65,7 +70,7 @@ class PathFollowerNode(Node):
         self.follower = None
         self.reported = ''
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
+        self.pub = self.create_publisher(TwistStamped, 'cmd_vel', 10)
         self.pub_end = self.create_publisher(PoseStamped, '~/end', QoSProfile(
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         # ~/ready (latched): both its ends are matched, seen from here: /odom has a publisher and /cmd_vel
@@ -74,7 +79,8 @@ class PathFollowerNode(Node):
         self.pub_ready = self.create_publisher(Bool, '~/ready', QoSProfile(
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.ready = False
-        self.odom_stamps: list = []             # (the follower's time, the /odom stamp) of its last two poses
+        self.answered = stamp_of(0.0)           # the stamp of the /odom pose the commands answer
+        self.pose_stamps: list = []             # (the core's time, the /odom stamp) of its last two poses
         self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, 10)
         if self.p['course'] == 'topic':
             self.create_subscription(Path, 'path', self.on_path, 10)
@@ -115,17 +121,18 @@ class PathFollowerNode(Node):
         self._start([(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses], '/path')
 
     def now(self) -> float:
-        return self.steady.now().nanoseconds * 1e-9
+        """The robot's time [s]: the ROS clock (the simulation's with use_sim_time), as /odom is stamped."""
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def on_odom(self, msg: Odometry) -> None:
         if self.follower is None:
             return
         yaw, p = yaw_of(msg.pose.pose.orientation), msg.pose.pose.position
-        # The timeout is on the node's steady clock: /odom's stamps are the robot's (sim time in lockstep).
-        now = self.now()
-        self.follower.on_odometry(now, p.x, p.y, yaw)
-        self.odom_stamps = (self.odom_stamps + [(now, msg.header.stamp)])[-2:]
-        self.tick()                 # a new pose: a new command at once (in lockstep the robot is ~10x fast)
+        t = ns_of(msg.header.stamp) * 1e-9
+        self.follower.on_odometry(t, p.x, p.y, yaw)
+        self.answered = msg.header.stamp
+        self.pose_stamps = (self.pose_stamps + [(t, msg.header.stamp)])[-2:]
+        self.tick()                 # a new pose: its answer at once
 
     def tick(self) -> None:
         if not self.ready and self.sub_odom.get_publisher_count() >= 1 and self.pub.get_subscription_count() >= 1:
@@ -133,9 +140,12 @@ class PathFollowerNode(Node):
             self.pub_ready.publish(Bool(data=True))
         if self.follower is None:
             return
-        cmd = self.follower.command(self.now())
-        msg = Twist()
-        msg.linear.x, msg.angular.z = float(cmd.speed), float(cmd.yaw_rate)
+        # the robot's clock may lag the pose's stamp (/clock comes at 20 Hz): never before the pose
+        cmd = self.follower.command(max(self.now(), ns_of(self.answered) * 1e-9))
+        msg = TwistStamped()
+        msg.header.stamp = self.answered
+        msg.header.frame_id = 'base_link'
+        msg.twist.linear.x, msg.twist.angular.z = float(cmd.speed), float(cmd.yaw_rate)
         self.pub.publish(msg)
         if cmd.done and cmd.reason != self.reported:
             if self.follower.done:
@@ -147,13 +157,12 @@ class PathFollowerNode(Node):
         elif not cmd.done:
             self.reported = ''
 
-
     def _end_message(self) -> PoseStamped:
         """The pose the follower ended at, stamped with its /odom stamp."""
         t, x, y, yaw = self.follower.end_pose
         msg = PoseStamped()
         msg.header.frame_id = self.p['frame']
-        msg.header.stamp = next(stamp for when, stamp in self.odom_stamps if when == t)
+        msg.header.stamp = next(stamp for when, stamp in self.pose_stamps if when == t)
         msg.pose.position.x, msg.pose.position.y = x, y
         o = msg.pose.orientation
         o.x, o.y, o.z, o.w = yaw_quaternion(yaw)

@@ -3,11 +3,12 @@
 ``ros2 run lls_control teleop_keyboard`` (parameters ``speed`` [m/s], ``turn`` [rad/s])
 
 Reads single key presses from its terminal (raw mode; stdin may also be a
-pipe or a pty) and publishes ``/cmd_vel`` (geometry_msgs/Twist) at each key,
+pipe or a pty) and publishes ``/cmd_vel`` (geometry_msgs/TwistStamped, stamped
+now, in ``base_link``) at each key,
 from :class:`lls_control.teleop_keys.TeleopKeys`: the key map and speed steps
 of ros-teleop/teleop_twist_keyboard, which is not on PyPI; on an apt Jazzy
-install ``ros2 run teleop_twist_keyboard teleop_twist_keyboard`` drives the
-robot the same way. Ctrl-C publishes a stop and quits. Keys are polled every
+install ``ros2 run teleop_twist_keyboard teleop_twist_keyboard --ros-args -p
+stamped:=true`` drives the robot the same way. Ctrl-C publishes a stop and quits. Keys are polled every
 ``poll_period`` s by a timer (no thread).
 """
 from __future__ import annotations
@@ -19,7 +20,7 @@ import termios
 import tty
 
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -28,7 +29,7 @@ from lls_control.nodes.parameters import ParamSpec, declare_parameters
 from lls_control.teleop_keys import TeleopKeys
 
 BANNER = """
-Reading from the keyboard and Publishing to Twist!
+Reading from the keyboard and Publishing to TwistStamped!
 ---------------------------
 Moving around:
    u    i    o
@@ -51,10 +52,14 @@ PARAMETERS = (
 )
 
 
-def twist_msg(cmd) -> Twist:
-    msg = Twist()
-    msg.linear.x, msg.linear.y, msg.linear.z = cmd.linear_x, cmd.linear_y, cmd.linear_z
-    msg.angular.z = cmd.angular_z
+def twist_msg(cmd, stamp) -> TwistStamped:
+    """The /cmd_vel message of a key's command (None: the stop), stamped ``stamp``."""
+    msg = TwistStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, 'base_link'
+    if cmd is not None:
+        t = msg.twist
+        t.linear.x, t.linear.y, t.linear.z = cmd.linear_x, cmd.linear_y, cmd.linear_z
+        t.angular.z = cmd.angular_z
     return msg
 
 
@@ -63,7 +68,7 @@ class TeleopKeyboardNode(Node):
         super().__init__('teleop_keyboard')
         self.p = declare_parameters(self, PARAMETERS)
         self.keys = TeleopKeys(self.p['forward_speed'], self.p['turn'])
-        self.pub = self.create_publisher(Twist, 'cmd_vel', 10)
+        self.pub = self.create_publisher(TwistStamped, 'cmd_vel', 10)
         self.done = False
         self.fd = sys.stdin.fileno()
         self.saved = termios.tcgetattr(self.fd) if os.isatty(self.fd) else None
@@ -82,13 +87,13 @@ class TeleopKeyboardNode(Node):
             if cmd is None:
                 self.quit()
                 return
-            self.pub.publish(twist_msg(cmd))
+            self.pub.publish(twist_msg(cmd, self.get_clock().now().to_msg()))
             if data.decode(errors='replace') in 'qzwxec':
                 print(self.keys.status(), end='\r\n', flush=True)
 
     def quit(self) -> None:
         """Publish a stop, give the terminal back and end the spin (the run's shutdown)."""
-        self.pub.publish(Twist())
+        self.pub.publish(twist_msg(None, self.get_clock().now().to_msg()))
         self.restore_terminal()
         self.done = True
         rclpy.try_shutdown()

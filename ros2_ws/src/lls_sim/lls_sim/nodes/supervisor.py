@@ -7,8 +7,8 @@ Used by scripts/run_stack.sh. It
 1. calls the bridge's ``/bridge/arm`` (std_srvs/Trigger) until the bridge
    accepts (every controller has been heard), at most ``arm_timeout`` s; the
    reply says the robot time it armed at and its stepping (the summary's);
-2. publishes the commanded speed and yaw rate (``cmd_speed``, ``cmd_yaw_rate``) on ``/cmd_vel`` (geometry_msgs/Twist
-   linear.x, angular.z) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
+2. publishes the commanded speed and yaw rate (``cmd_speed``, ``cmd_yaw_rate``) on ``/cmd_vel`` (geometry_msgs/TwistStamped
+   twist.linear.x, twist.angular.z, stamped now) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
    ``yaw_rate_step`` = "T:R" the yaw rate R;
 3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
@@ -30,7 +30,7 @@ from types import SimpleNamespace
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -125,7 +125,7 @@ class Supervisor(Node):
         self.get_state_client = self.create_client(GetState, f"{self.p['bridge']}/get_state")
         self.change_state_client = self.create_client(ChangeState, f"{self.p['bridge']}/change_state")
         self.lifecycle_call = None
-        self.pub_cmd = self.create_publisher(Twist, 'cmd_vel', 10) if self.p['publish_commands'] else None
+        self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', 10) if self.p['publish_commands'] else None
         self.sub_events = self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
         self.sub_odom = self.create_subscription(Odometry, 'ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
         self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
@@ -329,22 +329,25 @@ class Supervisor(Node):
         """The commands in force on /cmd_vel: the speed and the yaw rate."""
         if not self.p['publish_commands']:
             return
-        msg = Twist()
-        msg.linear.x = float(self.commanded)
-        msg.angular.z = float(self.yaw_rate)
+        msg = TwistStamped()
+        msg.header.stamp, msg.header.frame_id = self.get_clock().now().to_msg(), 'base_link'
+        msg.twist.linear.x = float(self.commanded)
+        msg.twist.angular.z = float(self.yaw_rate)
         self.pub_cmd.publish(msg)
 
     def finish(self, code: int) -> None:
-        """Summary, steps.csv and summary.json of the run, cut at ``duration`` of robot time.
+        """Summary, steps.csv and summary.json of the run, cut at ``duration`` of robot time, or a
+        course's at the pose the follower ended at.
 
         The check runs every 50 ms of wall time, a varying amount of robot time past the
-        duration; what came after it is left out, so two lockstep runs report the same steps, and
-        the wall time is that of the duration at the run's real-time factor (cut_at_duration).
+        end; what came after it is left out, so two lockstep runs report the same steps, and
+        the wall time is that of the run to its end at the run's real-time factor (cut_at_duration).
         """
         wall = time.monotonic() - self.armed_wall
         robot = (self.now_robot() or 0.0) - self.armed_robot
-        if code == 0 and self.course_done is None:
-            robot, wall = cut_at_duration(robot, wall, self.p['duration'])
+        if code == 0:
+            until = self.p['duration'] if self.course_done is None else self.course_done[0] - self.armed_robot
+            robot, wall = cut_at_duration(robot, wall, until)
         end = self.armed_robot + robot
         keep = np.asarray(self.log['t']) <= end + 1e-9
         log = {k: np.asarray(v)[keep] for k, v in self.log.items()}
@@ -363,7 +366,9 @@ class Supervisor(Node):
         closure = None
         if self.p['course_length'] > 0.0 and len(self.leg_odometry) >= 2 and len(log['t']) >= 2:
             end = self.course_done or self.leg_odometry[-1]
-            closure = course_closure(log, self.leg_odometry, self.p['course_length'], end)
+            # ground truth from the whole log: the end's pose is interpolated between the samples around it
+            closure = course_closure({k: np.asarray(v) for k, v in self.log.items()}, self.leg_odometry,
+                                     self.p['course_length'], end)
             text += '\n' + closure.text() + ('' if self.course_done else ' (the follower had not finished)')
         print(text, flush=True)
         if self.p['steps_csv']:
