@@ -51,11 +51,10 @@ class CommandGate:
 
     def __init__(self, params: CommandGateParams = CommandGateParams()):
         self.params = params
-        self._held: Deque[Tuple[Any, Any]] = deque()     # (LegEvent, the caller's payload)
+        self._held: Deque[Tuple[LegEvent, Any, float]] = deque()   # (event, the caller's payload, wall time it came)
         self._open: Dict[str, int] = {}                  # side -> step index of its stance under way
         self._awaited: Optional[float] = None            # lift-off time whose answer the next touch-down needs
         self._answered = float('-inf')                   # the newest command's stamp [s]
-        self._held_since: Optional[float] = None         # wall time the first held event came [s]
         self._head_counted = False                       # the held touch-down at the head is in ``holds``
         self.holds = 0                                   # touch-downs held for their answer
         self.timeouts = 0                                # holds let go without it
@@ -68,9 +67,7 @@ class CommandGate:
     def offer(self, event: LegEvent, payload: Any, now: float) -> List[Any]:
         """A gait event (with ``payload``, returned when it may be planned) at wall time ``now`` [s]: the
         payloads to plan now, in order."""
-        if not self._held:
-            self._held_since = now
-        self._held.append((event, payload))
+        self._held.append((event, payload, now))
         return self._drain()
 
     def on_command(self, stamp: float) -> List[Any]:
@@ -79,8 +76,9 @@ class CommandGate:
         return self._drain()
 
     def expire(self, now: float) -> List[Any]:
-        """At wall time ``now`` [s]: the held payloads, if they have waited ``timeout``; else none."""
-        if not self._held or now - self._held_since < self.params.timeout:
+        """At wall time ``now`` [s]: the held payloads, if the touch-down at their head has waited ``timeout``
+        since it came; else none."""
+        if not self._held or now - self._held[0][2] < self.params.timeout:
             return []
         self.timeouts += 1
         self._answered = max(self._answered, self._awaited)
@@ -89,7 +87,7 @@ class CommandGate:
     def _drain(self) -> List[Any]:
         out = []
         while self._held:
-            event, payload = self._held[0]
+            event, payload, _ = self._held[0]
             touchdown = event.kind == EventKind.TOUCHDOWN
             if touchdown and self._waiting():
                 if not self._head_counted:

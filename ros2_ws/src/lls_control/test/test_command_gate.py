@@ -97,3 +97,15 @@ def test_a_stance_closed_after_a_timeout_waits_for_its_own_answer():
     offer(gate, liftoff('left', 2, 0.53), now=5.0)
     assert offer(gate, touchdown('right', 3, 0.53), now=5.0) == []
     assert gate.awaited == 0.53
+
+
+def test_the_timeout_counts_from_when_the_held_touchdown_came():
+    gate = CommandGate(AWAIT)
+    offer(gate, touchdown('right', 1, 0.18), now=0.0)
+    offer(gate, liftoff('right', 1, 0.35), now=0.0)
+    offer(gate, touchdown('left', 2, 0.35), now=0.0)
+    offer(gate, liftoff('left', 2, 0.53), now=1.5)
+    offer(gate, touchdown('right', 3, 0.53), now=1.9)
+    assert gate.on_command(0.35) == [('touchdown', 2), ('liftoff', 2)]      # at 1.9 s; stance 3 now waits
+    assert gate.expire(2.5) == []                                          # 0.6 s after it came
+    assert gate.expire(3.9) == [('touchdown', 3)]
