@@ -30,7 +30,7 @@ from lls_control.nodes.conversions import leg_event_of, stamp_of, yaw_quaternion
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParamSpec, declare_parameters
-from lls_control.nodes.qos import EVENT_QOS
+from lls_control.nodes.qos import EVENT_QOS, ODOM_QOS
 from lls_msgs_py.msg import GaitEvent
 
 PARAMETERS = (
@@ -52,7 +52,7 @@ class LegOdometryNode(Node):
         self.p = declare_parameters(self, PARAMETERS)
         self.odometry = LegOdometry.of_robot(leg_geometry(self.p))
         self.position_variance = 0.0
-        self.pub = self.create_publisher(Odometry, 'odom', 10)
+        self.pub = self.create_publisher(Odometry, 'odom', ODOM_QOS)   # late subscribers get the run's poses
         self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
         self.create_timer(self.p['diagnostics_period'], self.publish_status)

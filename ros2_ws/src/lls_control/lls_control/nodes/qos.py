@@ -13,6 +13,12 @@
   transient-local with the last 100 events, so a planner or supervisor
   whose subscription matches late still gets the first events (a missed
   touch-down would change the plans).
+- ``ODOM_QOS`` for leg_odometry's /odom (one message per stance): reliable and
+  transient-local with the last 100 (15 s of stances), so the supervisor,
+  whose subscription can match after the first stances of a short lockstep
+  run (a 22 s run takes 1.7 s of wall time), still gets every pose. A
+  volatile subscriber (nav2, robot_localization, the path follower) matches
+  it as before and gets no history.
 - ``GROUND_TRUTH_QOS`` for /ground_truth/odom and /ground_truth/leg_forces
   (sim only, 50 Hz by default): reliable with 2000 messages of history on
   both ends (40 s at 50 Hz). Their consumers (supervisor, recorder) run at
@@ -31,5 +37,8 @@ PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 GROUND_TRUTH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2000,
                               reliability=ReliabilityPolicy.RELIABLE)

@@ -10,7 +10,7 @@ Used by scripts/run_stack.sh. It
 2. publishes the commanded speed and yaw rate (``cmd_speed``, ``cmd_yaw_rate``) on ``/cmd_vel`` (geometry_msgs/TwistStamped
    twist.linear.x, twist.angular.z, stamped now) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
    ``yaw_rate_step`` = "T:R" the yaw rate R;
-3. collects ``/gait_events``, ``/ground_truth/odom`` and the bridge's
+3. collects ``/gait_events``, ``/ground_truth/odom``, ``/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
    summary (lls_sim.run_summary), writes it to ``summary_json`` (and the
    per-step metrics to ``steps_csv``) and exits 0.
@@ -44,7 +44,7 @@ from std_srvs.srv import Trigger
 from lls_control.contact_events import EventKind, LegEvent
 from lls_control.nodes.conversions import SIDE_OF_LEG, armed_stepping, armed_time, ns_of, yaw_of
 from lls_control.nodes.node_main import run_node
-from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS
+from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, ODOM_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_msgs_py.msg import GaitEvent
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
@@ -129,7 +129,7 @@ class Supervisor(Node):
         self.sub_events = self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
         self.sub_odom = self.create_subscription(Odometry, 'ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
         self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
-        self.create_subscription(Odometry, 'odom', self.on_leg_odometry, 10)
+        self.sub_leg_odometry = self.create_subscription(Odometry, 'odom', self.on_leg_odometry, ODOM_QOS)
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 10)
         self.course_done = None
         self.follower_ready = False
@@ -285,6 +285,8 @@ class Supervisor(Node):
             return False
         if self.diag.get('backend') == 'mujoco' and self.sub_odom.get_publisher_count() < 1:
             return False
+        if self.sub_leg_odometry.get_publisher_count() < 1:
+            return False          # leg_odometry's /odom (its history reaches us even if matched late)
         # The event -> plan chain is matched end to end (else the first stances run on old plans):
         # the detector on /foot_contact, the planner and ourselves on /gait_events, both
         # controllers on /touchdown_targets.
