@@ -14,8 +14,6 @@
     swing_source: swing_controller
     # real time: a plan source silent this long is a safe stop [s of the robot's clock]; allowed: [0.05, 60]
     source_timeout: 0.5
-    # lockstep: step no faster than this many times real time (0: as fast as the graph answers; run_stack.sh --course: 3, the path follower answers on its own time); allowed: [0, 1000]
-    lockstep_max_speed: 0.0
     # lockstep wait for an event's plans after which the late node is reported [s]; allowed: [0.01, 600]
     lockstep_timeout: 2.0
     # lockstep: an event's plans reach the servo this long after it, a whole number of 1 ms periods [s of robot time] (the standalone loop uses the same); allowed: [0, 1]

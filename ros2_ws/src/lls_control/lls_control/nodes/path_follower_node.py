@@ -79,7 +79,6 @@ class PathFollowerNode(Node):
         self.pub_ready = self.create_publisher(Bool, '~/ready', QoSProfile(
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.ready = False
-        self.answered = stamp_of(0.0)           # the stamp of the /odom pose the commands answer
         self.pose_stamps: list = []             # (the core's time, the /odom stamp) of its last two poses
         self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, 10)
         if self.p['course'] == 'topic':
@@ -130,7 +129,6 @@ class PathFollowerNode(Node):
         yaw, p = yaw_of(msg.pose.pose.orientation), msg.pose.pose.position
         t = ns_of(msg.header.stamp) * 1e-9
         self.follower.on_odometry(t, p.x, p.y, yaw)
-        self.answered = msg.header.stamp
         self.pose_stamps = (self.pose_stamps + [(t, msg.header.stamp)])[-2:]
         self.tick()                 # a new pose: its answer at once
 
@@ -140,10 +138,12 @@ class PathFollowerNode(Node):
             self.pub_ready.publish(Bool(data=True))
         if self.follower is None:
             return
-        # the robot's clock may lag the pose's stamp (/clock comes at 20 Hz): never before the pose
-        cmd = self.follower.command(max(self.now(), ns_of(self.answered) * 1e-9))
+        # the command answers the latest pose: stamped with it (zero before any); the robot's clock may lag
+        # the pose's stamp (/clock comes at 20 Hz), so the command's time is never before it
+        pose_time, stamp = self.pose_stamps[-1] if self.pose_stamps else (0.0, stamp_of(0.0))
+        cmd = self.follower.command(max(self.now(), pose_time))
         msg = TwistStamped()
-        msg.header.stamp = self.answered
+        msg.header.stamp = stamp
         msg.header.frame_id = 'base_link'
         msg.twist.linear.x, msg.twist.angular.z = float(cmd.speed), float(cmd.yaw_rate)
         self.pub.publish(msg)

@@ -92,9 +92,6 @@ PARAMETERS = (
     ParamSpec('swing_source', 'swing_controller', 'node whose /<name>/swing_plan the servo executes'),
     ParamSpec('source_timeout', 0.5, 'real time: a plan source silent this long is a safe stop '
               '[s of the robot\'s clock]', 0.05, 60.0),
-    ParamSpec('lockstep_max_speed', 0.0, 'lockstep: step no faster than this many times real time (0: as '
-              'fast as the graph answers; run_stack.sh --course: 3, the path follower answers on its own time)',
-              0.0, 1000.0),
     ParamSpec('lockstep_timeout', 2.0, 'lockstep wait for an event\'s plans after which the late node is '
               'reported [s]', 0.01, 600.0),
     ParamSpec('plan_delay', DEFAULT_DELAY_PERIODS * CONTROL_PERIOD, 'lockstep: an event\'s plans reach the servo '
@@ -416,14 +413,8 @@ class Bridge(LifecycleNode):
 
     # ------------------------------------------------------------------ stepping
     def run_lockstep(self) -> None:
-        """Step until the graph's answer is needed or the wall budget is spent; publish what came. With
-        ``lockstep_max_speed``, no faster than that many times real time since arming (for nodes outside
-        the plan chain that answer on their own time, as the path follower)."""
+        """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
         start = time.monotonic()
-        cap = self.p['lockstep_max_speed']
-        if cap > 0.0 and self.core.state == 'armed' and self.core.armed_wall is not None:
-            if self.backend.time - self.core.armed_robot > cap * (start - self.core.armed_wall):
-                return
         while time.monotonic() - start < LOCKSTEP_BUDGET:
             stepped = self.core.step_lockstep(time.monotonic())
             self.publish_updates()
