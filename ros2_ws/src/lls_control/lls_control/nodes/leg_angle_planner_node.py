@@ -2,7 +2,10 @@
 
 ``ros2 run lls_control leg_angle_planner --ros-args -p speed:=1.0``
 
-Subscribes to ``/gait_events`` (lls_msgs_py/GaitEvent) and ``/cmd_vel``
+Subscribes to ``/foot_contact`` (lls_msgs_py/FootContact: the board's
+debounced contact changes, straight from the bridge, so that a touch-down is
+one DDS hop from its plans; contact_detector turns the same changes into
+``/gait_events`` for the observers) and ``/cmd_vel``
 (geometry_msgs/TwistStamped, twist.linear.x = commanded forward speed [m/s],
 twist.angular.z = commanded yaw rate [rad/s], + counter-clockwise, REP-103;
 stamped, as ros2_controllers' Jazzy controllers take it). At every
@@ -82,13 +85,13 @@ from lls_control.gait_table import GaitTable
 from lls_control.leg_angle_law import LegAngleGains
 from lls_control.planner_config import TUNABLE, TUNING_GROUPS, PlannerConfig
 from lls_control.speed_regulator import CommandOutcome
-from lls_control.nodes.conversions import leg_event_of, ns_of, stamp_of, touchdown_target_msg
+from lls_control.nodes.conversions import leg_event_of_contact, ns_of, stamp_of, touchdown_target_msg
 from lls_control.nodes.leg_geometry_params import GEOMETRY_PARAMETERS, leg_geometry
 from lls_control.nodes.nested_parameters import build, parameter_specs
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, PLAN_QOS
 from lls_control.nodes.parameters import LiveTuning, ParameterError, declare_parameters, enable_live_tuning
-from lls_msgs_py.msg import GaitEvent, TouchdownTarget
+from lls_msgs_py.msg import FootContact, TouchdownTarget
 
 #: the defaults; every parameter but the robot's geometry is a knob of it, named by its path
 DEFAULTS = PlannerConfig()
@@ -122,7 +125,7 @@ class LegAnglePlannerNode(Node):
         self.gate = CommandGate(config.cmd_vel)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.pub = self.create_publisher(TouchdownTarget, 'touchdown_targets', PLAN_QOS)
-        self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
+        self.create_subscription(FootContact, 'foot_contact', self.on_contact, EVENT_QOS)
         self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd_vel, 10)
         if config.cmd_vel.await_answer:
             self.get_logger().info('lockstep with a path follower: each touch-down waits for the /cmd_vel '
@@ -217,8 +220,8 @@ class LegAnglePlannerNode(Node):
         if self.planner.commanded != before:
             self.get_logger().info(f'commanded speed {self.planner.commanded:.3f} m/s (from the next touch-down)')
 
-    def on_event(self, msg: GaitEvent) -> None:
-        event = leg_event_of(msg)
+    def on_contact(self, msg: FootContact) -> None:
+        event = leg_event_of_contact(msg)
         self._plan(self.gate.offer(event, (event, msg.header.stamp), self.steady_now()))
 
     def _plan(self, events) -> None:

@@ -288,10 +288,8 @@ class Supervisor(Node):
         if self.sub_leg_odometry.get_publisher_count() < 1:
             return False          # leg_odometry's /odom (its history reaches us even if matched late)
         # The event -> plan chain is matched end to end (else the first stances run on old plans):
-        # the detector on /foot_contact, the planner and ourselves on /gait_events, both
-        # controllers on /touchdown_targets.
-        chain = (self.count_subscribers('gait_events') >= 2 and self.count_subscribers('foot_contact') >= 1
-                 and self.count_subscribers('touchdown_targets') >= 2)
+        # the planner and the detector on /foot_contact, both controllers on /touchdown_targets.
+        chain = (self.count_subscribers('foot_contact') >= 2 and self.count_subscribers('touchdown_targets') >= 2)
         if chain and self.p['publish_commands']:
             # our /cmd_vel reaches the planner (else a command step could be lost to discovery)
             chain = self.pub_cmd.get_subscription_count() >= 1
