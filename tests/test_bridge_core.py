@@ -359,3 +359,55 @@ def test_the_sim_backends_run_periods_loads_a_queued_plan_in_its_first_period_as
     expected = run(False, retarget)
     assert run(True, retarget) == expected
     assert run(False, None) != expected
+
+
+def _lockstep_core_run(backend, periods, schedule=None):
+    """The bridge core over ``backend`` for ``periods`` periods in chunks of 20, the host's plans given
+    at once; (samples, truths, events)."""
+    core = BridgeCore(backend, BridgeParams(lockstep=True))
+    host = ControllerConfig().gait_controller(backend.gait)
+    for stance, swing in host.initial_plans().values():
+        core.on_plan(stance)
+        core.on_plan(swing)
+    if schedule is not None:
+        backend.want_samples(schedule)
+    core.arm(0.0)
+    samples, truths, events = [], [], []
+    while core.periods < periods:
+        core.step_lockstep(0.0, max_periods=min(20, periods - core.periods))
+        update = backend.poll()
+        samples += update.samples
+        truths += update.truths
+        events += update.events
+        for plan in [plan for e in update.events for plan in host.on_event(e)]:
+            core.on_plan(plan)
+    return samples, truths, events
+
+
+def test_the_sim_backend_takes_only_the_samples_its_schedule_names_and_the_gait_is_unchanged():
+    """A schedule of every 4th and every 10th sample (the ground truth's and /clock's, when nobody
+    takes /joint_states): 1.5 s of lockstep give exactly the samples k of the full run with k % 4 == 0
+    or k % 10 == 0 (time, angles, torques, contacts, stance, gyro), the same ground truth with them
+    and the same gait events; each rate is the encoders' difference since the last sample taken. No
+    sample after the start's (taken when the backend is built) for an empty schedule, and the same events."""
+    from lls_sim.bridge.sample_schedule import SampleSchedule
+
+    periods = 1500
+    full_samples, full_truths, full_events = _lockstep_core_run(
+        MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4), periods)
+    assert len(full_samples) == 1 + periods // 5 and len(full_events) > 10
+    samples, truths, events = _lockstep_core_run(
+        MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4), periods, SampleSchedule((4, 10)))
+    wanted = [k for k in range(len(full_samples)) if k == 0 or k % 4 == 0 or k % 10 == 0]
+    assert len(samples) == len(wanted) < len(full_samples) / 2
+    fields = lambda s: (s.time, s.position.tolist(), s.effort.tolist(), dict(s.contacts), s.step_index,
+                        s.yaw_rate)
+    assert [fields(s) for s in samples] == [fields(full_samples[k]) for k in wanted]
+    assert truths == [full_truths[k] for k in wanted]
+    assert events == full_events
+    for before, after in zip(samples, samples[1:]):
+        rate = (after.position - before.position) / (after.time - before.time)
+        assert after.velocity == pytest.approx(rate, rel=1e-9, abs=1e-9)
+    none, _, events_without = _lockstep_core_run(
+        MujocoBackend(1.0, seed=0, sample_decimation=5, truth_decimation=4), periods, SampleSchedule(()))
+    assert [s.time for s in none] == [0.0] and events_without == full_events

@@ -167,6 +167,10 @@ class SteppedBackend(Backend):
     def end_period(self) -> None:
         """Command the joints from the servo and step the physics one period."""
 
+    def want_samples(self, schedule) -> None:
+        """Only the samples ``schedule`` (a :class:`~lls_sim.bridge.sample_schedule.SampleSchedule`)
+        names will be used; a backend may skip the others. This default takes them all."""
+
     def run_periods(self, count: int) -> Tuple[int, Tuple[LegEvent, ...]]:
         """Up to ``count`` whole periods, each as begin_period + end_period would step it;
         (periods finished, events). Stops early at a period whose sensing gives events: that period is

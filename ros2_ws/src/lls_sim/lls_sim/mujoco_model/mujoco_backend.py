@@ -35,6 +35,7 @@ from lls_control.gait_table import GaitPoint, GaitTable
 from lls_control.leg_plans import Plan
 from lls_plant import plant_library as pl
 from lls_sim.bridge.backend import BackendUpdate, PlanRefusal, SensorSample, SteppedBackend
+from lls_sim.bridge.sample_schedule import SampleSchedule
 
 from .gaits import gait_table_for
 from .robot_params import RobotDesign, TerrainParams
@@ -95,7 +96,7 @@ class MujocoBackend(SteppedBackend):
         self._armed = False
         self.sample_decimation = None if sample_decimation is None else int(sample_decimation)
         self.truth_decimation = int(truth_decimation)     # ground truth with every N-th sample (else None)
-        self._samples_taken = 0
+        self.sample_schedule = SampleSchedule()     # every sample (want_samples: fewer)
         if initial_plans is None:   # the board's default plans: what the host's gait controller starts with
             host = replace(controllers, climb=climb) if climb is not None else controllers
             initial_plans = host.gait_controller(self.gait).initial_plans()
@@ -150,9 +151,8 @@ class MujocoBackend(SteppedBackend):
                               reading.yaw_rate)
         self._latest = sample
         self._samples.append(sample)
-        due = self._samples_taken % self.truth_decimation == 0
+        due = (int(self._loop.period) // self.sample_decimation) % self.truth_decimation == 0
         self._truths.append(self.sim.truth_sample() if due else None)
-        self._samples_taken += 1
 
     # ------------------------------------------------------------------ motors
     def arm(self) -> None:
@@ -184,7 +184,8 @@ class MujocoBackend(SteppedBackend):
             self._load_queued(self._loop.begun_time)
         self._lib.lls_loop_finish(self._loop_ref)          # the servo's setpoints, then the plant's period
         self.sim.after_steps()
-        if self.sample_decimation is not None and self._loop.period % self.sample_decimation == 0:
+        dec = self.sample_decimation
+        if dec is not None and self._loop.period % dec == 0 and self.sample_schedule.wanted(self._loop.period // dec):
             self._sample(self.sim.sensors())
 
     def run_periods(self, count: int) -> Tuple[int, Tuple]:
@@ -206,22 +207,34 @@ class MujocoBackend(SteppedBackend):
 
     def _run_in_c(self, stop: int) -> Tuple:
         """Periods in C until period ``stop`` (()) or one that senses events (begun; its events). C
-        returns after each period that ends on a sample, which is taken here, and when the gyro's
-        errors run out."""
+        returns at each period that ends on a wanted sample (:attr:`sample_schedule`), which is taken
+        here, and when the gyro's errors run out."""
         while True:
-            every = NEVER if self.sample_decimation is None else self.sample_decimation
-            status = self._lib.lls_loop_run(self._loop_ref, stop, math.inf, every, 0)
+            sample_at = self._next_sample_period()
+            status = self._lib.lls_loop_run(self._loop_ref, min(stop, sample_at), math.inf, NEVER, 0)
             self.sim.after_steps()
             if status == pl.GYRO:
                 self.sim.refill_gyro()
-            elif status == pl.CHECK:
-                self._sample(self.sim.sensors())
             elif status == pl.STOP:
-                return ()
+                if self._loop.period == sample_at:
+                    self._sample(self.sim.sensors())
+                if self._loop.period >= stop:
+                    return ()
             else:
                 events = leg_events(self._loop.events, self._loop.n_events)
                 self._events.extend(events)
                 return events
+
+    def _next_sample_period(self) -> int:
+        """The period after which the next wanted sample is taken (NEVER: none is)."""
+        if self.sample_decimation is None:
+            return NEVER
+        k = self.sample_schedule.next_wanted(int(self._loop.period) // self.sample_decimation + 1)
+        return NEVER if k is None else k * self.sample_decimation
+
+    def want_samples(self, schedule: SampleSchedule) -> None:
+        """Take only the samples ``schedule`` names from now on (the others are skipped)."""
+        self.sample_schedule = schedule
 
     @property
     def period(self) -> int:

@@ -23,7 +23,10 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
 - in simulation: ``/clock`` every ``clock_decimation`` samples and
   ``/ground_truth/odom`` (nav_msgs/Odometry, odom -> base_link, REP-103),
   ``/ground_truth/leg_forces`` (lls_msgs_py/LegForces) every
-  ``ground_truth_decimation`` samples, for analysis only;
+  ``ground_truth_decimation`` samples, for analysis only. In lockstep the
+  MuJoCo backend takes only the samples these streams use
+  (lls_sim.bridge.sample_schedule), and they go out while the stepping
+  waits for the graph's plans, after the events, which go out at once;
 - ``/diagnostics`` once a second: the bridge's state, the servo's plan
   counters (late, refused by reason), the link.
 
@@ -80,6 +83,7 @@ from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, PLAN_QOS, TICK_QO
 from lls_msgs_py.msg import FootContact, LegForces, StancePlan, SwingPlan
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
+from lls_sim.bridge.sample_schedule import SampleSchedule
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
 LOCKSTEP_BUDGET = 0.05      # wall time one lockstep callback steps for at most [s] (then the executor runs)
@@ -167,9 +171,14 @@ def _climb_feedback(p: dict):
         raise ParameterError(f"parameters 'climb_start' = {source!r}, 'incline': {exc}") from None
 
 
+def sample_decimation(p: dict) -> int:
+    """Control periods per observer sample (``joint_state_rate``)."""
+    return max(1, int(round(1.0 / (p['joint_state_rate'] * CONTROL_PERIOD))))
+
+
 def make_backend(p: dict, logger):
     """The backend named by the parameters (raises BackendError or ParameterError)."""
-    decimation = max(1, int(round(1.0 / (p['joint_state_rate'] * CONTROL_PERIOD))))
+    decimation = sample_decimation(p)
     if p['backend'] == 'mujoco':
         from lls_control.speed_regulator import SpeedLoopParams
         lo, hi = SpeedLoopParams.low, SpeedLoopParams.high
@@ -262,7 +271,9 @@ class Bridge(LifecycleNode):
             swing_source=self.p['swing_source'], source_timeout=self.p['source_timeout'],
             lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD,
             plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
-        self.samples_published = 0
+        self.sample_period = sample_decimation(self.p) * CONTROL_PERIOD
+        self._next_clock_tick = None
+        self._backlog = []
         first = self.backend.latest()
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
         self._make_interfaces()
@@ -375,7 +386,7 @@ class Bridge(LifecycleNode):
                 self._arm_refusal = str(err)
                 return self._arm_refusal
         if self.pub_fc.get_subscription_count() < 1:
-            self._arm_refusal = ('not ready: nothing subscribes to /foot_contact yet (contact_detector): '
+            self._arm_refusal = ('not ready: nothing subscribes to /foot_contact yet (leg_angle_planner): '
                                  'no event would be answered')
             return self._arm_refusal
         try:
@@ -415,11 +426,13 @@ class Bridge(LifecycleNode):
     def run_lockstep(self) -> None:
         """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
         start = time.monotonic()
+        self.backend.want_samples(self.observer_schedule())
         while time.monotonic() - start < LOCKSTEP_BUDGET:
             stepped = self.core.step_lockstep(time.monotonic())
-            self.publish_updates()
+            self.publish_updates(samples=False)
             if stepped == 0 or self.core.waiting is not None:
                 break
+        self.publish_backlog()
 
     def supervise(self) -> None:
         self.core.supervise(time.monotonic())
@@ -427,7 +440,7 @@ class Bridge(LifecycleNode):
             self.trigger_deactivate()        # a safe stop leaves the node inactive: ~/arm activates again
 
     # ------------------------------------------------------------------ publishing
-    def publish_updates(self) -> None:
+    def publish_updates(self, samples: bool = True) -> None:
         update = self.backend.poll()
         for event in update.events:       # both feet's debounced state, followed event by event
             self.contacts[event.side] = event.kind == EventKind.TOUCHDOWN
@@ -436,7 +449,15 @@ class Bridge(LifecycleNode):
             self.get_logger().error(f'the servo refused {refusal.plan}: {refusal.reason.value}; '
                                     'the leg keeps its last plan', throttle_duration_sec=1.0)
         if update.samples:
-            self.publish_samples(update.samples, update.truths or (None,) * len(update.samples))
+            self._backlog.extend(zip(update.samples, update.truths or (None,) * len(update.samples)))
+        if samples:
+            self.publish_backlog()
+
+    def publish_backlog(self) -> None:
+        if self._backlog:
+            samples, truths = zip(*self._backlog)
+            self._backlog.clear()
+            self.publish_samples(samples, truths)
 
     def publish_samples(self, samples, truths) -> None:
         """Samples for observers, oldest first; whether /joint_states and /imu have subscribers is asked
@@ -446,12 +467,30 @@ class Bridge(LifecycleNode):
         for sample, truth in zip(samples, truths):
             self.publish_sample(sample, truth, joint_states, imu)
 
+    def observer_schedule(self) -> SampleSchedule:
+        """The samples the observers' streams use: every one while /joint_states or /imu has a
+        subscriber, else those /clock and the ground truth are due at."""
+        every_one = self.pub_js.get_subscription_count() > 0 or self.pub_imu.get_subscription_count() > 0
+        return SampleSchedule.of_streams(
+            1 if every_one else None,
+            self.p['clock_decimation'] if self.pub_clock is not None else None,
+            self.p['ground_truth_decimation'] if self.pub_odom is not None else None)
+
+    def clock_due(self, sample_time: float) -> bool:
+        """/clock goes out with the samples on every ``clock_decimation``-th tick of the sample grid
+        (by the sample's time: the same ticks whether the backend skipped samples or not)."""
+        if self.pub_clock is None:
+            return False
+        tick = round(sample_time / self.sample_period)
+        if self._next_clock_tick is not None and tick < self._next_clock_tick:
+            return False
+        self._next_clock_tick = (tick // self.p['clock_decimation'] + 1) * self.p['clock_decimation']
+        return True
+
     def publish_sample(self, sample, truth, joint_states: bool, imu: bool) -> None:
         """One sample for observers: each stream built and sent only where it is due and somebody
         subscribes (``joint_states``, ``imu``); its stamp only made if one is."""
-        n = self.samples_published
-        self.samples_published += 1
-        clock = self.pub_clock is not None and n % self.p['clock_decimation'] == 0
+        clock = self.clock_due(sample.time)
         truth = truth if self.pub_odom is not None else None     # the backend took it every N-th sample
         imu = imu and sample.yaw_rate is not None
         if not (joint_states or imu or clock or truth is not None):
