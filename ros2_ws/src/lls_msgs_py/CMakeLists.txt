@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TouchdownTarget.msg"
   "msg/ImpedanceCommand.msg"
   "msg/LegForces.msg"
+  "msg/GroundTruthTrack.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -26,6 +26,8 @@
     arm_timeout: 60.0
     # robot time without a touch-down that means the gait is lost [s]; allowed: [0.05, 3600]
     stall_timeout: 1.0
+    # and wall time without one arriving (lockstep runs many times faster than real time; in real time the two are the same) [s]; allowed: [0.05, 3600]
+    stall_wall_timeout: 1.0
     # name of the bridge node; allowed: a str
     bridge: bridge
     # arm only once a recorder takes /joint_states, /tf and the ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed); allowed: a bool

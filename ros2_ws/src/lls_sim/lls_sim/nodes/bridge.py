@@ -20,10 +20,13 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
   somebody subscribes;
 - publishes ``/foot_contact`` (lls_msgs_py/FootContact) at each debounced
   contact change, stamped with the board time of its first sample;
-- in simulation: ``/clock`` every ``clock_decimation`` samples and
+- in simulation: ``/clock`` every ``clock_decimation`` samples (one per batch
+  of samples: its newest tick) and
   ``/ground_truth/odom`` (nav_msgs/Odometry, odom -> base_link, REP-103),
   ``/ground_truth/leg_forces`` (lls_msgs_py/LegForces) every
-  ``ground_truth_decimation`` samples, for analysis only. In lockstep the
+  ``ground_truth_decimation`` samples, for analysis only (while somebody
+  subscribes), and those samples in batches on ``/ground_truth/track``
+  (lls_msgs_py/GroundTruthTrack: what the supervisor takes). In lockstep the
   MuJoCo backend takes only the samples these streams use
   (lls_sim.bridge.sample_schedule), and they go out while the stepping
   waits for the graph's plans, after the events, which go out at once;
@@ -80,10 +83,11 @@ from lls_control.nodes.node_main import run_node
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
 from lls_control.plan_handover import DEFAULT_DELAY_PERIODS
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, PLAN_QOS, TICK_QOS
-from lls_msgs_py.msg import FootContact, LegForces, StancePlan, SwingPlan
+from lls_msgs_py.msg import FootContact, GroundTruthTrack, LegForces, StancePlan, SwingPlan
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
 from lls_sim.bridge.sample_schedule import SampleSchedule
+from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
 LOCKSTEP_BUDGET = 0.05      # wall time one lockstep callback steps for at most [s] (then the executor runs)
@@ -351,7 +355,7 @@ class Bridge(LifecycleNode):
         self._imu = gyro_imu_message()
         self.pub_fc = self.create_publisher(FootContact, 'foot_contact', EVENT_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        self.pub_clock = self.pub_odom = self.pub_forces = None
+        self.pub_clock = self.pub_odom = self.pub_forces = self.pub_track = None
         self._odom = Odometry()
         self._odom.header.frame_id = 'odom'
         self._odom.child_frame_id = 'base_link'
@@ -359,11 +363,13 @@ class Bridge(LifecycleNode):
             self.pub_clock = self.create_publisher(ClockMsg, '/clock', TICK_QOS)
             self.pub_odom = self.create_publisher(Odometry, 'ground_truth/odom', GROUND_TRUTH_QOS)
             self.pub_forces = self.create_publisher(LegForces, 'ground_truth/leg_forces', GROUND_TRUTH_QOS)
+            self.pub_track = self.create_publisher(GroundTruthTrack, 'ground_truth/track', GROUND_TRUTH_QOS)
         subs = [self.create_subscription(StancePlan, f"{self.p['stance_source']}/stance_plan",
                                          lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS),
                 self.create_subscription(SwingPlan, f"{self.p['swing_source']}/swing_plan",
                                          lambda m: self.on_plan(msg_to_plan(m)), PLAN_QOS)]
-        pubs = [self.pub_js, self.pub_imu, self.pub_fc, self.pub_diag, self.pub_clock, self.pub_odom, self.pub_forces]
+        pubs = [self.pub_js, self.pub_imu, self.pub_fc, self.pub_diag, self.pub_clock, self.pub_odom, self.pub_forces,
+                self.pub_track]
         self._interfaces = [e for e in pubs if e is not None] + subs
 
     # ------------------------------------------------------------------ plans and arming
@@ -385,9 +391,14 @@ class Bridge(LifecycleNode):
             except BackendError as err:
                 self._arm_refusal = str(err)
                 return self._arm_refusal
-        if self.pub_fc.get_subscription_count() < 1:
+        matched, known = self.pub_fc.get_subscription_count(), self.count_subscribers(self.pub_fc.topic_name)
+        if matched < 1:
             self._arm_refusal = ('not ready: nothing subscribes to /foot_contact yet (leg_angle_planner): '
                                  'no event would be answered')
+            return self._arm_refusal
+        if matched < known:     # the planner and the detector both get the first events
+            self._arm_refusal = (f'not ready: /foot_contact reaches {matched} of the {known} subscribers the '
+                                 'graph shows yet')
             return self._arm_refusal
         try:
             self.core.arm(time.monotonic())
@@ -460,12 +471,22 @@ class Bridge(LifecycleNode):
             self.publish_samples(samples, truths)
 
     def publish_samples(self, samples, truths) -> None:
-        """Samples for observers, oldest first; whether /joint_states and /imu have subscribers is asked
-        once for the batch (a lockstep chunk: 4 samples), not per sample."""
+        """Samples for observers, oldest first; whether /joint_states, /imu and /ground_truth/odom have
+        subscribers is asked once for the batch, not per sample. The batch's ground truth goes out
+        as one /ground_truth/track message, and /clock once, at the newest of its ticks that are due
+        (a lockstep batch spans the ~100 ms of robot time between two waits for plans; in real time
+        a batch is ``publish_period``, shorter than a /clock tick)."""
         joint_states = self.pub_js.get_subscription_count() > 0
         imu = self.pub_imu.get_subscription_count() > 0
+        self._odom_wanted = self.pub_odom is not None and self.pub_odom.get_subscription_count() > 0
+        self._track = {k: [] for k in LOG_FIELDS}
+        self._clock_stamp = None
         for sample, truth in zip(samples, truths):
             self.publish_sample(sample, truth, joint_states, imu)
+        if self._track['t']:
+            self.pub_track.publish(GroundTruthTrack(header=self._odom.header, **self._track))
+        if self._clock_stamp is not None:
+            self.pub_clock.publish(ClockMsg(clock=self._clock_stamp))
 
     def observer_schedule(self) -> SampleSchedule:
         """The samples the observers' streams use: every one while /joint_states or /imu has a
@@ -507,7 +528,7 @@ class Bridge(LifecycleNode):
             self._imu.angular_velocity.z = sample.yaw_rate
             self.pub_imu.publish(self._imu)
         if clock:
-            self.pub_clock.publish(ClockMsg(clock=stamp))
+            self._clock_stamp = stamp
         if truth is not None:
             self.publish_ground_truth(truth, stamp)
 
@@ -529,7 +550,10 @@ class Bridge(LifecycleNode):
         odom.twist.twist.linear.x = c * truth.vx + s * truth.vy
         odom.twist.twist.linear.y = -s * truth.vx + c * truth.vy
         odom.twist.twist.angular.z = truth.yaw_rate
-        self.pub_odom.publish(odom)
+        for key, value in zip(LOG_FIELDS, odom_row(odom)):  # what a subscriber of /ground_truth/odom reads
+            self._track[key].append(value)
+        if self._odom_wanted:
+            self.pub_odom.publish(odom)
         if self.pub_forces.get_subscription_count() == 0:
             return
         lf = LegForces()

@@ -10,14 +10,17 @@ Used by scripts/run_stack.sh. It
 2. publishes the commanded speed and yaw rate (``cmd_speed``, ``cmd_yaw_rate``) on ``/cmd_vel`` (geometry_msgs/TwistStamped
    twist.linear.x, twist.angular.z, stamped now) every 50 ms of wall time, once the planner is matched; and ``speed_step`` = "T:V" publishes V at robot time T,
    ``yaw_rate_step`` = "T:R" the yaw rate R;
-3. collects ``/gait_events``, ``/ground_truth/odom``, ``/odom`` and the bridge's
+3. collects ``/foot_contact``, ``/ground_truth/track``, ``/odom`` and the bridge's
    ``/diagnostics``; after ``duration`` s of robot time it prints the
    summary (lls_sim.run_summary), writes it to ``summary_json`` (and the
    per-step metrics to ``steps_csv``) and exits 0.
 
 It exits 1 when the bridge cannot be armed, when the bridge reports a safe
 stop on /diagnostics, or when the gait is lost (no touch-down for
-``stall_timeout`` s of robot time).
+``stall_timeout`` s of robot time, and none came for ``stall_wall_timeout``
+s of wall time: a lockstep graph at 25x real time runs a second of robot
+time in 40 ms, less than an observer one DDS hop further down can lag on a
+loaded machine).
 """
 from __future__ import annotations
 
@@ -42,13 +45,13 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from lls_control.contact_events import EventKind, LegEvent
-from lls_control.nodes.conversions import SIDE_OF_LEG, armed_stepping, armed_time, ns_of, yaw_of
+from lls_control.nodes.conversions import armed_stepping, armed_time, leg_event_of_contact, ns_of, yaw_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, ODOM_QOS
 from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_parameters
-from lls_msgs_py.msg import GaitEvent
+from lls_msgs_py.msg import FootContact, GroundTruthTrack
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
-from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
+from lls_sim.recording.recording_log import LOG_FIELDS
 from lls_sim.run_summary import course_closure, cut_at_duration, summarise
 
 PARAMETERS = (
@@ -66,6 +69,8 @@ PARAMETERS = (
     ParamSpec('arm_timeout', 60.0, 'give up arming the bridge after this [s, wall]', 0.1, 3600.0),
     ParamSpec('stall_timeout', 1.0, 'robot time without a touch-down that means the gait is lost [s]',
               0.05, 3600.0),
+    ParamSpec('stall_wall_timeout', 1.0, 'and wall time without one arriving (lockstep runs many times '
+              'faster than real time; in real time the two are the same) [s]', 0.05, 3600.0),
     ParamSpec('bridge', 'bridge', 'name of the bridge node'),
     ParamSpec('wait_for_recorder', False, 'arm only once a recorder takes /joint_states, /tf and the '
               'ground truth (run_stack.sh --record sets it: a short lockstep run can end before it subscribed)'),
@@ -115,7 +120,7 @@ class Supervisor(Node):
         self.armed_wall = None
         self.armed_robot = None
         self.robot_time = None
-        self.last_td = None
+        self.last_td = self.last_td_wall = None
         self.robot_clock = None           # hardware: (backend time, monotonic arrival, real-time factor)
         self.arm_call = None
         self.next_progress = None
@@ -126,8 +131,11 @@ class Supervisor(Node):
         self.change_state_client = self.create_client(ChangeState, f"{self.p['bridge']}/change_state")
         self.lifecycle_call = None
         self.pub_cmd = self.create_publisher(TwistStamped, 'cmd_vel', 10) if self.p['publish_commands'] else None
-        self.sub_events = self.create_subscription(GaitEvent, 'gait_events', self.on_event, EVENT_QOS)
-        self.sub_odom = self.create_subscription(Odometry, 'ground_truth/odom', self.on_odom, GROUND_TRUTH_QOS)
+        # The board's contact changes as the bridge sends them (as the planner takes them): arming waits
+        # until this subscription is matched, so no touch-down of the run is missed here.
+        self.sub_events = self.create_subscription(FootContact, 'foot_contact', self.on_contact, EVENT_QOS)
+        self.sub_odom = self.create_subscription(GroundTruthTrack, 'ground_truth/track', self.on_track,
+                                                 GROUND_TRUTH_QOS)
         self.leg_odometry = []      # (t, x, y) of /odom, the robot's own estimate, one per stance
         self.sub_leg_odometry = self.create_subscription(Odometry, 'odom', self.on_leg_odometry, ODOM_QOS)
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 10)
@@ -140,18 +148,19 @@ class Supervisor(Node):
         self.create_timer(0.05, self.tick, clock=steady)
 
     # ------------------------------------------------------------ inputs
-    def on_event(self, msg: GaitEvent) -> None:
-        kind = EventKind.TOUCHDOWN if msg.event == GaitEvent.TOUCHDOWN else EventKind.LIFTOFF
-        t = ns_of(msg.header.stamp) * 1e-9
-        self.events.append(LegEvent(kind, SIDE_OF_LEG[msg.leg], t, msg.hip_angle, msg.step_index))
+    def on_contact(self, msg: FootContact) -> None:
+        event = leg_event_of_contact(msg)
+        kind, t = event.kind, event.time
+        self.events.append(LegEvent(kind, event.side, t, event.hip_angle, event.step_index))
         if kind == EventKind.TOUCHDOWN:
-            self.last_td = t
+            self.last_td, self.last_td_wall = t, time.monotonic()
 
-    def on_odom(self, msg: Odometry) -> None:
-        row = odom_row(msg)
-        for key, value in zip(LOG_FIELDS, row):
-            self.log[key].append(value)
-        self.robot_time = row[0]
+    def on_track(self, msg: GroundTruthTrack) -> None:
+        """The ground truth's samples since the last message (the bridge's batch of /ground_truth/odom)."""
+        for key in LOG_FIELDS:
+            self.log[key].extend(getattr(msg, key))
+        if len(msg.t):
+            self.robot_time = float(msg.t[-1])
 
     def on_leg_odometry(self, msg: Odometry) -> None:
         p = msg.pose.pose.position
@@ -218,7 +227,9 @@ class Supervisor(Node):
         # Before the first touch-down reaches us, the graph may still be matching its last DDS
         # endpoints (the robot runs on its servo's plans meanwhile): a longer grace then.
         last = self.last_td if self.last_td is not None else self.armed_robot + self.p['start_grace']
-        if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout']:
+        last_wall = self.last_td_wall if self.last_td_wall is not None else self.armed_wall
+        stalled_wall = time.monotonic() - last_wall > self.p['stall_wall_timeout']
+        if elapsed > self.p['stall_timeout'] and t - last > self.p['stall_timeout'] and stalled_wall:
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
         elif elapsed >= self.p['duration'] or self.course_done is not None:
@@ -288,7 +299,7 @@ class Supervisor(Node):
         if self.sub_leg_odometry.get_publisher_count() < 1:
             return False          # leg_odometry's /odom (its history reaches us even if matched late)
         # The event -> plan chain is matched end to end (else the first stances run on old plans):
-        # the planner and the detector on /foot_contact, both controllers on /touchdown_targets.
+        # the planner (and we) on /foot_contact, both controllers on /touchdown_targets.
         chain = (self.count_subscribers('foot_contact') >= 2 and self.count_subscribers('touchdown_targets') >= 2)
         if chain and self.p['publish_commands']:
             # our /cmd_vel reaches the planner (else a command step could be lost to discovery)
