@@ -107,7 +107,8 @@ class Rig:
 
     def arm(self):
         self.session.request_arm(self.t)
-        self.run(0.5, until=lambda: self.session.arm_result is not None)
+        # Past the session's own arm timeout: the arm ends armed or refused, never undecided.
+        self.run(self.session.params.arm_timeout + 0.1, until=lambda: self.session.arm_result is not None)
         return self.session.arm_result
 
 

@@ -66,7 +66,7 @@ class SessionParams:
     handshake_timeout: float = 1.0
     hello_period: float = 0.1
     config_period: float = 0.1        # CONFIG re-sent at most this often while a STATE says unconfigured
-    arm_timeout: float = 0.25
+    arm_timeout: float = 1.0          # 1 % corruption loses 75 % of the 137-byte CONFIGs; 0.25 s failed a CI run
     arm_resend_period: float = 0.01
     plan_resend_period: float = 0.05  # an unacknowledged plan is re-sent this often
     listen_grace: float = 0.02        # the reader not having looked for longer: keep the last link verdict
