@@ -290,3 +290,23 @@ def test_a_lost_port_is_link_down_at_once_though_the_reader_stopped_listening_be
     rig.session.on_port_lost(rig.t)
     later = rig.t + 2 * SessionParams().listen_grace      # the reader has not listened since
     assert not rig.session.link_up(later)
+
+
+def test_a_reader_that_has_not_looked_since_the_first_state_reports_the_link_as_it_saw_it():
+    """The serial backend's constructor returns at the first STATE; on a loaded machine the reader
+    may not look again before the caller asks. The link is up as the reader last saw it."""
+    rig = Rig()
+    rig.run(0.02)                                          # handshake, the first STATEs
+    assert rig.session.latest_state is not None
+    stalled = rig.t + 5 * SessionParams().listen_grace     # never asked before, the reader stalled since
+    assert rig.session.link_up(stalled)
+
+
+def test_a_reader_that_stopped_looking_keeps_the_link_it_saw_and_a_listening_one_sees_silence():
+    rig = Rig()
+    rig.run(0.02)
+    silence = SessionParams().link.silence_timeout
+    late = rig.t + 2 * silence
+    assert rig.session.link_up(late)                       # frames may wait unread: not silence
+    rig.session.listened(late)                             # it looked, and nothing had come
+    assert not rig.session.link_up(late)

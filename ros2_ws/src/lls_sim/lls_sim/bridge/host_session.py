@@ -69,7 +69,7 @@ class SessionParams:
     arm_timeout: float = 1.0          # 1 % corruption loses 75 % of the 137-byte CONFIGs; 0.25 s failed a CI run
     arm_resend_period: float = 0.01
     plan_resend_period: float = 0.05  # an unacknowledged plan is re-sent this often
-    listen_grace: float = 0.02        # the reader not having looked for longer: keep the last link verdict
+    listen_grace: float = 0.02        # the reader not having looked for longer: the link as it last saw it
     watchdog: float = 0.2
     state_decimation: int = 5
     control_dt: float = 0.001
@@ -151,7 +151,6 @@ class HostSession:
         self._arm_deadline: Optional[float] = None
         self._next_arm = 0.0
         self._listened_at: Optional[float] = None
-        self._link_verdict = False
 
     # ------------------------------------------------------------ output
     def send(self, message: Message, now: Optional[float] = None) -> int:
@@ -411,16 +410,15 @@ class HostSession:
         return self.clock.to_host(self._last_time) if self.latest_state is not None else 0.0
 
     def link_up(self, now: float) -> bool:
-        """Valid frames within the silence limit, as far as the reader was listening (the last verdict
-        while it has not looked for ``listen_grace``: its process was stalled, frames may wait unread).
-        A closed port is down at once: the reader stops listening when the port is gone."""
+        """Valid frames within the silence limit, as far as the reader was listening: while it has not
+        looked for ``listen_grace`` (its process was stalled, frames may wait unread), the link as it
+        was when the reader last looked. A closed port is down at once: the reader stops listening
+        when the port is gone."""
         if not self.link.port_open:
-            self._link_verdict = False
             return False
         if self._listened_at is not None and now - self._listened_at > self.params.listen_grace:
-            return self._link_verdict
-        self._link_verdict = self.link.is_up(now)
-        return self._link_verdict
+            now = self._listened_at
+        return self.link.is_up(now)
 
     def driving(self, now: float) -> bool:
         """Armed by this host, no fault since, the link up."""
