@@ -41,3 +41,28 @@ class SampleSchedule:
         if not self.every:
             return None
         return min(-(-k // n) * n for n in self.every)
+
+
+class ClockTicks:
+    """The samples ``/clock`` goes out at: every ``decimation``-th tick of the sample grid.
+
+    A tick is a sample's index on the grid of ``sample_period``, found from its time, so a
+    backend that skipped samples (a :class:`SampleSchedule` without 1) gives the same ticks
+    as one that took them all. A tick that was skipped makes the next sample due.
+    """
+
+    def __init__(self, sample_period: float, decimation: int):
+        if not sample_period > 0 or int(decimation) != decimation or decimation < 1:
+            raise ValueError(f'ClockTicks needs sample_period > 0 and an integer decimation >= 1, '
+                             f'got {sample_period!r}, {decimation!r}')
+        self.sample_period = sample_period
+        self.decimation = int(decimation)
+        self._next_tick: Optional[int] = None
+
+    def due(self, sample_time: float) -> bool:
+        """Is ``/clock`` due at this sample (time [s], non-decreasing from call to call)?"""
+        tick = round(sample_time / self.sample_period)
+        if self._next_tick is not None and tick < self._next_tick:
+            return False
+        self._next_tick = (tick // self.decimation + 1) * self.decimation
+        return True

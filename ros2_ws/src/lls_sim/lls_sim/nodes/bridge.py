@@ -66,6 +66,8 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass, field
+from typing import Optional
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -86,7 +88,7 @@ from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, PLAN_QOS, TICK_QO
 from lls_msgs_py.msg import FootContact, GroundTruthTrack, LegForces, StancePlan, SwingPlan
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.bridge_core import BridgeCore, BridgeParams
-from lls_sim.bridge.sample_schedule import SampleSchedule
+from lls_sim.bridge.sample_schedule import ClockTicks, SampleSchedule
 from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
@@ -173,6 +175,18 @@ def _climb_feedback(p: dict):
         return load_feedback(source, p['incline'], ClimbDesign().crank_length)
     except (OSError, ValueError) as exc:
         raise ParameterError(f"parameters 'climb_start' = {source!r}, 'incline': {exc}") from None
+
+
+@dataclass
+class ObserverBatch:
+    """One batch of observer samples: which streams have subscribers (asked once per batch), and
+    what goes out once for the whole batch: the ground truth's rows and the newest due /clock."""
+
+    joint_states: bool
+    imu: bool
+    odom: bool
+    track: dict = field(default_factory=lambda: {k: [] for k in LOG_FIELDS})
+    clock_stamp: Optional[Time] = None
 
 
 def sample_decimation(p: dict) -> int:
@@ -275,8 +289,7 @@ class Bridge(LifecycleNode):
             swing_source=self.p['swing_source'], source_timeout=self.p['source_timeout'],
             lockstep_timeout=self.p['lockstep_timeout'], control_period=CONTROL_PERIOD,
             plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
-        self.sample_period = sample_decimation(self.p) * CONTROL_PERIOD
-        self._next_clock_tick = None
+        self.clock_ticks = ClockTicks(sample_decimation(self.p) * CONTROL_PERIOD, self.p['clock_decimation'])
         self._backlog = []
         first = self.backend.latest()
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
@@ -476,17 +489,15 @@ class Bridge(LifecycleNode):
         as one /ground_truth/track message, and /clock once, at the newest of its ticks that are due
         (a lockstep batch spans the ~100 ms of robot time between two waits for plans; in real time
         a batch is ``publish_period``, shorter than a /clock tick)."""
-        joint_states = self.pub_js.get_subscription_count() > 0
-        imu = self.pub_imu.get_subscription_count() > 0
-        self._odom_wanted = self.pub_odom is not None and self.pub_odom.get_subscription_count() > 0
-        self._track = {k: [] for k in LOG_FIELDS}
-        self._clock_stamp = None
+        batch = ObserverBatch(joint_states=self.pub_js.get_subscription_count() > 0,
+                              imu=self.pub_imu.get_subscription_count() > 0,
+                              odom=self.pub_odom is not None and self.pub_odom.get_subscription_count() > 0)
         for sample, truth in zip(samples, truths):
-            self.publish_sample(sample, truth, joint_states, imu)
-        if self._track['t']:
-            self.pub_track.publish(GroundTruthTrack(header=self._odom.header, **self._track))
-        if self._clock_stamp is not None:
-            self.pub_clock.publish(ClockMsg(clock=self._clock_stamp))
+            self.publish_sample(sample, truth, batch)
+        if batch.track['t']:
+            self.pub_track.publish(GroundTruthTrack(header=self._odom.header, **batch.track))
+        if batch.clock_stamp is not None:
+            self.pub_clock.publish(ClockMsg(clock=batch.clock_stamp))
 
     def observer_schedule(self) -> SampleSchedule:
         """The samples the observers' streams use: every one while /joint_states or /imu has a
@@ -497,27 +508,17 @@ class Bridge(LifecycleNode):
             self.p['clock_decimation'] if self.pub_clock is not None else None,
             self.p['ground_truth_decimation'] if self.pub_odom is not None else None)
 
-    def clock_due(self, sample_time: float) -> bool:
-        """/clock goes out with the samples on every ``clock_decimation``-th tick of the sample grid
-        (by the sample's time: the same ticks whether the backend skipped samples or not)."""
-        if self.pub_clock is None:
-            return False
-        tick = round(sample_time / self.sample_period)
-        if self._next_clock_tick is not None and tick < self._next_clock_tick:
-            return False
-        self._next_clock_tick = (tick // self.p['clock_decimation'] + 1) * self.p['clock_decimation']
-        return True
-
-    def publish_sample(self, sample, truth, joint_states: bool, imu: bool) -> None:
+    def publish_sample(self, sample, truth, batch: 'ObserverBatch') -> None:
         """One sample for observers: each stream built and sent only where it is due and somebody
-        subscribes (``joint_states``, ``imu``); its stamp only made if one is."""
-        clock = self.clock_due(sample.time)
+        subscribes (``batch``); its stamp only made if one is. /clock and the track go out once per
+        batch (:meth:`publish_samples`)."""
+        clock = self.pub_clock is not None and self.clock_ticks.due(sample.time)
         truth = truth if self.pub_odom is not None else None     # the backend took it every N-th sample
-        imu = imu and sample.yaw_rate is not None
-        if not (joint_states or imu or clock or truth is not None):
+        imu = batch.imu and sample.yaw_rate is not None
+        if not (batch.joint_states or imu or clock or truth is not None):
             return
         stamp = stamp_of(sample.time)
-        if joint_states:
+        if batch.joint_states:
             js = JointState(name=list(self.backend.joint_names), position=sample.position.tolist(),
                             velocity=sample.velocity.tolist(),
                             effort=sample.effort.tolist() if sample.effort is not None else [])
@@ -528,11 +529,11 @@ class Bridge(LifecycleNode):
             self._imu.angular_velocity.z = sample.yaw_rate
             self.pub_imu.publish(self._imu)
         if clock:
-            self._clock_stamp = stamp
+            batch.clock_stamp = stamp
         if truth is not None:
-            self.publish_ground_truth(truth, stamp)
+            self.publish_ground_truth(truth, stamp, batch)
 
-    def publish_ground_truth(self, truth, stamp: Time) -> None:
+    def publish_ground_truth(self, truth, stamp: Time, batch: 'ObserverBatch') -> None:
         """/ground_truth/odom and /ground_truth/leg_forces of a TruthSample.
 
         One Odometry is built once and refilled (publish serialises it at once): building the
@@ -551,8 +552,8 @@ class Bridge(LifecycleNode):
         odom.twist.twist.linear.y = -s * truth.vx + c * truth.vy
         odom.twist.twist.angular.z = truth.yaw_rate
         for key, value in zip(LOG_FIELDS, odom_row(odom)):  # what a subscriber of /ground_truth/odom reads
-            self._track[key].append(value)
-        if self._odom_wanted:
+            batch.track[key].append(value)
+        if batch.odom:
             self.pub_odom.publish(odom)
         if self.pub_forces.get_subscription_count() == 0:
             return
