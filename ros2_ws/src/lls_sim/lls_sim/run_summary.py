@@ -14,6 +14,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from lls_control.contact_events import EventKind
 from lls_sim.mujoco_model.metrics import step_metrics
 
 
@@ -230,6 +231,15 @@ def _drift(log: dict, stances: list) -> tuple:
     return drift, drift / max(stances[-1].t_lo - stances[0].t_td, 1e-9)
 
 
+def odometry_caught_up(events: Sequence, poses: Sequence, end: float) -> bool:
+    """Whether the leg odometry's poses (t, ...), one per stance stamped at its lift-off, reach the
+    last lift-off among ``events`` (LegEvents) at or before ``end`` [s] (no lift-off yet: True)."""
+    lift_offs = [e.time for e in events if e.kind == EventKind.LIFTOFF and e.time <= end + 1e-9]
+    if not lift_offs:
+        return True
+    return any(pose[0] >= lift_offs[-1] - 1e-9 for pose in poses)
+
+
 def odometry_speed(poses: Sequence, skip: int) -> float:
     """Distance / time along the odometry's poses (t, x, y), one per stance, after the first ``skip``."""
     poses = list(poses)[skip:]
@@ -260,7 +270,6 @@ def event_gait(events: Sequence, skip_strides: int = 2) -> tuple:
     were both seen; the stride frequency is the inverse of the mean time
     between touch-downs of the same leg, after the first ``skip_strides``.
     """
-    from lls_control.contact_events import EventKind
     td = {e.step_index: e for e in events if e.kind == EventKind.TOUCHDOWN}
     complete = sum(1 for e in events if e.kind == EventKind.LIFTOFF and e.step_index in td)
     periods = [td[n].time - td[n - 2].time for n in sorted(td) if n - 2 in td and n > 2 * skip_strides]

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from lls_control.contact_events import EventKind
-from lls_sim.run_summary import cut_at_duration, summarise
+from lls_control.contact_events import LegEvent
+from lls_sim.run_summary import cut_at_duration, odometry_caught_up, summarise
 
 
 def test_a_run_past_its_duration_is_cut_there_at_its_measured_real_time_factor():
@@ -20,6 +21,25 @@ def test_a_run_that_ended_before_its_duration_is_left_as_it_is():
     assert cut_at_duration(4.0, 0.5, 10.0) == (4.0, 0.5)
     assert cut_at_duration(10.0, 2.0, 10.0) == (10.0, 2.0)
     assert cut_at_duration(0.0, 0.0, 10.0) == (0.0, 0.0)
+
+
+def stance_events(lift_offs):
+    """A touch-down 0.15 s before each lift-off, left and right in turn."""
+    events = []
+    for n, t_lo in enumerate(lift_offs):
+        side = ('left', 'right')[n % 2]
+        events += [LegEvent(EventKind.TOUCHDOWN, side, t_lo - 0.15, 0.3, n),
+                   LegEvent(EventKind.LIFTOFF, side, t_lo, -0.3, n)]
+    return events
+
+
+def test_the_odometry_has_caught_up_once_it_has_the_pose_of_the_last_lift_off_before_the_end():
+    events = stance_events([0.2, 0.4, 0.6, 0.8])
+    poses = [(0.2, 0.1, 0.0), (0.4, 0.3, 0.0)]
+    assert not odometry_caught_up(events, poses, end=0.7)          # the stance ended at 0.6 is in flight
+    assert odometry_caught_up(events, poses + [(0.6, 0.5, 0.0)], end=0.7)
+    assert odometry_caught_up(events, poses, end=0.5)              # 0.6 and 0.8 are after the end
+    assert odometry_caught_up(events[:1], [], end=0.7)             # no stance ended: nothing to wait for
 
 
 @pytest.fixture(scope="module")

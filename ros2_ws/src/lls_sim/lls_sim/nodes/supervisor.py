@@ -44,7 +44,7 @@ from rclpy.node import Node
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
-from lls_control.contact_events import EventKind, LegEvent
+from lls_control.contact_events import EventKind
 from lls_control.nodes.conversions import armed_stepping, armed_time, leg_event_of_contact, ns_of, yaw_of
 from lls_control.nodes.node_main import run_node
 from lls_control.nodes.qos import EVENT_QOS, GROUND_TRUTH_QOS, ODOM_QOS
@@ -52,7 +52,7 @@ from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_para
 from lls_msgs_py.msg import FootContact, GroundTruthTrack
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
 from lls_sim.recording.recording_log import LOG_FIELDS
-from lls_sim.run_summary import course_closure, cut_at_duration, summarise
+from lls_sim.run_summary import course_closure, cut_at_duration, odometry_caught_up, summarise
 
 PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
@@ -77,6 +77,8 @@ PARAMETERS = (
     ParamSpec('start_grace', 5.0, 'extra robot time allowed for the first touch-down to reach us [s]',
               0.0, 600.0),
     ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
+    ParamSpec('drain_timeout', 2.0, 'at the end, wait at most this long for the leg odometry of the last '
+              'stances still in flight before the summary [s, wall]', 0.0, 60.0),
 )
 
 
@@ -124,6 +126,7 @@ class Supervisor(Node):
         self.robot_clock = None           # hardware: (backend time, monotonic arrival, real-time factor)
         self.arm_call = None
         self.next_progress = None
+        self.ending = None                # the run's end reached: (wall, robot time after arming, monotonic)
         self.started = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.arm_client = self.create_client(Trigger, f"{self.p['bridge']}/arm")
@@ -150,10 +153,9 @@ class Supervisor(Node):
     # ------------------------------------------------------------ inputs
     def on_contact(self, msg: FootContact) -> None:
         event = leg_event_of_contact(msg)
-        kind, t = event.kind, event.time
-        self.events.append(LegEvent(kind, event.side, t, event.hip_angle, event.step_index))
-        if kind == EventKind.TOUCHDOWN:
-            self.last_td, self.last_td_wall = t, time.monotonic()
+        self.events.append(event)
+        if event.kind == EventKind.TOUCHDOWN:
+            self.last_td, self.last_td_wall = event.time, time.monotonic()
 
     def on_track(self, msg: GroundTruthTrack) -> None:
         """The ground truth's samples since the last message (the bridge's batch of /ground_truth/odom)."""
@@ -202,6 +204,9 @@ class Supervisor(Node):
         if self.armed_wall is None:
             self.try_arm()
             return
+        if self.ending is not None:
+            self.end_run()
+            return
         if self.diag.get('state') == 'safe_stop':
             self.get_logger().error('the bridge is in safe stop (a controller went silent or the '
                                     'link was lost; see its log): ending the run')
@@ -233,7 +238,7 @@ class Supervisor(Node):
             self.get_logger().error(f'gait lost: no touch-down for {t - last:.2f} s of robot time')
             self.finish(1)
         elif elapsed >= self.p['duration'] or self.course_done is not None:
-            self.finish(0)
+            self.end_run()
         elif self.next_progress is not None and elapsed >= self.next_progress:
             self.next_progress += self.p['progress_period']
             self.get_logger().info(self.progress_line(elapsed))
@@ -346,6 +351,25 @@ class Supervisor(Node):
         msg.twist.angular.z = float(self.yaw_rate)
         self.pub_cmd.publish(msg)
 
+    def end_run(self) -> None:
+        """The run has reached its end: its robot and wall time are taken now, and the summary waits, at
+        most ``drain_timeout`` of wall time, for the leg odometry's poses of the stances that ended
+        before it (they come two hops after the events; a lockstep run of 10 s is over in 0.5 s)."""
+        now = time.monotonic()
+        if self.ending is None:
+            self.ending = (now - self.armed_wall, (self.now_robot() or 0.0) - self.armed_robot, now)
+        end = self.armed_robot + min(self.ending[1], self.run_length())
+        if odometry_caught_up(self.events, self.leg_odometry, end):
+            self.finish(0)
+        elif now - self.ending[2] >= self.p['drain_timeout']:
+            self.get_logger().warning(f"the leg odometry had not caught up with the run's end within "
+                                      f"{self.p['drain_timeout']:g} s: its last stances are not in the summary")
+            self.finish(0)
+
+    def run_length(self) -> float:
+        """Robot time [s] after arming that the run's figures cover: ``duration``, or to a course's end."""
+        return self.p['duration'] if self.course_done is None else self.course_done[0] - self.armed_robot
+
     def finish(self, code: int) -> None:
         """Summary, steps.csv and summary.json of the run, cut at ``duration`` of robot time, or a
         course's at the pose the follower ended at.
@@ -354,11 +378,12 @@ class Supervisor(Node):
         end; what came after it is left out, so two lockstep runs report the same steps, and
         the wall time is that of the run to its end at the run's real-time factor (cut_at_duration).
         """
-        wall = time.monotonic() - self.armed_wall
-        robot = (self.now_robot() or 0.0) - self.armed_robot
+        if self.ending is not None:
+            wall, robot = self.ending[:2]
+        else:
+            wall, robot = time.monotonic() - self.armed_wall, (self.now_robot() or 0.0) - self.armed_robot
         if code == 0:
-            until = self.p['duration'] if self.course_done is None else self.course_done[0] - self.armed_robot
-            robot, wall = cut_at_duration(robot, wall, until)
+            robot, wall = cut_at_duration(robot, wall, self.run_length())
         end = self.armed_robot + robot
         keep = np.asarray(self.log['t']) <= end + 1e-9
         log = {k: np.asarray(v)[keep] for k, v in self.log.items()}
