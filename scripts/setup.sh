@@ -70,9 +70,11 @@ stamp="$VENV/.lls-requirements.sha256"
 want="$(cat "$req" "$ROOT/requirements-python.txt" "$ROOT/constraints.txt" | sha256sum | cut -d' ' -f1)-$MODE"
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     # Not quiet: pip names each package as it collects it, with a progress bar
-    # per download on a terminal and one line per download in a log.
+    # per download on a terminal and one line per download in a log. --no-compile: the
+    # byte code of the modules imported is written on first use; compiling all of
+    # scipy, matplotlib, numba, dask up front took 23 s of a fresh setup here.
     echo "    pip install -r $(basename "$req") (the first run fetches the wheels: a few minutes)"
-    "$VENV/bin/python" -m pip install --disable-pip-version-check -r "$req" -c "$ROOT/constraints.txt" \
+    "$VENV/bin/python" -m pip install --disable-pip-version-check --no-compile -r "$req" -c "$ROOT/constraints.txt" \
         || fail "pip could not install $req; check the network to PyPI, then run scripts/setup.sh again"
     echo "$want" > "$stamp"
 else

@@ -27,6 +27,9 @@ from lls_sim.mujoco_model.robot_sim import RobotSim
 from lls_sim.mujoco_model.sim_loop import SimLoop
 from lls_control.gait_table import GaitTable
 
+# The host loop and the board emulator in real time over a pty: scripts/test.sh runs these alone.
+pytestmark = pytest.mark.wall_clock
+
 REPO = Path(__file__).resolve().parents[4]
 EMULATOR = REPO / 'scripts' / 'board_emulator.py'
 TIME_SCALE = 1.0

@@ -26,6 +26,9 @@ from lls_sim.board.pty_port import PtyPort
 from lls_sim.bridge.backend import BackendError
 from lls_sim.bridge.serial_backend import SerialBackend, open_port
 
+# A reader thread on a pty against a board thread, with wall-clock waits: scripts/test.sh runs these alone.
+pytestmark = pytest.mark.wall_clock
+
 SERVO = ServoConfig(step_period=0.16)
 HIP_TD = {'left': 1.04, 'right': -1.04}
 
