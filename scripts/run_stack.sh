@@ -247,7 +247,7 @@ for a in "${planner_p[@]}"; do planner_args+=(-p "$a"); done
 
 declare -A pid_of=()     # node name -> pid
 declare -A name_of=()    # pid -> node name
-order=()                 # start order; stopped bridge first, then reversed
+order=()                 # start order; stopped: the bridge first, then the rest at once
 
 rt_nodes=" bridge contact_detector leg_angle_planner crank_controller swing_controller controllers graph "
 rt_env() {  # rt_env NAME: the LLS_RT_PRIORITY setting of node NAME (node_main applies it)
@@ -266,21 +266,33 @@ start_node() {  # start_node NAME PKG EXE [ros-args...]
     echo "  started $name (pid $pid, log $log_dir/$name.log)"
 }
 
+stop_nodes() {  # stop_nodes NAME...: SIGINT to all of them at once, up to 3 s for them to exit, then TERM, KILL
+    local pids=() n pid alive
+    for n in "$@"; do
+        pid="${pid_of[$n]:-}"
+        [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && pids+=("$pid")
+    done
+    [ ${#pids[@]} -eq 0 ] && return
+    kill -INT "${pids[@]}" 2>/dev/null
+    for _ in $(seq 1 30); do
+        alive=()
+        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive+=("$pid"); done
+        [ ${#alive[@]} -eq 0 ] && break
+        sleep 0.1
+    done
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && kill -TERM "$pid" 2>/dev/null; done
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && { sleep 0.5; break; }; done
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; done
+}
+
 stopping=0
-stop_all() {  # bridge first (zero torque), then the rest in reverse start order
+stop_all() {  # the bridge first (zero torque), then every other node at once (one at a time cost ~1.5 s a run)
     [ $stopping -eq 1 ] && return
     stopping=1
-    local names=(bridge) n i pid
-    for ((i=${#order[@]}-1; i>=0; i--)); do n="${order[$i]}"; [ "$n" = bridge ] || names+=("$n"); done
-    for n in "${names[@]}"; do
-        pid="${pid_of[$n]:-}"
-        [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || continue
-        kill -INT "$pid" 2>/dev/null
-        for _ in $(seq 1 30); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-        kill -0 "$pid" 2>/dev/null && { kill -TERM "$pid" 2>/dev/null; sleep 0.5; }
-        kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-        wait "$pid" 2>/dev/null
-    done
+    local others=() n
+    for n in "${order[@]}"; do [ "$n" = bridge ] || others+=("$n"); done
+    stop_nodes bridge
+    stop_nodes "${others[@]}"
 }
 
 interrupted=0
