@@ -93,6 +93,9 @@ from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
 LOCKSTEP_BUDGET = 0.05      # wall time one lockstep callback steps for at most [s] (then the executor runs)
+#: /diagnostics while disarmed [s]: a supervisor waiting to arm learns the backend and state at once
+#: (at ``diagnostics_period``, 1 s, every lockstep run started 1 s late).
+DISARMED_DIAGNOSTICS_PERIOD = 0.1
 
 PARAMETERS = (
     ParamSpec('backend', 'mujoco', 'what drives the robot', choices=('mujoco', 'serial')),
@@ -291,6 +294,7 @@ class Bridge(LifecycleNode):
             plan_delay=int(round(self.p['plan_delay'] / CONTROL_PERIOD))), log=self._log)
         self.clock_ticks = ClockTicks(sample_decimation(self.p) * CONTROL_PERIOD, self.p['clock_decimation'])
         self._backlog = []
+        self._diagnostics_at = -math.inf
         first = self.backend.latest()
         self.contacts = dict(first.contacts) if first is not None else {'left': False, 'right': False}
         self._make_interfaces()
@@ -459,7 +463,10 @@ class Bridge(LifecycleNode):
         self.publish_backlog()
 
     def supervise(self) -> None:
-        self.core.supervise(time.monotonic())
+        now = time.monotonic()
+        self.core.supervise(now)
+        if self.core.state == 'disarmed' and now - self._diagnostics_at >= DISARMED_DIAGNOSTICS_PERIOD:
+            self.publish_diagnostics()
         if self.core.state == 'safe_stop' and self.lifecycle_state == 'active':
             self.trigger_deactivate()        # a safe stop leaves the node inactive: ~/arm activates again
 
@@ -568,6 +575,7 @@ class Bridge(LifecycleNode):
         self.pub_forces.publish(lf)
 
     def publish_diagnostics(self) -> None:
+        self._diagnostics_at = time.monotonic()
         values = {**self.core.health(time.monotonic()), 'lifecycle': self.lifecycle_state}
         state = self.core.state
         level, message = DiagnosticStatus.OK, state
