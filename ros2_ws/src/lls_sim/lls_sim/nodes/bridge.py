@@ -391,6 +391,8 @@ class Bridge(LifecycleNode):
 
     # ------------------------------------------------------------------ plans and arming
     def on_plan(self, plan) -> None:
+        if self.core is None:
+            return                    # a message taken before _release dropped the subscription
         self.core.on_plan(plan)
         ready = (self.p['arm_on_start'] and self.core.state == 'disarmed' and self.core.periods == 0
                  and not self.core.missing_sources())
@@ -453,6 +455,8 @@ class Bridge(LifecycleNode):
     # ------------------------------------------------------------------ stepping
     def run_lockstep(self) -> None:
         """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
+        if self.core is None:
+            return                    # a timer event queued before _release (cleanup, shutdown) ran late
         start = time.monotonic()
         self.backend.want_samples(self.observer_schedule())
         while time.monotonic() - start < LOCKSTEP_BUDGET:
@@ -463,6 +467,8 @@ class Bridge(LifecycleNode):
         self.publish_backlog()
 
     def supervise(self) -> None:
+        if self.core is None:
+            return
         now = time.monotonic()
         self.core.supervise(now)
         if self.core.state == 'disarmed' and now - self._diagnostics_at >= DISARMED_DIAGNOSTICS_PERIOD:
@@ -472,6 +478,8 @@ class Bridge(LifecycleNode):
 
     # ------------------------------------------------------------------ publishing
     def publish_updates(self, samples: bool = True) -> None:
+        if self.core is None:
+            return
         update = self.backend.poll()
         for event in update.events:       # both feet's debounced state, followed event by event
             self.contacts[event.side] = event.kind == EventKind.TOUCHDOWN
@@ -575,6 +583,8 @@ class Bridge(LifecycleNode):
         self.pub_forces.publish(lf)
 
     def publish_diagnostics(self) -> None:
+        if self.core is None:
+            return
         self._diagnostics_at = time.monotonic()
         values = {**self.core.health(time.monotonic()), 'lifecycle': self.lifecycle_state}
         state = self.core.state
