@@ -30,8 +30,9 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
   MuJoCo backend takes only the samples these streams use
   (lls_sim.bridge.sample_schedule), and they go out while the stepping
   waits for the graph's plans, after the events, which go out at once;
-- ``/diagnostics`` once a second: the bridge's state, the servo's plan
-  counters (late, refused by reason), the link.
+- ``/diagnostics`` once a second (``diagnostics_period``; every 0.1 s while
+  disarmed, so a supervisor waiting to arm learns the backend at once): the
+  bridge's state, the servo's plan counters (late, refused by reason), the link.
 
 A lifecycle node (ros2_control's hardware interface is the model):
 
