@@ -29,7 +29,9 @@ def pytest_collection_modifyitems(config, items):
         return
     if phase not in PHASES:
         raise pytest.UsageError(f'LLS_TEST_PHASE = {phase!r}: expected one of {", ".join(PHASES)} (or unset)')
-    keep = [item for item in items if runs_alone(item) == (phase == 'serial')]
-    if len(keep) != len(items):
-        config.hook.pytest_deselected(items=[item for item in items if item not in set(keep)])
+    serial = phase == 'serial'
+    keep = [item for item in items if runs_alone(item) == serial]
+    drop = [item for item in items if runs_alone(item) != serial]
+    if drop:
+        config.hook.pytest_deselected(items=drop)
         items[:] = keep
