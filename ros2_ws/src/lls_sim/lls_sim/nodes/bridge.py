@@ -65,6 +65,7 @@ The serial board always runs in real time.
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -191,6 +192,17 @@ class ObserverBatch:
     odom: bool
     track: dict = field(default_factory=lambda: {k: [] for k in LOG_FIELDS})
     clock_stamp: Optional[Time] = None
+
+
+def while_configured(callback):
+    """A timer or subscription callback that does nothing once ``_release`` has dropped the backend:
+    an event the executor had queued before its timer or subscription was destroyed still runs."""
+    @functools.wraps(callback)
+    def guarded(self, *args, **kwargs):
+        if self.core is None:
+            return None
+        return callback(self, *args, **kwargs)
+    return guarded
 
 
 def sample_decimation(p: dict) -> int:
@@ -391,9 +403,8 @@ class Bridge(LifecycleNode):
         self._interfaces = [e for e in pubs if e is not None] + subs
 
     # ------------------------------------------------------------------ plans and arming
+    @while_configured
     def on_plan(self, plan) -> None:
-        if self.core is None:
-            return                    # a message taken before _release dropped the subscription
         self.core.on_plan(plan)
         ready = (self.p['arm_on_start'] and self.core.state == 'disarmed' and self.core.periods == 0
                  and not self.core.missing_sources())
@@ -454,10 +465,9 @@ class Bridge(LifecycleNode):
         return resp
 
     # ------------------------------------------------------------------ stepping
+    @while_configured
     def run_lockstep(self) -> None:
         """Step until the graph's answer is needed or the wall budget is spent; publish what came."""
-        if self.core is None:
-            return                    # a timer event queued before _release (cleanup, shutdown) ran late
         start = time.monotonic()
         self.backend.want_samples(self.observer_schedule())
         while time.monotonic() - start < LOCKSTEP_BUDGET:
@@ -467,9 +477,8 @@ class Bridge(LifecycleNode):
                 break
         self.publish_backlog()
 
+    @while_configured
     def supervise(self) -> None:
-        if self.core is None:
-            return
         now = time.monotonic()
         self.core.supervise(now)
         if self.core.state == 'disarmed' and now - self._diagnostics_at >= DISARMED_DIAGNOSTICS_PERIOD:
@@ -478,9 +487,8 @@ class Bridge(LifecycleNode):
             self.trigger_deactivate()        # a safe stop leaves the node inactive: ~/arm activates again
 
     # ------------------------------------------------------------------ publishing
+    @while_configured
     def publish_updates(self, samples: bool = True) -> None:
-        if self.core is None:
-            return
         update = self.backend.poll()
         for event in update.events:       # both feet's debounced state, followed event by event
             self.contacts[event.side] = event.kind == EventKind.TOUCHDOWN
@@ -583,9 +591,8 @@ class Bridge(LifecycleNode):
             setattr(lf, f'{side}_stance', truth.stance == side)
         self.pub_forces.publish(lf)
 
+    @while_configured
     def publish_diagnostics(self) -> None:
-        if self.core is None:
-            return
         self._diagnostics_at = time.monotonic()
         values = {**self.core.health(time.monotonic()), 'lifecycle': self.lifecycle_state}
         state = self.core.state
