@@ -66,3 +66,28 @@ def test_a_param_verb_stuck_past_its_deadline_exits_1_with_every_threads_traceba
     proc = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True, timeout=50)
     assert proc.returncode == 1
     assert proc.stderr.startswith('Timeout (0:00:00.500000)!') and 'in <lambda>' in proc.stderr, proc.stderr
+
+
+def test_the_lookup_waits_its_deadline_even_when_every_participant_is_known(param):
+    from lls_ros2cli import graph
+    assert not param.lookup_done(graph.FIND_DEADLINE - 0.1, 1, lambda: True)
+    assert param.lookup_done(graph.FIND_DEADLINE, 1, lambda: True)
+
+
+def test_past_the_deadline_a_participant_still_unknown_here_is_waited_for_up_to_the_discovery_limit(param):
+    from lls_ros2cli import graph
+    assert not param.lookup_done(graph.FIND_DEADLINE + 0.1, 1, lambda: False)
+    assert not param.lookup_done(graph.DISCOVERY_LIMIT - 0.1, 1, lambda: False)
+    assert param.lookup_done(graph.DISCOVERY_LIMIT, 1, lambda: False)
+
+
+def test_where_participants_cannot_be_counted_the_deadline_alone_counts(param):
+    from lls_ros2cli import graph
+    assert param.lookup_done(graph.FIND_DEADLINE, 1, lambda: None)
+
+
+def test_a_longer_timeout_given_is_waited_whatever_discovery_says(param):
+    from lls_ros2cli import graph
+    timeout = int(graph.DISCOVERY_LIMIT) + 5
+    assert not param.lookup_done(timeout - 0.1, timeout, lambda: True)
+    assert param.lookup_done(timeout, timeout, lambda: False)

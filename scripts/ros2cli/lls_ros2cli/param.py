@@ -98,19 +98,33 @@ def node_names(node, include_hidden):
 
 
 def wait_for_node(node, full_name, args):
-    """True once ``full_name`` is in the graph.
-
-    ros2param waits ``--timeout`` s (default 1) on the daemon's warm graph;
-    without a daemon discovery itself can take that long, so at least
-    graph.FIND_DEADLINE is waited (it returns as soon as the node is seen).
-    """
+    """True once ``full_name`` is in the graph (:func:`lookup_done` says when to give up)."""
     import rclpy
-    deadline = time.monotonic() + max(args.timeout, graph.FIND_DEADLINE)
+    start = time.monotonic()
     while not _node_seen(node, full_name, args.include_hidden_nodes):
-        if time.monotonic() >= deadline:
+        if lookup_done(time.monotonic() - start, args.timeout,
+                       lambda: graph.all_local_participants_known(node)):
             return False
         rclpy.spin_once(node, timeout_sec=graph.POLL_PERIOD)
     return True
+
+
+def lookup_done(elapsed, timeout, participants_known):
+    """True when a node not seen after ``elapsed`` s is not there.
+
+    ros2param waits ``--timeout`` s (default 1) on the daemon's warm graph;
+    without a daemon discovery itself can take that long, so at least
+    graph.FIND_DEADLINE is waited. Past it the lookup goes on while a
+    participant bound on this machine is still unknown
+    (``participants_known()`` False: under load its announcement can come
+    later still; a CI run once gave "Node not found" for a node that was
+    running), up to graph.DISCOVERY_LIMIT.
+    """
+    if elapsed < max(timeout, graph.FIND_DEADLINE):
+        return False
+    if elapsed >= max(timeout, graph.DISCOVERY_LIMIT):
+        return True
+    return participants_known() is not False
 
 
 def _node_seen(node, full_name, include_hidden):
