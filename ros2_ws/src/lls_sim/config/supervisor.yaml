@@ -36,5 +36,5 @@
     start_grace: 5.0
     # log a progress line every this much robot time [s]; allowed: [0.1, 3600]
     progress_period: 5.0
-    # at the end, wait at most this long for the leg odometry of the last stances still in flight before the summary [s, wall]; allowed: [0, 60]
+    # at the end, wait at most this long for the leg odometry of the last stances still in flight and for the bridge's /diagnostics past the end before the summary [s, wall]; allowed: [0, 60]
     drain_timeout: 2.0

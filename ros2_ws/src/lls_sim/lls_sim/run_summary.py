@@ -240,6 +240,15 @@ def odometry_caught_up(events: Sequence, poses: Sequence, end: float) -> bool:
     return any(pose[0] >= lift_offs[-1] - 1e-9 for pose in poses)
 
 
+def bridge_caught_up(diagnostics: dict, end: float) -> bool:
+    """Whether the bridge's latest /diagnostics values (its ``time``: the robot's clock when it sent
+    them) cover the run to ``end`` [s], so that its counters (periods, plans late) are the whole run's."""
+    try:
+        return float(diagnostics.get('time', '-inf')) >= end - 1e-9
+    except ValueError:
+        return False
+
+
 def odometry_speed(poses: Sequence, skip: int) -> float:
     """Distance / time along the odometry's poses (t, x, y), one per stance, after the first ``skip``."""
     poses = list(poses)[skip:]

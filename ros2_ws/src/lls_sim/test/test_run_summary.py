@@ -6,7 +6,7 @@ import pytest
 
 from lls_control.contact_events import EventKind
 from lls_control.contact_events import LegEvent
-from lls_sim.run_summary import cut_at_duration, odometry_caught_up, summarise
+from lls_sim.run_summary import bridge_caught_up, cut_at_duration, odometry_caught_up, summarise
 
 
 def test_a_run_past_its_duration_is_cut_there_at_its_measured_real_time_factor():
@@ -40,6 +40,15 @@ def test_the_odometry_has_caught_up_once_it_has_the_pose_of_the_last_lift_off_be
     assert odometry_caught_up(events, poses + [(0.6, 0.5, 0.0)], end=0.7)
     assert odometry_caught_up(events, poses, end=0.5)              # 0.6 and 0.8 are after the end
     assert odometry_caught_up(events[:1], [], end=0.7)             # no stance ended: nothing to wait for
+
+
+def test_the_bridges_counters_cover_the_run_once_its_diagnostics_are_stamped_at_or_after_the_end():
+    assert not bridge_caught_up({}, end=10.0)                       # none yet
+    assert not bridge_caught_up({"time": "0.0000"}, end=10.0)       # the last one sent while disarmed
+    assert not bridge_caught_up({"time": "9.9990"}, end=10.0)
+    assert bridge_caught_up({"time": "10.0000"}, end=10.0)
+    assert bridge_caught_up({"time": "14.5000"}, end=10.0)          # the lockstep bridge stepped on
+    assert not bridge_caught_up({"time": "n/a"}, end=10.0)
 
 
 @pytest.fixture(scope="module")

@@ -31,7 +31,9 @@ node only wires ROS to :class:`lls_sim.bridge.bridge_core.BridgeCore`:
   (lls_sim.bridge.sample_schedule), and they go out while the stepping
   waits for the graph's plans, after the events, which go out at once;
 - ``/diagnostics`` once a second (``diagnostics_period``; every 0.1 s while
-  disarmed, so a supervisor waiting to arm learns the backend at once): the
+  disarmed, so a supervisor waiting to arm learns the backend at once, and
+  while stepping in lockstep, so the supervisor's summary has the counters
+  at the run's end within 0.1 s): the
   bridge's state, the servo's plan counters (late, refused by reason), the link.
 
 A lifecycle node (ros2_control's hardware interface is the model):
@@ -95,9 +97,11 @@ from lls_sim.recording.recording_log import LOG_FIELDS, odom_row
 
 CONTROL_PERIOD = 0.001      # the servo's period on the board and in the model [s]
 LOCKSTEP_BUDGET = 0.05      # wall time one lockstep callback steps for at most [s] (then the executor runs)
-#: /diagnostics while disarmed [s]: a supervisor waiting to arm learns the backend and state at once
-#: (at ``diagnostics_period``, 1 s, every lockstep run started 1 s late).
-DISARMED_DIAGNOSTICS_PERIOD = 0.1
+#: /diagnostics while disarmed and while stepping in lockstep [s]: a supervisor waiting to arm learns
+#: the backend and state at once (at ``diagnostics_period``, 1 s, every lockstep run started 1 s late),
+#: and one waiting for the counters at a lockstep run's end has them within 0.1 s (1 s of wall time is
+#: 10-90 s of robot time there: a 20 s run could end before its first one).
+FAST_DIAGNOSTICS_PERIOD = 0.1
 
 PARAMETERS = (
     ParamSpec('backend', 'mujoco', 'what drives the robot', choices=('mujoco', 'serial')),
@@ -481,7 +485,8 @@ class Bridge(LifecycleNode):
     def supervise(self) -> None:
         now = time.monotonic()
         self.core.supervise(now)
-        if self.core.state == 'disarmed' and now - self._diagnostics_at >= DISARMED_DIAGNOSTICS_PERIOD:
+        fast = self.core.state == 'disarmed' or self.core.params.lockstep
+        if fast and now - self._diagnostics_at >= FAST_DIAGNOSTICS_PERIOD:
             self.publish_diagnostics()
         if self.core.state == 'safe_stop' and self.lifecycle_state == 'active':
             self.trigger_deactivate()        # a safe stop leaves the node inactive: ~/arm activates again

@@ -52,7 +52,7 @@ from lls_control.nodes.parameters import ParameterError, ParamSpec, declare_para
 from lls_msgs_py.msg import FootContact, GroundTruthTrack
 from lls_sim.mujoco_model.metrics import step_metrics, write_steps_csv
 from lls_sim.recording.recording_log import LOG_FIELDS
-from lls_sim.run_summary import course_closure, cut_at_duration, odometry_caught_up, summarise
+from lls_sim.run_summary import bridge_caught_up, course_closure, cut_at_duration, odometry_caught_up, summarise
 
 PARAMETERS = (
     ParamSpec('duration', 20.0, 'robot time to run after arming [s]', 0.01, 86400.0),
@@ -78,7 +78,8 @@ PARAMETERS = (
               0.0, 600.0),
     ParamSpec('progress_period', 5.0, 'log a progress line every this much robot time [s]', 0.1, 3600.0),
     ParamSpec('drain_timeout', 2.0, 'at the end, wait at most this long for the leg odometry of the last '
-              'stances still in flight before the summary [s, wall]', 0.0, 60.0),
+              'stances still in flight and for the bridge\'s /diagnostics past the end before the summary '
+              '[s, wall]', 0.0, 60.0),
 )
 
 
@@ -163,6 +164,8 @@ class Supervisor(Node):
             self.log[key].extend(getattr(msg, key))
         if len(msg.t):
             self.robot_time = float(msg.t[-1])
+            if self.armed_wall is not None and self.ending is None:
+                self.apply_steps(self.robot_time)     # at once: the tick may come seconds of robot time later
 
     def on_leg_odometry(self, msg: Odometry) -> None:
         p = msg.pose.pose.position
@@ -216,19 +219,11 @@ class Supervisor(Node):
         if t is None:
             return
         elapsed = t - self.armed_robot
-        if self.step_change and elapsed >= self.step_change[0]:
-            self.commanded = self.step_change[1]
-            self.command_changed = t
-            self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
-            self.step_change = None
-        if self.yaw_step and elapsed >= self.yaw_step[0]:
-            self.yaw_rate = self.yaw_step[1]
-            self.yaw_rate_changed = t
-            self.get_logger().info(f'yaw-rate step: {self.yaw_rate:+.3f} rad/s at t={elapsed:.2f} s')
-            self.yaw_step = None
+        self.apply_steps(t)
         # The commands as a stream, the way a teleop sends them: one lost to a late match is
         # made good at the next tick.
         self.publish_speed()
+        self.report_progress(elapsed)
         # Before the first touch-down reaches us, the graph may still be matching its last DDS
         # endpoints (the robot runs on its servo's plans meanwhile): a longer grace then.
         last = self.last_td if self.last_td is not None else self.armed_robot + self.p['start_grace']
@@ -239,21 +234,47 @@ class Supervisor(Node):
             self.finish(1)
         elif elapsed >= self.p['duration'] or self.course_done is not None:
             self.end_run()
-        elif self.next_progress is not None and elapsed >= self.next_progress:
-            self.next_progress += self.p['progress_period']
-            self.get_logger().info(self.progress_line(elapsed))
 
-    def progress_line(self, elapsed: float) -> str:
-        """'progress: t=10.0 of 20 s robot time, 28 strides, 0.93 m/s, 1.6x real time' (log-friendly)."""
-        strides = sum(1 for e in self.events if e.kind == EventKind.TOUCHDOWN) // 2
+    def apply_steps(self, t: float) -> None:
+        """The speed and yaw-rate steps due by robot time ``t`` [s]: in force, and on /cmd_vel at once."""
+        elapsed, changed = t - self.armed_robot, False
+        if self.step_change and elapsed >= self.step_change[0]:
+            self.commanded = self.step_change[1]
+            self.command_changed = t
+            self.get_logger().info(f'speed step: {self.commanded:.3f} m/s at t={elapsed:.2f} s')
+            self.step_change, changed = None, True
+        if self.yaw_step and elapsed >= self.yaw_step[0]:
+            self.yaw_rate = self.yaw_step[1]
+            self.yaw_rate_changed = t
+            self.get_logger().info(f'yaw-rate step: {self.yaw_rate:+.3f} rad/s at t={elapsed:.2f} s')
+            self.yaw_step, changed = None, True
+        if changed:
+            self.publish_speed()
+
+    def report_progress(self, elapsed: float) -> None:
+        """A line for each ``progress_period`` mark of robot time passed, up to ``duration``: a lockstep
+        graph at 50x real time passes 2.5 s of robot time between two 50 ms ticks."""
+        period = self.p['progress_period']
+        while self.next_progress is not None and self.next_progress <= min(elapsed, self.p['duration']) + 1e-9:
+            self.get_logger().info(self.progress_line(self.next_progress, elapsed))
+            self.next_progress += period
+
+    def progress_line(self, mark: float, elapsed: float) -> str:
+        """'progress: t=10.0 of 20 s robot time, 28 strides, 0.93 m/s, 1.6x real time' (log-friendly): the
+        strides and the speed over the last period up to robot time ``mark`` after arming, the real-time
+        factor up to ``elapsed``."""
+        end = self.armed_robot + mark
+        strides = sum(1 for e in self.events if e.kind == EventKind.TOUCHDOWN and e.time <= end + 1e-9) // 2
         wall = time.monotonic() - self.armed_wall
         speed = ''
-        t, x, y = self.log['t'], self.log['x'], self.log['y']
-        if len(t) >= 2:
-            i = next((k for k in range(len(t) - 1, -1, -1) if t[k] <= t[-1] - self.p['progress_period']), 0)
-            if t[-1] > t[i]:
-                speed = f', {math.hypot(x[-1] - x[i], y[-1] - y[i]) / (t[-1] - t[i]):.3f} m/s'
-        return (f"progress: t={elapsed:.1f} of {self.p['duration']:g} s robot time, {strides} strides{speed}, "
+        t = np.asarray(self.log['t'])
+        if len(t) >= 2 and t[0] < end:
+            t0 = max(t[0], end - self.p['progress_period'])
+            x0, x1 = np.interp((t0, end), t, self.log['x'])
+            y0, y1 = np.interp((t0, end), t, self.log['y'])
+            if end > t0:
+                speed = f', {math.hypot(x1 - x0, y1 - y0) / (end - t0):.3f} m/s'
+        return (f"progress: t={mark:.1f} of {self.p['duration']:g} s robot time, {strides} strides{speed}, "
                 f'{elapsed / wall if wall > 0 else 0.0:.2f}x real time')
 
     def try_arm(self) -> None:
@@ -354,16 +375,22 @@ class Supervisor(Node):
     def end_run(self) -> None:
         """The run has reached its end: its robot and wall time are taken now, and the summary waits, at
         most ``drain_timeout`` of wall time, for the leg odometry's poses of the stances that ended
-        before it (they come two hops after the events; a lockstep run of 10 s is over in 0.5 s)."""
+        before it (they come two hops after the events; a lockstep run of 10 s is over in 0.5 s), and
+        for the bridge's /diagnostics sent at or after it (the periods and late plans it counted)."""
         now = time.monotonic()
         if self.ending is None:
             self.ending = (now - self.armed_wall, (self.now_robot() or 0.0) - self.armed_robot, now)
         end = self.armed_robot + min(self.ending[1], self.run_length())
-        if odometry_caught_up(self.events, self.leg_odometry, end):
+        lagging = [what for what, done in (
+            ("the leg odometry (its last stances are not in the summary)",
+             odometry_caught_up(self.events, self.leg_odometry, end)),
+            ("the bridge's /diagnostics (its counters end before the run)", bridge_caught_up(self.diag, end)))
+            if not done]
+        if not lagging:
             self.finish(0)
         elif now - self.ending[2] >= self.p['drain_timeout']:
-            self.get_logger().warning(f"the leg odometry had not caught up with the run's end within "
-                                      f"{self.p['drain_timeout']:g} s: its last stances are not in the summary")
+            self.get_logger().warning(f"not caught up with the run's end within {self.p['drain_timeout']:g} s: "
+                                      + '; '.join(lagging))
             self.finish(0)
 
     def run_length(self) -> float:
