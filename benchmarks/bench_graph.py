@@ -7,8 +7,9 @@ All in one run, so the ratios compare like with like on this noisy machine:
 2. **Standalone closed loop**: the plant and the firmware's servo in C, the
    host's gait controller at its events (lls_sim.mujoco_model.runner), and its
    ratio to 1 (bar >= 0.7).
-3. **Lockstep graph**, one process per node (and the other layouts): the
-   real-time factor from the supervisor's summary, and its ratio to 2,
+3. **Lockstep graph**, in its default layout (the bridge and the four
+   lls_control nodes in one process; then, for comparison, one process per
+   node and the controllers composed): the real-time factor from the supervisor's summary, and its ratio to 2,
    measured again just before and just after each run (the machine's speed
    swings by up to 2x within a minute here; the mean of the two brackets the
    graph's run). Each layout runs ``--repeats`` times (3): the median ratio
@@ -21,7 +22,7 @@ All in one run, so the ratios compare like with like on this noisy machine:
    periods measured meanwhile (wakeup_floor.py: the same pacer with no work).
 
 Usage (after scripts/setup.sh; source scripts/env.sh):
-    python benchmarks/bench_graph.py [--duration S] [--layouts separate,composed,one-process] [--repeats N]
+    python benchmarks/bench_graph.py [--duration S] [--layouts one-process,separate,composed] [--repeats N]
 """
 import argparse
 import os
@@ -34,7 +35,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from process_cpu import machine_cpu_times, steal_share  # noqa: E402
-from stack_run import LAYOUTS, run_stack  # noqa: E402
+from stack_run import LAYOUTS, LOCKSTEP_DEFAULT, run_stack  # noqa: E402
 from wakeup_floor import floor_result, on_time_share, start_floor_probe  # noqa: E402
 
 
@@ -103,13 +104,14 @@ def physics_and_standalone(duration: float, chunk: int = 250) -> tuple:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=10.0, help='robot time per run [s]')
-    ap.add_argument('--layouts', default='separate,composed,one-process')
+    ap.add_argument('--layouts', default='one-process,separate,composed',
+                    help='the bar is on the first; the lockstep default is ' + LOCKSTEP_DEFAULT)
     ap.add_argument('--repeats', type=int, default=3,
                     help='lockstep runs per layout, each between two runs of the standalone loop')
     ap.add_argument('--smoke', action='store_true', help='a short run: the script runs and prints its figures (the suite runs it; the figures mean nothing)')
     args = ap.parse_args()
     if args.smoke:
-        args.duration, args.layouts, args.repeats = 1.0, 'separate', 1
+        args.duration, args.layouts, args.repeats = 1.0, LOCKSTEP_DEFAULT, 1
     print(f'node graph benchmark: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}, '
           f'{args.duration:g} s of robot time per run')
     physics, standalone = physics_and_standalone(args.duration)
@@ -118,7 +120,7 @@ def main() -> int:
           f'{standalone:.2f}x real time, {standalone / physics:.2f} of raw mj_step (bar >= 0.7)')
     lockstep_speed = None
     loop_speed = standalone                     # the standalone loop's latest figure
-    for layout in args.layouts.split(','):
+    for k, layout in enumerate(args.layouts.split(',')):
         runs = []
         for _ in range(args.repeats):
             runs.append(lockstep_run(args.duration, layout, loop_speed))
@@ -127,14 +129,15 @@ def main() -> int:
         if failed:
             print(f'lockstep, {LAYOUTS[layout][1]}: FAILED: {failed[0]["error"]!r}')
             continue
-        if layout == 'separate':
+        if lockstep_speed is None:
             lockstep_speed = runs[0].summary['mean_speed']
         each = ', '.join(f'{r.ratio:.2f} ({r.summary["real_time_factor"]:.2f}x; the loop {r.loop_before:.2f}x '
                          f'before, {r.loop_after:.2f}x after)' for r in runs)
         gaits = sorted({(r.summary['strides'], round(r.summary['mean_speed'], 3), r.summary['plans_late'])
                         for r in runs})
-        print(f'lockstep, {LAYOUTS[layout][1]}: {statistics.median(r.ratio for r in runs):.2f} '
-              f'of the standalone loop, median of {len(runs)} (bar >= 0.5): {each}; '
+        name = LAYOUTS[layout][1] + (' (the default)' if layout == LOCKSTEP_DEFAULT else '')
+        print(f'lockstep, {name}: {statistics.median(r.ratio for r in runs):.2f} '
+              f'of the standalone loop, median of {len(runs)} ({"bar >= 0.5" if k == 0 else "for comparison"}): {each}; '
               + '; '.join(f'{n} strides at {v:.3f} m/s, {late} plans late' for n, v, late in gaits))
     before = machine_cpu_times()
     probe = []

@@ -10,21 +10,25 @@ from pathlib import Path
 from process_cpu import cpu_seconds
 
 ROOT = Path(__file__).resolve().parent.parent
-LAYOUTS = {'separate': ([], 'one process per node'), 'composed': (['--composed'], 'controllers composed'),
-           'one-process': (['--one-process'], 'bridge + controllers in one process')}
+#: run_stack.sh's layouts: (its option, how the benchmarks name it). Lockstep's default is one-process.
+LAYOUTS = {'one-process': (['--one-process'], 'bridge + controllers in one process'),
+           'separate': (['--separate'], 'one process per node'),
+           'composed': (['--composed'], 'controllers composed')}
+LOCKSTEP_DEFAULT = 'one-process'
 ROS_NODES = ('bridge', 'contact_detector', 'leg_angle_planner', 'crank_controller', 'swing_controller',
              'supervisor', 'controllers', 'graph')
 
 
-def run_stack(duration: float, mode: str, domain: int, layout: str = 'separate', extra=(),
+def run_stack(duration: float, mode: str, domain: int, layout: str = None, extra=(),
               warm_up: float = 1.0, on_armed=None) -> dict:
     """One run_stack.sh run: its summary, the CPU of its ROS processes while armed (after ``warm_up`` s),
-    their RSS growth [bytes] over that time, and the nodes' logs. ``on_armed()``, if given, is called
+    their RSS growth [bytes] over that time, and the nodes' logs. ``layout``: a key of LAYOUTS (None:
+    run_stack.sh's default for ``mode``). ``on_armed()``, if given, is called
     when that measurement starts."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID=str(domain))
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(ROOT / 'scripts' / 'run_stack.sh'), '--duration', str(duration), '--mode', mode,
-               '--log-dir', tmp, '--rt-priority', 'off'] + LAYOUTS[layout][0] + list(extra)
+               '--log-dir', tmp, '--rt-priority', 'off'] + (LAYOUTS[layout][0] if layout else []) + list(extra)
         proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         pids, out = {}, []
         cpu0 = cpu1 = None

@@ -6,7 +6,7 @@
 #                        [--speed-step T:V] [--yaw-rate R] [--yaw-rate-step T:R]
 #                        [--course square|figure_eight[:SIZE]] [--record FILE.mcap|DIR]
 #                        [--log-dir DIR] [--summary-json FILE] [--seed N]
-#                        [--composed | --one-process] [--rt-priority auto|N|off]
+#                        [--one-process | --separate | --composed] [--rt-priority auto|N|off]
 #                        [--incline DEG [--heading DEG | --climb]] [--namespace NS]
 #
 #   --backend   mujoco (default: the MuJoCo robot) or serial (the real board,
@@ -46,11 +46,19 @@
 #               file and metadata.yaml, as ros2 bag record -s mcap writes)
 #   --log-dir   where each node's log, summary.json and steps.csv go
 #               (default out/run_<date>[_NS]_<unique>: one per run)
-#   --composed  the four lls_control nodes in one process (`controllers`):
-#               the same nodes, topics and gait; fewer processes
 #   --one-process  the bridge and the four lls_control nodes in one process
-#               (`ros2 run lls_sim graph`): the plan exchange stays inside
-#               the process; one crash takes all five down
+#               (`ros2 run lls_sim graph`), as ros2_control's controller
+#               manager holds its hardware and controllers: the plan exchange
+#               of each touch-down stays inside the process. The default in
+#               lockstep (it then steps 1.3x faster: docs/node_graph.md).
+#               The five log to graph.log, each line tagged [node]; one
+#               crash takes all five down
+#   --separate  one process per node, each logging to NODE.log: the
+#               default in real time (on the robot's host a node that dies
+#               alone is a safe stop the bridge names)
+#   --composed  the four lls_control nodes in one process (`controllers`),
+#               the bridge apart
+#               (every layout: the same nodes, topics and gait)
 #   --rt-priority  SCHED_FIFO priority N (1-99) for the bridge and the
 #               lls_control nodes (not the supervisor or recorder), as on a
 #               robot's real-time computer: an event's plans reach the board
@@ -63,9 +71,9 @@
 #
 # Every node is started with `ros2 run` (the real CLI where it exists, else
 # the project's fallback), with its YAML file from <pkg>/config, and logs to
-# its own file in the log directory. The supervisor node arms the bridge once
-# the graph is up, ends the run after --duration seconds of robot time and
-# prints the summary. If any node dies, all others are stopped (the bridge
+# its own file in the log directory (those of one process to one file). The
+# supervisor node arms the bridge once the graph is up, ends the run after
+# --duration seconds of robot time and prints the summary. If any node dies, all others are stopped (the bridge
 # first, so the motors get zero torque before anything else goes) and the
 # script exits 1 naming the node. Ctrl-C stops everything the same way.
 set -uo pipefail
@@ -85,8 +93,7 @@ course=""
 record=""
 log_dir=""
 summary_json=""
-composed=0
-one_process=0
+layout=""      # one-process | separate | composed; default by --mode (below)
 rt_priority=auto
 incline=""
 heading=""
@@ -112,8 +119,9 @@ while [ $# -gt 0 ]; do
         --log-dir) log_dir="${2:-}"; shift 2 ;;
         --summary-json) summary_json="${2:-}"; shift 2 ;;
         --seed) extra_bridge+=(-p "seed:=${2:-}"); shift 2 ;;
-        --composed) composed=1; shift ;;
-        --one-process) one_process=1; shift ;;
+        --composed|--one-process|--separate)
+            [ -z "$layout" ] || [ "$layout" = "${1#--}" ] || die "--$layout and $1 exclude each other"
+            layout="${1#--}"; shift ;;
         --rt-priority) rt_priority="${2:-}"; shift 2 ;;
         --incline) incline="${2:-}"; shift 2 ;;
         --heading) heading="${2:-}"; shift 2 ;;
@@ -141,7 +149,8 @@ if [ "$backend" = serial ]; then
     [ -n "$port" ] || die "--backend serial needs --port DEV (e.g. /dev/ttyUSB0)"
     [ "$mode" = realtime ] || { echo "run_stack.sh: the serial backend runs in real time; using --mode realtime" >&2; mode=realtime; }
 fi
-[ $composed -eq 1 ] && [ $one_process -eq 1 ] && die "--composed and --one-process exclude each other"
+# The plan exchange in one process when the graph steps the sim; a process per node on the robot's clock.
+[ -n "$layout" ] || { [ "$mode" = lockstep ] && layout=one-process || layout=separate; }
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--duration must be a positive number of seconds, got '$duration'"
 if [ -n "$incline" ]; then
     [[ "$incline" =~ ^[-+]?[0-9]+([.][0-9]+)?$ ]] && awk -v x="$incline" 'BEGIN { exit !(x >= -90 && x <= 90) }' \
@@ -206,7 +215,7 @@ common=(-p "use_sim_time:=$sim_time")
 [ -n "$namespace" ] && common+=(-r "__ns:=$namespace" -r "/clock:=$namespace/clock")
 speed_args=()
 [ -n "$speed" ] && speed_args=(-p "start_speed:=$speed")
-planner_p=()           # the planner's NAME:=VALUE settings (as -p, or prefixed for a composed process)
+planner_p=()           # the planner's NAME:=VALUE settings (as -p, or in the parameters file of a process of several nodes)
 [ -n "$speed" ] && planner_p+=("speed:=$speed")
 rad() { awk -v x="$1" 'BEGIN { printf "%.12g", x * atan2(0, -1) / 180 }'; }
 odometry_args=()       # the leg_odometry node's -p settings (the climbing design's leg)
@@ -298,30 +307,39 @@ stop_all() {  # the bridge first (zero torque), then every other node at once (o
 interrupted=0
 trap 'interrupted=1' INT TERM
 
-echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID${namespace:+ namespace=$namespace} rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
+echo "==> LLS stack: backend=$backend mode=$mode duration=${duration}s domain=$ROS_DOMAIN_ID${namespace:+ namespace=$namespace} layout=$layout rt-priority=$rt_priority${incline:+ incline=${incline}deg}${heading:+ heading=${heading}deg}$([ $climb -eq 1 ] && echo " climbing-design") logs=$log_dir"
 bridge_args=(-p "backend:=$backend" -p "stepping:=$mode" "${speed_args[@]}" "${extra_bridge[@]}")
 [ -n "$port" ] && bridge_args+=(-p "port:=$port")
-if [ $one_process -eq 1 ]; then
+# A process of several nodes takes each node's own settings from a parameters file: a -p NODE:NAME:=VALUE
+# rule cannot name a node in a namespace, the file's /**/NODE keys match it in any.
+node_settings_yaml() {  # node_settings_yaml NODE NAME:=VALUE...: a parameters-file block (nothing if none)
+    local node="$1" a; shift
+    [ $# -gt 0 ] || return 0
+    printf '/**/%s:\n  ros__parameters:\n' "$node"
+    for a in "$@"; do printf '    %s: %s\n' "${a%%:=*}" "${a#*:=}"; done
+}
+bridge_p=()
+for a in "${bridge_args[@]}"; do [ "$a" = -p ] || bridge_p+=("$a"); done
+if [ "$layout" = one-process ]; then
     # One process, one executor for the bridge and the four lls_control nodes (same names and topics).
-    cfg=(--params-file "$(share lls_sim bridge)" "${controller_params[@]}")
-    node_args=()   # the bridge's -p NAME:=VALUE become bridge:NAME:=VALUE (node-specific)
-    for a in "${bridge_args[@]}"; do [ "$a" = -p ] && node_args+=(-p) || node_args+=("bridge:$a"); done
-    for a in "${planner_p[@]}"; do node_args+=(-p "leg_angle_planner:$a"); done
-    env "$(rt_env graph)" ros2 run lls_sim graph --ros-args "${cfg[@]}" "${common[@]}" "${node_args[@]}" \
+    { node_settings_yaml bridge "${bridge_p[@]}"; node_settings_yaml leg_angle_planner "${planner_p[@]}"; } \
+        > "$log_dir/graph_settings.yaml"
+    cfg=(--params-file "$(share lls_sim bridge)" "${controller_params[@]}" --params-file "$log_dir/graph_settings.yaml")
+    env "$(rt_env graph)" ros2 run lls_sim graph --ros-args "${cfg[@]}" "${common[@]}" \
         > "$log_dir/graph.log" 2>&1 &
     pid_of[graph]=$!; name_of[$!]=graph; order+=(graph)
     echo "  started graph: bridge + lls_control nodes (pid $!, log $log_dir/graph.log)"
 else
     start_node bridge lls_sim bridge "${bridge_args[@]}"
 fi
-if [ $one_process -eq 1 ]; then
+if [ "$layout" = one-process ]; then
     :   # started with the bridge above
-elif [ $composed -eq 1 ]; then
+elif [ "$layout" = composed ]; then
     # One process, one executor for the four lls_control nodes (same names and topics).
+    node_settings_yaml leg_angle_planner "${planner_p[@]}" > "$log_dir/controllers_settings.yaml"
     cfg=("${controller_params[@]}")
-    planner_composed=()
-    for a in "${planner_p[@]}"; do planner_composed+=(-p "leg_angle_planner:$a"); done
-    env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" "${planner_composed[@]}" \
+    [ -s "$log_dir/controllers_settings.yaml" ] && cfg+=(--params-file "$log_dir/controllers_settings.yaml")
+    env "$(rt_env controllers)" ros2 run lls_control controllers --ros-args "${cfg[@]}" "${common[@]}" \
         > "$log_dir/controllers.log" 2>&1 &
     pid_of[controllers]=$!; name_of[$!]=controllers; order+=(controllers)
     echo "  started controllers (pid $!, log $log_dir/controllers.log)"

@@ -27,6 +27,13 @@ RUN_STACK = str(REPO / 'scripts' / 'run_stack.sh')
 pytestmark = pytest.mark.ros
 
 
+def node_log(log_dir, name):
+    """What node ``name`` logged: its own NODE.log, or, where it ran in one process with the others
+    (run_stack.sh's lockstep default), that process's graph.log (each line tagged [name])."""
+    own = Path(log_dir, f'{name}.log')
+    return (own if own.exists() else Path(log_dir, 'graph.log')).read_text()
+
+
 def read_steps(path):
     with open(path) as fh:
         return [{k: (v if k == 'side' else float(v)) for k, v in row.items()} for row in csv.DictReader(fh)]
@@ -77,9 +84,9 @@ def test_main_job_prints_a_progress_line_every_5_s_of_robot_time(main_run):
     lines = re.findall(r'^progress: t=(\S+) of 22 s robot time, (\d+) strides, (\S+) m/s, (\S+)x real time$',
                        (log_dir / 'console.txt').read_text(), re.M)
     times = [float(t) for t, _, _, _ in lines]
-    # One line in each 5 s of robot time, at or after its mark: the supervisor looks every 50 ms
-    # of wall time, which is 0.3-1 s of robot time at the lockstep graph's 6-20x.
-    assert [int(t // 5) for t in times] == [1, 2, 3, 4], times
+    # One line at each 5 s mark of robot time, however far past it the supervisor's 50 ms tick comes
+    # (0.3-2.8 s of robot time at the lockstep graph's 6-55x).
+    assert times == [5.0, 10.0, 15.0, 20.0], times
     strides = [int(n) for _, n, _, _ in lines]
     assert strides == sorted(strides) and strides[-1] <= summary['strides']
     # the strides by then: the stride frequency times the robot time, within 2
@@ -161,7 +168,7 @@ def test_the_path_follower_closes_a_2_m_square_through_the_graph_the_same_twice(
         assert course['done'] is True, course
         assert course['path_length'] == 8.0 and course['closure'] < 0.03 * 8.0, course
         assert summary['sim_time'] < 30.0                 # ended by the follower, not the duration
-        planner_log = (log_dir / 'leg_angle_planner.log').read_text()
+        planner_log = node_log(log_dir, 'leg_angle_planner')
         assert 'each touch-down waits for the /cmd_vel' in planner_log
         assert 'no /cmd_vel answered' not in planner_log        # every answer came, none by the timeout
         runs.append((log_dir / 'steps.csv').read_text())
@@ -174,7 +181,7 @@ def test_graph_runs_up_a_slope_with_one_argument(processes, ros_env, tmp_path):
     table the robot falls within 20 s there: lls_sim/test/test_mujoco_slope.py)."""
     code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '3', '--duration', '12')
     assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
-    assert 'on a plane tilted by +3.00 deg' in (tmp_path / 'bridge.log').read_text()
+    assert 'on a plane tilted by +3.00 deg' in node_log(tmp_path, 'bridge')
     from lls_control.gait_table import GaitTable
     level, incline = GaitTable.default(), GaitTable.from_csv(tmp_path / 'gait_table.csv')
     assert incline.speed_range != level.speed_range
@@ -188,8 +195,8 @@ def test_graph_climbs_10_degrees_with_the_climbing_design(processes, ros_env, tm
     robot is lost on that slope within 10-20 s: lls_sim/test/test_mujoco_climb_design.py)."""
     code, summary = run_graph(processes, ros_env, tmp_path, '--incline', '10', '--climb', '--duration', '12')
     assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
-    assert 'on a plane tilted by +10.00 deg' in (tmp_path / 'bridge.log').read_text()
-    assert 'climbing 10 deg' in (tmp_path / 'leg_angle_planner.log').read_text()
+    assert 'on a plane tilted by +10.00 deg' in node_log(tmp_path, 'bridge')
+    assert 'climbing 10 deg' in node_log(tmp_path, 'leg_angle_planner')
     from lls_control.climb_feedback import read_feedbacks
     (feedback,) = read_feedbacks(tmp_path / 'climb_feedback.json')
     assert feedback.crank_length == 0.03 and feedback.yaw_hold.enabled
@@ -206,12 +213,12 @@ def test_graph_runs_across_a_slope_with_one_more_argument(processes, ros_env, tm
                               '--duration', '12')
     assert code == 0, (tmp_path / 'supervisor.log').read_text()[-2000:]
     assert 'on a plane tilted by +1.00 deg, heading 90.0 deg from the uphill fall line' in \
-        (tmp_path / 'bridge.log').read_text()
+        node_log(tmp_path, 'bridge')
     assert not (tmp_path / 'gait_table.csv').exists()
     steer = json.loads((tmp_path / 'steer.json').read_text())
     assert steer['across'] is True and 0.02 < steer['feedforward'] < 0.05
     assert f"heading hold: feed-forward {steer['feedforward']:+.5f} rad" in \
-        (tmp_path / 'leg_angle_planner.log').read_text()
+        node_log(tmp_path, 'leg_angle_planner')
     assert summary['strides'] >= 34
     assert abs(summary['heading_drift']) < math.radians(3.0), summary
 
@@ -259,7 +266,7 @@ def test_two_namespaced_robots_on_one_domain_each_run_at_their_own_speed(process
             summary = json.loads((tmp_path / f'{ns}.json').read_text())
             assert summary['mean_speed'] == pytest.approx(speed, rel=0.01), (ns, summary)
             assert summary['strides'] >= 20, (ns, summary)
-            bridge_log = Path(dirs[ns], 'bridge.log').read_text()
+            bridge_log = node_log(dirs[ns], 'bridge')
             # armed once, by its own supervisor; the node's logger name carries its namespace
             assert bridge_log.count(f'[{ns}.bridge]: armed: the servo drives the motors') == 1, bridge_log
     finally:
@@ -276,9 +283,10 @@ def test_run_stack_refuses_an_incline_without_a_gait_before_starting_anything(ro
 
 
 def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_path):
-    """Same seed, same gait events to the last digit; also composed, and all in one process."""
+    """Same seed, same gait events to the last digit, twice in the default layout (the bridge and the
+    controllers in one process), then composed, and one process per node."""
     runs = []
-    for k, extra in enumerate(([], [], ['--composed'], ['--one-process'])):
+    for k, extra in enumerate(([], [], ['--composed'], ['--separate'])):
         log_dir = tmp_path / f'run{k}'
         code, _ = run_graph(processes, ros_env, log_dir, '--duration', '3', '--seed', '7', *extra,
                             name=f'run_stack{k}')
@@ -302,7 +310,8 @@ def test_two_lockstep_runs_give_identical_gait_events(processes, ros_env, tmp_pa
 
 def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, ros_env, tmp_path):
     record = tmp_path / 'run.mcap'
-    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '60',
+    # long enough for the echo below at any speed (55x real time here: 60 s of robot time last 1.1 s)
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '3000', '--separate',
                                          '--record', str(record)], ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
     # The gait events are on the graph while it runs (the user's debugging view).
@@ -318,7 +327,7 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
     out = processes.logs()['run_stack']
     assert proc.returncode != 0
     assert "node 'crank_controller' died" in out
-    bridge_log = (tmp_path / 'bridge.log').read_text()
+    bridge_log = node_log(tmp_path, 'bridge')
     stamps = [float(m.group(1)) for m in re.finditer(r'\[(\d+\.\d+)\] \[bridge\]: .*zero torque', bridge_log)]
     assert [t for t in stamps if t > killed_at], bridge_log[-2000:]
     # Nothing of the graph is left running.
@@ -336,7 +345,8 @@ def test_killing_a_controller_stops_the_graph_and_zeroes_the_motors(processes, r
 
 def test_a_stalled_controller_is_named_late_in_lockstep(processes, ros_env, tmp_path):
     """Lockstep waits for a silent node at the next touch-down and names it after lockstep_timeout."""
-    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '60'], ros_env)
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '3000', '--separate'],
+                           ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=60, process=proc)
     pid = int(re.search(r'started crank_controller \(pid (\d+)', processes.logs()['run_stack']).group(1))
     os.kill(pid, signal.SIGSTOP)          # alive (run_stack does not stop the graph), but silent
@@ -427,7 +437,7 @@ def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(process
     """The planner stopped for 100 ms, then the swing controller: no safe stop, the gait goes on."""
     code, summary = realtime_run(processes, ros_env, tmp_path, duration='10',
                                  pauses=[('leg_angle_planner', 2.5, 0.1), ('swing_controller', 5.0, 0.1)])
-    bridge_log = (tmp_path / 'bridge.log').read_text()
+    bridge_log = node_log(tmp_path, 'bridge')
     assert 'safe stop' not in bridge_log, bridge_log[-2000:]
     assert code == 0 and summary['strides'] >= 22, summary      # about 3 strides per second
     assert abs(summary['mean_speed'] - 1.0) <= 0.10, summary
@@ -435,7 +445,7 @@ def test_a_node_stopped_for_100_ms_in_real_time_leaves_the_robot_running(process
 
 def test_a_controller_stopped_for_1_s_in_real_time_is_a_safe_stop_naming_it(processes, ros_env, tmp_path):
     code, _ = realtime_run(processes, ros_env, tmp_path, pauses=[('crank_controller', 2.0, 1.0)], duration='8')
-    bridge_log = (tmp_path / 'bridge.log').read_text()
+    bridge_log = node_log(tmp_path, 'bridge')
     assert re.search(r'motors at zero torque \(no plans from crank_controller for 0\.5 s: safe stop', bridge_log), \
         bridge_log[-2000:]
     assert 'swing_controller for' not in bridge_log

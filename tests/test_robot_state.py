@@ -36,7 +36,7 @@ def xyz(text):
 
 
 def test_the_running_graph_has_a_live_tf_and_the_robots_urdf(processes, ros_env, tmp_path):
-    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '900'], ros_env)
+    proc = processes.start('run_stack', [RUN_STACK, '--log-dir', str(tmp_path), '--duration', '3000'], ros_env)
     wait_for_line(tmp_path / 'supervisor.log', r'bridge armed', timeout=90, process=proc)
 
     def ros2(*args):

@@ -797,13 +797,15 @@ GRAPH_NODES = {'/bridge', '/contact_detector', '/leg_angle_planner', '/crank_con
 
 @pytest.fixture(scope='module')
 def robot_graph(ros_env_factory, tmp_path_factory):
-    """The seven-node graph (scripts/run_stack.sh, lockstep) running, the bridge armed."""
+    """The seven-node graph (scripts/run_stack.sh) running, the bridge armed: in real time, one process per
+    node, so that it runs for as long as the module's tests take (a lockstep run of 600 s of robot time is
+    over in 11 s at 55x real time) and leaves the CLI a core (a lockstep graph keeps both busy)."""
     env = ros_env_factory.acquire()
     log_dir = tmp_path_factory.mktemp('robot_graph')
     group = ProcessGroup(log_dir / 'outer')
     try:
         run = group.start('run_stack', [REPO_ROOT / 'scripts' / 'run_stack.sh', '--log-dir',
-                                        log_dir, '--duration', '600'], env)
+                                        log_dir, '--mode', 'realtime', '--duration', '600'], env)
         wait_for_line(log_dir / 'supervisor.log', r'bridge armed', 120, run)
         yield SimpleNamespace(env=env, run=run)
     finally:

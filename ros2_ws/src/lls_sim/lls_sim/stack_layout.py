@@ -28,7 +28,8 @@ class GraphNode:
         return tuple(f'config/{stem}.yaml' for stem in (self.name, *self.profiles))
 
 
-#: run_stack.sh's default layout (one process per node), in its start order; the supervisor last.
+#: The graph's nodes in run_stack.sh's start order, one process each (its --separate layout, the default in
+#: real time; in lockstep the first five share one process), the supervisor last.
 GRAPH_NODES: Tuple[GraphNode, ...] = (
     GraphNode('bridge', 'lls_sim', 'bridge'),
     GraphNode('contact_detector', 'lls_control', 'contact_detector'),

@@ -4,13 +4,15 @@
 
 The same five nodes as ``bridge``, ``contact_detector``, ``leg_angle_planner``,
 ``crank_controller`` and ``swing_controller`` (same names, topics, services
-and parameters; node-specific overrides as ``-p bridge:stepping:=realtime``),
+and parameters; node-specific settings in a parameters file keyed ``/**/bridge``:
+a ``-p bridge:NAME:=VALUE`` rule cannot match a node in a namespace),
 spun by one executor in one process, as a ROS 2 component container would.
 All of them share the process's DDS participant, so the plan exchange
 (/foot_contact out, the targets and the stance and swing plans back) is
 delivered inside the process instead of through shared memory to four
 other processes; every topic is still on DDS for ``ros2 topic echo``, the
-supervisor and the recorder. ``run_stack.sh --one-process`` uses it; see
+supervisor and the recorder. ``run_stack.sh`` uses it in lockstep (its default
+there; ``--one-process``); see
 docs/node_graph.md for what it buys (benchmarks/bench_graph.py) and what it
 costs (one crash takes all five nodes down; the bridge's zero-torque
 shutdown still runs, and a hardware board's own watchdog disarms it).
