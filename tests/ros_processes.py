@@ -183,3 +183,10 @@ def wait_for_node(env, node_name, timeout=10.0):
     assert result.returncode == 0, (
         f'node {full_name} not seen in ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID")} within '
         f'{timeout} s\n{result.stderr}')
+
+
+def node_log(log_dir, name):
+    """What node ``name`` logged in a run_stack.sh run: its own NODE.log, or, where it ran in one process
+    with the others (the lockstep default), that process's graph.log (each line tagged [name])."""
+    own = Path(log_dir, f'{name}.log')
+    return (own if own.exists() else Path(log_dir, 'graph.log')).read_text()

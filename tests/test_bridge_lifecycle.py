@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from ros_processes import wait_for_line
+from ros_processes import node_log, wait_for_line
 
 pytestmark = pytest.mark.ros
 
@@ -57,5 +57,5 @@ def test_the_supervisor_configures_and_arms_a_bridge_that_waits(processes, ros_e
     assert 'configuring /bridge (ros2 lifecycle: configure)' in (tmp_path / 'supervisor.log').read_text()
     summary = json.loads((tmp_path / 'summary.json').read_text())
     assert summary['strides'] >= 8, summary
-    bridge_log = (tmp_path / 'bridge.log').read_text()
+    bridge_log = node_log(tmp_path, 'bridge')
     assert bridge_log.index('disarmed (call ~/arm)') < bridge_log.index('armed: the servo drives the motors')

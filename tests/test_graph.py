@@ -19,19 +19,12 @@ from pathlib import Path
 
 import pytest
 
-from ros_processes import wait_for_line
+from ros_processes import node_log, wait_for_line
 
 REPO = Path(__file__).resolve().parent.parent
 RUN_STACK = str(REPO / 'scripts' / 'run_stack.sh')
 
 pytestmark = pytest.mark.ros
-
-
-def node_log(log_dir, name):
-    """What node ``name`` logged: its own NODE.log, or, where it ran in one process with the others
-    (run_stack.sh's lockstep default), that process's graph.log (each line tagged [name])."""
-    own = Path(log_dir, f'{name}.log')
-    return (own if own.exists() else Path(log_dir, 'graph.log')).read_text()
 
 
 def read_steps(path):

@@ -356,7 +356,13 @@ def test_the_recording_has_the_graphs_live_tf_and_robot_description(graph_record
     legs = [m for m in tf if len(m.transforms) > 1]
     alone = {ns(m.transforms[0].header.stamp): m.transforms[0] for m in tf if len(m.transforms) == 1}
     assert len(odom) >= 5 and len(legs) >= 50, (len(odom), len(legs))
-    for stamp, o in odom.items():                  # odom -> base_link: the odometry's pose at its stamp
+    # The graph is stopped at the run's end (the bridge first, then the rest at once): the /odom of the
+    # last stances can be recorded with robot_state's /tf of them still in flight. Every /odom up to
+    # the last /tf recorded must have its own.
+    last_tf = max(alone)
+    in_run = {stamp: o for stamp, o in odom.items() if stamp <= last_tf}
+    assert len(in_run) >= 5 and len(odom) - len(in_run) <= 3, (len(in_run), len(odom))
+    for stamp, o in in_run.items():                # odom -> base_link: the odometry's pose at its stamp
         t = alone[stamp]
         assert (t.header.frame_id, t.child_frame_id) == ('odom', 'base_link')
         pose = o.pose.pose
