@@ -29,7 +29,7 @@ from nav_msgs.msg import Odometry, Path
 from std_msgs.msg import Bool
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from lls_control.nodes.conversions import ns_of, stamp_of, yaw_of, yaw_quaternion
 from lls_control.nodes.node_main import run_node
@@ -55,7 +55,19 @@ PARAMETERS = (
     ParamSpec('slowest_speed', PathFollowerParams.slowest_speed, 'the stop: zero yaw rate at this speed [m/s] '
               '(a running robot does not stand still)', 0.1, 10.0),
     ParamSpec('rate', 20.0, 'how often the command is published [Hz]', 1.0, 1000.0),
+    ParamSpec('odom_history', True, "take the /odom publisher's transient-local history (leg_odometry offers "
+              "its last 100 poses), so a pose sent before this node's subscription matched is not lost; false "
+              "for an /odom that offers volatile only"),
 )
+
+
+def odom_qos(history: bool) -> QoSProfile:
+    """/odom as this node takes it: with ``history``, reliable and transient-local, so the poses that the
+    writer sent before the match (a lockstep run's first stance ends 6 ms of wall time after arming at
+    55x real time) come when it matches, and the planner waiting for their answers gets them."""
+    if not history:
+        return QoSProfile(depth=10)
+    return QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class PathFollowerNode(Node):
@@ -80,7 +92,7 @@ class PathFollowerNode(Node):
             depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.ready = False
         self.pose_stamps: list = []             # (the core's time, the /odom stamp) of its last two poses
-        self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, 10)
+        self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, odom_qos(self.p['odom_history']))
         if self.p['course'] == 'topic':
             self.create_subscription(Path, 'path', self.on_path, 10)
         else:

@@ -16,9 +16,10 @@
 - ``ODOM_QOS`` for leg_odometry's /odom (one message per stance): reliable and
   transient-local with the last 100 (15 s of stances), so the supervisor,
   whose subscription can match after the first stances of a short lockstep
-  run (a 22 s run takes 1.7 s of wall time), still gets every pose. A
-  volatile subscriber (nav2, robot_localization, the path follower) matches
-  it as before and gets no history.
+  run (a 22 s run takes 0.4 s of wall time), still gets every pose; so does
+  the path follower (its ``odom_history``), whose answers a lockstep
+  planner waits for. A volatile subscriber (nav2, robot_localization)
+  matches it as before and gets no history.
 - ``GROUND_TRUTH_QOS`` for /ground_truth/odom and /ground_truth/leg_forces
   (sim only, 50 Hz by default): reliable with 2000 messages of history on
   both ends (40 s at 50 Hz). Their consumers (supervisor, recorder) run at
