@@ -374,9 +374,11 @@ sup_args=(-p "duration:=$duration" -p "summary_json:=$summary_json" -p "steps_cs
 [ -n "$course" ] && sup_args+=(-p "course_length:=$course_length" -p "publish_commands:=false")
 [ -n "$record" ] && sup_args+=(-p "wait_for_recorder:=true")
 start_node supervisor lls_sim supervisor "${sup_args[@]}"
-# The supervisor's progress lines (every 5 s of robot time) on the console, one per line. Its stderr is
-# dropped: when the pipeline is killed at the end, the subshell may report "Terminated" there.
-( tail -n +1 -F "$log_dir/supervisor.log" | grep --line-buffered -o 'progress: .*' ) 2>/dev/null &
+# The supervisor's progress lines (every 5 s of robot time) on the console, one per line: tail ends once
+# the supervisor has exited and its log is read to the end (a lockstep run can log its last lines just
+# before it exits). Its stderr is dropped: when the pipeline is killed, the subshell may report "Terminated".
+( tail -n +1 -F -s 0.1 --pid="${pid_of[supervisor]}" "$log_dir/supervisor.log" \
+      | grep --line-buffered -o 'progress: .*' ) 2>/dev/null &
 progress_pid=$!
 disown "$progress_pid"
 
@@ -405,6 +407,7 @@ while :; do
     break
 done
 stop_all
+for _ in $(seq 1 20); do kill -0 "$progress_pid" 2>/dev/null || break; sleep 0.05; done   # its last lines
 pkill -P "$progress_pid" 2>/dev/null; kill "$progress_pid" 2>/dev/null
 wait "$progress_pid" 2>/dev/null    # reaped here, bash prints no "Terminated" for it
 trap - INT TERM

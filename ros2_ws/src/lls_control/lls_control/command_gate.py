@@ -14,8 +14,9 @@ touch-down, as leg_odometry pairs them) is held, and every event after it in
 order, until a command stamped at or after that lift-off has come. The
 planner then plans it with the answer, whatever the message timing. In
 lockstep the bridge waits for the plans meanwhile, so the robot does not move
-on; a wait longer than ``timeout`` (wall time, checked by the caller) lets
-the events go with the last command.
+on; a wait longer than ``timeout`` (wall time, checked by the caller, and
+counted only while a command source is matched) lets the events go with the
+last command.
 
 Only for lockstep simulation: on the robot nothing the gait needs may wait
 for DDS, so the planner plans at once (``await_answer`` false, the default).
@@ -75,10 +76,22 @@ class CommandGate:
         self._answered = max(self._answered, stamp)
         return self._drain()
 
-    def expire(self, now: float) -> List[Any]:
+    def expire(self, now: float, answerable: bool = True) -> List[Any]:
         """At wall time ``now`` [s]: the held payloads, if the touch-down at their head has waited ``timeout``
-        since it came; else none."""
-        if not self._held or now - self._held[0][2] < self.params.timeout:
+        while ``answerable``; else none.
+
+        ``answerable``: a command source is matched to the caller now. While none is, the hold's clock
+        does not run: no answer can have been lost, it comes once the source's writer is matched (a
+        source that re-sends its last answer, as the path follower does, then answers at once). On a
+        loaded machine that match can come seconds after the source itself saw the planner.
+        """
+        if not self._held:
+            return []
+        if not answerable:
+            event, payload, _ = self._held[0]
+            self._held[0] = (event, payload, now)
+            return []
+        if now - self._held[0][2] < self.params.timeout:
             return []
         self.timeouts += 1
         self._answered = max(self._answered, self._awaited)

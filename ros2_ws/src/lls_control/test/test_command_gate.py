@@ -109,3 +109,28 @@ def test_the_timeout_counts_from_when_the_held_touchdown_came():
     assert gate.on_command(0.35) == [('touchdown', 2), ('liftoff', 2)]      # at 1.9 s; stance 3 now waits
     assert gate.expire(2.5) == []                                          # 0.6 s after it came
     assert gate.expire(3.9) == [('touchdown', 3)]
+
+
+def test_the_hold_does_not_time_out_while_no_command_source_is_matched():
+    """The follower saw the planner, the planner's reader has not matched the follower's writer yet: the
+    answer cannot have been lost, so the 2 s count starts once a source is matched."""
+    gate = CommandGate(AWAIT)
+    offer(gate, touchdown('right', 1, 0.18), now=0.0)
+    offer(gate, liftoff('right', 1, 0.35), now=0.0)
+    assert offer(gate, touchdown('left', 2, 0.35), now=0.0) == []
+    assert gate.expire(1.0, answerable=False) == []
+    assert gate.expire(5.0, answerable=False) == []                        # 5 s unmatched: still held
+    assert gate.expire(6.9, answerable=True) == []                         # matched since 5.0: 1.9 s
+    assert gate.on_command(0.35) == [('touchdown', 2)]                     # the source's answer
+    assert gate.timeouts == 0
+
+
+def test_once_matched_the_timeout_counts_from_the_last_unmatched_check():
+    gate = CommandGate(AWAIT)
+    offer(gate, touchdown('right', 1, 0.18), now=0.0)
+    offer(gate, liftoff('right', 1, 0.35), now=0.0)
+    offer(gate, touchdown('left', 2, 0.35), now=0.0)
+    assert gate.expire(3.0, answerable=False) == []
+    assert gate.expire(4.9, answerable=True) == []
+    assert gate.expire(5.0, answerable=True) == [('touchdown', 2)]
+    assert gate.timeouts == 1

@@ -126,7 +126,7 @@ class LegAnglePlannerNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.pub = self.create_publisher(TouchdownTarget, 'touchdown_targets', PLAN_QOS)
         self.create_subscription(FootContact, 'foot_contact', self.on_contact, EVENT_QOS)
-        self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd_vel, 10)
+        self.sub_cmd_vel = self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd_vel, 10)
         if config.cmd_vel.await_answer:
             self.get_logger().info('lockstep with a path follower: each touch-down waits for the /cmd_vel '
                                    f'answering the stance before it (at most {config.cmd_vel.timeout:g} s)')
@@ -236,7 +236,11 @@ class LegAnglePlannerNode(Node):
 
     def expire_holds(self) -> None:
         awaited = self.gate.awaited
-        events = self.gate.expire(self.steady_now())
+        answerable = self.sub_cmd_vel.get_publisher_count() > 0
+        if awaited is not None and not answerable:
+            self.get_logger().info(f'the stance closed at t={awaited:.3f} s waits for a /cmd_vel source to be '
+                                   'matched here', throttle_duration_sec=1.0)
+        events = self.gate.expire(self.steady_now(), answerable=answerable)
         if events:
             self.get_logger().warning(f'no /cmd_vel answered the stance closed at t={awaited:.3f} s within '
                                       f'{self.gate.params.timeout:g} s: planning with the last command '
