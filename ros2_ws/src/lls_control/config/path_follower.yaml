@@ -26,5 +26,5 @@
     slowest_speed: 0.6
     # how often the command is published [Hz]; allowed: [1, 1000]
     rate: 20.0
-    # take the /odom publisher's transient-local history (leg_odometry offers its last 100 poses), so a pose sent before this node's subscription matched is not lost; false for an /odom that offers volatile only; allowed: a bool
+    # take the /odom publisher's transient-local history (leg_odometry offers its last 1000 poses), so a pose sent before this node's subscription matched is not lost; false for an /odom that offers volatile only; allowed: a bool
     odom_history: true

@@ -56,7 +56,7 @@ PARAMETERS = (
               '(a running robot does not stand still)', 0.1, 10.0),
     ParamSpec('rate', 20.0, 'how often the command is published [Hz]', 1.0, 1000.0),
     ParamSpec('odom_history', True, "take the /odom publisher's transient-local history (leg_odometry offers "
-              "its last 100 poses), so a pose sent before this node's subscription matched is not lost; false "
+              "its last 1000 poses), so a pose sent before this node's subscription matched is not lost; false "
               "for an /odom that offers volatile only"),
 )
 

@@ -10,11 +10,14 @@
   plans: reliable and transient-local, so a node that starts late still
   gets the initial plans.
 - ``EVENT_QOS`` for /foot_contact and /gait_events: reliable and
-  transient-local with the last 100 events, so a planner or supervisor
-  whose subscription matches late still gets the first events (a missed
-  touch-down would change the plans).
+  transient-local with the last 1000 events (80 s of the gait), so a
+  planner, leg odometry or supervisor whose subscription matches late
+  still gets the first events (a missed touch-down would change the plans).
+  A lockstep graph steps 25-55x real time here, and a match between two
+  processes came 1.5 s late in a CI run: 40-80 s of robot time, which the
+  last 100 did not cover (the leg odometry then had no pose of the run).
 - ``ODOM_QOS`` for leg_odometry's /odom (one message per stance): reliable and
-  transient-local with the last 100 (15 s of stances), so the supervisor,
+  transient-local with the last 1000 (150 s of stances), so the supervisor,
   whose subscription can match after the first stances of a short lockstep
   run (a 22 s run takes 0.4 s of wall time), still gets every pose; so does
   the path follower (its ``odom_history``), whose answers a lockstep
@@ -35,10 +38,10 @@ TICK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2,
 PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 GROUND_TRUTH_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2000,
