@@ -111,13 +111,19 @@ def test_the_timeout_counts_from_when_the_held_touchdown_came():
     assert gate.expire(3.9) == [('touchdown', 3)]
 
 
-def test_the_hold_does_not_time_out_while_no_command_source_is_matched():
-    """The follower saw the planner, the planner's reader has not matched the follower's writer yet: the
-    answer cannot have been lost, so the 2 s count starts once a source is matched."""
+def gate_holding_stance_2():
+    """A gate whose touch-down of stance 2 (at wall time 0) waits for the answer to stance 1 (lift-off 0.35 s)."""
     gate = CommandGate(AWAIT)
     offer(gate, touchdown('right', 1, 0.18), now=0.0)
     offer(gate, liftoff('right', 1, 0.35), now=0.0)
     assert offer(gate, touchdown('left', 2, 0.35), now=0.0) == []
+    return gate
+
+
+def test_the_hold_does_not_time_out_while_no_command_source_is_matched():
+    """The follower saw the planner, the planner's reader has not matched the follower's writer yet: the
+    answer cannot have been lost, so the 2 s count starts once a source is matched."""
+    gate = gate_holding_stance_2()
     assert gate.expire(1.0, answerable=False) == []
     assert gate.expire(5.0, answerable=False) == []                        # 5 s unmatched: still held
     assert gate.expire(6.9, answerable=True) == []                         # matched since 5.0: 1.9 s
@@ -126,10 +132,7 @@ def test_the_hold_does_not_time_out_while_no_command_source_is_matched():
 
 
 def test_once_matched_the_timeout_counts_from_the_last_unmatched_check():
-    gate = CommandGate(AWAIT)
-    offer(gate, touchdown('right', 1, 0.18), now=0.0)
-    offer(gate, liftoff('right', 1, 0.35), now=0.0)
-    offer(gate, touchdown('left', 2, 0.35), now=0.0)
+    gate = gate_holding_stance_2()
     assert gate.expire(3.0, answerable=False) == []
     assert gate.expire(4.9, answerable=True) == []
     assert gate.expire(5.0, answerable=True) == [('touchdown', 2)]
